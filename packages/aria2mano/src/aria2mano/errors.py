@@ -1,0 +1,8 @@
+"""The one exception type that the CLI turns into a one-line message and exit code 2."""
+
+
+class InputError(ValueError):
+    """Bad user input: a missing file, a wrong field, a malformed array.
+
+    The message names the file or field and what was expected, on one line.
+    """

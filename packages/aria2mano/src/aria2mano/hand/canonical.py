@@ -1,0 +1,144 @@
+"""The canonical-hand file ``hand.npz`` (format ``hug.canonical_hand`` v1, docs/formats.md).
+
+One fixed shape beta of one hand model with everything downstream packages need -- rest
+joints, mesh, skinning, tips, landmark order, palm frame, anatomy frames -- so that neither
+``hug`` nor ``aria2mesh`` needs MANO code or the licensed model.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aria2mano import __version__
+from aria2mano.errors import InputError
+from aria2mano.hand.anatomy import anatomy_frames
+from aria2mano.hand.landmarks import (
+    MANO_JOINT_NAMES,
+    OPENPOSE21_NAMES,
+    OPENPOSE_FROM_MANO16_TIPS,
+    TIP_VERTEX_IDS,
+)
+from aria2mano.hand.model_file import ManoModel
+from aria2mano.io.atomic import atomic_path
+
+FORMAT, VERSION = "hug.canonical_hand", 1
+
+
+@dataclass(frozen=True)
+class CanonicalHand:
+    """A canonical hand: the header dict and the arrays of the file (metres, MANO frame)."""
+
+    header: dict
+    arrays: dict[str, np.ndarray]
+
+    @property
+    def checksum(self) -> str:
+        return str(self.header["checksum"])
+
+
+def array_checksum(arrays: dict[str, np.ndarray]) -> str:
+    """sha256 over (name, dtype, shape, bytes) of every array, in sorted name order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(name.encode())
+        h.update(a.dtype.str.encode())
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def palm_frame(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Palm frame at rest: origin (3,) and axes (3, 3) as columns x, y, z (docs/conventions.md).
+
+    z points from the wrist to the middle MCP, x out of the palmar surface (the palm faces -y
+    on both sides), y = z cross x: toward the thumb on a right hand, away from it on a left.
+    """
+    wrist, mcps = joints[0], joints[[1, 4, 10, 7]]  # index, middle, ring, pinky MCP
+    origin = np.vstack([wrist[None], mcps]).mean(0)
+    z = joints[4] - wrist
+    z /= np.linalg.norm(z)
+    # Palm normal from the index and pinky MCPs; the palm faces -y in the MANO frame.
+    n = np.cross(joints[1] - wrist, joints[7] - wrist)
+    if n[1] > 0:
+        n = -n
+    x = n - (n @ z) * z
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return origin, np.stack([x, y, z], axis=1)
+
+
+def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
+    """Bake one shape of ``model`` into a canonical hand."""
+    betas = np.asarray(betas, dtype=np.float64)
+    if betas.shape != (10,):
+        raise InputError(f"beta: expected 10 values, got {betas.size}")
+    if not np.all(np.isfinite(betas)):
+        raise InputError("beta: contains NaN or infinite values")
+    verts = model.v_template + model.shapedirs @ betas
+    joints = model.J_regressor @ verts
+    origin, axes = palm_frame(joints)
+    arrays: dict[str, np.ndarray] = {
+        "betas": betas,
+        "rest_joints": joints,
+        "parents": model.parents.astype(np.int64),
+        "rest_vertices": verts,
+        "faces": model.faces.astype(np.int64),
+        "lbs_weights": model.weights,
+        "tip_vertex_ids": np.array(TIP_VERTEX_IDS, dtype=np.int64),
+        "landmark_index": np.array(OPENPOSE_FROM_MANO16_TIPS, dtype=np.int64),
+        "palm_origin": origin,
+        "palm_axes": axes,
+        # Template frames at beta = 0, as the anatomy prior defines them.
+        "anatomy_frames": anatomy_frames(model.rest_joints(), model.side),
+    }
+    if model.has_pose_blendshapes:
+        arrays["posedirs"] = model.posedirs
+    header = {
+        "format": FORMAT,
+        "version": VERSION,
+        "side": model.side,
+        "source": model.source,
+        "model_file": model.path.name,
+        "model_sha256": model.sha256,
+        "betas": betas.tolist(),
+        "joint_names": list(MANO_JOINT_NAMES),
+        "landmark_names": list(OPENPOSE21_NAMES),
+        "checksum": array_checksum(arrays),
+        "created_by": f"aria2mano {__version__}",
+    }
+    return CanonicalHand(header=header, arrays=arrays)
+
+
+def save_canonical_hand(hand: CanonicalHand, path: str | os.PathLike[str]) -> Path:
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, header=np.array(json.dumps(hand.header)), **hand.arrays)
+    return path
+
+
+def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
+    """Read and verify a canonical-hand file (format, version, checksum)."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable canonical-hand npz ({exc})") from None
+    if "header" not in arrays:
+        raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
+    header = json.loads(str(arrays.pop("header")))
+    if header.get("format") != FORMAT:
+        raise InputError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
+    if header.get("version") != VERSION:
+        raise InputError(f"{path}: {FORMAT} version {header.get('version')}, this reader knows {VERSION}")
+    if array_checksum(arrays) != header.get("checksum"):
+        raise InputError(f"{path}: checksum mismatch (the arrays were modified or truncated)")
+    return CanonicalHand(header=header, arrays=arrays)
