@@ -110,17 +110,21 @@ def part_fields(p: np.ndarray, chains: dict[str, np.ndarray]) -> dict[str, np.nd
     """Distance-like fields of each body part; keys name the MANO joint driving the part."""
     fields: dict[str, np.ndarray] = {}
     # Palm: flattened round cones along the metacarpals, a back-of-hand slab and the wrist stub.
-    flat = np.array([1.0, 1.9, 1.0])  # squash in y: the palm is ~2.6 cm thick
+    flat = np.array([1.0, 1.45, 1.0])  # squash in y: thinner than wide
+
+    def flat_cone(a: np.ndarray, b: np.ndarray, ra: float, rb: float) -> np.ndarray:
+        """Round cone with radii ra, rb across the palm and ra/1.45, rb/1.45 through it."""
+        return round_cone(p * flat, a * flat, b * flat, ra, rb)
+
     palm = None
     for name in ("index", "middle", "ring", "pinky"):
         mcp = chains[name][0]
         base = WRIST + np.array([-0.012, 0.0, 0.55 * (mcp[2] - WRIST[2])])
-        f = round_cone(p * flat, base * flat, mcp * flat, 0.0165 * flat[1], 0.0125 * flat[1]) / flat[1]
+        f = flat_cone(base, mcp, 0.0150, 0.0118)
         palm = f if palm is None else smooth_min(palm, f, 0.012)
-    pad = ellipsoid(p, np.array([0.040, -0.006, -0.012]), np.array([0.038, 0.012, 0.026]))
+    pad = ellipsoid(p, np.array([0.040, -0.004, -0.010]), np.array([0.036, 0.011, 0.024]))
     palm = smooth_min(palm, pad, 0.008)
-    stub = round_cone(p * flat, (WRIST + [-0.006, 0.0, -0.002]) * flat,
-                      (WRIST + [0.045, 0.0, -0.002]) * flat, 0.0215 * flat[1], 0.0205 * flat[1]) / flat[1]
+    stub = flat_cone(WRIST + [-0.006, 0.0, -0.002], WRIST + [0.045, 0.0, -0.002], 0.0270, 0.0260)
     fields["0"] = smooth_min(palm, stub, 0.012)
     # Thenar eminence moves with the thumb CMC.
     thumb = chains["thumb"]

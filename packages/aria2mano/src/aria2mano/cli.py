@@ -15,9 +15,12 @@ from aria2mano.errors import InputError
 
 
 class CliError(click.ClickException):
-    """Printed as one line, exit code 2."""
+    """Printed as one line, ``error: <file or field>: <what was expected>``, exit code 2."""
 
     exit_code = 2
+
+    def show(self, file=None) -> None:  # noqa: ANN001
+        click.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
 def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:

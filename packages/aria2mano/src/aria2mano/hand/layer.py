@@ -7,7 +7,8 @@ skinning. Differences from smplx's implementation are only in how the work is ba
 - joints are regressed from precomputed ``J_regressor @ v_template`` and
   ``J_regressor @ shapedirs`` (16 rows instead of 778);
 - the kinematic chain runs one tree level at a time (3 batched products, not 15);
-- rigid transforms stay 3x4 and skinning blends 12 numbers per vertex, not 4x4 matrices;
+- rigid transforms stay 3x4 and skinning blends 12 numbers per vertex, not 4x4 matrices, in
+  chunks of hands small enough to stay in cache;
 - pose blend shapes are skipped when the model's are all zero (the surrogate).
 """
 
@@ -26,6 +27,9 @@ from aria2mano.hand.model_file import ManoModel
 
 # Joints of each depth of the MANO tree below the root (MCP/CMC, PIP/MCP, DIP/IP).
 _TREE_LEVELS: tuple[tuple[int, ...], ...] = ((1, 4, 7, 10, 13), (2, 5, 8, 11, 14), (3, 6, 9, 12, 15))
+# Skinning works on this many hands at a time: the (chunk, 778, 12) blended transforms then
+# stay in cache, which is what bounds the speed at large batches.
+_SKIN_CHUNK = 128
 
 
 @dataclass
@@ -92,6 +96,8 @@ class ManoLayer(nn.Module):
             buf("posedirs", model.posedirs.reshape(-1, 135).T.copy())  # (135, 2334)
         self.register_buffer("faces", torch.as_tensor(model.faces, dtype=torch.long))
         self.register_buffer("parents", torch.as_tensor(model.parents, dtype=torch.long))
+        levels = [0] + [j for level in _TREE_LEVELS for j in level]
+        self.register_buffer("level_order", torch.as_tensor(np.argsort(levels), dtype=torch.long))
         self.register_buffer("tip_ids", torch.as_tensor(TIP_VERTEX_IDS, dtype=torch.long))
         self.register_buffer(
             "landmark_index", torch.as_tensor(OPENPOSE_FROM_MANO16_TIPS, dtype=torch.long)
@@ -143,9 +149,10 @@ class ManoLayer(nn.Module):
         # Skinning transform of joint j: x -> R_j x + (p_j - R_j J_j), blended per vertex.
         trans = j_posed - (rot_global @ j_rest.unsqueeze(-1)).squeeze(-1)
         rigid = torch.cat([rot_global.reshape(batch, 16, 9), trans], -1)  # (B, 16, 12)
-        blended = torch.matmul(self.weights, rigid)  # (B, 778, 12)
-        r = blended[..., :9].reshape(batch, -1, 3, 3)
-        verts = (r @ v.unsqueeze(-1)).squeeze(-1) + blended[..., 9:]
+        verts = torch.cat(
+            [self._skin(rigid[s : s + _SKIN_CHUNK], v[s : s + _SKIN_CHUNK])
+             for s in range(0, batch, _SKIN_CHUNK)]
+        )  # fmt: skip
 
         if transl is not None:
             verts = verts + transl[:, None]
@@ -153,24 +160,33 @@ class ManoLayer(nn.Module):
         landmarks = torch.cat([j_posed, verts[:, self.tip_ids]], 1)[:, self.landmark_index]
         return ManoOutput(vertices=verts, joints=j_posed, landmarks=landmarks, rotations=rot_global)
 
+    def _skin(self, rigid: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+        """Blend the 3x4 joint transforms per vertex and apply them: (b, 16, 12), (b, 778, 3)."""
+        blended = torch.matmul(self.weights, rigid)  # (b, 778, 12)
+        r = blended[..., :9].reshape(*v.shape, 3)
+        return torch.einsum("bvij,bvj->bvi", r, v) + blended[..., 9:]
+
     def _forward_kinematics(
         self, rot_local: torch.Tensor, j_rest: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        """Global rotations (B, 16, 3, 3) and positions (B, 16, 3), one tree level at a time."""
-        rots = [rot_local[:, 0]] + [None] * 15  # type: ignore[list-item]
-        pos = [j_rest[:, 0]] + [None] * 15  # type: ignore[list-item]
-        parents = self.parents.tolist()
+        """Global rotations (B, 16, 3, 3) and positions (B, 16, 3), one tree level at a time.
+
+        The levels are ordered so that level k+1's parents are level k, element by element.
+        """
+        rot = rot_local[:, :1]
+        pos = j_rest[:, :1]
+        rots, poss = [rot], [pos]
+        prev = [0] * 5
         for level in _TREE_LEVELS:
             idx = list(level)
-            par = [parents[j] for j in idx]
-            r_par = torch.stack([rots[p] for p in par], 1)  # (B, 5, 3, 3)
-            p_par = torch.stack([pos[p] for p in par], 1)
-            bone = (j_rest[:, idx] - j_rest[:, par]).unsqueeze(-1)
-            r_new = r_par @ rot_local[:, idx]
-            p_new = (r_par @ bone).squeeze(-1) + p_par
-            for k, j in enumerate(idx):
-                rots[j], pos[j] = r_new[:, k], p_new[:, k]
-        return torch.stack(rots, 1), torch.stack(pos, 1)
+            bone = (j_rest[:, idx] - j_rest[:, prev]).unsqueeze(-1)
+            pos = (rot @ bone).squeeze(-1) + pos
+            rot = rot @ rot_local[:, idx]
+            rots.append(rot)
+            poss.append(pos)
+            prev = idx
+        order = self.level_order
+        return torch.cat(rots, 1)[:, order], torch.cat(poss, 1)[:, order]
 
     def _check(self, betas, global_orient, finger_pose, transl, batch: int) -> None:  # noqa: ANN001
         if betas.ndim != 2 or betas.shape[1] != 10:

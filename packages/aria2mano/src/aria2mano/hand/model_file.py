@@ -100,12 +100,19 @@ def _evaluate(obj: Any, key: str) -> Any:
 class _ManoUnpickler(pickle.Unpickler):
     """Unpickler that maps chumpy classes to stand-ins and allows only data-like globals."""
 
-    _ALLOWED_MODULES = ("numpy", "scipy.sparse", "copy_reg", "copyreg", "__builtin__", "builtins")
+    _NUMPY_NAMES = {"_reconstruct", "ndarray", "dtype", "scalar", "matrix"}
+    _ALLOWED_GLOBALS = {
+        ("copy_reg", "_reconstructor"), ("copyreg", "_reconstructor"), ("_codecs", "encode"),
+        ("__builtin__", "object"), ("builtins", "object"), ("__builtin__", "set"),
+        ("builtins", "set"), ("builtins", "frozenset"), ("builtins", "bytearray"),
+    }  # fmt: skip
 
     def find_class(self, module: str, name: str) -> Any:
         if module.startswith("chumpy"):
             return _stand_in(name)
-        if module.startswith(self._ALLOWED_MODULES):
+        numpy_data = module.split(".")[0] == "numpy" and name in self._NUMPY_NAMES
+        sparse = module.startswith("scipy.sparse") and name.endswith(("_matrix", "_array"))
+        if numpy_data or sparse or (module, name) in self._ALLOWED_GLOBALS:
             return super().find_class(module, name)
         raise pickle.UnpicklingError(f"global {module}.{name} is not allowed in a MANO model file")
 
@@ -177,6 +184,7 @@ def load_mano_file(
             raise InputError(f"{path}: {key} has shape {arr.shape}, expected {shape}")
         return arr
 
+    v_template = get("v_template", (NUM_VERTS, 3))
     shapedirs = _shapedirs(data, path)
     kintree = get("kintree_table", (2, NUM_JOINTS), np.int64)
     parents = kintree[0].copy()
@@ -189,7 +197,7 @@ def load_mano_file(
         source=source,
         path=path,
         sha256=hashlib.sha256(raw).hexdigest(),
-        v_template=get("v_template", (NUM_VERTS, 3)),
+        v_template=v_template,
         shapedirs=shapedirs,
         posedirs=get("posedirs", (NUM_VERTS, 3, 135)),
         J_regressor=get("J_regressor", (NUM_JOINTS, NUM_VERTS)),

@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
+from aria2mano.io.atomic import atomic_path  # noqa: E402
+
 # OpenPose-21 bones, for drawing the skeleton.
 _BONES = [(0, 1), (1, 2), (2, 3), (3, 4)] + [
     (a, b) for f in range(4) for a, b in [(0, 5 + 4 * f), (5 + 4 * f, 6 + 4 * f),
@@ -38,6 +40,8 @@ def draw_hands(
     fig = plt.figure(figsize=(4.2 * len(panels), 4.8), dpi=110)
     light = np.array([0.3, -0.6, 0.75])
     light /= np.linalg.norm(light)
+    # One scale for all panels so the poses compare at a glance.
+    half = max((_display_frame(v).max(0) - _display_frame(v).min(0)).max() for _, v, _, _ in panels) / 2
     for k, (title, verts, faces, landmarks) in enumerate(panels):
         ax = fig.add_subplot(1, len(panels), k + 1, projection="3d")
         v, lm = _display_frame(verts), _display_frame(landmarks)
@@ -51,8 +55,7 @@ def draw_hands(
             c = "k" if bone < 0 else _FINGER_COLOURS[bone // 4]
             ax.plot(*np.stack([lm[a], lm[b]]).T, color=c, lw=2.0)
         ax.scatter(*lm.T, color="k", s=10, depthshade=False)
-        centre = v.mean(0)
-        half = (v.max(0) - v.min(0)).max() / 2
+        centre = (v.max(0) + v.min(0)) / 2
         for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
             setter(c - half, c + half)
         ax.set_box_aspect((1, 1, 1))
@@ -60,8 +63,6 @@ def draw_hands(
         ax.set_title(title)
         ax.set_axis_off()
     fig.tight_layout()
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
     plt.close(fig)
-    tmp.replace(path)

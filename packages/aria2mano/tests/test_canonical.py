@@ -1,0 +1,64 @@
+"""The canonical-hand file: contents, palm frame, round trip, integrity checks."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aria2mano.errors import InputError
+from aria2mano.hand.canonical import load_canonical_hand, make_canonical_hand, save_canonical_hand
+from aria2mano.hand.model_file import ManoModel
+
+
+def test_round_trip(right: ManoModel, tmp_path: Path) -> None:
+    beta = np.linspace(-1, 1, 10)
+    hand = make_canonical_hand(right, beta)
+    path = save_canonical_hand(hand, tmp_path / "hand.npz")
+    back = load_canonical_hand(path)
+    assert back.header == hand.header
+    assert back.header["source"] == "surrogate" and back.header["betas"] == beta.tolist()
+    for k, v in hand.arrays.items():
+        np.testing.assert_array_equal(back.arrays[k], v)
+    assert "posedirs" not in back.arrays  # the surrogate's pose blend shapes are zero
+    np.testing.assert_allclose(back.arrays["rest_vertices"], right.v_template + right.shapedirs @ beta)
+    assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_palm_frame(request: pytest.FixtureRequest, side: str) -> None:
+    model: ManoModel = request.getfixturevalue(side)
+    a = make_canonical_hand(model, np.zeros(10)).arrays
+    axes, j = a["palm_axes"], a["rest_joints"]
+    np.testing.assert_allclose(axes.T @ axes, np.eye(3), atol=1e-12)
+    assert np.linalg.det(axes) == pytest.approx(1.0)
+    x, y, z = axes.T
+    assert z @ (j[4] - j[0]) > 0.09  # toward the fingers
+    assert x[1] < -0.9  # out of the palm (-y)
+    thumb_side = (j[13] - a["palm_origin"]) @ y
+    assert thumb_side > 0 if side == "right" else thumb_side < 0
+
+
+def test_rejects_tampering_and_versions(right: ManoModel, tmp_path: Path) -> None:
+    hand = make_canonical_hand(right, np.zeros(10))
+    path = save_canonical_hand(hand, tmp_path / "hand.npz")
+    arrays = dict(np.load(path))
+    arrays["rest_joints"] = arrays["rest_joints"] + 1e-3
+    np.savez(tmp_path / "tampered.npz", **arrays)
+    with pytest.raises(InputError, match="checksum mismatch"):
+        load_canonical_hand(tmp_path / "tampered.npz")
+    header = json.loads(str(arrays["header"])) | {"version": 99}
+    arrays = dict(np.load(path)) | {"header": np.array(json.dumps(header))}
+    np.savez(tmp_path / "future.npz", **arrays)
+    with pytest.raises(InputError, match="version 99"):
+        load_canonical_hand(tmp_path / "future.npz")
+    with pytest.raises(InputError, match="not a readable"):
+        load_canonical_hand(tmp_path / "missing.npz")
+
+
+@pytest.mark.parametrize("beta,match", [(np.zeros(9), "expected 10"), (np.full(10, np.nan), "NaN")])
+def test_bad_beta(right: ManoModel, beta: np.ndarray, match: str) -> None:
+    with pytest.raises(InputError, match=match):
+        make_canonical_hand(right, beta)
