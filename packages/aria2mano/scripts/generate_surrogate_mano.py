@@ -6,15 +6,16 @@ around a designed adult skeleton), meshed with marching cubes, cut open at the w
 from part labels blended along the kinematic chain; the joint regressor reproduces the designed
 joints exactly from nearby vertices; the 10 shape components are named displacement fields.
 
-Run from the repository root (needs scikit-image, pymeshlab, trimesh, scipy):
+Run from the repository root with the pinned extra (``pip install -e packages/aria2mano[generate]``):
 
-    python packages/aria2mano/scripts/generate_surrogate_mano.py
+    python packages/aria2mano/scripts/generate_surrogate_mano.py [--out DIR]
 
 Writes packages/aria2mano/src/aria2mano/data/SURROGATE_MANO_{RIGHT,LEFT}.pkl.
 """
 
 from __future__ import annotations
 
+import argparse
 import pickle
 from dataclasses import dataclass
 from pathlib import Path
@@ -124,12 +125,17 @@ def part_fields(p: np.ndarray, chains: dict[str, np.ndarray]) -> dict[str, np.nd
         palm = f if palm is None else smooth_min(palm, f, 0.012)
     pad = ellipsoid(p, np.array([0.040, -0.004, -0.010]), np.array([0.036, 0.011, 0.024]))
     palm = smooth_min(palm, pad, 0.008)
-    stub = flat_cone(WRIST + [-0.006, 0.0, -0.002], WRIST + [0.045, 0.0, -0.002], 0.0270, 0.0260)
+    stub = flat_cone(
+        WRIST + np.array([-0.006, 0.0, -0.002]), WRIST + np.array([0.045, 0.0, -0.002]), 0.0270, 0.0260
+    )
     fields["0"] = smooth_min(palm, stub, 0.012)
     # Thenar eminence moves with the thumb CMC.
     thumb = chains["thumb"]
-    fields["13_thenar"] = ellipsoid(p, 0.55 * thumb[0] + 0.45 * thumb[1] + [0.004, -0.004, -0.008],
-                                    np.array([0.024, 0.013, 0.017]))
+    fields["13_thenar"] = ellipsoid(
+        p,
+        0.55 * thumb[0] + 0.45 * thumb[1] + np.array([0.004, -0.004, -0.008]),
+        np.array([0.024, 0.013, 0.017]),
+    )
     for d in DIGITS:
         pts = chains[d.name]
         for k in range(3):
@@ -214,7 +220,7 @@ def _order_loop(edges: np.ndarray) -> np.ndarray:
     start = min(nbrs)
     loop, prev, cur = [start], -1, start
     while True:
-        nxt = [n for n in nbrs[cur] if n != prev][0]
+        nxt = next(n for n in nbrs[cur] if n != prev)
         if nxt == start:
             break
         loop.append(nxt)
@@ -227,6 +233,7 @@ def _order_loop(edges: np.ndarray) -> np.ndarray:
 def _bridge(verts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Triangulate the band between two closed loops by always advancing the shorter diagonal."""
     pa, pb = verts[a], verts[b]
+
     # Orient both loops the same way around the x axis and align their starts.
     def angle(p: np.ndarray) -> np.ndarray:
         c = p.mean(0)
@@ -242,8 +249,7 @@ def _bridge(verts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         ai, an = a[i % len(a)], a[(i + 1) % len(a)]
         bj, bn = b[j % len(b)], b[(j + 1) % len(b)]
         advance_a = j >= len(b) or (
-            i < len(a)
-            and np.linalg.norm(verts[an] - verts[bj]) < np.linalg.norm(verts[ai] - verts[bn])
+            i < len(a) and np.linalg.norm(verts[an] - verts[bj]) < np.linalg.norm(verts[ai] - verts[bn])
         )
         if advance_a:
             faces.append([ai, an, bj])
@@ -257,8 +263,14 @@ def _bridge(verts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def decimate_exact(mesh: trimesh.Trimesh, faces: int) -> trimesh.Trimesh:
     ms = meshlab(mesh)
     ms.meshing_decimation_quadric_edge_collapse(
-        targetfacenum=faces, preserveboundary=True, boundaryweight=10.0, preservenormal=True,
-        preservetopology=True, optimalplacement=True, planarquadric=True, qualitythr=0.5,
+        targetfacenum=faces,
+        preserveboundary=True,
+        boundaryweight=10.0,
+        preservenormal=True,
+        preservetopology=True,
+        optimalplacement=True,
+        planarquadric=True,
+        qualitythr=0.5,
     )
     out = from_meshlab(ms)
     if len(out.faces) != faces:
@@ -282,9 +294,7 @@ def build_mesh(chains: dict[str, np.ndarray]) -> trimesh.Trimesh:
 # --- vertex order, skinning, regressor, shape space ------------------------------------------------
 
 
-def order_vertices(
-    mesh: trimesh.Trimesh, chains: dict[str, np.ndarray]
-) -> tuple[np.ndarray, np.ndarray]:
+def order_vertices(mesh: trimesh.Trimesh, chains: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Sort vertices along -x (wrist first), then move the tip vertices to MANO's ids."""
     v = mesh.vertices
     order = np.lexsort((v[:, 2], v[:, 1], -v[:, 0]))
@@ -382,8 +392,9 @@ def joint_regressor(verts: np.ndarray, joints: np.ndarray, weights: np.ndarray) 
 def _inside_hull(points: np.ndarray, p: np.ndarray) -> bool:
     """Whether p is a convex combination of the points (a feasibility LP)."""
     a_eq = np.vstack([points.T, np.ones(len(points))])
-    res = scipy.optimize.linprog(np.zeros(len(points)), A_eq=a_eq, b_eq=np.append(p, 1.0),
-                                 bounds=(0, None), method="highs")
+    res = scipy.optimize.linprog(
+        np.zeros(len(points)), A_eq=a_eq, b_eq=np.append(p, 1.0), bounds=(0, None), method="highs"
+    )
     return res.status == 0
 
 
@@ -406,7 +417,7 @@ def shape_directions(
     ex, ey, ez = np.eye(3)
     mid_z = chains["middle"][0][2]
 
-    def per_bone(fn) -> np.ndarray:  # noqa: ANN001
+    def per_bone(fn) -> np.ndarray:
         disp = np.zeros((n, 3))
         for j in range(16):
             disp += weights[:, j : j + 1] * fn(j)
@@ -422,14 +433,23 @@ def shape_directions(
         return scale * ((verts - base) @ axis)[:, None] * axis
 
     out[:, :, 0] = 0.05 * (verts - WRIST)
-    out[:, :, 1] = per_bone(lambda j: 0.06 * np.outer(
-        (verts[:, 2] if j == 0 else np.full(n, chains[digit_of[j].name][0][2])) - mid_z, ez))
+    out[:, :, 1] = per_bone(
+        lambda j: (
+            0.06
+            * np.outer((verts[:, 2] if j == 0 else np.full(n, chains[digit_of[j].name][0][2])) - mid_z, ez)
+        )
+    )
     fingers = ("index", "middle", "ring", "pinky")
     out[:, :, 2] = per_bone(lambda j: along(j, 0.05, fingers))
     out[:, :, 3] = 0.07 * np.outer(verts[:, 1] - 0.002, ey)
-    out[:, :, 4] = per_bone(lambda j: 0.05 * np.outer(
-        (verts[:, 0] if j == 0 else np.full(n, chains[digit_of[j].name][0][0])) - WRIST[0], ex))
-    out[:, :, 5] = per_bone(lambda j: 0.07 * (verts - chains["thumb"][0]) if j in (13, 14, 15) else np.zeros((n, 3)))
+    out[:, :, 4] = per_bone(
+        lambda j: (
+            0.05
+            * np.outer((verts[:, 0] if j == 0 else np.full(n, chains[digit_of[j].name][0][0])) - WRIST[0], ex)
+        )
+    )
+    thumb_base = chains["thumb"][0]
+    out[:, :, 5] = per_bone(lambda j: 0.07 * (verts - thumb_base) if j in (13, 14, 15) else np.zeros((n, 3)))
 
     def radial(j: int) -> np.ndarray:
         if j == 0:
@@ -498,7 +518,7 @@ def right_hand() -> dict:
         "weights": weights,
         "J_regressor": scipy.sparse.csc_matrix(reg),
         "J": reg @ verts,
-        "kintree_table": np.array([[2**32 - 1] + list(MANO_PARENTS[1:]), list(range(16))], np.int64),
+        "kintree_table": np.array([[2**32 - 1, *MANO_PARENTS[1:]], list(range(16))], np.int64),
         "shapedirs": shapedirs,
         "posedirs": np.zeros((N_VERTS, 3, 135)),
         "hands_components": comps,
@@ -525,15 +545,20 @@ def mirror(right: dict) -> dict:
     return left
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="Generate the open surrogate MANO hand pickles.")
+    parser.add_argument("--out", type=Path, default=OUT_DIR, help=f"output folder (default {OUT_DIR})")
+    out_dir = parser.parse_args(argv).out
     right = right_hand()
-    OUT_DIR.mkdir(parents=True, exist_ok=True)
+    out_dir.mkdir(parents=True, exist_ok=True)
     for side, data in (("RIGHT", right), ("LEFT", mirror(right))):
-        path = OUT_DIR / f"SURROGATE_MANO_{side}.pkl"
+        path = out_dir / f"SURROGATE_MANO_{side}.pkl"
         path.write_bytes(pickle.dumps(data, protocol=4))
         v = data["v_template"]
-        print(f"{path.name}: {len(v)} vertices, {len(data['f'])} faces, "
-              f"wrist->middle tip {np.linalg.norm(v[443] - data['J'][0]) * 100:.1f} cm")
+        print(
+            f"{path.name}: {len(v)} vertices, {len(data['f'])} faces, "
+            f"wrist->middle tip {np.linalg.norm(v[443] - data['J'][0]) * 100:.1f} cm"
+        )
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -68,7 +69,7 @@ def test_grows_with_hyperextension(frames_right: torch.Tensor) -> None:
         euler[:12, 2] = angle  # every finger joint bent backwards
         values.append(loss_of(euler, frames_right).item())
     assert values[0] == 0.0
-    assert all(b > a for a, b in zip(values, values[1:], strict=False))
+    assert all(b > a for a, b in itertools.pairwise(values))
     # Linear hinge: 12 joints x |angle| / 15 joints.
     assert math.isclose(values[-1], 12 * 1.2 / 15, rel_tol=1e-9)
 

@@ -108,7 +108,7 @@ def test_gradients(right: ManoModel) -> None:
     layer = ManoLayer(right, dtype=torch.float64)
     betas, orient, pose, transl = (x.requires_grad_() for x in random_inputs(2, torch.float64, seed=9))
 
-    def f(b, o, p, t):  # noqa: ANN001, ANN202
+    def f(b, o, p, t):
         return layer(b, o, p, t).landmarks
 
     assert torch.autograd.gradcheck(f, (betas, orient, pose, transl), eps=1e-6, atol=1e-5)

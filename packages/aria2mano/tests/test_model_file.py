@@ -100,7 +100,7 @@ def test_mano_dir_and_env(right: ManoModel, tmp_path: Path, monkeypatch: pytest.
     monkeypatch.setenv("MANO_DIR", os.fspath(tmp_path))
     model = load_mano("right")
     assert model.source == "mano" and model.path == tmp_path / "MANO_RIGHT.pkl"
-    with pytest.raises(InputError, match="missing MANO_LEFT.pkl"):
+    with pytest.raises(InputError, match=r"missing MANO_LEFT\.pkl"):
         load_mano("left")
 
 
@@ -111,11 +111,16 @@ def test_mano_dir_and_env(right: ManoModel, tmp_path: Path, monkeypatch: pytest.
         (lambda d: d.mkdir(), "missing MANO_RIGHT.pkl"),
         (lambda d: (d.mkdir(), (d / "MANO_RIGHT.pkl").write_bytes(b"not a pickle")), "not a MANO model"),
         (lambda d: (d.mkdir(), (d / "MANO_RIGHT.pkl").write_bytes(pickle.dumps([1, 2]))), "expected a dict"),
-        (lambda d: (d.mkdir(), (d / "MANO_RIGHT.pkl").write_bytes(pickle.dumps({"v_template": np.zeros((5, 3))}))),
-         "v_template has shape"),
+        (
+            lambda d: (
+                d.mkdir(),
+                (d / "MANO_RIGHT.pkl").write_bytes(pickle.dumps({"v_template": np.zeros(3)})),
+            ),
+            "v_template has shape",
+        ),
     ],
 )
-def test_bad_mano_dir(tmp_path: Path, setup, match: str) -> None:  # noqa: ANN001
+def test_bad_mano_dir(tmp_path: Path, setup, match: str) -> None:
     folder = tmp_path / "mano"
     setup(folder)
     with pytest.raises(InputError, match=match):
@@ -124,7 +129,7 @@ def test_bad_mano_dir(tmp_path: Path, setup, match: str) -> None:  # noqa: ANN00
 
 def test_rejects_code_in_pickle(tmp_path: Path) -> None:
     class Evil:
-        def __reduce__(self):  # noqa: ANN204
+        def __reduce__(self):
             return (os.system, ("echo pwned",))
 
     path = tmp_path / "MANO_RIGHT.pkl"

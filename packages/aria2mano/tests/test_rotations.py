@@ -74,8 +74,9 @@ def test_6d_axis_angle_chain_round_trip() -> None:
 
 def test_euler_xyz_round_trip() -> None:
     g = torch.Generator().manual_seed(3)
-    e = (torch.rand(500, 3, generator=g, dtype=torch.float64) - 0.5) * torch.tensor([6.0, 3.0, 6.0],
-                                                                                    dtype=torch.float64)
+    e = (torch.rand(500, 3, generator=g, dtype=torch.float64) - 0.5) * torch.tensor(
+        [6.0, 3.0, 6.0], dtype=torch.float64
+    )
     assert (euler_xyz_from_matrix(matrix_from_euler_xyz(e)) - e).abs().max() < 1e-9
 
 

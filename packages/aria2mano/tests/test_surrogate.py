@@ -109,3 +109,22 @@ def test_left_mirrors_right(right: ManoModel, left: ManoModel) -> None:
     np.testing.assert_allclose(left.rest_joints(), right.rest_joints() * flip)
     np.testing.assert_array_equal(left.faces, right.faces[:, ::-1])
     np.testing.assert_allclose(left.weights, right.weights)
+
+
+@pytest.mark.slow
+def test_generator_reproduces_committed_pickles(tmp_path) -> None:  # noqa: ANN001
+    pytest.importorskip("pymeshlab")
+    pytest.importorskip("skimage")
+    import runpy
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "generate_surrogate_mano.py"
+    runpy.run_path(str(script), run_name="generator")["main"](["--out", str(tmp_path)])
+    for side in ("right", "left"):
+        fresh = pickle.loads((tmp_path / f"SURROGATE_MANO_{side.upper()}.pkl").read_bytes())
+        committed = pickle.loads(surrogate_path(side).read_bytes())
+        assert fresh.keys() == committed.keys()
+        for key, value in committed.items():
+            if isinstance(value, np.ndarray):
+                np.testing.assert_allclose(fresh[key], value, rtol=0, atol=1e-12, err_msg=key)
+        assert (fresh["J_regressor"] != committed["J_regressor"]).nnz == 0

@@ -44,9 +44,7 @@ def matrix_to_quaternion(m: torch.Tensor) -> torch.Tensor:
     """
     m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
     # Four candidate |4q_i^2| values; the largest gives a well-conditioned division.
-    sq = torch.stack(
-        [1 + m00 + m11 + m22, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22], -1
-    )
+    sq = torch.stack([1 + m00 + m11 + m22, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22], -1)
     r = sq.clamp_min(1e-12).sqrt()  # 2|q_i|
     d21, d12 = m[..., 2, 1], m[..., 1, 2]
     d02, d20 = m[..., 0, 2], m[..., 2, 0]

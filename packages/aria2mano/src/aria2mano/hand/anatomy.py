@@ -85,8 +85,6 @@ def anatomy_penalty(euler: torch.Tensor) -> torch.Tensor:
     return over.sum(-1)
 
 
-def anatomy_loss(
-    finger_rotations: torch.Tensor, frames: torch.Tensor, side: str = "right"
-) -> torch.Tensor:
+def anatomy_loss(finger_rotations: torch.Tensor, frames: torch.Tensor, side: str = "right") -> torch.Tensor:
     """Mean hinge penalty over batch and joints (a scalar, radians)."""
     return anatomy_penalty(joint_euler_angles(finger_rotations, frames, side)).mean()

@@ -118,9 +118,8 @@ def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
 
 def save_canonical_hand(hand: CanonicalHand, path: str | os.PathLike[str]) -> Path:
     path = Path(path)
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as f:
-            np.savez(f, header=np.array(json.dumps(hand.header)), **hand.arrays)
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, header=np.array(json.dumps(hand.header)), **hand.arrays)
     return path
 
 

@@ -60,9 +60,7 @@ MANO16_TIPS_FROM_ARIA: tuple[int, ...] = (
 
 # For Aria landmark a < 20: OPENPOSE21 row OPENPOSE_FROM_ARIA[a]. Aria 20 (palm centre) has
 # no partner; OpenPose 1 (thumb CMC) is never observed by Aria.
-OPENPOSE_FROM_ARIA: tuple[int, ...] = tuple(
-    OPENPOSE_FROM_MANO16_TIPS.index(m) for m in MANO16_TIPS_FROM_ARIA
-)
+OPENPOSE_FROM_ARIA: tuple[int, ...] = tuple(OPENPOSE_FROM_MANO16_TIPS.index(m) for m in MANO16_TIPS_FROM_ARIA)
 
 FINGERS: tuple[str, ...] = ("thumb", "index", "middle", "ring", "pinky")
 # MANO joint ids of each finger, proximal to distal.

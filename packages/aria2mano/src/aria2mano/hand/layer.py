@@ -99,9 +99,7 @@ class ManoLayer(nn.Module):
         levels = [0] + [j for level in _TREE_LEVELS for j in level]
         self.register_buffer("level_order", torch.as_tensor(np.argsort(levels), dtype=torch.long))
         self.register_buffer("tip_ids", torch.as_tensor(TIP_VERTEX_IDS, dtype=torch.long))
-        self.register_buffer(
-            "landmark_index", torch.as_tensor(OPENPOSE_FROM_MANO16_TIPS, dtype=torch.long)
-        )
+        self.register_buffer("landmark_index", torch.as_tensor(OPENPOSE_FROM_MANO16_TIPS, dtype=torch.long))
 
     def forward(
         self,
@@ -188,7 +186,7 @@ class ManoLayer(nn.Module):
         order = self.level_order
         return torch.cat(rots, 1)[:, order], torch.cat(poss, 1)[:, order]
 
-    def _check(self, betas, global_orient, finger_pose, transl, batch: int) -> None:  # noqa: ANN001
+    def _check(self, betas, global_orient, finger_pose, transl, batch: int) -> None:
         if betas.ndim != 2 or betas.shape[1] != 10:
             raise InputError(f"betas: shape {tuple(betas.shape)}, expected (B, 10)")
         if transl is not None and tuple(transl.shape) != (batch, 3):

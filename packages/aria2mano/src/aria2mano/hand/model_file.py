@@ -143,9 +143,7 @@ def resolve_model_path(side: Side, mano_dir: str | os.PathLike[str] | None) -> P
     return path
 
 
-def load_mano(
-    side: Side = "right", mano_dir: str | os.PathLike[str] | None = None
-) -> ManoModel:
+def load_mano(side: Side = "right", mano_dir: str | os.PathLike[str] | None = None) -> ManoModel:
     """Load the official model from ``mano_dir`` / ``$MANO_DIR`` if given, else the surrogate."""
     if side not in OFFICIAL_FILES:
         raise InputError(f"side: expected 'right' or 'left', got {side!r}")

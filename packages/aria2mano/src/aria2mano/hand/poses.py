@@ -27,7 +27,7 @@ def _euler_table(per_joint: dict[int, tuple[float, float, float]]) -> torch.Tens
     return table
 
 
-def _fingers(mcp: float, pip: float, dip: float, joints=(1, 4, 7, 10)) -> dict:  # noqa: ANN001
+def _fingers(mcp: float, pip: float, dip: float, joints=(1, 4, 7, 10)) -> dict:
     out = {}
     for j in joints:
         out[j], out[j + 1], out[j + 2] = (0, 0, mcp), (0, 0, pip), (0, 0, dip)

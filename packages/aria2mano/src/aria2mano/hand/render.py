@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from aria2mano.io.atomic import atomic_path  # noqa: E402
+from aria2mano.io.atomic import atomic_path
 
 # OpenPose-21 bones, for drawing the skeleton.
 _BONES = [(0, 1), (1, 2), (2, 3), (3, 4)] + [

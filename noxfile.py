@@ -1,0 +1,81 @@
+"""Sessions for the HUG toolkit monorepo.
+
+nox -s tests       every package's tests plus the cross-package tests in tests/
+nox -s aria2mano   one package's tests (also aria2mesh, hug)
+nox -s lint        ruff check and format check
+nox -s bench       benchmarks (results in out/benchmarks/, summarised in docs/benchmarks.md)
+nox -s demo        the main job on shipped defaults: export the canonical hand, draw it
+"""
+
+from __future__ import annotations
+
+import nox
+
+# The CPU wheel on these machines; an unpinned torch would pull a multi-GB CUDA build.
+TORCH = "torch==2.13.0"
+PACKAGES = ("aria2mano", "aria2mesh", "hug")
+EXTRAS = {"aria2mano": "test,generate", "aria2mesh": "test", "hug": "test"}
+
+nox.options.sessions = ["lint", "tests"]
+nox.options.reuse_existing_virtualenvs = True
+
+
+def _editable(package: str) -> list[str]:
+    return ["-e", f"packages/{package}[{EXTRAS[package]}]"]
+
+
+def install_packages(session: nox.Session, *packages: str) -> None:
+    session.install(TORCH)
+    args: list[str] = []
+    for package in packages:
+        args += _editable(package)
+    session.install(*args)
+
+
+@nox.session
+def tests(session: nox.Session) -> None:
+    """All package tests and the cross-package tests, slow ones included."""
+    install_packages(session, *PACKAGES)
+    paths = [f"packages/{p}/tests" for p in PACKAGES] + ["tests"]
+    session.run("pytest", *paths, *session.posargs, env={"MUJOCO_GL": "egl"})
+
+
+def _package_session(package: str) -> None:
+    @nox.session(name=package)
+    def run(session: nox.Session) -> None:
+        install_packages(session, package)
+        session.run("pytest", f"packages/{package}/tests", *session.posargs)
+
+    run.__doc__ = f"The {package} package's own tests."
+
+
+for _package in PACKAGES:
+    _package_session(_package)
+
+
+@nox.session
+def lint(session: nox.Session) -> None:
+    """ruff: lint rules and formatting."""
+    session.install("ruff==0.17.7")
+    session.run("ruff", "check", ".")
+    session.run("ruff", "format", "--check", ".")
+
+
+@nox.session
+def bench(session: nox.Session) -> None:
+    """Benchmarks; each prints a table and writes out/benchmarks/<name>.{json,md}."""
+    install_packages(session, *PACKAGES)
+    session.run("python", "packages/aria2mano/benchmarks/bench_mano_layer.py", *session.posargs)
+
+
+@nox.session
+def demo(session: nox.Session) -> None:
+    """Export the canonical hand from the shipped surrogate and draw it in three poses."""
+    install_packages(session, "aria2mano", "hug")
+    session.run("aria2mano", "hand", "export", "-o", "out/demo/hand.npz")
+    session.run("hug", "hand-info", "out/demo/hand.npz")
+    session.run(
+        "aria2mano", "hand", "show", "--pose", "flat", "--pose", "fist", "--pose", "pinch",
+        "-o", "out/demo/hand.png",
+    )  # fmt: skip
+    session.log("open out/demo/hand.png")

@@ -1,0 +1,52 @@
+"""The three packages meet only through files and CLIs: none imports another."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("aria2mano", "aria2mesh", "hug")
+
+
+def imported_top_level_names(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(), filename=str(path))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module.split(".")[0])
+        elif isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "import_module":
+            if node.args and isinstance(node.args[0], ast.Constant):
+                names.add(str(node.args[0].value).split(".")[0])
+    return names
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_no_cross_package_imports(package: str) -> None:
+    files = sorted((ROOT / "packages" / package).rglob("*.py"))
+    assert files, f"no sources found for {package}"
+    others = set(PACKAGES) - {package}
+    offenders = {
+        str(f.relative_to(ROOT)): sorted(imported_top_level_names(f) & others)
+        for f in files
+        if imported_top_level_names(f) & others
+    }
+    assert not offenders, f"{package} imports another package: {offenders}"
+
+
+def test_detector_catches_an_import(tmp_path: Path) -> None:
+    src = tmp_path / "x.py"
+    src.write_text("import os\nfrom hug.io import canonical_hand\nimport aria2mesh.cli as c\n")
+    assert imported_top_level_names(src) >= {"hug", "aria2mesh"}
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_package_has_its_own_metadata(package: str) -> None:
+    base = ROOT / "packages" / package
+    for name in ("pyproject.toml", "README.md", "CHANGELOG.md"):
+        assert (base / name).is_file(), f"{package} lacks {name}"
+    assert (base / "src" / package / "cli.py").is_file()
