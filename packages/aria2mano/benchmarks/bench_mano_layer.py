@@ -30,7 +30,7 @@ from aria2mano.hand.model_file import load_mano, surrogate_path
 BATCHES = (1, 64, 1024)
 
 
-def time_call(fn, budget_s: float) -> float:  # noqa: ANN001
+def time_call(fn, budget_s: float) -> float:
     """Seconds per call, from as many calls as fit in the budget (at least 3)."""
     fn()
     calls, start = 0, time.perf_counter()
@@ -62,14 +62,16 @@ def main() -> None:
             betas, orient = torch.randn(batch, 10), torch.randn(batch, 3)
             pose, transl = 0.5 * torch.randn(batch, 45), 0.1 * torch.randn(batch, 3)
 
-            def run_smplx() -> torch.Tensor:
-                o = ref(betas=betas, global_orient=orient, hand_pose=pose, transl=transl)
-                return torch.cat([o.joints, o.vertices[:, tips]], 1)[:, order]
+            inputs = (betas, orient, pose, transl)
+
+            def run_smplx(b=betas, o=orient, p=pose, t=transl) -> torch.Tensor:
+                out = ref(betas=b, global_orient=o, hand_pose=p, transl=t)
+                return torch.cat([out.joints, out.vertices[:, tips]], 1)[:, order]
 
             fns = {
                 "smplx": run_smplx,
-                "aria2mano": lambda: ours(betas, orient, pose, transl).landmarks,
-                "aria2mano (pose blend shapes on)": lambda: ours_posedirs(betas, orient, pose, transl).landmarks,
+                "aria2mano": lambda x=inputs: ours(*x).landmarks,
+                "aria2mano (pose blend shapes on)": lambda x=inputs: ours_posedirs(*x).landmarks,
             }
             assert (fns["smplx"]() - fns["aria2mano"]()).abs().max() < 1e-5
             samples: dict[str, list[float]] = {k: [] for k in fns}
@@ -79,13 +81,18 @@ def main() -> None:
             base = statistics.median(samples["smplx"])
             for name, values in samples.items():
                 rate = statistics.median(values)
-                rows.append({"batch": batch, "impl": name, "hands_per_s": rate, "ratio_vs_smplx": rate / base})
+                rows.append(
+                    {"batch": batch, "impl": name, "hands_per_s": rate, "ratio_vs_smplx": rate / base}
+                )
 
     machine = f"{platform.machine()}, {torch.get_num_threads()} torch threads, torch {torch.__version__}"
     lines = [
         "| batch | implementation | hands/s (median) | × smplx |",
         "|---:|---|---:|---:|",
-        *[f"| {r['batch']} | {r['impl']} | {r['hands_per_s']:,.0f} | {r['ratio_vs_smplx']:.2f} |" for r in rows],
+        *[
+            f"| {r['batch']} | {r['impl']} | {r['hands_per_s']:,.0f} | {r['ratio_vs_smplx']:.2f} |"
+            for r in rows
+        ],
     ]
     table = "\n".join(lines)
     print(f"MANO forward, float32, no grad — {machine}\n\n{table}")

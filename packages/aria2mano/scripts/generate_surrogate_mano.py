@@ -280,8 +280,12 @@ def decimate_exact(mesh: trimesh.Trimesh, faces: int) -> trimesh.Trimesh:
 
 def build_mesh(chains: dict[str, np.ndarray]) -> trimesh.Trimesh:
     closed = closed_surface(chains)
+    # A first decimation evens out marching-cube triangles. (pymeshlab's isotropic remeshing
+    # would be nicer but its output depends on memory layout, so it is not reproducible.)
     ms = meshlab(closed)
-    ms.meshing_isotropic_explicit_remeshing(targetlen=pymeshlab.PureValue(0.0025), iterations=6)
+    ms.meshing_decimation_quadric_edge_collapse(
+        targetfacenum=12000, preservetopology=True, optimalplacement=True, planarquadric=True, qualitythr=0.5
+    )
     fine = from_meshlab(ms)
     opened = open_wrist(fine, x_cut=WRIST[0] + 0.010, band=0.003)
     mesh = decimate_exact(opened, N_FACES)

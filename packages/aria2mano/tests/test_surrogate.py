@@ -50,8 +50,10 @@ def test_proportions_and_tips(right: ManoModel) -> None:
     assert 0.18 <= length <= 0.19
     for tip_id, finger in zip(TIP_VERTEX_IDS, ("thumb", "index", "middle", "ring", "pinky"), strict=True):
         last = FINGER_JOINTS[finger][2]
-        axis = j[last] - j[FINGER_JOINTS[finger][1]]
+        axis = v[tip_id] - j[last]
         axis /= np.linalg.norm(axis)
+        bone = j[last] - j[FINGER_JOINTS[finger][1]]
+        assert axis @ bone / np.linalg.norm(bone) > 0.9  # the tip continues the finger
         near = right.weights.argmax(1) == last
         # The tip vertex is the most distal point of its finger's last bone.
         assert ((v[near] - j[last]) @ axis).max() <= (v[tip_id] - j[last]) @ axis + 1e-9
@@ -112,7 +114,7 @@ def test_left_mirrors_right(right: ManoModel, left: ManoModel) -> None:
 
 
 @pytest.mark.slow
-def test_generator_reproduces_committed_pickles(tmp_path) -> None:  # noqa: ANN001
+def test_generator_reproduces_committed_pickles(tmp_path) -> None:
     pytest.importorskip("pymeshlab")
     pytest.importorskip("skimage")
     import runpy
