@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -15,8 +18,19 @@ class CliError(click.ClickException):
 
     exit_code = 2
 
-    def show(self, file=None) -> None:
+    def show(self, file=None) -> None:  # noqa: ANN001
         click.echo(f"error: {self.format_message()}", err=True, file=file)
+
+
+def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except InputError as exc:
+            raise CliError(str(exc)) from None
+
+    return wrapper
 
 
 @click.group(
@@ -28,8 +42,62 @@ def main() -> None:
     """Object scans and meshes -> simulation assets, the MANO simulation hand and HUG-Bench.
 
     \b
+    objects   make scene directories: a procedural object library, or import existing objects
+    build     scene directories -> watertight, decomposed MJCF/URDF assets and scene.xml
     hand      the simulation hand built from a canonical-hand file (hand.npz)
     """
+
+
+@main.group()
+def objects() -> None:
+    """Make scene directories that 'aria2mesh build' consumes."""
+
+
+@objects.command("synth")
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the scenes.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--per-cell", type=click.IntRange(1), default=2, show_default=True,
+              help="Objects per category x size cell (5 x 3 cells).")  # fmt: skip
+@click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
+@reports_input_errors
+def objects_synth(output: Path, seed: int, per_cell: int, per_scene: int) -> None:
+    """A procedural library of everyday-like objects in 5 categories x 3 sizes."""
+    from aria2mesh.objects.synth import library
+    from aria2mesh.objects.write import write_scenes
+
+    objs = library(per_cell, seed)
+    rows = [(o.name, o.category, o.size, o.mass_g, o.mesh) for o in objs]
+    dirs = write_scenes(rows, output, per_scene)
+    click.echo(f"wrote {len(objs)} objects in {len(dirs)} scene directories under {output}")
+
+
+@main.command("build")
+@click.argument("scene_dirs", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), default=Path("assets"), show_default=True)
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True, help="Processes.")
+@click.option("--shard", default=None, metavar="i/n", help="Build only objects with index % n == i.")
+@click.option("--no-sim-check", is_flag=True, help="Skip the drop-on-table check in MuJoCo.")
+@reports_input_errors
+def build(
+    scene_dirs: tuple[Path, ...], output: Path, workers: int, shard: str | None, no_sim_check: bool
+) -> None:
+    """Build assets for every object of the given scene directories (or folders of them).
+
+    Objects that fail report why and do not stop the others; unchanged objects are skipped.
+    Exit code 1 when any object failed.
+    """
+    from aria2mesh.assets.build import BuildParams
+    from aria2mesh.assets.runner import build_scenes, find_scene_dirs, parse_shard
+
+    params = BuildParams(sim_check=not no_sim_check)
+    results = build_scenes(find_scene_dirs(list(scene_dirs)), output, params, workers, parse_shard(shard))
+    failed = [(s, m) for s, ms in results.items() for m in ms if "error" in m]
+    done = sum(len(ms) for ms in results.values()) - len(failed)
+    for _, m in failed:
+        click.echo(f"error: {m['error']}", err=True)
+    click.echo(f"built {done} objects into {output}" + (f", {len(failed)} failed" if failed else ""))
+    if failed:
+        raise SystemExit(1)
 
 
 @main.group()
@@ -39,11 +107,9 @@ def hand() -> None:
 
 @hand.command("info")
 @click.argument("hand_file", type=click.Path(path_type=Path))
+@reports_input_errors
 def hand_info(hand_file: Path) -> None:
     """Check a canonical-hand file (format, version, shapes, checksum) and describe it."""
     from aria2mesh.io.canonical_hand import describe, load_canonical_hand
 
-    try:
-        click.echo(describe(load_canonical_hand(hand_file)))
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    click.echo(describe(load_canonical_hand(hand_file)))

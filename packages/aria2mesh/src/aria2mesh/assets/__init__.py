@@ -1,0 +1,1 @@
+"""Simulation assets: per-object MJCF/URDF packages and tabletop scenes."""

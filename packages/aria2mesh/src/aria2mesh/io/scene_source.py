@@ -1,0 +1,141 @@
+"""The scene directory that ``aria2mesh build`` consumes (format ``hug.scene_source`` v1).
+
+``SCENE_DIR/scene.json`` lists the objects of one tabletop scene; each object comes either from a
+mesh file (any format trimesh reads) or from the scene's RGB-D views (TSDF reconstruction of the
+pixels labelled with its ``mask_id``). Paths are relative to the scene directory.
+See docs/formats.md for the full schema.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from aria2mesh.errors import InputError
+
+FORMAT, VERSION = "hug.scene_source", 1
+CATEGORIES = ("cylindrical", "spheroidal", "prismatic", "appendaged", "amorphous")
+SIZES = ("small", "medium", "large")
+
+
+@dataclass(frozen=True)
+class ViewSpec:
+    """One RGB-D view: depth PNG (uint16, ``depth_scale`` metres per unit, 0 = invalid), an
+    object-id mask PNG, OpenCV intrinsics K and the camera pose T_world_camera."""
+
+    rgb: Path | None
+    depth: Path
+    mask: Path
+    K: np.ndarray
+    T_world_camera: np.ndarray
+    depth_scale: float = 0.001
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    name: str
+    category: str
+    size: str
+    mass_kg: float
+    mesh: Path | None = None
+    scale: float = 1.0
+    T_source: np.ndarray = field(default_factory=lambda: np.eye(4))  # source mesh -> world
+    mask_id: int | None = None
+    xy: tuple[float, float] | None = None
+    repair: bool = False
+
+
+@dataclass(frozen=True)
+class SceneSource:
+    path: Path
+    name: str
+    objects: list[ObjectSpec]
+    views: list[ViewSpec]
+    gravity: np.ndarray | None
+
+
+def _matrix(value: object, shape: tuple[int, int], where: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != shape or not np.isfinite(arr).all():
+        raise InputError(f"{where}: expected a finite {shape[0]}x{shape[1]} matrix")
+    return arr
+
+
+def read_scene_source(scene_dir: Path) -> SceneSource:
+    """Parse and validate ``scene.json``; errors name the file and the field."""
+    path = scene_dir / "scene.json"
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: not found (expected a {FORMAT} scene description)") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: invalid JSON ({exc})") from None
+    if data.get("format") != FORMAT or data.get("version") != VERSION:
+        raise InputError(f"{path}: expected format {FORMAT} version {VERSION}, got "
+                         f"{data.get('format')!r} version {data.get('version')!r}")  # fmt: skip
+    views = []
+    for i, v in enumerate(data.get("views", [])):
+        where = f"{path}: views[{i}]"
+        try:
+            views.append(ViewSpec(
+                rgb=scene_dir / v["rgb"] if v.get("rgb") else None,
+                depth=scene_dir / v["depth"], mask=scene_dir / v["mask"],
+                K=_matrix(v["K"], (3, 3), f"{where}.K"),
+                T_world_camera=_matrix(v["T_world_camera"], (4, 4), f"{where}.T_world_camera"),
+                depth_scale=float(v.get("depth_scale", 0.001)),
+            ))  # fmt: skip
+        except KeyError as exc:
+            raise InputError(f"{where}: missing field {exc}") from None
+    objects, names = [], set()
+    for i, o in enumerate(data.get("objects", [])):
+        where = f"{path}: objects[{i}]"
+        name = o.get("name")
+        if not isinstance(name, str) or not name or "/" in name or name in names:
+            raise InputError(f"{where}.name: expected a unique non-empty name without '/', got {name!r}")
+        names.add(name)
+        if o.get("category") not in CATEGORIES:
+            raise InputError(
+                f"{where}.category: expected one of {', '.join(CATEGORIES)}, got {o.get('category')!r}"
+            )
+        if o.get("size") not in SIZES:
+            raise InputError(f"{where}.size: expected one of {', '.join(SIZES)}, got {o.get('size')!r}")
+        mass = o.get("mass_g")
+        if not isinstance(mass, int | float) or not mass > 0:
+            raise InputError(f"{where}.mass_g: expected a positive mass in grams, got {mass!r}")
+        has_mesh, has_views = "mesh" in o, "mask_id" in o
+        if has_mesh == has_views and not (has_mesh and views):
+            raise InputError(f"{where}: give either 'mesh' or 'mask_id' (reconstruct from the views)")
+        if has_views and not views:
+            raise InputError(f"{where}.mask_id: the scene has no views to reconstruct from")
+        objects.append(ObjectSpec(
+            name=name, category=o["category"], size=o["size"], mass_kg=float(mass) / 1000.0,
+            mesh=scene_dir / o["mesh"] if has_mesh else None,
+            scale=float(o.get("scale", 1.0)),
+            T_source=_matrix(o.get("T_world_object", np.eye(4)), (4, 4), f"{where}.T_world_object"),
+            mask_id=int(o["mask_id"]) if has_views else None,
+            xy=tuple(o["xy"]) if "xy" in o else None,
+            repair=bool(o.get("repair", False)),
+        ))  # fmt: skip
+    if not objects:
+        raise InputError(f"{path}: no objects listed")
+    gravity = np.asarray(data["gravity"], float) if "gravity" in data else None
+    return SceneSource(scene_dir, str(data.get("name", scene_dir.name)), objects, views, gravity)
+
+
+def write_scene_source(scene_dir: Path, name: str, objects: list[dict], views: list[dict] | None = None,
+                       gravity: list[float] | None = None) -> Path:  # fmt: skip
+    """Write ``scene.json`` (objects and views as the JSON dicts of the schema)."""
+    from aria2mesh.io.atomic import atomic_path
+
+    doc: dict = {"format": FORMAT, "version": VERSION, "name": name, "objects": objects}
+    if views:
+        doc["views"] = views
+    if gravity is not None:
+        doc["gravity"] = gravity
+    path = scene_dir / "scene.json"
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(doc, indent=2))
+    return path

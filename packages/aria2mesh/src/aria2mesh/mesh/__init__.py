@@ -1,0 +1,1 @@
+"""Mesh processing: loading and cleaning, watertightness, alignment, decomposition, TSDF."""

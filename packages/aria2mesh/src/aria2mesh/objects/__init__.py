@@ -1,0 +1,1 @@
+"""Object sources: the procedural library and importers of existing object sets."""
