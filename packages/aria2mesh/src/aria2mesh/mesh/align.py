@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
+from scipy.spatial import ConvexHull, QhullError
 
 from aria2mesh.errors import InputError
 
@@ -30,23 +31,47 @@ def gravity_alignment(gravity: np.ndarray) -> np.ndarray:
     return t
 
 
-def resting_pose(mesh: trimesh.Trimesh, min_probability: float = 0.05) -> np.ndarray:
+def tipping_angle(hull_vertices: np.ndarray, com: np.ndarray) -> float:
+    """Radians a body must tilt before its centre of mass leaves the support polygon, when its
+    convex hull rests on its lowest points (0 when it is supported by less than an area)."""
+    bottom = hull_vertices[:, 2].min()
+    support = hull_vertices[hull_vertices[:, 2] < bottom + 1e-5][:, :2]
+    if len(support) < 3:
+        return 0.0
+    try:
+        polygon = support[ConvexHull(support).vertices]  # counter-clockwise
+    except QhullError:  # collinear support: an edge, not an area
+        return 0.0
+    edges = np.roll(polygon, -1, axis=0) - polygon
+    normals = np.stack([edges[:, 1], -edges[:, 0]], 1) / np.linalg.norm(edges, axis=1, keepdims=True)
+    margin = float(np.min(((polygon - com[:2]) * normals).sum(1)))  # > 0 inside
+    return float(np.arctan2(max(margin, 0.0), max(float(com[2] - bottom), 1e-9)))
+
+
+def resting_pose(mesh: trimesh.Trimesh, min_tipping_deg: float = 8.0) -> np.ndarray:
     """4x4 transform putting the mesh in a stable pose on z = 0, as close to upright as possible.
 
-    Among the stable poses of the convex hull (trimesh's quasi-static analysis), take the one
-    needing the least rotation from the current orientation; an object that already stands
-    stably stays as it is. The result is centred on the centre of mass in x and y.
+    An object that already stands with a tipping angle of at least ``min_tipping_deg`` stays as it
+    is. Otherwise the candidates are the stable poses of trimesh's quasi-static analysis: the one
+    needing the least rotation among those stable enough, or else the most stable one. The result
+    is centred on the centre of mass in x and y, with the lowest point on z = 0.
     """
-    transforms, probs = trimesh.poses.compute_stable_poses(mesh.convex_hull, n_samples=1, threshold=0.0)
-    candidates = [t for t, p in zip(transforms, probs, strict=True) if p >= min_probability] or [
-        transforms[0]
-    ]
-    angles = [np.arccos(np.clip((np.trace(t[:3, :3]) - 1) / 2, -1, 1)) for t in candidates]
-    best = candidates[int(np.argmin(angles))].copy()
-    posed = mesh.copy()
-    posed.apply_transform(best)
-    com = posed.center_mass
-    best[:3, 3] -= [com[0], com[1], posed.bounds[0][2]]
+    hull = np.asarray(mesh.convex_hull.vertices)
+    com = np.asarray(mesh.center_mass)
+    threshold = np.deg2rad(min_tipping_deg)
+    best = np.eye(4)
+    if tipping_angle(hull, com) < threshold:
+        transforms, _ = trimesh.poses.compute_stable_poses(mesh, n_samples=1, threshold=0.0)
+        rated = []
+        for t in transforms:
+            angle = tipping_angle(hull @ t[:3, :3].T + t[:3, 3], t[:3, :3] @ com + t[:3, 3])
+            rotation = np.arccos(np.clip((np.trace(t[:3, :3]) - 1) / 2, -1, 1))
+            rated.append((t, angle, rotation))
+        stable = [r for r in rated if r[1] >= threshold]
+        best = (min(stable, key=lambda r: r[2]) if stable else max(rated, key=lambda r: r[1]))[0].copy()
+    moved_hull = hull @ best[:3, :3].T + best[:3, 3]
+    moved_com = best[:3, :3] @ com + best[:3, 3]
+    best[:3, 3] -= [moved_com[0], moved_com[1], moved_hull[:, 2].min()]
     return best
 
 

@@ -187,7 +187,10 @@ def blob(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]
         q[:, 2] -= q[:, 2].min()
         return q
 
-    return m3d.Manifold.sphere(1.0, SEGMENTS).warp_batch(deform), "blob", rng.uniform(300, 900)
+    shape = m3d.Manifold.sphere(1.0, SEGMENTS).warp_batch(deform)
+    # A flattened underside, as soft or moulded objects have where they rest.
+    cut = shape.bounding_box()[2] + 0.15 * (shape.bounding_box()[5] - shape.bounding_box()[2])
+    return shape.trim_by_plane([0, 0, 1], cut), "blob", rng.uniform(300, 900)
 
 
 def toy(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
