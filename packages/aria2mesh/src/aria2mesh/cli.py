@@ -71,6 +71,25 @@ def objects_synth(output: Path, seed: int, per_cell: int, per_scene: int) -> Non
     click.echo(f"wrote {len(objs)} objects in {len(dirs)} scene directories under {output}")
 
 
+@objects.command("import")
+@click.argument("source")
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the scenes.")
+@click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
+@reports_input_errors
+def objects_import(source: str, output: Path, per_scene: int) -> None:
+    """Turn existing MJCF/URDF/mesh objects into scene directories.
+
+    SOURCE is a folder of object folders, one object folder or mesh file, or the name of an
+    installed Python package holding objects (e.g. envpool_assets_mujoco_large). Meshes are
+    referenced in place, not copied.
+    """
+    from aria2mesh.objects.importer import import_objects, resolve_source, write_import_scenes
+
+    objs = import_objects(resolve_source(source), output)
+    dirs = write_import_scenes(objs, output, per_scene)
+    click.echo(f"found {len(objs)} objects; wrote {len(dirs)} scene directories under {output}")
+
+
 @main.command("build")
 @click.argument("scene_dirs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=Path("assets"), show_default=True)
