@@ -38,10 +38,18 @@ def alpha_wrap(mesh: trimesh.Trimesh, params: WrapParams) -> trimesh.Trimesh:
     return trimesh.Trimesh(m.vertex_matrix(), m.face_matrix(), process=True)
 
 
+def check_not_flat(mesh: trimesh.Trimesh, name: str, min_thickness_m: float = 2e-4) -> None:
+    """A mesh thinner than ``min_thickness_m`` in some direction encloses no volume."""
+    thickness = float(mesh.extents.min()) if len(mesh.vertices) else 0.0
+    if thickness < min_thickness_m:
+        raise InputError(f"{name}: zero volume (the mesh is flat: {thickness * 1e3:.3f} mm thick)")
+
+
 def make_watertight(
     mesh: trimesh.Trimesh, name: str, params: WrapParams, force_wrap: bool = False
 ) -> tuple[trimesh.Trimesh, str]:
     """A closed, outward-oriented mesh and how it was obtained ("input" or "alpha_wrap")."""
+    check_not_flat(mesh, name)
     if not force_wrap:
         candidate = mesh.copy()
         candidate.fix_normals()

@@ -1,0 +1,171 @@
+"""Building assets: files, physics checks, caching, sharding and per-object failures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+import trimesh
+from click.testing import CliRunner
+
+from aria2mesh.assets.build import BuildParams
+from aria2mesh.assets.runner import build_scenes, parse_shard
+from aria2mesh.cli import main
+from aria2mesh.errors import InputError
+from aria2mesh.io.scene_source import write_scene_source
+from aria2mesh.objects.synth import make_object
+
+
+def synth_scene(root: Path, picks: list[tuple[str, str, int]], extra: list[dict] | None = None) -> Path:
+    scene = root / "scene"
+    (scene / "meshes").mkdir(parents=True)
+    entries = []
+    for category, size, index in picks:
+        o = make_object(category, size, index, seed=0)
+        o.mesh.export(scene / "meshes" / f"{o.name}.obj")
+        entries.append({"name": o.name, "category": category, "size": size, "mass_g": o.mass_g,
+                        "mesh": f"meshes/{o.name}.obj"})  # fmt: skip
+    write_scene_source(scene, "scene", entries + (extra or []))
+    return scene
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    root = tmp_path_factory.mktemp("build")
+    scene = synth_scene(
+        root, [("prismatic", "small", 0), ("cylindrical", "medium", 0), ("appendaged", "medium", 0)]
+    )
+    results = build_scenes([scene], root / "out", BuildParams(), workers=1, progress=False)
+    return root / "out" / "scene", results
+
+
+def test_assets_are_complete_and_valid(built: tuple[Path, dict]) -> None:
+    out, results = built
+    assert all("error" not in m for m in results["scene"])
+    for meta in results["scene"]:
+        folder = out / "objects" / meta["name"]
+        on_disk = json.loads((folder / "meta.json").read_text())
+        assert on_disk["format"] == "hug.object_asset" and on_disk["watertight"]
+        visual = trimesh.load(folder / "visual.obj", force="mesh")
+        assert visual.is_watertight
+        assert abs(visual.volume - meta["volume_m3"]) / meta["volume_m3"] < 1e-6
+        assert abs(meta["volume_m3"] / meta["input_volume_m3"] - 1) < 0.05
+        for part in meta["files"]:
+            if part.startswith("collision/"):
+                hull = trimesh.load(folder / part, force="mesh")
+                assert hull.is_convex and hull.volume > 0
+        model = mujoco.MjModel.from_xml_path(str(folder / "object.xml"))
+        assert model.nbody == 2 and abs(model.body_mass[1] - meta["mass_kg"]) < 1e-9
+        urdf = mujoco.MjModel.from_xml_path(str(folder / "object.urdf"))  # MuJoCo parses URDF too
+        assert urdf.ngeom >= 1 + meta["parts"] - 1
+        assert meta["settle"]["ok"] and meta["settle"]["drift_after_1s_m"] < 1e-3
+
+
+def test_mass_properties_match_uniform_density(built: tuple[Path, dict]) -> None:
+    _, results = built
+    box = next(m for m in results["scene"] if m["name"].startswith(("box", "bar", "slab")))
+    x, y, z = box["extents_m"]
+    m = box["mass_kg"]
+    expected = np.diag([m * (y * y + z * z), m * (x * x + z * z), m * (x * x + y * y)]) / 12
+    np.testing.assert_allclose(np.array(box["inertia_kgm2"]), expected, rtol=1e-6, atol=1e-12)
+    assert box["com_m"][2] == pytest.approx(z / 2, abs=1e-9)
+
+
+def test_scene_files(built: tuple[Path, dict]) -> None:
+    out, _ = built
+    doc = json.loads((out / "scene.json").read_text())
+    assert doc["format"] == "hug.scene" and len(doc["objects"]) == 3 and doc["table"]["top_z_m"] == 0.0
+    model = mujoco.MjModel.from_xml_path(str(out / "scene.xml"))
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, 500)
+    assert np.isfinite(data.qpos).all()
+    heights = data.xpos[1:, 2]
+    assert (np.abs(heights) < 5e-3).all()  # every object rests on the table top
+
+
+def test_cached_rebuild_is_skipped(built: tuple[Path, dict]) -> None:
+    out, _ = built
+    scene = out.parents[1] / "scene"
+    again = build_scenes([scene], out.parent, BuildParams(), progress=False)
+    assert all(m["cached"] for m in again["scene"])
+
+
+def test_forced_alpha_wrap_keeps_volume(tmp_path: Path) -> None:
+    scene = synth_scene(tmp_path, [("cylindrical", "small", 0)])
+    doc = json.loads((scene / "scene.json").read_text())
+    doc["objects"][0]["repair"] = True
+    (scene / "scene.json").write_text(json.dumps(doc))
+    meta = build_scenes([scene], tmp_path / "out", BuildParams(sim_check=False), progress=False)["scene"][0]
+    assert meta["watertight_method"] == "alpha_wrap"
+    source = trimesh.load(scene / doc["objects"][0]["mesh"], force="mesh")
+    assert abs(meta["volume_m3"] / source.volume - 1) < 0.05
+
+
+def test_bad_objects_fail_alone(tmp_path: Path) -> None:
+    scene_dir = tmp_path / "scene"
+    (scene_dir / "meshes").mkdir(parents=True)
+    (scene_dir / "meshes" / "garbage.stl").write_bytes(b"solid x\nthis is not stl\n")
+    (scene_dir / "meshes" / "empty.obj").write_text("# nothing\n")
+    trimesh.creation.box([0.1, 0.1, 0.0]).export(scene_dir / "meshes" / "flat.obj")
+    nm = trimesh.creation.box([0.05, 0.05, 0.05])
+    nonmanifold = trimesh.Trimesh(np.vstack([nm.vertices, [[0.0, 0.0, 0.1]]]),
+                                  np.vstack([nm.faces, [[nm.faces[0][0], nm.faces[0][1], 8]]]), process=False)  # fmt: skip
+    nonmanifold.export(scene_dir / "meshes" / "nonmanifold.obj")
+    objects = synth_scene(tmp_path / "good", [("prismatic", "small", 0)])
+    good = json.loads((objects / "scene.json").read_text())["objects"][0]
+    good["mesh"] = str((objects / good["mesh"]).resolve())
+    bad = [
+        {"name": "missing", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/nope.obj"},
+        {"name": "garbage", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/garbage.stl"},
+        {"name": "empty", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/empty.obj"},
+        {"name": "flat", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/flat.obj"},
+        {"name": "nonmanifold", "category": "prismatic", "size": "small", "mass_g": 50,
+         "mesh": "meshes/nonmanifold.obj"},
+    ]  # fmt: skip
+    write_scene_source(scene_dir, "scene", [good, *bad])
+    results = build_scenes([scene_dir], tmp_path / "out", BuildParams(), progress=False)["scene"]
+    by_name = {m["name"]: m for m in results}
+    assert "error" not in by_name[good["name"]]
+    assert "mesh file not found" in by_name["missing"]["error"]
+    assert "garbage.stl" in by_name["garbage"]["error"]
+    assert "empty" in by_name["empty"]["error"]
+    assert "zero volume" in by_name["flat"]["error"]
+    assert "non-manifold" in by_name["nonmanifold"]["error"]
+    objects_dir = tmp_path / "out" / "scene" / "objects"
+    assert sorted(p.name for p in objects_dir.iterdir()) == [good["name"]]  # nothing half-written
+    doc = json.loads((tmp_path / "out" / "scene" / "scene.json").read_text())
+    assert len(doc["objects"]) == 1 and len(doc["failed"]) == 5
+
+
+@pytest.mark.parametrize(
+    "patch,match",
+    [
+        ({"mass_g": None}, "mass_g: expected a positive mass"),
+        ({"category": "weird"}, "category: expected one of"),
+        ({"mesh": None}, "give either 'mesh' or 'mask_id'"),
+    ],
+)
+def test_scene_file_errors_name_the_field(tmp_path: Path, patch: dict, match: str) -> None:
+    scene = synth_scene(tmp_path, [("prismatic", "small", 0)])
+    doc = json.loads((scene / "scene.json").read_text())
+    doc["objects"][0] = {k: v for k, v in (doc["objects"][0] | patch).items() if v is not None}
+    (scene / "scene.json").write_text(json.dumps(doc))
+    result = CliRunner().invoke(main, ["build", str(scene), "-o", str(tmp_path / "out")])
+    assert result.exit_code == 2 and match in result.output and result.output.startswith("error: ")
+
+
+def test_shards_partition_the_objects(tmp_path: Path) -> None:
+    scene = synth_scene(
+        tmp_path, [("prismatic", "small", 0), ("prismatic", "small", 1), ("spheroidal", "small", 0)]
+    )
+    params = BuildParams(sim_check=False)
+    names = []
+    for i in range(2):
+        res = build_scenes([scene], tmp_path / f"out{i}", params, shard=(i, 2), progress=False)["scene"]
+        names.append({m["name"] for m in res})
+    assert names[0].isdisjoint(names[1]) and len(names[0] | names[1]) == 3
+    with pytest.raises(InputError):
+        parse_shard("2/2")
