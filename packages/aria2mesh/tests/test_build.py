@@ -26,8 +26,15 @@ def synth_scene(root: Path, picks: list[tuple[str, str, int]], extra: list[dict]
     for category, size, index in picks:
         o = make_object(category, size, index, seed=0)
         o.mesh.export(scene / "meshes" / f"{o.name}.obj")
-        entries.append({"name": o.name, "category": category, "size": size, "mass_g": o.mass_g,
-                        "mesh": f"meshes/{o.name}.obj"})  # fmt: skip
+        entries.append(
+            {
+                "name": o.name,
+                "category": category,
+                "size": size,
+                "mass_g": o.mass_g,
+                "mesh": f"meshes/{o.name}.obj",
+            }
+        )
     write_scene_source(scene, "scene", entries + (extra or []))
     return scene
 
@@ -111,20 +118,40 @@ def test_bad_objects_fail_alone(tmp_path: Path) -> None:
     (scene_dir / "meshes" / "empty.obj").write_text("# nothing\n")
     trimesh.creation.box([0.1, 0.1, 0.0]).export(scene_dir / "meshes" / "flat.obj")
     nm = trimesh.creation.box([0.05, 0.05, 0.05])
-    nonmanifold = trimesh.Trimesh(np.vstack([nm.vertices, [[0.0, 0.0, 0.1]]]),
-                                  np.vstack([nm.faces, [[nm.faces[0][0], nm.faces[0][1], 8]]]), process=False)  # fmt: skip
+    nonmanifold = trimesh.Trimesh(
+        np.vstack([nm.vertices, [[0.0, 0.0, 0.1]]]),
+        np.vstack([nm.faces, [[nm.faces[0][0], nm.faces[0][1], 8]]]),
+        process=False,
+    )
     nonmanifold.export(scene_dir / "meshes" / "nonmanifold.obj")
     objects = synth_scene(tmp_path / "good", [("prismatic", "small", 0)])
     good = json.loads((objects / "scene.json").read_text())["objects"][0]
     good["mesh"] = str((objects / good["mesh"]).resolve())
     bad = [
-        {"name": "missing", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/nope.obj"},
-        {"name": "garbage", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/garbage.stl"},
+        {
+            "name": "missing",
+            "category": "prismatic",
+            "size": "small",
+            "mass_g": 50,
+            "mesh": "meshes/nope.obj",
+        },
+        {
+            "name": "garbage",
+            "category": "prismatic",
+            "size": "small",
+            "mass_g": 50,
+            "mesh": "meshes/garbage.stl",
+        },
         {"name": "empty", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/empty.obj"},
         {"name": "flat", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/flat.obj"},
-        {"name": "nonmanifold", "category": "prismatic", "size": "small", "mass_g": 50,
-         "mesh": "meshes/nonmanifold.obj"},
-    ]  # fmt: skip
+        {
+            "name": "nonmanifold",
+            "category": "prismatic",
+            "size": "small",
+            "mass_g": 50,
+            "mesh": "meshes/nonmanifold.obj",
+        },
+    ]
     write_scene_source(scene_dir, "scene", [good, *bad])
     results = build_scenes([scene_dir], tmp_path / "out", BuildParams(), progress=False)["scene"]
     by_name = {m["name"]: m for m in results}

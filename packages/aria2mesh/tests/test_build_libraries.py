@@ -45,8 +45,9 @@ def check_built(out: Path, results: dict[str, list[dict]]) -> list[dict]:
 def test_procedural_library_builds(tmp_path: Path) -> None:
     objs = library(per_cell=2, seed=0)
     dirs = write_scenes([(o.name, o.category, o.size, o.mass_g, o.mesh) for o in objs], tmp_path / "src", 5)
-    metas = check_built(tmp_path / "out", build_scenes(dirs, tmp_path / "out", BuildParams(), workers=2,
-                                                      progress=False))  # fmt: skip
+    metas = check_built(
+        tmp_path / "out", build_scenes(dirs, tmp_path / "out", BuildParams(), workers=2, progress=False)
+    )
     assert len(metas) >= 20
     assert {(m["category"], m["size"]) for m in metas} == {(c, s) for c in CATEGORIES for s in SIZES}
 
@@ -59,11 +60,28 @@ def test_envpool_objects_build(tmp_path: Path) -> None:
     root = Path(next(iter(spec.submodule_search_locations))) / OBJECT_SIM
     objs = import_objects(root, tmp_path / "work")
     assert len(objs) == 50
-    chosen = [o for o in objs if o.name in {"apple", "banana", "bowl", "camera", "coffeemug", "cubelarge",
-                                            "hammer", "flashlight", "duck", "stapler", "phone"}]  # fmt: skip
+    chosen = [
+        o
+        for o in objs
+        if o.name
+        in {
+            "apple",
+            "banana",
+            "bowl",
+            "camera",
+            "coffeemug",
+            "cubelarge",
+            "hammer",
+            "flashlight",
+            "duck",
+            "stapler",
+            "phone",
+        }
+    ]
     dirs = write_import_scenes(chosen, tmp_path / "src", per_scene=6)
-    metas = check_built(tmp_path / "out", build_scenes(dirs, tmp_path / "out", BuildParams(), workers=2,
-                                                      progress=False))  # fmt: skip
+    metas = check_built(
+        tmp_path / "out", build_scenes(dirs, tmp_path / "out", BuildParams(), workers=2, progress=False)
+    )
     assert len(metas) >= 10
     wrapped = {m["name"] for m in metas if m["watertight_method"] == "alpha_wrap"}
     assert {"bowl", "camera", "hammer", "phone", "stapler"} <= wrapped  # the open / multi-part inputs

@@ -56,8 +56,13 @@ def objects() -> None:
 @objects.command("synth")
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the scenes.")
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--per-cell", type=click.IntRange(1), default=2, show_default=True,
-              help="Objects per category x size cell (5 x 3 cells).")  # fmt: skip
+@click.option(
+    "--per-cell",
+    type=click.IntRange(1),
+    default=2,
+    show_default=True,
+    help="Objects per category x size cell (5 x 3 cells).",
+)
 @click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
 @reports_input_errors
 def objects_synth(output: Path, seed: int, per_cell: int, per_scene: int) -> None:

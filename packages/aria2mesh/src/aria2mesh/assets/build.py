@@ -78,8 +78,9 @@ def source_mesh(spec: ObjectSpec, scene: SceneSource, params: BuildParams) -> tr
     return mesh
 
 
-def build_object(spec: ObjectSpec, scene: SceneSource, out_dir: Path, params: BuildParams,
-                 cache_dir: Path | None) -> dict:  # fmt: skip
+def build_object(
+    spec: ObjectSpec, scene: SceneSource, out_dir: Path, params: BuildParams, cache_dir: Path | None
+) -> dict:
     """Build ``out_dir/<name>/`` and return its meta.json content."""
     final = out_dir / spec.name
     fingerprint = _source_fingerprint(spec, scene, params)
@@ -115,8 +116,14 @@ def build_object(spec: ObjectSpec, scene: SceneSource, out_dir: Path, params: Bu
     t0 = time.perf_counter()
     props = solid.copy()
     props.density = spec.mass_kg / volume
-    obj = RigidObject(spec.name, "visual.obj", [f"collision/part_{i:02d}.stl" for i in range(len(parts))],
-                      spec.mass_kg, np.asarray(props.center_mass), np.asarray(props.moment_inertia))  # fmt: skip
+    obj = RigidObject(
+        spec.name,
+        "visual.obj",
+        [f"collision/part_{i:02d}.stl" for i in range(len(parts))],
+        spec.mass_kg,
+        np.asarray(props.center_mass),
+        np.asarray(props.moment_inertia),
+    )
     out_dir.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}.tmp-", dir=out_dir))
     try:
@@ -134,17 +141,32 @@ def build_object(spec: ObjectSpec, scene: SceneSource, out_dir: Path, params: Bu
             timings["sim_check"] = time.perf_counter() - t0
             settle = dataclasses.asdict(result) | {"ok": result.ok}
         meta = {
-            "format": ASSET_FORMAT, "version": VERSION, "name": spec.name,
-            "category": spec.category, "size": spec.size, "mass_kg": spec.mass_kg,
-            "volume_m3": volume, "input_volume_m3": input_volume, "extents_m": solid.extents.tolist(),
-            "watertight": True, "watertight_method": method, "parts": len(parts),
-            "com_m": obj.com.tolist(), "inertia_kgm2": obj.inertia.tolist(),
+            "format": ASSET_FORMAT,
+            "version": VERSION,
+            "name": spec.name,
+            "category": spec.category,
+            "size": spec.size,
+            "mass_kg": spec.mass_kg,
+            "volume_m3": volume,
+            "input_volume_m3": input_volume,
+            "extents_m": solid.extents.tolist(),
+            "watertight": True,
+            "watertight_method": method,
+            "parts": len(parts),
+            "com_m": obj.com.tolist(),
+            "inertia_kgm2": obj.inertia.tolist(),
             "T_world_object_source": _placement(world_centre, pose).tolist(),
             "source": str(spec.mesh) if spec.mesh else f"views of {scene.path.name}, mask {spec.mask_id}",
-            "parameters": params.as_dict(), "timings_s": timings, "coacd_cached": cached,
-            "settle": settle, "fingerprint": fingerprint, "created_by": f"aria2mesh {__version__}",
-            "files": {f: sha256_file(tmp / f) for f in ["visual.obj", "object.xml", "object.urdf", *obj.part_files]},
-        }  # fmt: skip
+            "parameters": params.as_dict(),
+            "timings_s": timings,
+            "coacd_cached": cached,
+            "settle": settle,
+            "fingerprint": fingerprint,
+            "created_by": f"aria2mesh {__version__}",
+            "files": {
+                f: sha256_file(tmp / f) for f in ["visual.obj", "object.xml", "object.urdf", *obj.part_files]
+            },
+        }
         (tmp / "meta.json").write_text(json.dumps(meta, indent=2))  # written last: marks completion
         _replace_dir(tmp, final)
     finally:
@@ -176,8 +198,11 @@ def grid_positions(count: int, spacing: float = 0.25) -> list[np.ndarray]:
     """Object positions on the table (z = 0) in a centred grid."""
     cols = int(np.ceil(np.sqrt(count)))
     rows = int(np.ceil(count / cols))
-    return [np.array([(c - (cols - 1) / 2) * spacing, (r - (rows - 1) / 2) * spacing, 0.0])
-            for r in range(rows) for c in range(cols)][:count]  # fmt: skip
+    return [
+        np.array([(c - (cols - 1) / 2) * spacing, (r - (rows - 1) / 2) * spacing, 0.0])
+        for r in range(rows)
+        for c in range(cols)
+    ][:count]
 
 
 def write_scene(scene: SceneSource, out: Path, metas: list[dict]) -> None:
@@ -191,25 +216,44 @@ def write_scene(scene: SceneSource, out: Path, metas: list[dict]) -> None:
     for meta, cell in zip(built, grid, strict=True):
         spec = specs[meta["name"]]
         pos = np.array([*spec.xy, 0.0]) if spec.xy is not None else cell
-        obj = Obj(meta["name"], "visual.obj", [f"collision/part_{i:02d}.stl" for i in range(meta["parts"])],
-                  meta["mass_kg"], np.array(meta["com_m"]), np.array(meta["inertia_kgm2"]))  # fmt: skip
+        obj = Obj(
+            meta["name"],
+            "visual.obj",
+            [f"collision/part_{i:02d}.stl" for i in range(meta["parts"])],
+            meta["mass_kg"],
+            np.array(meta["com_m"]),
+            np.array(meta["inertia_kgm2"]),
+        )
         placed.append((obj, f"objects/{meta['name']}/", pos))
         pose = np.eye(4)
         pose[:3, 3] = pos
-        entries.append({"name": meta["name"], "asset": f"objects/{meta['name']}", "T_world_object": pose.tolist(),
-                        "category": meta["category"], "size": meta["size"]})  # fmt: skip
+        entries.append(
+            {
+                "name": meta["name"],
+                "asset": f"objects/{meta['name']}",
+                "T_world_object": pose.tolist(),
+                "category": meta["category"],
+                "size": meta["size"],
+            }
+        )
     with atomic_path(out / "scene.xml") as tmp:
         tmp.write_text(scene_mjcf(scene.name, placed))
-    doc = {"format": SCENE_FORMAT, "version": VERSION, "name": scene.name, "table": {
-        "size_m": [2 * v for v in (0.6, 0.4, 0.02)], "top_z_m": 0.0}, "objects": entries,
+    doc = {
+        "format": SCENE_FORMAT,
+        "version": VERSION,
+        "name": scene.name,
+        "table": {"size_m": [2 * v for v in (0.6, 0.4, 0.02)], "top_z_m": 0.0},
+        "objects": entries,
         "failed": [{"name": m["name"], "error": m["error"]} for m in metas if "error" in m],
-        "created_by": f"aria2mesh {__version__}"}  # fmt: skip
+        "created_by": f"aria2mesh {__version__}",
+    }
     with atomic_path(out / "scene.json") as tmp:
         tmp.write_text(json.dumps(doc, indent=2))
 
 
-def safe_build(spec: ObjectSpec, scene: SceneSource, out_dir: Path, params: BuildParams,
-               cache_dir: Path | None) -> dict:  # fmt: skip
+def safe_build(
+    spec: ObjectSpec, scene: SceneSource, out_dir: Path, params: BuildParams, cache_dir: Path | None
+) -> dict:
     """build_object, with input errors turned into an error record for this object only."""
     try:
         return build_object(spec, scene, out_dir, params, cache_dir)

@@ -9,7 +9,12 @@ from __future__ import annotations
 
 TIMESTEP = 0.002
 OPTION = {"timestep": str(TIMESTEP), "cone": "elliptic", "impratio": "10", "integrator": "implicitfast"}
-OBJECT_COLLISION = {"condim": "4", "friction": "0.9 0.01 0.0001", "solref": "0.004 1",
-                    "solimp": "0.95 0.99 0.001", "margin": "0.0005"}  # fmt: skip
+OBJECT_COLLISION = {
+    "condim": "4",
+    "friction": "0.9 0.01 0.0001",
+    "solref": "0.004 1",
+    "solimp": "0.95 0.99 0.001",
+    "margin": "0.0005",
+}
 TABLE_SIZE = (0.6, 0.4, 0.02)  # half extents, metres; the top is at z = 0
 TABLE = {"condim": "4", "friction": "0.9 0.01 0.0001", "solref": "0.004 1", "rgba": "0.55 0.45 0.35 1"}

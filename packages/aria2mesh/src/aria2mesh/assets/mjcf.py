@@ -40,8 +40,14 @@ def _defaults(root: ET.Element) -> None:
     ET.SubElement(col, "geom", {"group": "3", "rgba": "0.2 0.6 0.9 0.5", **contact.OBJECT_COLLISION})
 
 
-def _add_object(asset: ET.Element, parent: ET.Element, obj: RigidObject, prefix: str,
-                pos: np.ndarray, quat: np.ndarray | None = None) -> None:  # fmt: skip
+def _add_object(
+    asset: ET.Element,
+    parent: ET.Element,
+    obj: RigidObject,
+    prefix: str,
+    pos: np.ndarray,
+    quat: np.ndarray | None = None,
+) -> None:
     """Mesh assets (paths relative to the model's meshdir) and a free body."""
     ET.SubElement(asset, "mesh", {"name": f"{obj.name}_visual", "file": f"{prefix}{obj.visual_file}"})
     for i, part in enumerate(obj.part_files):
@@ -51,12 +57,23 @@ def _add_object(asset: ET.Element, parent: ET.Element, obj: RigidObject, prefix:
         attrs["quat"] = _fmt(quat)
     body = ET.SubElement(parent, "body", attrs)
     ET.SubElement(body, "freejoint", {"name": f"{obj.name}_free"})
-    ET.SubElement(body, "inertial", {"pos": _fmt(obj.com), "mass": f"{obj.mass:.9g}",
-                                     "fullinertia": _full_inertia(obj.inertia)})  # fmt: skip
+    ET.SubElement(
+        body,
+        "inertial",
+        {"pos": _fmt(obj.com), "mass": f"{obj.mass:.9g}", "fullinertia": _full_inertia(obj.inertia)},
+    )
     ET.SubElement(body, "geom", {"class": "visual", "type": "mesh", "mesh": f"{obj.name}_visual"})
     for i in range(len(obj.part_files)):
-        ET.SubElement(body, "geom", {"name": f"{obj.name}_col{i:02d}", "class": "collision", "type": "mesh",
-                                     "mesh": f"{obj.name}_part{i:02d}"})  # fmt: skip
+        ET.SubElement(
+            body,
+            "geom",
+            {
+                "name": f"{obj.name}_col{i:02d}",
+                "class": "collision",
+                "type": "mesh",
+                "mesh": f"{obj.name}_part{i:02d}",
+            },
+        )
 
 
 def _model(name: str) -> tuple[ET.Element, ET.Element, ET.Element]:
@@ -86,9 +103,18 @@ def object_urdf(obj: RigidObject) -> str:
     ET.SubElement(inertial, "origin", {"xyz": _fmt(obj.com), "rpy": "0 0 0"})
     ET.SubElement(inertial, "mass", {"value": f"{obj.mass:.9g}"})
     i = obj.inertia
-    ET.SubElement(inertial, "inertia", {k: f"{v:.9g}" for k, v in zip(
-        ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"), (i[0, 0], i[0, 1], i[0, 2], i[1, 1], i[1, 2], i[2, 2]),
-        strict=True)})  # fmt: skip
+    ET.SubElement(
+        inertial,
+        "inertia",
+        {
+            k: f"{v:.9g}"
+            for k, v in zip(
+                ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
+                (i[0, 0], i[0, 1], i[0, 2], i[1, 1], i[1, 2], i[2, 2]),
+                strict=True,
+            )
+        },
+    )
     visual = ET.SubElement(link, "visual")
     ET.SubElement(ET.SubElement(visual, "geometry"), "mesh", {"filename": obj.visual_file})
     for part in obj.part_files:
@@ -106,8 +132,17 @@ def scene_mjcf(name: str, placed: list[tuple[RigidObject, str, np.ndarray]]) -> 
     )
     hx, hy, hz = contact.TABLE_SIZE
     ET.SubElement(world, "light", {"pos": "0 0 1.5", "dir": "0 0 -1", "directional": "true"})
-    ET.SubElement(world, "geom", {"name": "table", "type": "box", "size": _fmt([hx, hy, hz]),
-                                  "pos": _fmt([0, 0, -hz]), **contact.TABLE})  # fmt: skip
+    ET.SubElement(
+        world,
+        "geom",
+        {
+            "name": "table",
+            "type": "box",
+            "size": _fmt([hx, hy, hz]),
+            "pos": _fmt([0, 0, -hz]),
+            **contact.TABLE,
+        },
+    )
     for obj, prefix, pos in placed:
         _add_object(asset, world, obj, prefix, pos)
     return _text(root)

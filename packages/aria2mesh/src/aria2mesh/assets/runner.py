@@ -40,8 +40,14 @@ def find_scene_dirs(paths: list[Path]) -> list[Path]:
     return found
 
 
-def build_scenes(scene_dirs: list[Path], out: Path, params: BuildParams, workers: int = 1,
-                 shard: tuple[int, int] = (0, 1), progress: bool = True) -> dict[str, list[dict]]:  # fmt: skip
+def build_scenes(
+    scene_dirs: list[Path],
+    out: Path,
+    params: BuildParams,
+    workers: int = 1,
+    shard: tuple[int, int] = (0, 1),
+    progress: bool = True,
+) -> dict[str, list[dict]]:
     """Build every object of the scenes in this shard; return per-scene lists of meta records.
 
     Objects are numbered across all scenes in order; shard i/n takes those with index % n == i,

@@ -27,19 +27,24 @@ def drop_on_table(object_xml: Path, height: float = 0.005, seconds: float = 2.0)
     """Load object.xml, add the table, release the object ``height`` above it and simulate."""
     spec = mujoco.MjSpec.from_file(str(object_xml))
     hx, hy, hz = contact.TABLE_SIZE
-    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, hz], pos=[0, 0, -hz],
-                            condim=4, friction=[0.9, 0.01, 0.0001])  # fmt: skip
+    spec.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[hx, hy, hz],
+        pos=[0, 0, -hz],
+        condim=4,
+        friction=[0.9, 0.01, 0.0001],
+    )
     body = spec.bodies[1]
     body.pos = [0.0, 0.0, height]
     model = spec.compile()
     data = mujoco.MjData(model)
-    steps = int(round(seconds / model.opt.timestep))
+    steps = round(seconds / model.opt.timestep)
     trace = np.empty((steps, 3))
     for k in range(steps):
         mujoco.mj_step(model, data)
         trace[k] = data.xpos[1]
     finite = bool(np.isfinite(trace).all())
-    one_s = int(round(1.0 / model.opt.timestep))
+    one_s = round(1.0 / model.opt.timestep)
     drift = float(np.linalg.norm(trace[one_s:] - trace[one_s], axis=1).max()) if finite else np.inf
     # Settled at step k if the body stays within 1 mm of its final position from k on.
     dist = np.linalg.norm(trace - trace[-1], axis=1)

@@ -74,19 +74,24 @@ def read_scene_source(scene_dir: Path) -> SceneSource:
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}: invalid JSON ({exc})") from None
     if data.get("format") != FORMAT or data.get("version") != VERSION:
-        raise InputError(f"{path}: expected format {FORMAT} version {VERSION}, got "
-                         f"{data.get('format')!r} version {data.get('version')!r}")  # fmt: skip
+        raise InputError(
+            f"{path}: expected format {FORMAT} version {VERSION}, got "
+            f"{data.get('format')!r} version {data.get('version')!r}"
+        )
     views = []
     for i, v in enumerate(data.get("views", [])):
         where = f"{path}: views[{i}]"
         try:
-            views.append(ViewSpec(
-                rgb=scene_dir / v["rgb"] if v.get("rgb") else None,
-                depth=scene_dir / v["depth"], mask=scene_dir / v["mask"],
-                K=_matrix(v["K"], (3, 3), f"{where}.K"),
-                T_world_camera=_matrix(v["T_world_camera"], (4, 4), f"{where}.T_world_camera"),
-                depth_scale=float(v.get("depth_scale", 0.001)),
-            ))  # fmt: skip
+            views.append(
+                ViewSpec(
+                    rgb=scene_dir / v["rgb"] if v.get("rgb") else None,
+                    depth=scene_dir / v["depth"],
+                    mask=scene_dir / v["mask"],
+                    K=_matrix(v["K"], (3, 3), f"{where}.K"),
+                    T_world_camera=_matrix(v["T_world_camera"], (4, 4), f"{where}.T_world_camera"),
+                    depth_scale=float(v.get("depth_scale", 0.001)),
+                )
+            )
         except KeyError as exc:
             raise InputError(f"{where}: missing field {exc}") from None
     objects, names = [], set()
@@ -110,23 +115,33 @@ def read_scene_source(scene_dir: Path) -> SceneSource:
             raise InputError(f"{where}: give either 'mesh' or 'mask_id' (reconstruct from the views)")
         if has_views and not views:
             raise InputError(f"{where}.mask_id: the scene has no views to reconstruct from")
-        objects.append(ObjectSpec(
-            name=name, category=o["category"], size=o["size"], mass_kg=float(mass) / 1000.0,
-            mesh=scene_dir / o["mesh"] if has_mesh else None,
-            scale=float(o.get("scale", 1.0)),
-            T_source=_matrix(o.get("T_world_object", np.eye(4)), (4, 4), f"{where}.T_world_object"),
-            mask_id=int(o["mask_id"]) if has_views else None,
-            xy=tuple(o["xy"]) if "xy" in o else None,
-            repair=bool(o.get("repair", False)),
-        ))  # fmt: skip
+        objects.append(
+            ObjectSpec(
+                name=name,
+                category=o["category"],
+                size=o["size"],
+                mass_kg=float(mass) / 1000.0,
+                mesh=scene_dir / o["mesh"] if has_mesh else None,
+                scale=float(o.get("scale", 1.0)),
+                T_source=_matrix(o.get("T_world_object", np.eye(4)), (4, 4), f"{where}.T_world_object"),
+                mask_id=int(o["mask_id"]) if has_views else None,
+                xy=tuple(o["xy"]) if "xy" in o else None,
+                repair=bool(o.get("repair", False)),
+            )
+        )
     if not objects:
         raise InputError(f"{path}: no objects listed")
     gravity = np.asarray(data["gravity"], float) if "gravity" in data else None
     return SceneSource(scene_dir, str(data.get("name", scene_dir.name)), objects, views, gravity)
 
 
-def write_scene_source(scene_dir: Path, name: str, objects: list[dict], views: list[dict] | None = None,
-                       gravity: list[float] | None = None) -> Path:  # fmt: skip
+def write_scene_source(
+    scene_dir: Path,
+    name: str,
+    objects: list[dict],
+    views: list[dict] | None = None,
+    gravity: list[float] | None = None,
+) -> Path:
     """Write ``scene.json`` (objects and views as the JSON dicts of the schema)."""
     from aria2mesh.io.atomic import atomic_path
 

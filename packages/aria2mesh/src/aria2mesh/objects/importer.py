@@ -32,14 +32,50 @@ _COLLISION_NAME = re.compile(r"(contact|collision|_col\b|^col_|hull)", re.IGNORE
 
 # Everyday object names -> category (shape class used by the benchmark's tables).
 CATEGORY_BY_NAME = {
-    "cylindrical": ("cylinder", "can", "bottle", "waterbottle", "flashlight", "toothpaste", "flute", "cup",
-                    "glass", "candle", "marker", "pen"),
+    "cylindrical": (
+        "cylinder",
+        "can",
+        "bottle",
+        "waterbottle",
+        "flashlight",
+        "toothpaste",
+        "flute",
+        "cup",
+        "glass",
+        "candle",
+        "marker",
+        "pen",
+    ),
     "spheroidal": ("sphere", "ball", "apple", "orange", "lightbulb", "fruit", "lemon", "egg"),
-    "prismatic": ("cube", "box", "phone", "stapler", "alarmclock", "book", "pyramid", "stamp", "camera",
-                  "mouse", "bar"),
-    "appendaged": ("mug", "coffeemug", "teapot", "hammer", "knife", "scissors", "toothbrush", "wineglass",
-                   "binoculars", "pan", "brush", "eyeglasses", "headphones"),
-}  # fmt: skip
+    "prismatic": (
+        "cube",
+        "box",
+        "phone",
+        "stapler",
+        "alarmclock",
+        "book",
+        "pyramid",
+        "stamp",
+        "camera",
+        "mouse",
+        "bar",
+    ),
+    "appendaged": (
+        "mug",
+        "coffeemug",
+        "teapot",
+        "hammer",
+        "knife",
+        "scissors",
+        "toothbrush",
+        "wineglass",
+        "binoculars",
+        "pan",
+        "brush",
+        "eyeglasses",
+        "headphones",
+    ),
+}
 
 
 @dataclass(frozen=True)
@@ -134,8 +170,16 @@ def import_objects(root: Path, work_dir: Path) -> list[ImportedObject]:
             float(mesh.volume) if mesh.is_watertight and mesh.volume > 0 else 0.8 * mesh.convex_hull.volume
         )
         mass_g = float(np.clip(DENSITY_KG_M3 * volume * 1000.0, 20.0, 1500.0))
-        objects.append(ImportedObject(name, category_for(name), size_bin(float(mesh.extents.max())),
-                                      round(mass_g, 1), path.resolve(), repair=len(parts) > 1))  # fmt: skip
+        objects.append(
+            ImportedObject(
+                name,
+                category_for(name),
+                size_bin(float(mesh.extents.max())),
+                round(mass_g, 1),
+                path.resolve(),
+                repair=len(parts) > 1,
+            )
+        )
     if not objects:
         raise InputError(f"{root}: no objects found (expected MJCF/URDF folders or mesh files)")
     return objects
@@ -145,9 +189,17 @@ def write_import_scenes(objects: list[ImportedObject], out: Path, per_scene: int
     dirs = []
     for start in range(0, len(objects), per_scene):
         scene_dir = out / f"imported_{start // per_scene:03d}"
-        entries = [{"name": o.name, "category": o.category, "size": o.size, "mass_g": o.mass_g,
-                    "mesh": str(o.mesh), **({"repair": True} if o.repair else {})}
-                   for o in objects[start : start + per_scene]]  # fmt: skip
+        entries = [
+            {
+                "name": o.name,
+                "category": o.category,
+                "size": o.size,
+                "mass_g": o.mass_g,
+                "mesh": str(o.mesh),
+                **({"repair": True} if o.repair else {}),
+            }
+            for o in objects[start : start + per_scene]
+        ]
         write_scene_source(scene_dir, scene_dir.name, entries)
         dirs.append(scene_dir)
     return dirs

@@ -81,8 +81,15 @@ def bottle(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, floa
     h = {"small": 0.095, "medium": 0.155, "large": 0.27}[size] * rng.uniform(0.92, 1.0)
     r = {"small": 0.020, "medium": 0.030, "large": 0.038}[size] * rng.uniform(0.9, 1.1)
     neck = r * 0.4
-    profile = [(r * 0.9, 0.0), (r, 0.01), (r, 0.6 * h), (neck, 0.82 * h), (neck, 0.97 * h),
-               (neck * 1.1, 0.97 * h), (neck * 1.1, h)]  # fmt: skip
+    profile = [
+        (r * 0.9, 0.0),
+        (r, 0.01),
+        (r, 0.6 * h),
+        (neck, 0.82 * h),
+        (neck, 0.97 * h),
+        (neck * 1.1, 0.97 * h),
+        (neck * 1.1, h),
+    ]
     return _lathe(profile), "bottle", rng.uniform(300, 600)
 
 

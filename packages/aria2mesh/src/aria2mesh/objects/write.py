@@ -10,8 +10,12 @@ from aria2mesh.io.atomic import atomic_path
 from aria2mesh.io.scene_source import write_scene_source
 
 
-def write_scenes(objects: list[tuple[str, str, str, float, trimesh.Trimesh | Path]], out: Path,
-                 per_scene: int, prefix: str = "scene") -> list[Path]:  # fmt: skip
+def write_scenes(
+    objects: list[tuple[str, str, str, float, trimesh.Trimesh | Path]],
+    out: Path,
+    per_scene: int,
+    prefix: str = "scene",
+) -> list[Path]:
     """Group (name, category, size, mass_g, mesh or mesh file) into scenes of ``per_scene``.
 
     Meshes given as Trimesh are written as OBJ inside the scene; files are referenced by path.
