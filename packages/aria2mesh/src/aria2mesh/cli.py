@@ -129,6 +129,19 @@ def hand() -> None:
     """The MANO simulation hand, built from aria2mano's canonical-hand file."""
 
 
+@hand.command("bake")
+@click.argument("hand_file", type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the hand.")
+@reports_input_errors
+def hand_bake(hand_file: Path, output: Path) -> None:
+    """Bake the position-actuated MANO capsule hand (right and mirrored left) for MuJoCo."""
+    from aria2mesh.io.canonical_hand import load_canonical_hand
+    from aria2mesh.sim.hand import bake_hand
+
+    doc = bake_hand(load_canonical_hand(hand_file), output)
+    click.echo(f"wrote {output}/hand.json and {', '.join(s['model'] for s in doc['sides'].values())}")
+
+
 @hand.command("info")
 @click.argument("hand_file", type=click.Path(path_type=Path))
 @reports_input_errors

@@ -1,0 +1,1 @@
+"""Simulation: the MANO capsule hand, posing the canonical hand, rendering."""
