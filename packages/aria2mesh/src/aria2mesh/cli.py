@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -11,6 +12,8 @@ import click
 
 from aria2mesh import __version__
 from aria2mesh.errors import InputError
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; must precede importing mujoco
 
 
 class CliError(click.ClickException):
@@ -122,6 +125,38 @@ def build(
     click.echo(f"built {done} objects into {output}" + (f", {len(failed)} failed" if failed else ""))
     if failed:
         raise SystemExit(1)
+
+
+@main.command("render")
+@click.argument("scene_xml", type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the views.")
+@click.option(
+    "--views", "count", type=click.IntRange(1), default=6, show_default=True, help="Cameras on a ring."
+)
+@click.option("--size", default="640x480", show_default=True, metavar="WxH")
+@click.option("--distance", type=float, default=0.7, show_default=True, help="Metres from the target.")
+@click.option("--elevation", type=float, default=40.0, show_default=True, help="Degrees above the table.")
+@click.option(
+    "--target", default="0,0,0.05", show_default=True, metavar="X,Y,Z", help="World point looked at."
+)
+@reports_input_errors
+def render(scene_xml: Path, output: Path, count: int, size: str, distance: float, elevation: float,
+           target: str) -> None:  # fmt: skip
+    """Render RGB, depth (uint16 mm) and object masks of a built scene from a ring of cameras."""
+    import numpy as np
+
+    from aria2mesh.sim.views import render_views, ring_cameras
+
+    try:
+        width, height = (int(v) for v in size.lower().split("x"))
+        aim = np.array([float(v) for v in target.split(",")])
+    except ValueError:
+        raise InputError(f"--size/--target: expected WxH and X,Y,Z, got {size!r}, {target!r}") from None
+    if not scene_xml.is_file():
+        raise InputError(f"{scene_xml}: scene file not found")
+    cams = ring_cameras(count, width, height, distance, elevation, aim)
+    doc = render_views(scene_xml, cams, output, width, height)
+    click.echo(f"wrote {len(doc['views'])} views of {len(doc['objects'])} objects to {output}")
 
 
 @main.group()

@@ -75,7 +75,32 @@ def source_mesh(spec: ObjectSpec, scene: SceneSource, params: BuildParams) -> tr
         mesh = clean_mesh(mesh, str(spec.mesh))
     mesh.apply_scale(spec.scale)
     mesh.apply_transform(spec.T_source)
+    if spec.mask_id is not None and scene.views:  # refine scale and pose against the observed depth
+        from aria2mesh.mesh.icp import icp_similarity
+        from aria2mesh.mesh.tsdf import load_view, object_points
+
+        observed = object_points([load_view(v) for v in scene.views], spec.mask_id)
+        if len(observed) < 50:
+            raise InputError(
+                f"{spec.name}: mask {spec.mask_id} is empty in every view; cannot refine the mesh"
+            )
+        transform, _ = icp_similarity(mesh, observed)
+        mesh.apply_transform(transform)
     return mesh
+
+
+def scene_gravity(scene: SceneSource, spec: ObjectSpec) -> np.ndarray | None:
+    """The given gravity, else the normal of the table plane fitted in the views, else None."""
+    if scene.gravity is not None or not scene.views or spec.mask_id is None:
+        return scene.gravity
+    from aria2mesh.mesh.tsdf import load_view, object_points, table_plane
+
+    views = [load_view(v) for v in scene.views]
+    pts = object_points(views, spec.mask_id)
+    if len(pts) == 0:
+        return None
+    normal, _ = table_plane(views, np.median(pts, 0), 0.3)
+    return -normal
 
 
 def build_object(
@@ -93,8 +118,9 @@ def build_object(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     mesh = source_mesh(spec, scene, params)
-    if scene.gravity is not None:
-        mesh.apply_transform(gravity_alignment(scene.gravity))
+    gravity = scene_gravity(scene, spec)
+    if gravity is not None:
+        mesh.apply_transform(gravity_alignment(gravity))
     input_volume = float(mesh.volume) if mesh.is_watertight else None
     timings["load"] = time.perf_counter() - t0
 
@@ -196,6 +222,8 @@ def _replace_dir(new: Path, final: Path) -> None:
 
 def grid_positions(count: int, spacing: float = 0.25) -> list[np.ndarray]:
     """Object positions on the table (z = 0) in a centred grid."""
+    if count == 0:
+        return []
     cols = int(np.ceil(np.sqrt(count)))
     rows = int(np.ceil(count / cols))
     return [

@@ -81,6 +81,8 @@ def fit_table_plane(
     """RANSAC plane (unit normal n, offset d with n.x + d = 0) through the most points (metres)."""
     if len(points) < 3:
         raise InputError("views: fewer than 3 valid depth points to fit the table plane")
+    if len(points) > 20000:
+        points = points[rng.choice(len(points), 20000, replace=False)]
     best_inliers, best = -1, (np.array([0.0, 0, 1]), 0.0)
     for _ in range(iterations):
         p = points[rng.choice(len(points), 3, replace=False)]
@@ -95,5 +97,5 @@ def fit_table_plane(
     n, d = best
     inl = points[np.abs(points @ n + d) < tol]
     centre = inl.mean(0)  # refine by least squares on the inliers
-    n = np.linalg.svd(inl - centre)[2][-1]
+    n = np.linalg.svd(inl - centre, full_matrices=False)[2][-1]
     return n, float(-n @ centre)

@@ -1,0 +1,122 @@
+"""Rendering RGB, metric depth and per-object segmentation of a MuJoCo scene.
+
+Cameras follow the project's convention (docs/conventions.md): OpenCV axes (x right, y down,
+z forward), intrinsics K with pixel (0, 0) at the centre of the top-left pixel, and poses given
+as T_world_camera. MuJoCo cameras look along -z with y up, so the rotation is flipped at this
+boundary, and K becomes MuJoCo's focal/principal-pixel camera intrinsics.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+import mujoco
+
+_CV_TO_GL = np.diag([1.0, -1.0, -1.0])
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One rendered view: rgb (H, W, 3) uint8; depth (H, W) float32 metres, 0 = nothing hit;
+    labels (H, W) int32: 0 background or static geometry, k >= 1 the k-th object body."""
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    labels: np.ndarray
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
+    """T_world_camera (OpenCV axes) of a camera at ``eye`` looking at ``target``."""
+    z = target - eye
+    z = z / np.linalg.norm(z)
+    x = np.cross(z, up)
+    x = x / np.linalg.norm(x)
+    y = np.cross(z, x)
+    t = np.eye(4)
+    t[:3, :3] = np.stack([x, y, z], axis=1)
+    t[:3, 3] = eye
+    return t
+
+
+def intrinsics(width: int, height: int, fovy_deg: float) -> np.ndarray:
+    f = 0.5 * height / np.tan(np.deg2rad(fovy_deg) / 2)
+    return np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1.0]])
+
+
+class SceneRenderer:
+    """Offscreen renderer of one model with a movable pinhole camera.
+
+    ``object_bodies`` names the bodies whose pixels get labels 1, 2, ... (default: every body
+    with a free joint, in model order).
+    """
+
+    def __init__(
+        self, xml_path: Path, width: int, height: int, object_bodies: list[str] | None = None
+    ) -> None:
+        spec = mujoco.MjSpec.from_file(str(xml_path))
+        spec.visual.global_.offwidth = max(width, spec.visual.global_.offwidth)
+        spec.visual.global_.offheight = max(height, spec.visual.global_.offheight)
+        spec.worldbody.add_camera(name="_render", sensor_size=[width, height], resolution=[width, height],
+                                  focal_pixel=[height, height])  # fmt: skip
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_forward(self.model, self.data)
+        self.width, self.height = width, height
+        self.camera = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "_render")
+        if object_bodies is None:
+            free = [self.model.jnt_bodyid[j] for j in range(self.model.njnt)
+                    if self.model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]  # fmt: skip
+            ids = list(dict.fromkeys(free))
+        else:
+            ids = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, n) for n in object_bodies]
+        self.object_names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, i) for i in ids]
+        body_label = np.zeros(self.model.nbody, dtype=np.int32)
+        body_label[ids] = np.arange(1, len(ids) + 1)
+        self._geom_label = body_label[self.model.geom_bodyid]
+        self._renderer = mujoco.Renderer(self.model, height, width)
+
+    def set_camera(self, K: np.ndarray, T_world_camera: np.ndarray) -> None:
+        m, c = self.model, self.camera
+        m.cam_pos[c] = T_world_camera[:3, 3]
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, (T_world_camera[:3, :3] @ _CV_TO_GL).ravel())
+        m.cam_quat[c] = quat
+        # Focal lengths in pixels (sensor size = resolution, so a length unit is a pixel) and the
+        # principal point as MuJoCo's offset from the image centre (measured, both axes reversed).
+        m.cam_intrinsic[c] = [
+            K[0, 0],
+            K[1, 1],
+            (self.width - 1) / 2 - K[0, 2],
+            (self.height - 1) / 2 - K[1, 2],
+        ]
+        m.cam_sensorsize[c] = [self.width, self.height]
+        m.cam_resolution[c] = [self.width, self.height]
+        mujoco.mj_kinematics(m, self.data)
+        mujoco.mj_camlight(m, self.data)
+
+    def render(self, K: np.ndarray, T_world_camera: np.ndarray) -> Frame:
+        self.set_camera(K, T_world_camera)
+        r = self._renderer
+        r.update_scene(self.data, camera=self.camera)
+        rgb = r.render().copy()
+        r.enable_depth_rendering()
+        r.update_scene(self.data, camera=self.camera)
+        depth = r.render().astype(np.float32)
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        r.update_scene(self.data, camera=self.camera)
+        seg = r.render()
+        r.disable_segmentation_rendering()
+        geom = seg[..., 0]
+        hit = (geom >= 0) & (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)
+        labels = np.where(hit, self._geom_label[np.clip(geom, 0, None)], 0).astype(np.int32)
+        depth[~hit] = 0.0
+        return Frame(rgb, depth, labels)
+
+    def close(self) -> None:
+        self._renderer.close()
