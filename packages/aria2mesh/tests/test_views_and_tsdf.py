@@ -32,8 +32,19 @@ def one_object_scene(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, tr
     obj = make_object("spheroidal", "medium", 1, seed=0)
     (root / "src" / "meshes").mkdir(parents=True)
     obj.mesh.export(root / "src" / "meshes" / "fruit.obj")
-    write_scene_source(root / "src", "one", [{"name": "fruit", "category": "spheroidal", "size": "medium",
-                                              "mass_g": obj.mass_g, "mesh": "meshes/fruit.obj"}])  # fmt: skip
+    write_scene_source(
+        root / "src",
+        "one",
+        [
+            {
+                "name": "fruit",
+                "category": "spheroidal",
+                "size": "medium",
+                "mass_g": obj.mass_g,
+                "mesh": "meshes/fruit.obj",
+            }
+        ],
+    )
     build_scenes([root / "src"], root / "out", BuildParams(sim_check=False), progress=False)
     scene = json.loads((root / "out" / "one" / "scene.json").read_text())
     true = trimesh.load(root / "out" / "one" / "objects" / "fruit" / "visual.obj", force="mesh")
@@ -54,8 +65,12 @@ def test_depth_backprojects_onto_the_surface(one_object_scene: tuple[Path, trime
     assert (frame.labels == 1).sum() > 500
     from aria2mesh.mesh.tsdf import LoadedView
 
-    view = LoadedView(frame.depth.astype(np.float64), frame.labels, K, look_at(np.array([0.35, -0.3, 0.3]),
-                                                                               np.array([0, 0, 0.05])))  # fmt: skip
+    view = LoadedView(
+        frame.depth.astype(np.float64),
+        frame.labels,
+        K,
+        look_at(np.array([0.35, -0.3, 0.3]), np.array([0, 0, 0.05])),
+    )
     pts = backproject(view, view.mask == 1)
     dense = true.sample(200_000, seed=3)  # ~0.3 mm apart
     dist = cKDTree(dense).query(pts)[0]
@@ -68,16 +83,20 @@ def test_tsdf_reconstruction_within_3mm(
     scene_dir, true = one_object_scene
     cams = ring_cameras(6, 480, 360, distance=0.45, elevation_deg=40, target=np.array([0, 0, 0.05]))
     doc = render_views(scene_dir / "scene.xml", cams, tmp_path / "views", 480, 360)
-    write_scene_source(tmp_path / "views", "rec", [{"name": "fruit_rec", "category": "spheroidal",
-                                                    "size": "medium", "mass_g": 300, "mask_id": 1}],
-                       views=doc["views"])  # fmt: skip
+    write_scene_source(
+        tmp_path / "views",
+        "rec",
+        [{"name": "fruit_rec", "category": "spheroidal", "size": "medium", "mass_g": 300, "mask_id": 1}],
+        views=doc["views"],
+    )
     source = read_scene_source(tmp_path / "views")
     rec = reconstruct_object(source.views, 1, "fruit_rec")
     assert rec.is_watertight
     assert chamfer(rec, true) < 3e-3
     # The same through the build pipeline: a valid asset whose volume matches the true one.
-    meta = build_scenes([tmp_path / "views"], tmp_path / "out", BuildParams(sim_check=False),
-                        progress=False)["rec"][0]  # fmt: skip
+    meta = build_scenes([tmp_path / "views"], tmp_path / "out", BuildParams(sim_check=False), progress=False)[
+        "rec"
+    ][0]
     assert "error" not in meta, meta
     assert abs(meta["volume_m3"] / true.volume - 1) < 0.1
 
@@ -85,8 +104,12 @@ def test_tsdf_reconstruction_within_3mm(
 def test_empty_mask_is_a_clear_error(one_object_scene: tuple[Path, trimesh.Trimesh], tmp_path: Path) -> None:
     scene_dir, _ = one_object_scene
     doc = render_views(scene_dir / "scene.xml", ring_cameras(2, 160, 120), tmp_path / "views", 160, 120)
-    write_scene_source(tmp_path / "views", "rec", [{"name": "ghost", "category": "spheroidal", "size": "small",
-                                                    "mass_g": 50, "mask_id": 7}], views=doc["views"])  # fmt: skip
+    write_scene_source(
+        tmp_path / "views",
+        "rec",
+        [{"name": "ghost", "category": "spheroidal", "size": "small", "mass_g": 50, "mask_id": 7}],
+        views=doc["views"],
+    )
     meta = build_scenes([tmp_path / "views"], tmp_path / "out", BuildParams(), progress=False)["rec"][0]
     assert "mask 7 is empty" in meta["error"]
     assert not (tmp_path / "out" / "rec" / "objects" / "ghost").exists()
@@ -121,6 +144,10 @@ def test_icp_refines_scale_and_pose(one_object_scene: tuple[Path, trimesh.Trimes
 
 
 def _views_scene(folder: Path, doc: dict) -> Path:
-    write_scene_source(folder, "v", [{"name": "x", "category": "spheroidal", "size": "medium", "mass_g": 1,
-                                      "mask_id": 1}], views=doc["views"])  # fmt: skip
+    write_scene_source(
+        folder,
+        "v",
+        [{"name": "x", "category": "spheroidal", "size": "medium", "mass_g": 1, "mask_id": 1}],
+        views=doc["views"],
+    )
     return folder

@@ -30,7 +30,10 @@ class Frame:
     labels: np.ndarray
 
 
-def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
+Z_UP = np.array([0.0, 0.0, 1.0])
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = Z_UP) -> np.ndarray:
     """T_world_camera (OpenCV axes) of a camera at ``eye`` looking at ``target``."""
     z = target - eye
     z = z / np.linalg.norm(z)

@@ -15,11 +15,19 @@ from aria2mesh.sim.render import SceneRenderer, intrinsics, look_at
 VIEWS_FORMAT, VERSION = "hug.views", 1
 
 
-def ring_cameras(count: int, width: int, height: int, distance: float = 0.7, elevation_deg: float = 40.0,
-                 target: np.ndarray = np.array([0.0, 0.0, 0.05]), fovy_deg: float = 55.0,
-                 start_deg: float = -90.0) -> list[tuple[np.ndarray, np.ndarray]]:  # fmt: skip
+def ring_cameras(
+    count: int,
+    width: int,
+    height: int,
+    distance: float = 0.7,
+    elevation_deg: float = 40.0,
+    target: tuple[float, float, float] = (0.0, 0.0, 0.05),
+    fovy_deg: float = 55.0,
+    start_deg: float = -90.0,
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """(K, T_world_camera) for ``count`` cameras on a ring around ``target``, looking at it."""
     K = intrinsics(width, height, fovy_deg)
+    target = np.asarray(target, dtype=float)
     el = np.deg2rad(elevation_deg)
     cams = []
     for k in range(count):
@@ -34,8 +42,9 @@ def _save_png(path: Path, array: np.ndarray) -> None:
         Image.fromarray(array).save(tmp, format="PNG")
 
 
-def render_views(scene_xml: Path, cameras: list[tuple[np.ndarray, np.ndarray]], out: Path, width: int,
-                 height: int) -> dict:  # fmt: skip
+def render_views(
+    scene_xml: Path, cameras: list[tuple[np.ndarray, np.ndarray]], out: Path, width: int, height: int
+) -> dict:
     """Render every camera; write ``out/view_XXX.{rgb,depth,mask}.png`` and ``out/views.json``.
 
     Depth is uint16 millimetres (0 = invalid); mask holds the object label (1 = first object).
@@ -52,12 +61,27 @@ def render_views(scene_xml: Path, cameras: list[tuple[np.ndarray, np.ndarray]], 
                 out / f"{stem}.depth.png", np.round(frame.depth * 1000.0).clip(0, 65535).astype(np.uint16)
             )
             _save_png(out / f"{stem}.mask.png", frame.labels.astype(np.uint8))
-            views.append({"rgb": f"{stem}.rgb.png", "depth": f"{stem}.depth.png", "mask": f"{stem}.mask.png",
-                          "depth_scale": 0.001, "K": K.tolist(), "T_world_camera": T.tolist()})  # fmt: skip
+            views.append(
+                {
+                    "rgb": f"{stem}.rgb.png",
+                    "depth": f"{stem}.depth.png",
+                    "mask": f"{stem}.mask.png",
+                    "depth_scale": 0.001,
+                    "K": K.tolist(),
+                    "T_world_camera": T.tolist(),
+                }
+            )
     finally:
         renderer.close()
-    doc = {"format": VIEWS_FORMAT, "version": VERSION, "width": width, "height": height,
-           "objects": renderer.object_names, "views": views, "created_by": f"aria2mesh {__version__}"}  # fmt: skip
+    doc = {
+        "format": VIEWS_FORMAT,
+        "version": VERSION,
+        "width": width,
+        "height": height,
+        "objects": renderer.object_names,
+        "views": views,
+        "created_by": f"aria2mesh {__version__}",
+    }
     with atomic_path(out / "views.json") as tmp:
         tmp.write_text(json.dumps(doc, indent=2))
     return doc
