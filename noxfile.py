@@ -66,6 +66,7 @@ def bench(session: nox.Session) -> None:
     """Benchmarks; each prints a table and writes out/benchmarks/<name>.{json,md}."""
     install_packages(session, *PACKAGES)
     session.run("python", "packages/aria2mano/benchmarks/bench_mano_layer.py", *session.posargs)
+    session.run("python", "packages/aria2mesh/benchmarks/bench_build.py", env={"MUJOCO_GL": "egl"})
 
 
 @nox.session
