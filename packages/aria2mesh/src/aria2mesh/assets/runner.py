@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -61,7 +62,8 @@ def build_scenes(
     args = [(o, s, out / s.name / "objects", params, cache) for s, o in mine]
     bar = tqdm(total=len(args), desc="objects", unit="obj", disable=not progress)
     if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
+        # spawn, not fork: the parent may hold OpenMP/EGL/torch threads that a fork would deadlock on.
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = [(a[1].name, pool.submit(safe_build, *a)) for a in args]
             for scene_name, fut in futures:
                 results[scene_name].append(fut.result())
