@@ -31,8 +31,8 @@ from aria2mesh.io.canonical_hand import CanonicalHand
 
 SIM_HAND_FORMAT, VERSION = "hug.sim_hand", 1
 HAND_MASS_KG = 0.4
-OMEGA = 60.0  # rad/s: servo bandwidth, well inside the 2 ms step's stability limit
-ARMATURE = 1e-5  # kg m^2 on finger dofs: steadies the lightest phalanges
+OMEGA = 150.0  # rad/s: servo bandwidth, inside the 2 ms step's stability limit
+ARMATURE = 2e-4  # kg m^2 on finger dofs: lets the light phalanges take stiff, stable servos
 JOINT_NAMES = (
     "wrist",
     "index1",

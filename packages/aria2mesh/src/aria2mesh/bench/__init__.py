@@ -1,0 +1,1 @@
+"""HUG-Bench: grasp evaluation in MuJoCo (protocol, metrics, oracle grasps, reports)."""
