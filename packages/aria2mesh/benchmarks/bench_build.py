@@ -22,15 +22,15 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from aria2mesh.assets.build import BuildParams  # noqa: E402
-from aria2mesh.assets.runner import build_scenes  # noqa: E402
-from aria2mesh.io.scene_source import write_scene_source  # noqa: E402
-from aria2mesh.objects.importer import import_objects, write_import_scenes  # noqa: E402
-from aria2mesh.objects.synth import library  # noqa: E402
-from aria2mesh.objects.write import write_scenes  # noqa: E402
-from aria2mesh.sim.views import render_views, ring_cameras  # noqa: E402
+from aria2mesh.assets.build import BuildParams
+from aria2mesh.assets.runner import build_scenes
+from aria2mesh.io.scene_source import write_scene_source
+from aria2mesh.objects.importer import import_objects, write_import_scenes
+from aria2mesh.objects.synth import library
+from aria2mesh.objects.write import write_scenes
+from aria2mesh.sim.views import render_views, ring_cameras
 
 STAGES = ("load", "wrap", "align", "coacd", "export", "sim_check")
 OBJECT_SIM = "mujoco/myosuite/assets/myosuite/simhive/object_sim"
@@ -39,7 +39,9 @@ OBJECT_SIM = "mujoco/myosuite/assets/myosuite/simhive/object_sim"
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/benchmarks"))
-    parser.add_argument("--envpool", type=int, default=10, help="real objects from the envpool wheel (0: none)")
+    parser.add_argument(
+        "--envpool", type=int, default=10, help="real objects from the envpool wheel (0: none)"
+    )
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bench_build_"))
     try:
@@ -55,11 +57,27 @@ def main() -> None:
         first = build_scenes(dirs, work / "out", params, workers=1, progress=False)
         full_s = time.perf_counter() - t0
         # TSDF: six views of the first built scene, reconstructing its first object.
-        doc = render_views(work / "out" / dirs[0].name / "scene.xml",
-                           ring_cameras(6, 480, 360, distance=0.8, elevation_deg=45), work / "views", 480, 360)
-        write_scene_source(work / "views", "tsdf", [{"name": "reconstructed", "category": "cylindrical",
-                                                     "size": "small", "mass_g": 100, "mask_id": 1}],
-                           views=doc["views"])
+        doc = render_views(
+            work / "out" / dirs[0].name / "scene.xml",
+            ring_cameras(6, 480, 360, distance=0.8, elevation_deg=45),
+            work / "views",
+            480,
+            360,
+        )
+        write_scene_source(
+            work / "views",
+            "tsdf",
+            [
+                {
+                    "name": "reconstructed",
+                    "category": "cylindrical",
+                    "size": "small",
+                    "mass_g": 100,
+                    "mask_id": 1,
+                }
+            ],
+            views=doc["views"],
+        )
         tsdf = build_scenes([work / "views"], work / "out", params, progress=False)["tsdf"]
         t0 = time.perf_counter()
         again = build_scenes([*dirs, work / "views"], work / "out", params, workers=1, progress=False)

@@ -27,9 +27,9 @@ def chamfer(a: trimesh.Trimesh, b: trimesh.Trimesh, n: int = 6000) -> float:
 
 @pytest.fixture(scope="module")
 def one_object_scene(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, trimesh.Trimesh]:
-    """A built single-object scene (a fruit-like spheroid) and its true mesh in the world frame."""
+    """A built single-object scene (a bottle) and its true mesh in the world frame."""
     root = tmp_path_factory.mktemp("scene")
-    obj = make_object("spheroidal", "medium", 1, seed=0)
+    obj = make_object("cylindrical", "medium", 0, seed=0)
     (root / "src" / "meshes").mkdir(parents=True)
     obj.mesh.export(root / "src" / "meshes" / "fruit.obj")
     write_scene_source(
@@ -81,8 +81,8 @@ def test_tsdf_reconstruction_within_3mm(
     one_object_scene: tuple[Path, trimesh.Trimesh], tmp_path: Path
 ) -> None:
     scene_dir, true = one_object_scene
-    cams = ring_cameras(6, 480, 360, distance=0.45, elevation_deg=40, target=np.array([0, 0, 0.05]))
-    doc = render_views(scene_dir / "scene.xml", cams, tmp_path / "views", 480, 360)
+    cams = ring_cameras(6, 640, 480, distance=0.6, elevation_deg=45, target=(0, 0, 0.07))
+    doc = render_views(scene_dir / "scene.xml", cams, tmp_path / "views", 640, 480)
     write_scene_source(
         tmp_path / "views",
         "rec",

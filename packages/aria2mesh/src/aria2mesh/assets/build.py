@@ -62,7 +62,11 @@ def _source_fingerprint(spec: ObjectSpec, scene: SceneSource, params: BuildParam
     h.update(json.dumps(params.as_dict(), sort_keys=True).encode())
     h.update(json.dumps(None if scene.gravity is None else scene.gravity.tolist()).encode())
     if spec.mask_id is not None:  # the cameras matter for reconstruction and refinement
-        h.update(json.dumps([[v.K.tolist(), v.T_world_camera.tolist(), v.depth_scale] for v in scene.views]).encode())
+        h.update(
+            json.dumps(
+                [[v.K.tolist(), v.T_world_camera.tolist(), v.depth_scale] for v in scene.views]
+            ).encode()
+        )
     return h.hexdigest()
 
 

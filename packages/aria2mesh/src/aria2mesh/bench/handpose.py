@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -24,8 +26,11 @@ def palm_thickness(hand: CanonicalHand) -> float:
     return float(((palm - hand["palm_origin"]) @ hand["palm_axes"][:, 0]).max())
 
 
-def wrist_from_palm(hand: CanonicalHand, palm_rotation: np.ndarray, palm_origin: np.ndarray,
-                    ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def wrist_from_palm(
+    hand: CanonicalHand,
+    palm_rotation: np.ndarray,
+    palm_origin: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """MANO wrist rotation and position that put the palm frame at (rotation, origin) in the world."""
     r = palm_rotation @ hand["palm_axes"].T
     return r, palm_origin - r @ (hand["palm_origin"] - hand["rest_joints"][0])
@@ -52,17 +57,26 @@ def closure_euler(closure: np.ndarray, thumb_opposition: float = 1.0) -> np.ndar
     return e
 
 
-def finger_points(hand: CanonicalHand, wrist_rot: np.ndarray, wrist_pos: np.ndarray, fingers: np.ndarray,
-                  per_bone: int = 4) -> dict[str, np.ndarray]:  # fmt: skip
+def finger_points(
+    hand: CanonicalHand, wrist_rot: np.ndarray, wrist_pos: np.ndarray, fingers: np.ndarray, per_bone: int = 4
+) -> dict[str, np.ndarray]:
     """Sample points along each digit's bones (world frame): name -> (B, k, 3), plus 'palm'."""
     posed = pose_hand(hand, wrist_rot, fingers, wrist_pos)
     lm = posed.landmarks
-    chains = {"thumb": [1, 2, 3, 4], "index": [5, 6, 7, 8], "middle": [9, 10, 11, 12],
-              "ring": [13, 14, 15, 16], "pinky": [17, 18, 19, 20]}
+    chains = {
+        "thumb": [1, 2, 3, 4],
+        "index": [5, 6, 7, 8],
+        "middle": [9, 10, 11, 12],
+        "ring": [13, 14, 15, 16],
+        "pinky": [17, 18, 19, 20],
+    }
     t = np.linspace(0, 1, per_bone, endpoint=False)[1:]
     out = {}
     for name, ids in chains.items():
-        segs = [lm[:, a][:, None] + t[None, :, None] * (lm[:, b] - lm[:, a])[:, None] for a, b in zip(ids, ids[1:])]
+        segs = [
+            lm[:, a][:, None] + t[None, :, None] * (lm[:, b] - lm[:, a])[:, None]
+            for a, b in itertools.pairwise(ids)
+        ]
         out[name] = np.concatenate([*segs, lm[:, ids[-1]][:, None]], 1)
     out["palm"] = posed.vertices[:, np.nonzero(hand["lbs_weights"].argmax(1) == 0)[0]]
     out["_landmarks"] = lm

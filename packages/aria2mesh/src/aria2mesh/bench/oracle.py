@@ -27,6 +27,13 @@ from aria2mesh.bench.sdf import MeshSDF
 from aria2mesh.io.canonical_hand import CanonicalHand
 
 DIGITS = ("thumb", "index", "middle", "ring", "pinky")
+DIGIT_JOINTS = {
+    "thumb": (13, 14, 15),
+    "index": (1, 2, 3),
+    "middle": (4, 5, 6),
+    "ring": (10, 11, 12),
+    "pinky": (7, 8, 9),
+}
 
 
 @dataclass(frozen=True)
@@ -45,32 +52,49 @@ def _palm_axes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.stack([x, y, np.cross(x, y)], axis=1)
 
 
-def close_fingers(hand: CanonicalHand, sdf: MeshSDF, wrist_rot: np.ndarray, wrist_pos: np.ndarray,
-                  active: tuple[str, ...], steps: int = 24, squeeze: float = 0.04) -> tuple[np.ndarray, bool]:  # fmt: skip
-    """Local finger rotations (15, 3, 3) with each active digit closed to first contact (+ squeeze).
+def close_fingers(
+    hand: CanonicalHand,
+    sdf: MeshSDF,
+    wrist_rot: np.ndarray,
+    wrist_pos: np.ndarray,
+    active: tuple[str, ...],
+    steps: int = 16,
+    squeeze: float = 0.06,
+) -> tuple[np.ndarray, bool]:
+    """Local finger rotations (15, 3, 3) closing each active digit link by link until it touches.
 
-    Inactive digits curl loosely out of the way. Returns also whether the palm starts clear.
+    Joints bend one after the other, proximal to distal (as a finger wraps): each sweeps its flexion
+    range until the skin of the links it moves touches the object (a sampled SDF), then stops a
+    little past contact (``squeeze``, fraction of the range). Inactive digits curl loosely out of
+    the way. Also returns whether the palm starts clear of the object.
     """
-    closure = np.where([d in active for d in DIGITS], 0.0, 0.55)
+    owner = hand["lbs_weights"].argmax(1)
+    euler = closure_euler(np.where([d in active for d in DIGITS], 0.0, 0.55))
+    full = closure_euler(np.ones(5)) - closure_euler(np.zeros(5))  # range of every joint's sweep
     levels = np.linspace(0.0, 1.0, steps)
-    trial = np.repeat(closure[None], steps, 0)
-    for k, digit in enumerate(DIGITS):
-        if digit in active:
-            trial[:, k] = levels
-    fingers = local_from_euler(hand, closure_euler(trial))
-    pts = finger_points(hand, np.repeat(wrist_rot[None], steps, 0), np.repeat(wrist_pos[None], steps, 0), fingers)
-    clear = bool(sdf(pts["palm"][0]).min() > 0.0)
-    for k, digit in enumerate(DIGITS):
-        if digit not in active:
-            continue
-        d = sdf(pts[digit]).min(1) - 0.008  # bones are ~8 mm in radius
-        touching = np.nonzero(d <= 0)[0]
-        closure[k] = min(1.0, levels[touching[0]] + squeeze) if len(touching) else 1.0
-    return local_from_euler(hand, closure_euler(closure)), clear
+    palm = finger_points(hand, wrist_rot[None], wrist_pos[None], local_from_euler(hand, euler)[None])["palm"]
+    clear = bool(sdf(palm[0]).min() > 0.0)
+    for digit in active:
+        joints = DIGIT_JOINTS[digit]
+        for k, joint in enumerate(joints):
+            moved = np.isin(owner, joints[k:])  # this link and the ones beyond it
+            trial = np.repeat(euler[None], steps, 0)
+            trial[:, joint - 1] += levels[:, None] * full[joint - 1]
+            verts = finger_points(
+                hand,
+                np.repeat(wrist_rot[None], steps, 0),
+                np.repeat(wrist_pos[None], steps, 0),
+                local_from_euler(hand, trial),
+            )["_vertices"][:, moved]
+            touching = np.nonzero(sdf(verts).min(1) <= 0.0)[0]
+            level = min(1.0, levels[touching[0]] + squeeze) if len(touching) else 1.0
+            euler[joint - 1] += level * full[joint - 1]
+    return local_from_euler(hand, euler), clear
 
 
-def candidates(hand: CanonicalHand, mesh: trimesh.Trimesh, sdf: MeshSDF, rng: np.random.Generator,
-               azimuths: int = 8) -> list[Candidate]:
+def candidates(
+    hand: CanonicalHand, mesh: trimesh.Trimesh, sdf: MeshSDF, rng: np.random.Generator, azimuths: int = 8
+) -> list[Candidate]:
     """Palm placements around an object at rest (world frame: z up, table at z = 0).
 
     Top grasps put the palm skin just above the object's top, palm down, with the object under the
@@ -103,12 +127,32 @@ def candidates(hand: CanonicalHand, mesh: trimesh.Trimesh, sdf: MeshSDF, rng: np
                 add(axes, top, ("thumb", "index", "middle"), "precision_top")
         if height >= 0.05:
             reach = float(((hull - centre) @ radial).max())
-            axes = _palm_axes(-radial, up)  # palm toward the axis, thumb up
-            for frac in (0.35, 0.6):
-                z = float(np.clip(frac * height, 0.05, max(0.05, height - 0.015)))
-                side = centre + radial * (reach + skin) + up * z - 0.015 * axes[:, 2]
-                add(axes, side, DIGITS, "power_side")
+            tangent = np.cross(up, radial)
+            # Palm toward the axis; the thumb up (roll 0) or tilted toward the tangent, so that
+            # it opposes the fingers around the object instead of resting on top.
+            for roll in (0.0, np.pi / 4, np.pi / 2.5):
+                thumb = np.cos(roll) * up + np.sin(roll) * tangent
+                axes = _palm_axes(-radial, thumb)
+                for frac in (0.35, 0.6):
+                    z = float(np.clip(frac * height, 0.05, max(0.05, height - 0.015)))
+                    side = centre + radial * (reach + skin) + up * z - 0.015 * axes[:, 2]
+                    add(axes, side, DIGITS, "power_side")
     return out
+
+
+def pregrasp_is_clear(
+    sim: GraspSim,
+    hand: CanonicalHand,
+    sdf: MeshSDF,
+    c: Candidate,
+    clearance: float = 0.003,
+) -> bool:
+    """The open hand at the protocol's pre-grasp touches neither the table nor the object."""
+    axes = c.wrist_rot @ hand["palm_axes"]
+    pre = c.wrist_pos - sim.params.pregrasp_offset_m * (axes[:, 0] + axes[:, 2])
+    flat = np.broadcast_to(np.eye(3), (1, 15, 3, 3))
+    verts = finger_points(hand, c.wrist_rot[None], pre[None], flat)["_vertices"][0]
+    return bool(verts[:, 2].min() > clearance and sdf(verts).min() > clearance)
 
 
 def spread(poses: np.ndarray, count: int) -> list[int]:
@@ -124,16 +168,27 @@ def spread(poses: np.ndarray, count: int) -> list[int]:
     return chosen
 
 
-def synthesise(sim: GraspSim, hand: CanonicalHand, mesh_world: trimesh.Trimesh, count: int = 10, seed: int = 0,
-               threads: int = 1) -> tuple[list[Candidate], dict]:  # fmt: skip
+def synthesise(
+    sim: GraspSim,
+    hand: CanonicalHand,
+    mesh_world: trimesh.Trimesh,
+    count: int = 10,
+    seed: int = 0,
+    threads: int = 1,
+) -> tuple[list[Candidate], dict]:
     """Up to ``count`` physics-verified grasps for the object in ``sim`` (world frame), and stats."""
     rng = np.random.default_rng(seed)
     sdf = MeshSDF(mesh_world)
-    cands = candidates(hand, mesh_world, sdf, rng)
+    cands = [c for c in candidates(hand, mesh_world, sdf, rng) if pregrasp_is_clear(sim, hand, sdf, c)]
     if not cands:
         return [], {"candidates": 0, "passed": 0}
-    outcomes = sim.run(np.array([c.wrist_pos for c in cands]), np.array([c.wrist_rot for c in cands]),
-                       np.array([c.fingers for c in cands]), hand["palm_axes"], threads)  # fmt: skip
+    outcomes = sim.run(
+        np.array([c.wrist_pos for c in cands]),
+        np.array([c.wrist_rot for c in cands]),
+        np.array([c.fingers for c in cands]),
+        hand["palm_axes"],
+        threads,
+    )
     passed = [c for c, o in zip(cands, outcomes, strict=True) if o.success]
     chosen = []
     if passed:

@@ -58,19 +58,33 @@ class Outcome:
     extra: dict = field(default_factory=dict)
 
 
+def best_yaw(rotation: np.ndarray, samples: int = 72) -> float:
+    """The turn about world z that makes ``Rz(yaw) @ rotation`` the smallest rotation."""
+    yaws = np.linspace(-np.pi, np.pi, samples, endpoint=False)
+    angles = Rotation.from_euler("z", yaws[:, None]) * Rotation.from_matrix(rotation)
+    return float(yaws[int(np.argmin(angles.magnitude()))])
+
+
 class GraspSim:
     """One object on the table plus the simulation hand, ready for batched protocol rollouts."""
 
-    def __init__(self, object_xml: Path, sim_hand_dir: Path, hand: CanonicalHand,
-                 params: ProtocolParams | None = None) -> None:  # fmt: skip
+    def __init__(
+        self, object_xml: Path, sim_hand_dir: Path, hand: CanonicalHand, params: ProtocolParams | None = None
+    ) -> None:
         self.params = params or ProtocolParams()
         info = json.loads((sim_hand_dir / "hand.json").read_text())
         self.map = info["sides"][hand.side]
         spec = mujoco.MjSpec.from_file(str(object_xml))
         hx, hy, hz = contact.TABLE_SIZE
-        spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, hz],
-                                pos=[0, 0, -hz], condim=4, friction=[0.9, 0.01, 0.0001],
-                                solref=[0.004, 1])  # fmt: skip
+        spec.worldbody.add_geom(
+            name="table",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[hx, hy, hz],
+            pos=[0, 0, -hz],
+            condim=4,
+            friction=[0.9, 0.01, 0.0001],
+            solref=[0.004, 1],
+        )
         hand_spec = mujoco.MjSpec.from_file(str(sim_hand_dir / self.map["model"]))
         frame = spec.worldbody.add_frame()
         frame.attach_body(hand_spec.body(hand_spec.bodies[1].name), "", "")
@@ -78,14 +92,15 @@ class GraspSim:
         self.model = spec.compile()
         m = self.model
         self.object_body = 1
-        ids = lambda kind, names: [mujoco.mj_name2id(m, kind, n) for n in names]  # noqa: E731
+        ids = lambda kind, names: [mujoco.mj_name2id(m, kind, n) for n in names]
         self.slide_qpos = [m.jnt_qposadr[j] for j in ids(mujoco.mjtObj.mjOBJ_JOINT, self.map["wrist_slides"])]
         self.ball_qpos = [m.jnt_qposadr[j] for j in ids(mujoco.mjtObj.mjOBJ_JOINT, self.map["ball_joints"])]
         self.slide_act = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, self.map["wrist_slide_actuators"])
         self.ball_act = [ids(mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in self.map["ball_actuators"]]
         self.table_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
-        hand_root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.map["ball_joints"][0].replace(
-            "_wrist_ball", "_wrist"))
+        hand_root = mujoco.mj_name2id(
+            m, mujoco.mjtObj.mjOBJ_BODY, self.map["ball_joints"][0].replace("_wrist_ball", "_wrist")
+        )
         self.hand_bodies = {b for b in range(m.nbody) if self._is_descendant(b, hand_root)}
         self.object_geoms = {g for g in range(m.ngeom) if m.geom_bodyid[g] == self.object_body}
         self.rest_wrist = np.array(self.map["rest_wrist_position"])
@@ -128,15 +143,19 @@ class GraspSim:
 
     # --- schedules ------------------------------------------------------------------------------
 
-    def _targets(self, wrist_pos: np.ndarray, wrist_rot: np.ndarray, fingers: np.ndarray, palm_axes: np.ndarray,
-                 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    def _targets(
+        self,
+        wrist_pos: np.ndarray,
+        wrist_rot: np.ndarray,
+        fingers: np.ndarray,
+        palm_axes: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Initial qpos/ctrl pieces and the (nstep, nu) control schedule of one grasp."""
         p = self.params
         dt = self.model.opt.timestep
         x_palm, z_palm = wrist_rot @ palm_axes[:, 0], wrist_rot @ palm_axes[:, 2]
         pre = wrist_pos - p.pregrasp_offset_m * (x_palm + z_palm)
         wrist_vec = Rotation.from_matrix(wrist_rot).as_rotvec()
-        finger_vec = Rotation.from_matrix(fingers).as_rotvec()  # (15, 3)
         bend = Rotation.from_rotvec(self.bend_axes * p.extra_flexion_rad)
         closed = (Rotation.from_matrix(fingers) * bend).as_rotvec()
         n = [round(s / dt) for s in (p.hold_s, p.approach_s, p.squeeze_s, p.lift_s, p.final_hold_s)]
@@ -158,12 +177,20 @@ class GraspSim:
         ctrl[:, self.ball_act[0]] = wrist_vec
         for j in range(15):
             ctrl[:, self.ball_act[j + 1]] = s[:, None] * closed[j][None]
-        del finger_vec
         return pre, ctrl
 
-    def initial_state(self, pre: np.ndarray, wrist_rot: np.ndarray) -> np.ndarray:
+    def initial_state(self, pre: np.ndarray, wrist_rot: np.ndarray, yaw: float = 0.0) -> np.ndarray:
+        """Full physics state at the pre-grasp; the settled object turned by ``yaw`` about the
+        vertical axis through the origin (the table is the same from every direction)."""
         data = mujoco.MjData(self.model)
         mujoco.mj_setState(self.model, data, self.rest_state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        adr = self.model.jnt_qposadr[self.model.body_jntadr[self.object_body]]
+        turn = Rotation.from_euler("z", yaw)
+        data.qpos[adr : adr + 3] = turn.apply(data.qpos[adr : adr + 3])
+        q = data.qpos[adr + 3 : adr + 7]
+        data.qpos[adr + 3 : adr + 7] = (turn * Rotation.from_quat(q, scalar_first=True)).as_quat(
+            scalar_first=True
+        )
         for k, adr in enumerate(self.slide_qpos):
             data.qpos[adr] = pre[k] - self.rest_wrist[k]
         quat = np.zeros(4)
@@ -178,21 +205,42 @@ class GraspSim:
 
     # --- running --------------------------------------------------------------------------------
 
-    def run(self, wrist_pos: np.ndarray, wrist_rot: np.ndarray, fingers: np.ndarray, palm_axes: np.ndarray,
-            threads: int = 1) -> list[Outcome]:  # fmt: skip
-        """Outcomes of N grasps (world frame): (N, 3), (N, 3, 3), (N, 15, 3, 3)."""
-        n = len(wrist_pos)
-        if n == 0:
-            return []
+    def prepare(
+        self,
+        wrist_pos: np.ndarray,
+        wrist_rot: np.ndarray,
+        fingers: np.ndarray,
+        palm_axes: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Initial states (N, nstate) and control schedules (N, nstep, nu) of N grasps."""
         starts, controls = [], []
-        for k in range(n):
-            pre, ctrl = self._targets(wrist_pos[k], wrist_rot[k], fingers[k], palm_axes)
-            starts.append(self.initial_state(pre, wrist_rot[k]))
+        for k in range(len(wrist_pos)):
+            # The wrist servo acts on the rotation vector, which wraps at pi: turn the whole trial
+            # about the vertical (physically the same trial) so the wrist rotation stays small.
+            yaw = best_yaw(wrist_rot[k])
+            turn = Rotation.from_euler("z", yaw).as_matrix()
+            pos, rot = turn @ wrist_pos[k], turn @ wrist_rot[k]
+            pre, ctrl = self._targets(pos, rot, fingers[k], palm_axes)
+            starts.append(self.initial_state(pre, rot, yaw))
             controls.append(ctrl)
+        return np.array(starts), np.array(controls)
+
+    def run(
+        self,
+        wrist_pos: np.ndarray,
+        wrist_rot: np.ndarray,
+        fingers: np.ndarray,
+        palm_axes: np.ndarray,
+        threads: int = 1,
+    ) -> list[Outcome]:
+        """Outcomes of N grasps (world frame): (N, 3), (N, 3, 3), (N, 15, 3, 3)."""
+        if len(wrist_pos) == 0:
+            return []
+        starts, controls = self.prepare(wrist_pos, wrist_rot, fingers, palm_axes)
         pregrasp_contacts = [self._contacts_at(s) for s in starts]
         datas = [mujoco.MjData(self.model) for _ in range(max(1, threads))]
-        state, _ = rollout.rollout(self.model, datas, np.array(starts), np.array(controls))
-        return [self._judge(state[k], starts[k], pregrasp_contacts[k]) for k in range(n)]
+        state, _ = rollout.rollout(self.model, datas, starts, controls)
+        return [self._judge(state[k], starts[k], pregrasp_contacts[k]) for k in range(len(starts))]
 
     def _contacts_at(self, state: np.ndarray) -> tuple[int, int]:
         """(hand-object, hand-table) contact counts in a full physics state."""
@@ -217,8 +265,11 @@ class GraspSim:
 
     def _object_table_contacts(self, data: mujoco.MjData) -> int:
         pairs = [(c.geom1, c.geom2) for c in data.contact[: data.ncon]]
-        return sum((a in self.object_geoms and b == self.table_geom) or (b in self.object_geoms and a == self.table_geom)
-                   for a, b in pairs)  # fmt: skip
+        return sum(
+            (a in self.object_geoms and b == self.table_geom)
+            or (b in self.object_geoms and a == self.table_geom)
+            for a, b in pairs
+        )
 
     def _judge(self, traj: np.ndarray, start: np.ndarray, pre_contacts: tuple[int, int]) -> Outcome:
         m, p = self.model, self.params

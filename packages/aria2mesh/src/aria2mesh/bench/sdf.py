@@ -8,14 +8,14 @@ from scipy import ndimage
 
 
 class MeshSDF:
-    """Signed distance on a voxel grid (pitch ``pitch`` m), trilinearly interpolated.
+    """Signed distance on a voxel grid (``pitch`` m, ``margin`` m around the mesh), trilinear.
 
     Built from the mesh's filled voxelisation with Euclidean distance transforms; accurate to
     about half a voxel, which is what grasp synthesis and hand-object metrics need. Points
     outside the grid get their distance to the grid box plus the boundary value.
     """
 
-    def __init__(self, mesh: trimesh.Trimesh, pitch: float = 0.0015, margin: float = 0.05) -> None:
+    def __init__(self, mesh: trimesh.Trimesh, pitch: float = 0.002, margin: float = 0.03) -> None:
         self.pitch = pitch
         lo = mesh.bounds[0] - margin
         shape = np.ceil((mesh.bounds[1] + margin - lo) / pitch).astype(int) + 1

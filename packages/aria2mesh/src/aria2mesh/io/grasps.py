@@ -38,19 +38,43 @@ class Grasps:
         return len(self.wrist_position)
 
     def subset(self, index: np.ndarray) -> Grasps:
-        pick = lambda a: None if a is None else a[index]  # noqa: E731
-        return Grasps(self.wrist_position[index], self.wrist_rotation[index], self.finger_rotations[index],
-                      self.landmarks[index], self.frame, self.hand_checksum, self.side, self.T_world_camera,
-                      pick(self.object_id), pick(self.view_id), pick(self.score), self.seed, dict(self.extra))
+        pick = lambda a: None if a is None else a[index]
+        return Grasps(
+            self.wrist_position[index],
+            self.wrist_rotation[index],
+            self.finger_rotations[index],
+            self.landmarks[index],
+            self.frame,
+            self.hand_checksum,
+            self.side,
+            self.T_world_camera,
+            pick(self.object_id),
+            pick(self.view_id),
+            pick(self.score),
+            self.seed,
+            dict(self.extra),
+        )
 
     @staticmethod
     def concatenate(parts: list[Grasps]) -> Grasps:
         first = parts[0]
-        cat = lambda name: None if getattr(first, name) is None else np.concatenate(  # noqa: E731
-            [getattr(p, name) for p in parts])
-        return Grasps(cat("wrist_position"), cat("wrist_rotation"), cat("finger_rotations"), cat("landmarks"),
-                      first.frame, first.hand_checksum, first.side, first.T_world_camera, cat("object_id"),
-                      cat("view_id"), cat("score"), first.seed)
+        cat = lambda name: (
+            None if getattr(first, name) is None else np.concatenate([getattr(p, name) for p in parts])
+        )
+        return Grasps(
+            cat("wrist_position"),
+            cat("wrist_rotation"),
+            cat("finger_rotations"),
+            cat("landmarks"),
+            first.frame,
+            first.hand_checksum,
+            first.side,
+            first.T_world_camera,
+            cat("object_id"),
+            cat("view_id"),
+            cat("score"),
+            first.seed,
+        )
 
 
 def _check_rotations(name: str, r: np.ndarray, path: Path) -> None:
@@ -72,12 +96,18 @@ def read_grasps(path: str | os.PathLike[str]) -> Grasps:
         raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
     header = json.loads(str(arrays["header"]))
     if header.get("format") != FORMAT or header.get("version") != VERSION:
-        raise InputError(f"{path}: expected {FORMAT} version {VERSION}, got {header.get('format')!r} "
-                         f"version {header.get('version')!r}")
+        raise InputError(
+            f"{path}: expected {FORMAT} version {VERSION}, got {header.get('format')!r} "
+            f"version {header.get('version')!r}"
+        )
     if header.get("frame") not in ("world", "camera"):
         raise InputError(f"{path}: header.frame must be 'world' or 'camera', got {header.get('frame')!r}")
-    shapes = {"wrist_position": (3,), "wrist_rotation": (3, 3), "finger_rotations": (15, 3, 3),
-              "landmarks": (21, 3)}
+    shapes = {
+        "wrist_position": (3,),
+        "wrist_rotation": (3, 3),
+        "finger_rotations": (15, 3, 3),
+        "landmarks": (21, 3),
+    }
     n = None
     for name, tail in shapes.items():
         if name not in arrays:
@@ -100,23 +130,38 @@ def read_grasps(path: str | os.PathLike[str]) -> Grasps:
                 raise InputError(f"{path}: {name} has {len(arrays[name])} entries, expected {n}")
             optional[name] = arrays[name]
     return Grasps(
-        arrays["wrist_position"].astype(np.float64), arrays["wrist_rotation"].astype(np.float64),
-        arrays["finger_rotations"].astype(np.float64), arrays["landmarks"].astype(np.float64),
-        header["frame"], str(header.get("hand_checksum", "")), str(header.get("side", "right")),
-        None if t_wc is None else np.asarray(t_wc, float), seed=header.get("seed"), **optional,
+        arrays["wrist_position"].astype(np.float64),
+        arrays["wrist_rotation"].astype(np.float64),
+        arrays["finger_rotations"].astype(np.float64),
+        arrays["landmarks"].astype(np.float64),
+        header["frame"],
+        str(header.get("hand_checksum", "")),
+        str(header.get("side", "right")),
+        None if t_wc is None else np.asarray(t_wc, float),
+        seed=header.get("seed"),
+        **optional,
     )
 
 
 def write_grasps(grasps: Grasps, path: str | os.PathLike[str]) -> Path:
     path = Path(path)
-    header = {"format": FORMAT, "version": VERSION, "frame": grasps.frame, "hand_checksum": grasps.hand_checksum,
-              "side": grasps.side, "seed": grasps.seed, "created_by": f"aria2mesh {__version__}",
-              "T_world_camera": None if grasps.T_world_camera is None else grasps.T_world_camera.tolist(),
-              **grasps.extra}
-    arrays = {"wrist_position": grasps.wrist_position.astype(np.float32),
-              "wrist_rotation": grasps.wrist_rotation.astype(np.float32),
-              "finger_rotations": grasps.finger_rotations.astype(np.float32),
-              "landmarks": grasps.landmarks.astype(np.float32)}
+    header = {
+        "format": FORMAT,
+        "version": VERSION,
+        "frame": grasps.frame,
+        "hand_checksum": grasps.hand_checksum,
+        "side": grasps.side,
+        "seed": grasps.seed,
+        "created_by": f"aria2mesh {__version__}",
+        "T_world_camera": None if grasps.T_world_camera is None else grasps.T_world_camera.tolist(),
+        **grasps.extra,
+    }
+    arrays = {
+        "wrist_position": grasps.wrist_position.astype(np.float32),
+        "wrist_rotation": grasps.wrist_rotation.astype(np.float32),
+        "finger_rotations": grasps.finger_rotations.astype(np.float32),
+        "landmarks": grasps.landmarks.astype(np.float32),
+    }
     for name in ("object_id", "view_id"):
         if getattr(grasps, name) is not None:
             arrays[name] = np.asarray(getattr(grasps, name)).astype(str)

@@ -107,14 +107,14 @@ def reconstruct_object(view_specs: list[ViewSpec], mask_id: int | None, name: st
         valid = d_obs > 0
         sdf = d_obs - z[idx]
         near_surface = valid & is_obj & (sdf > -trunc)
-        free = valid & ~is_obj & (sdf > voxel)  # seen through: in front of another surface
+        free = valid & ~is_obj & (sdf > 0.5 * voxel)  # seen through: in front of another surface
         sel = idx[near_surface]
         tsdf[sel] += np.clip(sdf[near_surface] / trunc, -1, 1)
         weight[sel] += 1
         tsdf[idx[free]] += 1.0
         weight[idx[free]] += 1
     field = np.where(weight > 0, tsdf / np.maximum(weight, 1), -1.0)
-    field[grid @ n + d < 0] = 1.0  # under the table: free
+    field[grid @ n + d < 0.5 * voxel] = 1.0  # under the table (to within half a voxel): free
     volume = field.reshape(*shape)
     volume = np.pad(volume, 1, constant_values=1.0)
     verts, faces, _, _ = marching_cubes(volume, level=0.0, spacing=(voxel, voxel, voxel))

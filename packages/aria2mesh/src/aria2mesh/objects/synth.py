@@ -102,15 +102,23 @@ def cup(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
     return outer - inner, "cup", rng.uniform(900, 1200)
 
 
+def _minor(d: float, size: str, rng: np.random.Generator) -> float:
+    """Cross-section diameter of a spheroid: round when small, prolate (one-hand graspable across)
+    when medium or large, like a melon, a rugby ball or a papaya."""
+    return d if size == "small" else min(d * rng.uniform(0.5, 0.65), 0.085)
+
+
 def ball(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
-    d = {"small": 0.065, "medium": 0.12, "large": 0.21}[size] * rng.uniform(0.92, 1.05)
-    density = {"small": 400.0, "medium": 250.0, "large": 90.0}[size]
-    return m3d.Manifold.sphere(d / 2, SEGMENTS).translate([0, 0, d / 2]), "ball", density
+    d = {"small": 0.065, "medium": 0.13, "large": 0.21}[size] * rng.uniform(0.92, 1.05)
+    w = _minor(d, size, rng)
+    density = {"small": 400.0, "medium": 250.0, "large": 120.0}[size]
+    return m3d.Manifold.sphere(0.5, SEGMENTS).scale([d, w, w]).translate([0, 0, w / 2]), "ball", density
 
 
 def fruit(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
     d = {"small": 0.075, "medium": 0.13, "large": 0.19}[size] * rng.uniform(0.9, 1.0)
-    axes = np.array([1.0, rng.uniform(0.85, 1.0), rng.uniform(0.75, 0.95)]) * d / 2
+    w = _minor(d, size, rng)
+    axes = np.array([d, w * rng.uniform(0.9, 1.0), w * rng.uniform(0.8, 0.95)]) / 2
     lobes = rng.uniform(0.02, 0.06)
     phase = rng.uniform(0, 2 * math.pi)
 

@@ -53,6 +53,10 @@ JOINT_NAMES = (
 )
 CHILD = {1: 2, 2: 3, 4: 5, 5: 6, 7: 8, 8: 9, 10: 11, 11: 12, 13: 14, 14: 15}
 TIP_OF = {3: 1, 6: 2, 9: 4, 12: 3, 15: 0}  # distal joint -> index into tip_vertex_ids
+# Sliding friction of the hand's skin. Measured human fingertip friction ranges over ~0.5-2 with
+# material and moisture; DexGraspNet and GraspXL simulate hands with 3.0. MuJoCo uses the larger
+# of the two geoms' coefficients, so this sets the hand-object friction.
+SKIN_FRICTION = 2.0
 BALL_RANGE_RAD = {"finger": 2.0, "thumb": 2.0, "wrist": np.pi}
 AXES = "xyz"
 

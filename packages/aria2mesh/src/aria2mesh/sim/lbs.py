@@ -22,6 +22,13 @@ class PosedHand:
     joints: np.ndarray  # (B, 16, 3)
     landmarks: np.ndarray  # (B, 21, 3), OpenPose order
     rotations: np.ndarray  # (B, 16, 3, 3) global joint rotations
+    translations: np.ndarray  # (B, 16, 3): joint j moves rest points x to R_j x + t_j
+
+    def skin(self, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """Pose extra rest-frame points (P, 3) with skinning weights (P, 16): (B, P, 3)."""
+        r = np.einsum("pj,bjik->bpik", weights, self.rotations)
+        t = np.einsum("pj,bji->bpi", weights, self.translations)
+        return np.einsum("bpik,pk->bpi", r, points) + t
 
 
 def pose_hand(
@@ -56,6 +63,6 @@ def pose_hand(
     verts = np.einsum("bvik,bvk->bvi", r, v) + t
     if wrist_position is not None:
         shift = wrist_position - pos[:, 0]
-        verts, pos = verts + shift[:, None], pos + shift[:, None]
+        verts, pos, trans = verts + shift[:, None], pos + shift[:, None], trans + shift[:, None]
     stack = np.concatenate([pos, verts[:, hand["tip_vertex_ids"]]], 1)
-    return PosedHand(verts, pos, stack[:, hand["landmark_index"]], rot)
+    return PosedHand(verts, pos, stack[:, hand["landmark_index"]], rot, trans)

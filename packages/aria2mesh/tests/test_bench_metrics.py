@@ -1,0 +1,48 @@
+"""Hand-object metrics and aggregates, against analytic answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from aria2mesh.bench.evaluate import aggregate, mean_se
+from aria2mesh.bench.sdf import MeshSDF
+
+
+def test_sdf_of_a_box_matches_the_analytic_distance() -> None:
+    box = trimesh.creation.box([0.1, 0.06, 0.04])
+    sdf = MeshSDF(box, pitch=0.001)
+    rng = np.random.default_rng(0)
+    half = np.array([0.05, 0.03, 0.02])
+    pts = rng.uniform(-1, 1, size=(500, 3)) * (half + 0.025)  # inside the grid's 3 cm margin
+    q = np.abs(pts) - half
+    exact = np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(1), 0)
+    assert np.abs(sdf(pts) - exact).max() < 1.5e-3
+    assert sdf(np.array([[0.0, 0.0, 0.0]]))[0] == pytest.approx(-0.02, abs=1e-3)
+
+
+def test_mean_and_standard_error() -> None:
+    s = mean_se([1.0, 2.0, 3.0, 4.0])
+    assert s["mean"] == 2.5 and s["se"] == pytest.approx(np.std([1, 2, 3, 4], ddof=1) / 2)
+    assert mean_se([]) == {"mean": None, "se": None, "n": 0}
+
+
+def test_aggregate_counts() -> None:
+    rec = lambda o, ok, inter: {
+        "object": o,
+        "success": ok,
+        "intersecting": inter,
+        "contact_error_m": 0.01,
+        "penetration_depth_m": 0.002 if inter else None,
+        "miss_distance_m": None if inter else 0.004,
+        "penetration_volume_pct": 1.0 * inter,
+    }
+    agg = aggregate(
+        [rec("a", True, True), rec("a", False, False), rec("b", False, False), rec("b", False, True)]
+    )
+    assert (
+        agg["success_rate_pct"]["mean"] == 25.0 and agg["objects_with_success"] == 1 and agg["objects"] == 2
+    )
+    assert agg["intersection_pct"]["mean"] == 50.0
+    assert agg["penetration_depth_m"]["n"] == 2 and agg["miss_distance_m"]["n"] == 2

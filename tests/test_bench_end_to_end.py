@@ -1,0 +1,160 @@
+"""HUG-Bench end to end through the CLIs: assets -> bench -> oracle replay, offsets, controls.
+
+The canonical hand comes from aria2mano's CLI (a file), everything else from aria2mesh's.
+Slow: builds the 30-object procedural library (5 categories x 3 sizes x 2) and its benchmark.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from aria2mesh.io.grasps import read_grasps, write_grasps
+
+
+def cli(name: str, *args: str) -> subprocess.CompletedProcess[str]:
+    exe = Path(sys.executable).parent / name
+    out = subprocess.run(
+        [str(exe) if exe.exists() else name, *args],
+        capture_output=True,
+        text=True,
+        timeout=3000,
+        env={"MUJOCO_GL": "egl", "PATH": str(exe.parent)},
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    return out
+
+
+@pytest.fixture(scope="module")
+def bench(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("bench")
+    cli("aria2mano", "hand", "export", "-o", str(root / "hand.npz"))
+    cli("aria2mesh", "objects", "synth", "-o", str(root / "src"), "--per-cell", "2")
+    cli("aria2mesh", "build", str(root / "src"), "-o", str(root / "assets"), "--workers", "2")
+    cli(
+        "aria2mesh",
+        "bench",
+        "build",
+        str(root / "assets"),
+        "--hand",
+        str(root / "hand.npz"),
+        "-o",
+        str(root / "bench"),
+        "--workers",
+        "2",
+    )
+    return root / "bench"
+
+
+def results(folder: Path) -> dict:
+    return json.loads((folder / "results.json").read_text())
+
+
+@pytest.mark.slow
+def test_bench_layout(bench: Path) -> None:
+    doc = json.loads((bench / "bench.json").read_text())
+    assert doc["format"] == "hug.bench" and len(doc["objects"]) == 30
+    assert {o["split"] for o in doc["objects"]} == {"val", "test"}
+    for view in doc["views"]:
+        frame = np.load(bench / view["file"])
+        assert frame["depth"].dtype == np.float32 and frame["K"].shape == (3, 3)
+        for name, (u, v) in view["clicks"].items():
+            label = doc["objects"].index(next(o for o in doc["objects"] if o["name"] == name))
+            assert frame["labels"][v, u] > 0, (name, label)
+    oracle = read_grasps(bench / "oracle.grasps.npz")
+    per_object = {n: int((oracle.object_id == n).sum()) for n in {o["name"] for o in doc["objects"]}}
+    assert max(per_object.values()) <= 10
+
+
+@pytest.mark.slow
+def test_oracle_replay(bench: Path, tmp_path: Path) -> None:
+    cli("aria2mesh", "bench", "oracle", "--bench", str(bench), "-o", str(tmp_path / "a"), "--workers", "2")
+    a = results(tmp_path / "a")
+    agg = a["aggregates"]["all"]
+    assert agg["success_rate_pct"]["mean"] >= 85.0
+    assert (tmp_path / "a" / "report.md").is_file() and (tmp_path / "a" / "sr_by_category_size.png").is_file()
+    # Serial and parallel runs are identical.
+    cli("aria2mesh", "bench", "oracle", "--bench", str(bench), "-o", str(tmp_path / "b"), "--workers", "1")
+    assert results(tmp_path / "b")["grasps"] == a["grasps"]
+
+
+@pytest.mark.slow
+def test_every_object_has_an_oracle_success(bench: Path) -> None:
+    doc = json.loads((bench / "bench.json").read_text())
+    missing = [o["name"] for o in doc["objects"] if doc["oracle"]["stats"][o["name"]]["passed"] == 0]
+    assert not missing, missing
+
+
+@pytest.mark.slow
+def test_far_and_random_grasps_fail(bench: Path, tmp_path: Path) -> None:
+    oracle = read_grasps(bench / "oracle.grasps.npz")
+    far = oracle.subset(np.arange(len(oracle)))
+    away = np.array([0.10, 0.0, 0.0])
+    far.wrist_position = oracle.wrist_position + away
+    far.landmarks = oracle.landmarks + away
+    write_grasps(far, tmp_path / "far.grasps.npz")
+    cli(
+        "aria2mesh",
+        "bench",
+        "eval",
+        "--bench",
+        str(bench),
+        "--grasps",
+        str(tmp_path / "far.grasps.npz"),
+        "-o",
+        str(tmp_path / "far"),
+        "--workers",
+        "2",
+    )
+    assert results(tmp_path / "far")["aggregates"]["all"]["success_rate_pct"]["mean"] == 0.0
+    rng = np.random.default_rng(0)
+    rand = oracle.subset(np.arange(len(oracle)))
+    rand.wrist_rotation = Rotation.random(len(oracle), random_state=3).as_matrix()
+    rand.wrist_position = oracle.wrist_position + rng.normal(scale=0.03, size=(len(oracle), 3))
+    write_grasps(rand, tmp_path / "rand.grasps.npz")
+    cli(
+        "aria2mesh",
+        "bench",
+        "eval",
+        "--bench",
+        str(bench),
+        "--grasps",
+        str(tmp_path / "rand.grasps.npz"),
+        "-o",
+        str(tmp_path / "rand"),
+        "--workers",
+        "2",
+    )
+    assert results(tmp_path / "rand")["aggregates"]["all"]["success_rate_pct"]["mean"] <= 10.0
+
+
+@pytest.mark.slow
+def test_offset_study(bench: Path, tmp_path: Path) -> None:
+    cli(
+        "aria2mesh",
+        "bench",
+        "offset-study",
+        "--bench",
+        str(bench),
+        "--deltas",
+        "0,1,2,3,4,6",
+        "-o",
+        str(tmp_path / "off"),
+        "--workers",
+        "2",
+    )
+    study = json.loads((tmp_path / "off" / "offset_study.json").read_text())
+    sr = [a["success_rate_pct"] for a in study["all"]]
+    for prev, nxt in itertools.pairwise(sr):
+        assert nxt["mean"] <= prev["mean"] + max(prev["se"], nxt["se"])
+    small = study["by_size"]["small"]
+    at3 = study["deltas_cm"].index(3.0)
+    assert small[at3]["success_rate_pct"]["mean"] <= 0.5 * small[0]["success_rate_pct"]["mean"]
+    assert (tmp_path / "off" / "offset_study.png").is_file()
