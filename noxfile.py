@@ -66,7 +66,22 @@ def bench(session: nox.Session) -> None:
     """Benchmarks; each prints a table and writes out/benchmarks/<name>.{json,md}."""
     install_packages(session, *PACKAGES)
     session.run("python", "packages/aria2mano/benchmarks/bench_mano_layer.py", *session.posargs)
-    session.run("python", "packages/aria2mesh/benchmarks/bench_build.py", env={"MUJOCO_GL": "egl"})
+    env = {"MUJOCO_GL": "egl"}
+    session.run("python", "packages/aria2mesh/benchmarks/bench_build.py", env=env)
+    # Protocol rollouts: a canonical hand, its simulation hand and one built object.
+    work = "out/benchmarks/work"
+    session.run("aria2mano", "hand", "export", "-o", f"{work}/hand.npz")
+    session.run("aria2mesh", "hand", "bake", f"{work}/hand.npz", "-o", f"{work}/sim_hand", env=env)
+    session.run("aria2mesh", "objects", "synth", "-o", f"{work}/src", "--per-cell", "1", env=env)
+    session.run("aria2mesh", "build", f"{work}/src/scene_000", "-o", f"{work}/assets", env=env)
+    session.run(
+        "python",
+        "packages/aria2mesh/benchmarks/bench_rollouts.py",
+        f"{work}/hand.npz",
+        f"{work}/sim_hand",
+        f"{work}/assets/scene_000/objects/can_small_00",
+        env=env,
+    )
 
 
 @nox.session

@@ -93,7 +93,12 @@ def close_fingers(
 
 
 def candidates(
-    hand: CanonicalHand, mesh: trimesh.Trimesh, sdf: MeshSDF, rng: np.random.Generator, azimuths: int = 8
+    hand: CanonicalHand,
+    mesh: trimesh.Trimesh,
+    sdf: MeshSDF,
+    rng: np.random.Generator,
+    azimuths: int = 8,
+    random: int = 24,
 ) -> list[Candidate]:
     """Palm placements around an object at rest (world frame: z up, table at z = 0).
 
@@ -137,6 +142,31 @@ def candidates(
                     z = float(np.clip(frac * height, 0.05, max(0.05, height - 0.015)))
                     side = centre + radial * (reach + skin) + up * z - 0.015 * axes[:, 2]
                     add(axes, side, DIGITS, "power_side")
+    # Free approaches: palm facing the object from random directions of the upper hemisphere
+    # (the side a camera sees), random roll about the palm normal.
+    c = mesh.center_mass
+    for _ in range(random):
+        el, az, roll = (
+            rng.uniform(np.deg2rad(15), np.deg2rad(90)),
+            rng.uniform(0, 2 * np.pi),
+            rng.uniform(-np.pi, np.pi),
+        )
+        u = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        ts = np.linspace(0.0, 0.3, 301)
+        outside = np.nonzero(sdf(c[None] + ts[:, None] * u) > 0)[0]
+        if not len(outside):
+            continue
+        ref = np.cross(u, up) if abs(u[2]) < 0.95 else np.cross(u, [1.0, 0, 0])
+        ref /= np.linalg.norm(ref)
+        thumb = np.cos(roll) * ref + np.sin(roll) * np.cross(u, ref)
+        axes = _palm_axes(-u, thumb)
+        palm_centre = c + u * (ts[outside[0]] + skin) - 0.015 * axes[:, 2]
+        add(
+            axes,
+            palm_centre,
+            DIGITS if not small or rng.uniform() < 0.5 else ("thumb", "index", "middle"),
+            "power_free",
+        )
     return out
 
 

@@ -72,9 +72,9 @@ def _torus_handle(r_ring: float, r_tube: float) -> m3d.Manifold:
 
 def can(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
     h = {"small": 0.075, "medium": 0.122, "large": 0.20}[size] * rng.uniform(0.9, 1.05)
-    r = {"small": 0.027, "medium": 0.033, "large": 0.045}[size] * rng.uniform(0.9, 1.1)
+    r = {"small": 0.027, "medium": 0.033, "large": 0.038}[size] * rng.uniform(0.9, 1.1)
     body = _cyl(h - 0.004, r).translate([0, 0, 0.002]) + _cyl(0.002, r * 0.92).translate([0, 0, h - 0.002])
-    return body + _cyl(0.002, r * 0.92), "can", rng.uniform(500, 900)
+    return body + _cyl(0.002, r * 0.92), "can", rng.uniform(350, 650)
 
 
 def bottle(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
@@ -135,7 +135,8 @@ def fruit(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float
 
 
 def box(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
-    e = {"small": (0.08, 0.05, 0.03), "medium": (0.14, 0.09, 0.05), "large": (0.25, 0.17, 0.07)}[size]
+    # Large boxes stand on their side like a cereal box, thin enough to grasp across.
+    e = {"small": (0.08, 0.05, 0.03), "medium": (0.14, 0.07, 0.05), "large": (0.17, 0.065, 0.24)}[size]
     dims = np.array(e) * rng.uniform(0.85, 1.0, 3)
     return m3d.Manifold.cube(dims.tolist()).translate([0, 0, 0]), "box", rng.uniform(200, 500)
 
@@ -146,7 +147,8 @@ def bar(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
 
 
 def slab(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
-    e = {"small": (0.09, 0.06, 0.010), "medium": (0.15, 0.10, 0.012), "large": (0.26, 0.19, 0.02)}[size]
+    # Thin, and narrow enough across to pinch from above, like a phone, a remote or a ruler.
+    e = {"small": (0.09, 0.05, 0.010), "medium": (0.15, 0.065, 0.012), "large": (0.26, 0.07, 0.02)}[size]
     return m3d.Manifold.cube((np.array(e) * rng.uniform(0.9, 1.0, 3)).tolist()), "slab", rng.uniform(500, 800)
 
 
@@ -194,6 +196,8 @@ def blob(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]
     amp = rng.uniform(0.05, 0.12, 6) / np.arange(1, 7)
     phase = rng.uniform(0, 2 * math.pi, 6)
     stretch = np.array([1.0, rng.uniform(0.6, 0.9), rng.uniform(0.45, 0.7)])
+    if size == "large":  # elongated, one-hand graspable across
+        stretch[1:] = np.minimum(stretch[1:], 0.085 / d)
 
     def deform(p: np.ndarray) -> np.ndarray:
         u = p / np.linalg.norm(p, axis=1, keepdims=True)
@@ -210,8 +214,9 @@ def blob(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]
 
 def toy(rng: np.random.Generator, size: str) -> tuple[m3d.Manifold, str, float]:
     s = {"small": 0.035, "medium": 0.06, "large": 0.10}[size] * rng.uniform(0.9, 1.0)
-    base = m3d.Manifold.cube([1.6 * s, 1.0 * s, 0.6 * s]).translate([-0.8 * s, -0.5 * s, 0])
-    head = m3d.Manifold.sphere(0.45 * s, 32).translate([0.5 * s, 0, 0.95 * s])
+    w = min(1.0 * s, 0.06)  # narrow enough to grasp across
+    base = m3d.Manifold.cube([1.6 * s, w, 0.6 * s]).translate([-0.8 * s, -w / 2, 0])
+    head = m3d.Manifold.sphere(min(0.45 * s, 0.035), 32).translate([0.5 * s, 0, 0.95 * s])
     chimney = _cyl(0.7 * s, 0.18 * s).translate([-0.45 * s, 0, 0.55 * s])
     return base + head + chimney, "toy", rng.uniform(200, 600)
 
