@@ -158,3 +158,23 @@ def test_offset_study(bench: Path, tmp_path: Path) -> None:
     at3 = study["deltas_cm"].index(3.0)
     assert small[at3]["success_rate_pct"]["mean"] <= 0.5 * small[0]["success_rate_pct"]["mean"]
     assert (tmp_path / "off" / "offset_study.png").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("problem", ["unknown_object", "nan", "not_rotation"])
+def test_bad_grasps_fail_cleanly(bench: Path, tmp_path: Path, problem: str) -> None:
+    g = read_grasps(bench / "oracle.grasps.npz").subset(np.arange(3))
+    if problem == "unknown_object":
+        g.object_id = np.array(["no_such_object"] * 3)
+    elif problem == "nan":
+        g.wrist_position[0, 0] = np.nan
+    else:
+        g.wrist_rotation[1] *= 2.0
+    path = write_grasps(g, tmp_path / "bad.grasps.npz")
+    exe = Path(sys.executable).parent / "aria2mesh"
+    out = subprocess.run([str(exe), "bench", "eval", "--bench", str(bench), "--grasps", str(path), "-o",
+                          str(tmp_path / "out")], capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert out.returncode == 2 and out.stderr.startswith("error: ") and out.stderr.count("\n") == 1, (
+        out.stderr
+    )
+    assert not (tmp_path / "out" / "results.json").exists()

@@ -71,14 +71,16 @@ def collect_objects(asset_roots: list[Path]) -> list[dict]:
 
 
 def assign_splits(objects: list[dict], seed: int, val_fraction: float = 2 / 3) -> None:
-    """val / test per category x size cell, ceil(2/3) of each cell to val, seeded."""
+    """val / test per category x size cell: about 2/3 of each cell (at least one) to val, seeded.
+
+    6 objects per cell give 4 val + 2 test; 2 give 1 + 1."""
     rng = np.random.default_rng(seed)
     cells: dict[tuple[str, str], list[dict]] = {}
     for o in sorted(objects, key=lambda o: o["name"]):
         cells.setdefault((o["category"], o["size"]), []).append(o)
     for members in cells.values():
         order = rng.permutation(len(members))
-        n_val = int(np.ceil(val_fraction * len(members)))
+        n_val = max(1, round(val_fraction * len(members)))
         for rank, k in enumerate(order):
             members[k]["split"] = "val" if rank < n_val else "test"
 

@@ -53,10 +53,11 @@ JOINT_NAMES = (
 )
 CHILD = {1: 2, 2: 3, 4: 5, 5: 6, 7: 8, 8: 9, 10: 11, 11: 12, 13: 14, 14: 15}
 TIP_OF = {3: 1, 6: 2, 9: 4, 12: 3, 15: 0}  # distal joint -> index into tip_vertex_ids
-# Sliding friction of the hand's skin. Measured human fingertip friction ranges over ~0.5-2 with
-# material and moisture; DexGraspNet and GraspXL simulate hands with 3.0. MuJoCo uses the larger
-# of the two geoms' coefficients, so this sets the hand-object friction.
-SKIN_FRICTION = 2.0
+# Sliding friction of the hand's skin: 1.0, within measured human fingertip friction (~0.5-2 with
+# material and moisture) and well below the 3.0 of DexGraspNet and GraspXL, so that success comes
+# from the grasp's geometry rather than from sticky contacts. MuJoCo uses the larger of the two
+# geoms' coefficients, so this is the hand-object friction.
+SKIN_FRICTION = 1.0
 BALL_RANGE_RAD = {"finger": 2.0, "thumb": 2.0, "wrist": np.pi}
 AXES = "xyz"
 
@@ -120,7 +121,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
         {
             "density": f"{density:.9g}",
             "condim": "4",
-            "friction": "1 0.01 0.0001",
+            "friction": f"{SKIN_FRICTION:g} 0.01 0.0001",
             "solref": "0.004 1",
             "solimp": "0.95 0.99 0.001",
             "rgba": "0.93 0.76 0.64 1",
