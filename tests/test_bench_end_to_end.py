@@ -95,10 +95,21 @@ def test_every_object_has_an_oracle_success(bench: Path) -> None:
 @pytest.mark.slow
 def test_far_and_random_grasps_fail(bench: Path, tmp_path: Path) -> None:
     oracle = read_grasps(bench / "oracle.grasps.npz")
+    doc = json.loads((bench / "bench.json").read_text())
+    objects = {o["name"]: o for o in doc["objects"]}
+    # Move every grasp horizontally away from its object's centre until the hand is 10 cm clear.
+    away = np.zeros((len(oracle), 3))
+    for k, name in enumerate(oracle.object_id):
+        obj = objects[str(name)]
+        centre = np.array(obj["T_world_object"])[:3, 3]
+        extent = max(json.loads((Path(obj["asset"]) / "meta.json").read_text())["extents_m"])
+        radial = oracle.wrist_position[k] - centre
+        radial[2] = 0.0
+        radial /= np.linalg.norm(radial) + 1e-12
+        away[k] = radial * (extent + 0.10 + 0.10)  # object size + hand reach + 10 cm
     far = oracle.subset(np.arange(len(oracle)))
-    away = np.array([0.10, 0.0, 0.0])
     far.wrist_position = oracle.wrist_position + away
-    far.landmarks = oracle.landmarks + away
+    far.landmarks = oracle.landmarks + away[:, None]
     write_grasps(far, tmp_path / "far.grasps.npz")
     cli(
         "aria2mesh",
