@@ -59,7 +59,7 @@ def _corrupt(tmp_path: Path, **changes: object) -> Path:
         ({"wrist_rotation": np.tile(np.eye(3) * 2, (3, 1, 1))}, "not rotation matrices"),
         ({"header": {"frame": None}}, "header.frame"),
         ({"header": {"frame": "camera", "T_world_camera": None}}, "need header.T_world_camera"),
-        ({"header": {"version": 3}}, "expected hug.grasps version 1"),
+        ({"header": {"version": 3}}, "hug.grasps version 3, this reader knows 1"),
         ({"object_id": np.array(["a"])}, "object_id has 1 entries"),
         ({"landmarks": None}, "missing array 'landmarks'"),
     ],

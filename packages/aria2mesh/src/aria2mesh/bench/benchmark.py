@@ -29,6 +29,7 @@ from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_path
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps, write_grasps
+from aria2mesh.io.headers import read_json
 from aria2mesh.sim.hand import bake_hand
 from aria2mesh.sim.lbs import pose_hand
 from aria2mesh.sim.views import ring_cameras
@@ -252,11 +253,6 @@ def build_bench(
 
 
 def read_bench(bench: Path) -> dict:
-    path = bench / "bench.json"
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{path}: not found (build the benchmark with 'aria2mesh bench build')") from None
-    if doc.get("format") != BENCH_FORMAT or doc.get("version") != VERSION:
-        raise InputError(f"{path}: expected {BENCH_FORMAT} version {VERSION}")
-    return doc
+    return read_json(
+        bench / "bench.json", BENCH_FORMAT, VERSION, "build the benchmark with 'aria2mesh bench build'"
+    )

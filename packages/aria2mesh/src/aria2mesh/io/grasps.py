@@ -12,6 +12,7 @@ import numpy as np
 from aria2mesh import __version__
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_path
+from aria2mesh.io.headers import read_npz
 
 FORMAT, VERSION = "hug.grasps", 1
 
@@ -87,19 +88,7 @@ def _check_rotations(name: str, r: np.ndarray, path: Path) -> None:
 def read_grasps(path: str | os.PathLike[str]) -> Grasps:
     """Load and validate: format, version, shapes, finite values, orthonormal rotations, frame."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a readable grasps npz ({exc})") from None
-    if "header" not in arrays:
-        raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
-    header = json.loads(str(arrays["header"]))
-    if header.get("format") != FORMAT or header.get("version") != VERSION:
-        raise InputError(
-            f"{path}: expected {FORMAT} version {VERSION}, got {header.get('format')!r} "
-            f"version {header.get('version')!r}"
-        )
+    header, arrays = read_npz(path, FORMAT, VERSION)
     if header.get("frame") not in ("world", "camera"):
         raise InputError(f"{path}: header.frame must be 'world' or 'camera', got {header.get('frame')!r}")
     shapes = {

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from aria2mesh.errors import InputError
+from aria2mesh.io.headers import read_json
 
 FORMAT, VERSION = "hug.scene_source", 1
 CATEGORIES = ("cylindrical", "spheroidal", "prismatic", "appendaged", "amorphous")
@@ -67,17 +68,7 @@ def _matrix(value: object, shape: tuple[int, int], where: str) -> np.ndarray:
 def read_scene_source(scene_dir: Path) -> SceneSource:
     """Parse and validate ``scene.json``; errors name the file and the field."""
     path = scene_dir / "scene.json"
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{path}: not found (expected a {FORMAT} scene description)") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: invalid JSON ({exc})") from None
-    if data.get("format") != FORMAT or data.get("version") != VERSION:
-        raise InputError(
-            f"{path}: expected format {FORMAT} version {VERSION}, got "
-            f"{data.get('format')!r} version {data.get('version')!r}"
-        )
+    data = read_json(path, FORMAT, VERSION, f"expected a {FORMAT} scene description")
     views = []
     for i, v in enumerate(data.get("views", [])):
         where = f"{path}: views[{i}]"

@@ -1,0 +1,44 @@
+"""Reading files that carry a ``format``/``version`` header: JSON documents and npz archives."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from aria2mesh.errors import InputError
+
+
+def check_header(header: dict, path: Path, fmt: str, version: int) -> dict:
+    if header.get("format") != fmt:
+        raise InputError(f"{path}: format {header.get('format')!r}, expected {fmt!r}")
+    if header.get("version") != version:
+        raise InputError(f"{path}: {fmt} version {header.get('version')!r}, this reader knows {version}")
+    return header
+
+
+def read_json(path: Path, fmt: str, version: int, hint: str = "") -> dict:
+    """A JSON document of the given format; ``hint`` says how to make one when it is missing."""
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: not found" + (f" ({hint})" if hint else "")) from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: invalid JSON ({exc})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a JSON object with format {fmt}")
+    return check_header(doc, path, fmt, version)
+
+
+def read_npz(path: Path, fmt: str, version: int) -> tuple[dict, dict[str, np.ndarray]]:
+    """(header, arrays) of an npz whose ``header`` entry holds the JSON header (no pickles)."""
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable {fmt} npz ({exc})") from None
+    if "header" not in arrays:
+        raise InputError(f"{path}: missing 'header' entry (expected {fmt})")
+    header = json.loads(str(arrays.pop("header")))
+    return check_header(header, path, fmt, version), arrays
