@@ -59,13 +59,14 @@ def close_fingers(
     wrist_pos: np.ndarray,
     active: tuple[str, ...],
     steps: int = 16,
-    squeeze: float = 0.06,
+    squeeze: float = 0.02,
 ) -> tuple[np.ndarray, bool]:
     """Local finger rotations (15, 3, 3) closing each active digit link by link until it touches.
 
     Joints bend one after the other, proximal to distal (as a finger wraps): each sweeps its flexion
-    range until the skin of the links it moves touches the object (a sampled SDF), then stops a
-    little past contact (``squeeze``, fraction of the range). Inactive digits curl loosely out of
+    range until the skin of the links it moves touches the object (a sampled SDF), and stops at the
+    surface (bisected; ``squeeze`` adds a fraction of the range past it). The protocol's extra
+    flexion then provides the grip. Inactive digits curl loosely out of
     the way. Also returns whether the palm starts clear of the object.
     """
     owner = hand["lbs_weights"].argmax(1)
@@ -74,21 +75,31 @@ def close_fingers(
     levels = np.linspace(0.0, 1.0, steps)
     palm = finger_points(hand, wrist_rot[None], wrist_pos[None], local_from_euler(hand, euler)[None])["palm"]
     clear = bool(sdf(palm[0]).min() > 0.0)
+    wr, wp = wrist_rot[None], wrist_pos[None]
+
+    def deepest(trial: np.ndarray, moved: np.ndarray) -> np.ndarray:
+        n = len(trial)
+        verts = finger_points(hand, np.repeat(wr, n, 0), np.repeat(wp, n, 0), local_from_euler(hand, trial))
+        return sdf(verts["_vertices"][:, moved]).min(1)
+
     for digit in active:
         joints = DIGIT_JOINTS[digit]
         for k, joint in enumerate(joints):
             moved = np.isin(owner, joints[k:])  # this link and the ones beyond it
             trial = np.repeat(euler[None], steps, 0)
             trial[:, joint - 1] += levels[:, None] * full[joint - 1]
-            verts = finger_points(
-                hand,
-                np.repeat(wrist_rot[None], steps, 0),
-                np.repeat(wrist_pos[None], steps, 0),
-                local_from_euler(hand, trial),
-            )["_vertices"][:, moved]
-            touching = np.nonzero(sdf(verts).min(1) <= 0.0)[0]
-            level = min(1.0, levels[touching[0]] + squeeze) if len(touching) else 1.0
-            euler[joint - 1] += level * full[joint - 1]
+            touching = np.nonzero(deepest(trial, moved) <= 0.0)[0]
+            if not len(touching):
+                euler[joint - 1] += full[joint - 1]
+                continue
+            # Bisect between the last clear level and the first touching one: stop at the surface.
+            lo, hi = (levels[touching[0] - 1] if touching[0] else 0.0), levels[touching[0]]
+            for _ in range(4):
+                mid = 0.5 * (lo + hi)
+                probe = euler.copy()
+                probe[joint - 1] += mid * full[joint - 1]
+                lo, hi = (mid, hi) if deepest(probe[None], moved)[0] > 0.0 else (lo, mid)
+            euler[joint - 1] += min(1.0, hi + squeeze) * full[joint - 1]
     return local_from_euler(hand, euler), clear
 
 
