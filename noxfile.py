@@ -74,12 +74,20 @@ def bench(session: nox.Session) -> None:
     session.run("aria2mesh", "hand", "bake", f"{work}/hand.npz", "-o", f"{work}/sim_hand", env=env)
     session.run("aria2mesh", "objects", "synth", "-o", f"{work}/src", "--per-cell", "1", env=env)
     session.run("aria2mesh", "build", f"{work}/src/scene_000", "-o", f"{work}/assets", env=env)
+    bench = f"{work}/bench"
+    session.run(
+        "aria2mesh", "bench", "build", f"{work}/assets", "--hand", f"{work}/hand.npz", "-o", bench, env=env
+    )
     session.run(
         "python",
         "packages/aria2mesh/benchmarks/bench_rollouts.py",
         f"{work}/hand.npz",
         f"{work}/sim_hand",
         f"{work}/assets/scene_000/objects/can_small_00",
+        "--bench",
+        bench,
+        "--grasps",
+        "24",
         env=env,
     )
 
