@@ -70,7 +70,7 @@ def test_bench_layout(bench: Path) -> None:
             assert frame["labels"][v, u] > 0, (name, label)
     oracle = read_grasps(bench / "oracle.grasps.npz")
     per_object = {n: int((oracle.object_id == n).sum()) for n in {o["name"] for o in doc["objects"]}}
-    assert max(per_object.values()) <= 10
+    assert set(per_object.values()) == {10}  # 10 oracle grasps per object
 
 
 @pytest.mark.slow

@@ -181,6 +181,20 @@ def candidates(
     return out
 
 
+def jittered(hand: CanonicalHand, sdf: MeshSDF, c: Candidate, rng: np.random.Generator,
+             shift_m: float = 0.006, turn_rad: float = 0.12) -> Candidate | None:  # fmt: skip
+    """A nearby placement of the same palm: wrist moved and turned a little, fingers re-closed."""
+    from scipy.spatial.transform import Rotation
+
+    turn = Rotation.from_rotvec(rng.normal(scale=turn_rad / np.sqrt(3), size=3)).as_matrix()
+    palm_origin = c.wrist_rot @ (hand["palm_origin"] - hand["rest_joints"][0]) + c.wrist_pos
+    axes = turn @ c.wrist_rot @ hand["palm_axes"]
+    rot, pos = wrist_from_palm(hand, axes, palm_origin + rng.normal(scale=shift_m / np.sqrt(3), size=3))
+    active = DIGITS if c.kind != "precision_top" else ("thumb", "index", "middle")
+    fingers, clear = close_fingers(hand, sdf, rot, pos, active)
+    return Candidate(rot, pos, fingers, c.kind) if clear else None
+
+
 def pregrasp_is_clear(
     sim: GraspSim,
     hand: CanonicalHand,
@@ -231,6 +245,21 @@ def synthesise(
         threads,
     )
     passed = [c for c, o in zip(cands, outcomes, strict=True) if o.success]
+    # Too few? Jitter the successful placements (a few mm, a few degrees), re-close the fingers
+    # and keep the variants that pass too.
+    for _ in range(3):
+        if not passed or len(passed) >= count:
+            break
+        variants = [
+            v for v in (jittered(hand, sdf, c, rng) for c in passed for _ in range(3)) if v is not None
+        ]
+        variants = [v for v in variants if pregrasp_is_clear(sim, hand, sdf, v)]
+        if not variants:
+            break
+        more = sim.run(np.array([c.wrist_pos for c in variants]), np.array([c.wrist_rot for c in variants]),
+                       np.array([c.fingers for c in variants]), hand["palm_axes"], threads)  # fmt: skip
+        outcomes += more
+        passed += [c for c, o in zip(variants, more, strict=True) if o.success]
     chosen = []
     if passed:
         feats = np.array([np.concatenate([c.wrist_pos * 10, c.wrist_rot.ravel()]) for c in passed])
