@@ -26,7 +26,7 @@ from aria2mesh import __version__
 from aria2mesh.assets.mjcf import RigidObject, object_mjcf, object_urdf, scene_mjcf
 from aria2mesh.assets.simcheck import drop_on_table
 from aria2mesh.errors import InputError
-from aria2mesh.io.atomic import atomic_path
+from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.scene_source import ObjectSpec, SceneSource
 from aria2mesh.mesh.align import gravity_alignment, resting_pose
 from aria2mesh.mesh.decompose import CoacdParams, decompose
@@ -45,6 +45,11 @@ class BuildParams:
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+
+def part_files(count: int) -> list[str]:
+    """Collision part file names inside an object folder."""
+    return [f"collision/part_{i:02d}.stl" for i in range(count)]
 
 
 def sha256_file(path: Path) -> str:
@@ -151,7 +156,7 @@ def build_object(
     obj = RigidObject(
         spec.name,
         "visual.obj",
-        [f"collision/part_{i:02d}.stl" for i in range(len(parts))],
+        part_files(len(parts)),
         spec.mass_kg,
         np.asarray(props.center_mass),
         np.asarray(props.moment_inertia),
@@ -241,8 +246,6 @@ def grid_positions(count: int, spacing: float = 0.25) -> list[np.ndarray]:
 
 def write_scene(scene: SceneSource, out: Path, metas: list[dict]) -> None:
     """scene.xml (table + every object that built) and scene.json (format hug.scene)."""
-    from aria2mesh.assets.mjcf import RigidObject as Obj
-
     built = [m for m in metas if "error" not in m]
     specs = {s.name: s for s in scene.objects}
     grid = grid_positions(len(built))
@@ -250,10 +253,10 @@ def write_scene(scene: SceneSource, out: Path, metas: list[dict]) -> None:
     for meta, cell in zip(built, grid, strict=True):
         spec = specs[meta["name"]]
         pos = np.array([*spec.xy, 0.0]) if spec.xy is not None else cell
-        obj = Obj(
+        obj = RigidObject(
             meta["name"],
             "visual.obj",
-            [f"collision/part_{i:02d}.stl" for i in range(meta["parts"])],
+            part_files(meta["parts"]),
             meta["mass_kg"],
             np.array(meta["com_m"]),
             np.array(meta["inertia_kgm2"]),
@@ -281,8 +284,7 @@ def write_scene(scene: SceneSource, out: Path, metas: list[dict]) -> None:
         "failed": [{"name": m["name"], "error": m["error"]} for m in metas if "error" in m],
         "created_by": f"aria2mesh {__version__}",
     }
-    with atomic_path(out / "scene.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=2))
+    write_json(out / "scene.json", doc)
 
 
 def safe_build(

@@ -22,11 +22,10 @@ from scipy import ndimage
 from tqdm import tqdm
 
 from aria2mesh import __version__
-from aria2mesh.bench.evaluate import write_json
 from aria2mesh.bench.oracle import synthesise
 from aria2mesh.bench.protocol import GraspSim, ProtocolParams
 from aria2mesh.errors import InputError
-from aria2mesh.io.atomic import atomic_path
+from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps, write_grasps
 from aria2mesh.io.headers import read_json
@@ -248,7 +247,7 @@ def build_bench(
         "hand": "hand.npz",
         "created_by": f"aria2mesh {__version__}",
     }
-    write_json(out / "bench.json", doc)
+    write_json(out / "bench.json", doc, sort_keys=True)
     return doc
 
 

@@ -7,7 +7,6 @@ each object's grasps in one batched rollout, so results do not depend on the num
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
@@ -21,6 +20,7 @@ from tqdm import tqdm
 from aria2mesh.bench.metrics import MetricComputer
 from aria2mesh.bench.protocol import GraspSim, ProtocolParams
 from aria2mesh.errors import InputError
+from aria2mesh.io.atomic import write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps
 
@@ -153,13 +153,6 @@ def check_object_ids(grasps: Grasps, objects: dict[str, dict], path: Path) -> No
         raise InputError(f"{path}: unknown object ids {', '.join(unknown[:5])} (not in the benchmark)")
 
 
-def write_json(path: Path, doc: dict) -> None:
-    from aria2mesh.io.atomic import atomic_path
-
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=2, sort_keys=True))
-
-
 def evaluate(
     bench: Path,
     grasps: Grasps,
@@ -224,7 +217,7 @@ def evaluate(
         "grasps": records,
     }
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "results.json", result)
+    write_json(out / "results.json", result, sort_keys=True)
     if records:
         from aria2mesh.io.atomic import atomic_path
 
@@ -279,5 +272,5 @@ def offset_study(
         "all": overall,
         "by_size": by_size,
     }
-    write_json(out / "offset_study.json", study)
+    write_json(out / "offset_study.json", study, sort_keys=True)
     return study

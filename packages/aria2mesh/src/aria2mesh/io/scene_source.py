@@ -8,7 +8,6 @@ See docs/formats.md for the full schema.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -134,7 +133,7 @@ def write_scene_source(
     gravity: list[float] | None = None,
 ) -> Path:
     """Write ``scene.json`` (objects and views as the JSON dicts of the schema)."""
-    from aria2mesh.io.atomic import atomic_path
+    from aria2mesh.io.atomic import write_json
 
     doc: dict = {"format": FORMAT, "version": VERSION, "name": name, "objects": objects}
     if views:
@@ -142,6 +141,5 @@ def write_scene_source(
     if gravity is not None:
         doc["gravity"] = gravity
     path = scene_dir / "scene.json"
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=2))
+    write_json(path, doc)
     return path

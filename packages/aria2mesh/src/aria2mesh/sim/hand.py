@@ -15,7 +15,6 @@ hand is held by its wrist servo. The palm's contact is softer and has priority o
 
 from __future__ import annotations
 
-import json
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +25,7 @@ import trimesh
 
 from aria2mesh import __version__
 from aria2mesh.assets import contact
-from aria2mesh.io.atomic import atomic_path
+from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import CanonicalHand
 
 SIM_HAND_FORMAT, VERSION = "hug.sim_hand", 1
@@ -297,6 +296,5 @@ def bake_hand(hand: CanonicalHand, out: Path) -> dict:
         "sides": sides,
         "created_by": f"aria2mesh {__version__}",
     }
-    with atomic_path(out / "hand.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=2))
+    write_json(out / "hand.json", doc)
     return doc

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
 from aria2mesh import __version__
-from aria2mesh.io.atomic import atomic_path
+from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.sim.render import SceneRenderer, intrinsics, look_at
 
 VIEWS_FORMAT, VERSION = "hug.views", 1
@@ -82,6 +81,5 @@ def render_views(
         "views": views,
         "created_by": f"aria2mesh {__version__}",
     }
-    with atomic_path(out / "views.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=2))
+    write_json(out / "views.json", doc)
     return doc
