@@ -67,13 +67,19 @@ def objects() -> None:
     help="Objects per category x size cell (5 x 3 cells).",
 )
 @click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
+@click.option(
+    "--limit",
+    type=click.IntRange(1),
+    default=None,
+    help="At most this many objects, spread over the categories first (for small test libraries).",
+)
 @reports_input_errors
-def objects_synth(output: Path, seed: int, per_cell: int, per_scene: int) -> None:
+def objects_synth(output: Path, seed: int, per_cell: int, per_scene: int, limit: int | None) -> None:
     """A procedural library of everyday-like objects in 5 categories x 3 sizes."""
     from aria2mesh.objects.synth import library
     from aria2mesh.objects.write import write_scenes
 
-    objs = library(per_cell, seed)
+    objs = library(per_cell, seed, limit)
     rows = [(o.name, o.category, o.size, o.mass_g, o.mesh) for o in objs]
     dirs = write_scenes(rows, output, per_scene)
     click.echo(f"wrote {len(objs)} objects in {len(dirs)} scene directories under {output}")

@@ -245,6 +245,11 @@ def make_object(category: str, size: str, index: int, seed: int) -> SynthObject:
     return SynthObject(f"{kind}_{size}_{index:02d}", kind, category, size, round(mass_g, 1), mesh)
 
 
-def library(per_cell: int, seed: int) -> list[SynthObject]:
-    """``per_cell`` objects for every category x size cell."""
-    return [make_object(c, s, i, seed) for c in CATEGORIES for s in SIZES for i in range(per_cell)]
+def library(per_cell: int, seed: int, limit: int | None = None) -> list[SynthObject]:
+    """``per_cell`` objects for every category x size cell, at most ``limit`` of them.
+
+    A limit keeps the first objects in (index, size, category) order, so that a small library
+    still spans every category before it repeats a cell."""
+    cells = [(i, s, c) for i in range(per_cell) for s in SIZES for c in CATEGORIES][:limit]
+    order = sorted(cells, key=lambda k: (CATEGORIES.index(k[2]), SIZES.index(k[1]), k[0]))
+    return [make_object(c, s, i, seed) for i, s, c in order]
