@@ -191,3 +191,20 @@ def _fisheye_undistort(target: np.ndarray, p: np.ndarray, iterations: int = 20) 
         theta = theta - (_radial(theta, k) - theta_d) / deriv
     direction = np.where(theta_d[..., None] > 1e-12, m / np.maximum(theta_d, 1e-12)[..., None], 0.0)
     return np.concatenate([np.sin(theta)[..., None] * direction, np.cos(theta)[..., None]], axis=-1)
+
+
+def pinhole_maps(
+    src: Camera, K: np.ndarray, width: int, height: int, R_src_dst: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """cv2.remap maps that resample an image of ``src`` into a pinhole view ``K`` (width x height)
+    at the same centre, turned by ``R_src_dst`` (destination axes in the source camera frame).
+
+    Returns (map_x, map_y, valid): float32 source pixels per destination pixel, and where the
+    destination ray lands inside the source image (and its valid circle)."""
+    u, v = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
+    rays = np.stack([u, v, np.ones_like(u)], -1) @ np.linalg.inv(K).T
+    if R_src_dst is not None:
+        rays = rays @ np.asarray(R_src_dst).T
+    uv, front = src.project(rays)
+    valid = front & src.in_image(uv)
+    return uv[..., 0].astype(np.float32), uv[..., 1].astype(np.float32), valid

@@ -102,21 +102,59 @@ class SceneRenderer:
         mujoco.mj_kinematics(m, self.data)
         mujoco.mj_camlight(m, self.data)
 
-    def render(self, K: np.ndarray, T_world_camera: np.ndarray) -> Frame:
+    def set_mesh_vertices(self, geom_name: str, vertices: np.ndarray) -> None:
+        """Replace the vertices (V, 3), world frame, of the mesh drawn by a static visual geom.
+
+        For deforming meshes (a skinned hand); the geom's body must sit at the world origin. The
+        geom is moved there too, because MuJoCo stores meshes re-centred with the offset in the
+        geom pose; the mesh keeps its
+        faces, its per-vertex normals are recomputed, and the GPU copy is uploaded again."""
+        g = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, geom_name)
+        mesh = self.model.geom_dataid[g]
+        m = self.model
+        start, count = m.mesh_vertadr[mesh], m.mesh_vertnum[mesh]
+        if vertices.shape != (count, 3):
+            raise ValueError(f"{geom_name}: expected {count} vertices, got {vertices.shape}")
+        if m.mesh_normalnum[mesh] != count:
+            raise ValueError(f"{geom_name}: the mesh needs one normal per vertex")
+        m.geom_pos[g], m.geom_quat[g] = 0.0, [1.0, 0.0, 0.0, 0.0]
+        m.geom_sameframe[g] = 0  # else kinematics copies the body's (inertial) frame, not geom_pos
+        m.geom_rbound[g] = 0.0  # no bounding-sphere culling: the mesh moves
+        m.mesh_vert[start : start + count] = vertices
+        faces = m.mesh_face[m.mesh_faceadr[mesh] : m.mesh_faceadr[mesh] + m.mesh_facenum[mesh]]
+        tri = vertices[faces]
+        face_n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        normals = np.zeros_like(vertices)
+        for k in range(3):
+            np.add.at(normals, faces[:, k], face_n)
+        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+        m.mesh_normal[m.mesh_normaladr[mesh] : m.mesh_normaladr[mesh] + count] = normals
+        mujoco.mj_kinematics(m, self.data)
+        gl = self._renderer._gl_context
+        if gl is not None:
+            gl.make_current()
+        mujoco.mjr_uploadMesh(m, self._renderer._mjr_context, mesh)
+
+    def render(self, K: np.ndarray, T_world_camera: np.ndarray, hidden_groups: tuple[int, ...] = ()) -> Frame:
+        """RGB, depth and labels of one view; geoms in ``hidden_groups`` are not drawn."""
         self.set_camera(K, T_world_camera)
+        option = mujoco.MjvOption()
+        for group in hidden_groups:
+            option.geomgroup[group] = 0
         r = self._renderer
-        r.update_scene(self.data, camera=self.camera)
+        r.update_scene(self.data, camera=self.camera, scene_option=option)
         rgb = r.render().copy()
         r.enable_depth_rendering()
-        r.update_scene(self.data, camera=self.camera)
+        r.update_scene(self.data, camera=self.camera, scene_option=option)
         depth = r.render().astype(np.float32)
         r.disable_depth_rendering()
         r.enable_segmentation_rendering()
-        r.update_scene(self.data, camera=self.camera)
+        r.update_scene(self.data, camera=self.camera, scene_option=option)
         seg = r.render()
         r.disable_segmentation_rendering()
         geom = seg[..., 0]
-        hit = (geom >= 0) & (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)
+        # int(): comparing an array with the pybind enum falls back to a per-element Python loop.
+        hit = (geom >= 0) & (seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM))
         labels = np.where(hit, self._geom_label[np.clip(geom, 0, None)], 0).astype(np.int32)
         depth[~hit] = 0.0
         return Frame(rgb, depth, labels)

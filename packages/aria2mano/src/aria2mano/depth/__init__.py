@@ -1,0 +1,1 @@
+"""Stereo depth from the two front cameras."""
