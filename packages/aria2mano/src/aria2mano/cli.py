@@ -61,8 +61,30 @@ def main() -> None:
     """Egocentric Aria recordings -> a dataset of MANO hand grasps.
 
     \b
+    validate  check extracted recordings against the recording format
     hand      the MANO hand model: export the canonical hand file, draw posed hands
     """
+
+
+@main.command("validate")
+@click.argument("recordings", nargs=-1, required=True, type=click.Path(path_type=Path))
+def validate(recordings: tuple[Path, ...]) -> None:
+    """Check extracted recording folders (docs/formats.md §4): layout, calibrations, frames,
+    trajectory and hand-tracking CSVs. Prints one line per recording; exit code 2 if any fails."""
+    from aria2mano.io.recording import read_recording
+
+    failed = 0
+    for path in recordings:
+        try:
+            rec = read_recording(path)
+        except InputError as exc:
+            click.echo(f"FAIL {path}: {exc}", err=True)
+            failed += 1
+            continue
+        frames = ", ".join(f"{s.label} {len(s.files)}" for s in rec.cameras.values())
+        click.echo(f"ok   {path}: {rec.id} ({rec.device}; {frames})")
+    if failed:
+        raise CliError(f"{failed} of {len(recordings)} recordings failed validation")
 
 
 @main.group()

@@ -220,7 +220,8 @@ def write_hand_tracking(path: str | os.PathLike[str], ht: HandTracking) -> Path:
             lm = ht.landmarks[present, s]
             wrist_normal = -T[:, :3, 1]  # Aria: the wrist normal is the −y column of T_device_wrist
             palm = np.cross(lm[:, 17] - lm[:, 5], lm[:, 8] - lm[:, 5])
-            palm = palm / np.linalg.norm(palm, axis=1, keepdims=True) * (-1.0 if side == "right" else 1.0)
+            palm = palm / np.maximum(np.linalg.norm(palm, axis=1, keepdims=True), 1e-12)
+            palm *= -1.0 if side == "right" else 1.0
             out[present, 143 + 6 * s : 146 + 6 * s] = palm
             out[present, 146 + 6 * s : 149 + 6 * s] = wrist_normal
     return _write_csv(Path(path), cols, out, 1)

@@ -1,0 +1,72 @@
+"""Stereo depth: rectification geometry, the left-right check, and depth of a textured plane."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from aria2mano.depth.stereo import left_right_check, rectify, stereo_depth
+from aria2mano.geometry.cameras import Camera
+
+
+def _pair(cant_deg: float = 10.0, baseline: float = 0.12) -> tuple[Camera, Camera]:
+    params = np.array([200.0, 159.5, 119.5])
+    left = Camera("slam-front-left", "pinhole", np.array([200.0, 200.0, 159.5, 119.5]), 320, 240)
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler("y", cant_deg, degrees=True).as_matrix()
+    T[:3, 3] = [baseline, 0.01, -0.01]
+    right = Camera("slam-front-right", "pinhole", np.r_[params[0], params], 320, 240, T)
+    return left, right
+
+
+def test_rectified_rows_align_and_disparity_is_fb_over_z() -> None:
+    left, right = _pair()
+    pair = rectify(left, right)
+    rng = np.random.default_rng(0)
+    p_rect = np.c_[rng.uniform(-0.2, 0.2, (50, 2)), rng.uniform(0.4, 1.0, 50)]
+    # Rectified left point -> each camera -> pixels -> back into the rectified views.
+    p_left = p_rect @ pair.R_left.T
+    T_left_right = np.linalg.inv(left.T_device_camera) @ right.T_device_camera
+    p_right = (p_left - T_left_right[:3, 3]) @ T_left_right[:3, :3]
+    uv = []
+    for p, R in ((p_left, pair.R_left), (p_right, pair.R_right)):
+        q = p @ R  # into rectified axes
+        uv.append(q[:, :2] / q[:, 2:] * pair.K[0, 0] + pair.K[:2, 2])
+    assert np.abs(uv[0][:, 1] - uv[1][:, 1]).max() < 1e-9
+    disparity = uv[0][:, 0] - uv[1][:, 0]
+    assert np.allclose(disparity, pair.K[0, 0] * pair.baseline_m / p_rect[:, 2])
+    assert np.isclose(pair.baseline_m, np.linalg.norm([0.12, 0.01, -0.01]))
+
+
+def test_left_right_check() -> None:
+    d_left = np.array([[2.0, 2.0, np.nan, 1.0]])
+    d_right = np.array([[2.0, 5.0, 1.0, 1.0]])
+    # pixel 0: target -2 outside; 1: target -1 outside; 2: no match; 3: target 2 -> d_right 1.0 ok
+    assert left_right_check(d_left, d_right).tolist() == [[False, False, False, True]]
+
+
+def test_depth_of_a_textured_plane() -> None:
+    """Render a random-dot plane at 0.6 m into both cameras; SGBM recovers its depth."""
+    left, right = _pair()
+    pair = rectify(left, right)
+    rng = np.random.default_rng(0)
+    texture = rng.integers(0, 255, (600, 600)).astype(np.float32)
+    texture = np.kron(texture, np.ones((2, 2)))  # 2 mm dots on a 2.4 m square
+
+    def render(cam: Camera) -> np.ndarray:
+        u, v = np.meshgrid(np.arange(cam.width), np.arange(cam.height))
+        rays = cam.unproject(np.stack([u, v], -1).astype(float)) @ cam.T_device_camera[:3, :3].T
+        origin = cam.T_device_camera[:3, 3]
+        t = (0.6 - origin[2]) / rays[..., 2]
+        hit = origin + t[..., None] * rays
+        iu = np.clip(((hit[..., 0] + 1.2) / 0.002).astype(int), 0, 1199)
+        iv = np.clip(((hit[..., 1] + 1.2) / 0.002).astype(int), 0, 1199)
+        return texture[iv, iu].astype(np.uint8)
+
+    depth, ok = stereo_depth(pair, render(left), render(right))
+    u, v = np.meshgrid(np.arange(pair.width), np.arange(pair.height))
+    rays = np.stack([u, v, np.ones_like(u)], -1) @ np.linalg.inv(pair.K).T
+    z_left = rays @ pair.R_left.T
+    truth = 0.6 / z_left[..., 2] * rays[..., 2]  # depth along the rectified axis
+    assert ok.mean() > 0.25  # SGBM leaves the leftmost max_disparity columns empty
+    assert np.median(np.abs(depth[ok] - truth[ok])) < 0.005
