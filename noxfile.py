@@ -14,7 +14,7 @@ import nox
 # The CPU wheel on these machines; an unpinned torch would pull a multi-GB CUDA build.
 TORCH = "torch==2.13.0"
 PACKAGES = ("aria2mano", "aria2mesh", "hug")
-EXTRAS = {"aria2mano": "test,generate", "aria2mesh": "test,envpool", "hug": "test"}
+EXTRAS = {"aria2mano": "test,generate,aria", "aria2mesh": "test,envpool", "hug": "test"}
 
 nox.options.sessions = ["lint", "tests"]
 nox.options.reuse_existing_virtualenvs = True
@@ -90,6 +90,7 @@ def bench(session: nox.Session) -> None:
         "24",
         env=env,
     )
+    session.run("python", "examples/synthetic_world/benchmark.py", env=env)
 
 
 @nox.session

@@ -53,6 +53,12 @@ class RecordingConfig:
     dropout_rate: float = 0.03  # chance per frame that a 1-3 frame dropout starts
     seed: int = 0
 
+    @classmethod
+    def from_json(cls, doc: dict) -> RecordingConfig:
+        """The inverse of ``asdict`` after a JSON round trip (sizes come back as lists)."""
+        sizes = {k: tuple(doc[k]) for k in ("rgb_size", "gray_size")}
+        return cls(**{**doc, **sizes})
+
 
 def _smooth(s: np.ndarray) -> np.ndarray:
     """Minimum-jerk profile on [0, 1]."""

@@ -1,0 +1,195 @@
+"""The --tiny synthetic world end to end: generated through the packages' CLIs, then checked
+against its own ground truth (docs/formats.md §4a).
+
+Slow: builds a 10-object bench and renders two short recordings (about 2-3 min on 2 cores).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from aria2mano.depth.stereo import rectify, stereo_depth
+from aria2mano.io.mps import read_hand_tracking
+from aria2mano.io.recording import read_recording
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATE = ROOT / "examples" / "synthetic_world" / "generate.py"
+pytestmark = pytest.mark.slow
+
+
+def run(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+    bin_dir = Path(sys.executable).parent
+    env = {"MUJOCO_GL": "egl", "PATH": f"{bin_dir}:/usr/bin:/bin"}
+    out = subprocess.run(list(args), capture_output=True, text=True, timeout=1800, env=env)
+    if check:
+        assert out.returncode == 0, out.stderr[-3000:]
+    return out
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    # HUG_TEST_WORLD reuses (or creates) a world folder across runs while developing.
+    reuse = os.environ.get("HUG_TEST_WORLD")
+    root = Path(reuse) if reuse else tmp_path_factory.mktemp("world") / "w"
+    run(sys.executable, str(GENERATE), "--tiny", "-o", str(root))  # resumes: finished steps are skipped
+    return root
+
+
+def recordings(world: Path) -> list[tuple[Path, Path, dict]]:
+    doc = json.loads((world / "world.json").read_text())
+    out = []
+    for r in doc["recordings"]:
+        gt = world / "_gt" / r
+        out.append((world / "recordings" / r, gt, json.loads((gt / "gt.json").read_text())))
+    return out
+
+
+def test_layout_and_validator(world: Path) -> None:
+    doc = json.loads((world / "world.json").read_text())
+    assert doc["preset"] == "tiny" and len(doc["recordings"]) == 2
+    bench = json.loads((world / "bench" / "bench.json").read_text())
+    assert len(bench["objects"]) == 10 and {o["category"] for o in bench["objects"]} >= {
+        "cylindrical",
+        "prismatic",
+    }
+    models = set()
+    for rec_dir, _gt, _doc in recordings(world):
+        rec = read_recording(rec_dir)
+        models.add(rec.rgb.camera.model)
+        assert {s.kind for s in rec.cameras.values()} == {"rgb", "gray"} and rec.stereo_pairs
+        assert not (rec_dir / "_gt").exists() and "ground_truth" not in {p.name for p in rec_dir.iterdir()}
+    assert models == {"pinhole", "fisheye624"}
+    out = run("aria2mano", "validate", *[str(r) for r, _, _ in recordings(world)])
+    assert out.stdout.count("ok ") == 2
+
+
+def test_oracle_success_rate(world: Path) -> None:
+    agg = json.loads((world / "oracle" / "results.json").read_text())["aggregates"]["all"]
+    assert agg["success_rate_pct"]["mean"] >= 85.0 and agg["objects"] == 10
+
+
+def test_hand_tracking_matches_the_rendered_hand(world: Path) -> None:
+    for rec_dir, gt, doc in recordings(world):
+        rec = read_recording(rec_dir)
+        truth = read_hand_tracking(gt / "hand_tracking_noise_free.csv")
+        noisy = rec.hand_tracking()
+        assert (noisy.confidence[:, 0] < 0).all()  # the left hand never appears
+        first = doc["hand_present_frames"][0]
+        assert not truth.tracked("right")[:first].any()
+        on_hand = on_any = total = 0
+        for label, stream in rec.cameras.items():
+            cam = stream.camera
+            for k in np.flatnonzero(truth.tracked("right")):
+                labels = cv2.imread(
+                    str(gt / "labels" / label / f"{stream.timestamps_ns[k]}.png"), cv2.IMREAD_UNCHANGED
+                )
+                p = (truth.landmarks[k, 1] - cam.T_device_camera[:3, 3]) @ cam.T_device_camera[:3, :3]
+                uv, front = cam.project(p)
+                inside = front & cam.in_image(uv)
+                near = cv2.dilate((labels == 2).astype(np.uint8), np.ones((5, 5), np.uint8))
+                uvi = np.round(uv[inside]).astype(int).clip(0, [cam.width - 1, cam.height - 1])
+                on_hand += int(near[uvi[:, 1], uvi[:, 0]].sum())
+                on_any += int(
+                    ((labels == 1) | (near > 0))[uvi[:, 1], uvi[:, 0]].sum()
+                )  # the object may occlude
+                total += len(uvi)
+            before = [cv2.imread(str(gt / "labels" / label / f"{t}.png"), cv2.IMREAD_UNCHANGED)
+                      for t in stream.timestamps_ns[: first : 7]]  # fmt: skip
+            assert all(not (b == 2).any() for b in before)  # no hand while looking around
+        assert total > 100 and on_hand / total > 0.8 and on_any / total > 0.95, (on_hand, on_any, total)
+        # Tracking noise is realistic but bounded; dropouts remove some tracked frames.
+        both = noisy.tracked("right") & truth.tracked("right")
+        err = np.linalg.norm(noisy.landmarks[both, 1] - truth.landmarks[both, 1], axis=-1)
+        assert 0.002 < np.sqrt((err**2).mean()) < 0.012
+        assert noisy.tracked("right").sum() == doc["observed_frames"] <= doc["tracked_frames"]
+        assert truth.tracked("right").sum() == doc["tracked_frames"]
+
+
+def test_stereo_depth_matches_ground_truth(world: Path) -> None:
+    for rec_dir, gt, doc in recordings(world):
+        rec = read_recording(rec_dir)
+        left, right = rec.cameras["slam-front-left"], rec.cameras["slam-front-right"]
+        pair = rectify(left.camera, right.camera)
+        u, v = np.meshgrid(np.arange(pair.width), np.arange(pair.height))
+        rays = np.stack([u, v, np.ones_like(u)], -1) @ np.linalg.inv(pair.K).T
+        to_left = (rays @ pair.R_left.T)[..., 2] / rays[..., 2]
+        for k in (5, doc["grasp_frame_index"]):
+            depth, ok = stereo_depth(pair, left.image(k), right.image(k))
+            gt_mm = cv2.imread(
+                str(gt / "depth" / left.label / f"{left.timestamps_ns[k]}.png"), cv2.IMREAD_UNCHANGED
+            )
+            truth = pair.remap(gt_mm.astype(np.float32) / 1000.0, "left", nearest=True) / to_left
+            # True disparity from the ground truth reproduces its depth exactly: f B / (f B / Z).
+            disparity = pair.K[0, 0] * pair.baseline_m / np.where(truth > 0, truth, np.inf)
+            assert np.allclose(pair.K[0, 0] * pair.baseline_m / disparity[truth > 0], truth[truth > 0])
+            band = ok & (np.abs(truth - 0.5) < 0.1)
+            assert band.sum() > 2000
+            assert np.median(np.abs(depth[band] - truth[band])) < 0.01
+
+
+def test_ground_truth_grasp_passes_the_protocol(world: Path, tmp_path: Path) -> None:
+    for _rec, gt, doc in recordings(world):
+        out = tmp_path / doc["recording"]
+        grasps = str(gt / "grasp.grasps.npz")
+        run("aria2mesh", "bench", "eval", "--bench", str(world / "bench"), "--grasps", grasps, "-o", str(out))
+        agg = json.loads((out / "results.json").read_text())["aggregates"]["all"]
+        assert agg["grasps"] == 1 and agg["success_rate_pct"]["mean"] == 100.0
+
+
+def test_bad_recordings_fail_alone(world: Path, tmp_path: Path) -> None:
+    good = recordings(world)[0][0]
+    no_cal = tmp_path / "no_cal"
+    shutil.copytree(good, no_cal)
+    (no_cal / "calibration" / "camera-rgb.json").unlink()
+    bad_csv = tmp_path / "bad_csv"
+    shutil.copytree(good, bad_csv)
+    csv = bad_csv / "hand_tracking" / "hand_tracking_results.csv"
+    lines = csv.read_text().splitlines()
+    lines[5] = lines[5][:40]
+    csv.write_text("\n".join(lines) + "\n")
+    out = run("aria2mano", "validate", str(good), str(no_cal), str(bad_csv), check=False)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert f"ok   {good}" in out.stdout
+    assert "camera-rgb.json: missing calibration" in out.stderr
+    assert "hand_tracking_results.csv: line 6: expected 155 numeric fields" in out.stderr
+
+
+def test_recordings_are_reproducible(world: Path, tmp_path: Path) -> None:
+    """Rendering one recording again with the same seed gives the same files."""
+    rec_dir, gt, _doc = recordings(world)[0]
+    script = (
+        "import sys, json; from pathlib import Path; sys.path.insert(0, sys.argv[1]);"
+        "from recording import make_recording, RecordingConfig;"
+        "d = json.loads(Path(sys.argv[2]).read_text()); out = Path(sys.argv[4]);"
+        "make_recording(Path(sys.argv[3]), d['scene'], d['target'], out / 'r', out / 'g',"
+        " RecordingConfig.from_json(d['config']))"
+    )
+    run(
+        sys.executable,
+        "-c",
+        script,
+        str(GENERATE.parent),
+        str(gt / "gt.json"),
+        str(world / "bench"),
+        str(tmp_path),
+    )
+    again = tmp_path / "r" / rec_dir.name
+    for rel in (
+        "hand_tracking/hand_tracking_results.csv",
+        "slam/closed_loop_trajectory.csv",
+        "recording.json",
+    ):
+        assert (again / rel).read_bytes() == (rec_dir / rel).read_bytes(), rel
+    first = sorted((rec_dir / "cameras" / "camera-rgb").iterdir())[-1].name
+    assert (again / "cameras" / "camera-rgb" / first).read_bytes() == (
+        rec_dir / "cameras" / "camera-rgb" / first
+    ).read_bytes()
