@@ -104,9 +104,13 @@ def euler_xyz_from_matrix(m: torch.Tensor) -> torch.Tensor:
 
 
 def matrix_from_euler_xyz(e: torch.Tensor) -> torch.Tensor:
-    """(..., 3) angles -> (..., 3, 3), R = Rx(e0) Ry(e1) Rz(e2)."""
-    eye = torch.eye(3, dtype=e.dtype, device=e.device)
-    rx = axis_angle_to_matrix(e[..., 0:1] * eye[0])
-    ry = axis_angle_to_matrix(e[..., 1:2] * eye[1])
-    rz = axis_angle_to_matrix(e[..., 2:3] * eye[2])
-    return rx @ ry @ rz
+    """(..., 3) angles -> (..., 3, 3), R = Rx(e0) Ry(e1) Rz(e2), written out in closed form."""
+    c, s = torch.cos(e), torch.sin(e)
+    c0, c1, c2 = c.unbind(-1)
+    s0, s1, s2 = s.unbind(-1)
+    rows = (
+        c1 * c2, -c1 * s2, s1,
+        c0 * s2 + s0 * s1 * c2, c0 * c2 - s0 * s1 * s2, -s0 * c1,
+        s0 * s2 - c0 * s1 * c2, s0 * c2 + c0 * s1 * s2, c0 * c1,
+    )  # fmt: skip
+    return torch.stack(rows, -1).reshape(*e.shape[:-1], 3, 3)

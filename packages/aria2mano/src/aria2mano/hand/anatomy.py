@@ -70,7 +70,7 @@ def joint_euler_angles(
     return euler
 
 
-def _limit_tensors(dtype: torch.dtype, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
+def limit_tensors(dtype: torch.dtype, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
     table = torch.tensor([LIMITS_DEG[j] for j in range(1, 16)], dtype=dtype, device=device)
     table = table * (math.pi / 180.0)
     return table[..., 0], table[..., 1]  # lower (15, 3), upper (15, 3)
@@ -78,7 +78,7 @@ def _limit_tensors(dtype: torch.dtype, device: torch.device) -> tuple[torch.Tens
 
 def anatomy_penalty(euler: torch.Tensor) -> torch.Tensor:
     """(B, 15, 3) Euler angles -> (B, 15) hinge penalties (radians), summed over the 3 axes."""
-    lower, upper = _limit_tensors(euler.dtype, euler.device)
+    lower, upper = limit_tensors(euler.dtype, euler.device)
     over = torch.relu(euler - upper) + torch.relu(lower - euler)
     # Angles this small are numerical noise at the limit 0; ignore them as manotorch does.
     over = over * (euler.abs() > 1e-6)

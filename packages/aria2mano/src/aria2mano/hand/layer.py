@@ -99,6 +99,9 @@ class ManoLayer(nn.Module):
         levels = [0] + [j for level in _TREE_LEVELS for j in level]
         self.register_buffer("level_order", torch.as_tensor(np.argsort(levels), dtype=torch.long))
         self.register_buffer("tip_ids", torch.as_tensor(TIP_VERTEX_IDS, dtype=torch.long))
+        # Rows of the flattened (778 * 3) vertex arrays that hold the fingertip coordinates.
+        tip_rows = (3 * np.asarray(TIP_VERTEX_IDS)[:, None] + np.arange(3)).ravel()
+        self.register_buffer("tip_rows", torch.as_tensor(tip_rows, dtype=torch.long))
         self.register_buffer("landmark_index", torch.as_tensor(OPENPOSE_FROM_MANO16_TIPS, dtype=torch.long))
 
     def forward(
@@ -107,6 +110,7 @@ class ManoLayer(nn.Module):
         global_orient: torch.Tensor | None = None,
         finger_pose: torch.Tensor | None = None,
         transl: torch.Tensor | None = None,
+        tips_only: bool = False,
     ) -> ManoOutput:
         """Pose the hand.
 
@@ -115,6 +119,8 @@ class ManoLayer(nn.Module):
             global_orient: root rotation, (B, 3) axis-angle or (B, 3, 3); None = identity.
             finger_pose: (B, 15, 3) / (B, 45) axis-angles or (B, 15, 3, 3) matrices.
             transl: (B, 3) translation in metres added to every output point.
+            tips_only: skin only the five fingertip vertices (what landmarks need, for fitting);
+                ``vertices`` is then (B, 5, 3).
         """
         batch = next((t.shape[0] for t in (betas, global_orient, finger_pose, transl) if t is not None), 1)
         dtype, device = self.v_template.dtype, self.v_template.device
@@ -135,32 +141,37 @@ class ManoLayer(nn.Module):
         rot_local = torch.cat([rot_root, as_rotation_matrices(finger_pose, 15, "finger_pose")], 1)
 
         # Shape: template + blend shapes; joints through the pre-regressed shape basis.
-        v = (self.v_template.reshape(1, -1) + betas @ self.shapedirs.T).reshape(batch, -1, 3)
+        rows = self.tip_rows if tips_only else slice(None)
+        v_template, shapedirs = self.v_template.reshape(-1)[rows], self.shapedirs[rows]
+        v = (v_template.reshape(1, -1) + betas @ shapedirs.T).reshape(batch, -1, 3)
         j_rest = (self.j_template.reshape(1, -1) + betas @ self.j_shapedirs.T).reshape(batch, 16, 3)
         if self.use_posedirs:
             eye = torch.eye(3, dtype=dtype, device=device)
             pose_feature = (rot_local[:, 1:] - eye).reshape(batch, 135)
-            v = v + (pose_feature @ self.posedirs).reshape(batch, -1, 3)
+            v = v + (pose_feature @ self.posedirs[:, rows]).reshape(batch, -1, 3)
 
         rot_global, j_posed = self._forward_kinematics(rot_local, j_rest)
 
         # Skinning transform of joint j: x -> R_j x + (p_j - R_j J_j), blended per vertex.
         trans = j_posed - (rot_global @ j_rest.unsqueeze(-1)).squeeze(-1)
         rigid = torch.cat([rot_global.reshape(batch, 16, 9), trans], -1)  # (B, 16, 12)
+        weights = self.weights[self.tip_ids] if tips_only else self.weights
         verts = torch.cat(
-            [self._skin(rigid[s : s + _SKIN_CHUNK], v[s : s + _SKIN_CHUNK])
+            [self._skin(rigid[s : s + _SKIN_CHUNK], v[s : s + _SKIN_CHUNK], weights)
              for s in range(0, batch, _SKIN_CHUNK)]
         )  # fmt: skip
 
         if transl is not None:
             verts = verts + transl[:, None]
             j_posed = j_posed + transl[:, None]
-        landmarks = torch.cat([j_posed, verts[:, self.tip_ids]], 1)[:, self.landmark_index]
+        tips = verts if tips_only else verts[:, self.tip_ids]
+        landmarks = torch.cat([j_posed, tips], 1)[:, self.landmark_index]
         return ManoOutput(vertices=verts, joints=j_posed, landmarks=landmarks, rotations=rot_global)
 
-    def _skin(self, rigid: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
-        """Blend the 3x4 joint transforms per vertex and apply them: (b, 16, 12), (b, 778, 3)."""
-        blended = torch.matmul(self.weights, rigid)  # (b, 778, 12)
+    @staticmethod
+    def _skin(rigid: torch.Tensor, v: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
+        """Blend the 3x4 joint transforms per vertex and apply them: (b, 16, 12), (b, V, 3)."""
+        blended = torch.matmul(weights, rigid)  # (b, V, 12)
         r = blended[..., :9].reshape(*v.shape, 3)
         return torch.einsum("bvij,bvj->bvi", r, v) + blended[..., 9:]
 

@@ -1,0 +1,1 @@
+"""Fitting MANO to tracked hand landmarks."""
