@@ -1,9 +1,9 @@
 """The synthetic Aria-like camera rig and how its images are rendered.
 
 Rig (device frame = the left front camera, as on Aria; OpenCV axes): an RGB camera between two
-grey front cameras 12 cm apart, each front camera turned 12° outward and the RGB camera pitched
-10° down. (Aria Gen 2 measures a 12.9 cm baseline with about 18° outward per camera; a smaller
-cant keeps the stereo overlap wide.) The fisheye intrinsics are Gen 2's factory values rounded
+grey front cameras 12 cm apart, each front camera turned 12° outward, all three pitched 10°
+down. (Aria Gen 2 measures a 12.9 cm baseline with about 18° outward per camera; a smaller cant
+keeps the stereo overlap wide.) The fisheye intrinsics are Gen 2's factory values rounded
 and rescaled to the rendered size; the field of view is cut at 60° off-axis (``valid_radius``).
 
 A fisheye image is rendered as a wider pinhole image and resampled through the camera model;
@@ -37,7 +37,7 @@ _FOCAL_PER_WIDTH = {"rgb": 878.2 / 2016, "gray": 245.1 / 512}
 MAX_ANGLE_DEG = 60.0
 BASELINE_M = 0.12
 CANT_DEG = 12.0
-RGB_PITCH_DEG = 10.0
+PITCH_DEG = 10.0  # all three cameras look 10° below the head's forward axis
 
 
 def _rigid(rotation: Rotation, translation: np.ndarray) -> np.ndarray:
@@ -51,9 +51,13 @@ def rig(model: str, rgb_size: tuple[int, int], gray_size: tuple[int, int]) -> di
     """Cameras ``camera-rgb``, ``slam-front-left``, ``slam-front-right`` of one model."""
     # Head frame: origin between the front cameras; OpenCV axes, y down, so +yaw about y turns right.
     head = {
-        "slam-front-left": _rigid(Rotation.from_euler("y", -CANT_DEG, degrees=True), [-BASELINE_M / 2, 0, 0]),
-        "slam-front-right": _rigid(Rotation.from_euler("y", CANT_DEG, degrees=True), [BASELINE_M / 2, 0, 0]),
-        "camera-rgb": _rigid(Rotation.from_euler("x", -RGB_PITCH_DEG, degrees=True), [0.0, 0.005, 0.0]),
+        "slam-front-left": _rigid(
+            Rotation.from_euler("xy", [-PITCH_DEG, -CANT_DEG], degrees=True), [-BASELINE_M / 2, 0, 0]
+        ),
+        "slam-front-right": _rigid(
+            Rotation.from_euler("xy", [-PITCH_DEG, CANT_DEG], degrees=True), [BASELINE_M / 2, 0, 0]
+        ),
+        "camera-rgb": _rigid(Rotation.from_euler("x", -PITCH_DEG, degrees=True), [0.0, 0.005, 0.0]),
     }
     T_left_head = np.linalg.inv(head["slam-front-left"])
     cams = {}

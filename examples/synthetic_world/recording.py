@@ -23,6 +23,7 @@ import numpy as np
 import trimesh
 from capture import RigRenderer, rig
 from scene import write_scene
+from scipy import ndimage
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation, Slerp
 
@@ -172,9 +173,17 @@ def _write_image(path: Path, image: np.ndarray) -> None:
 
 
 def make_recording(
-    bench: Path, scene: str, target: str, out: Path, gt_out: Path, cfg: RecordingConfig
+    bench: Path,
+    scene: str,
+    target: str,
+    out: Path,
+    gt_out: Path,
+    cfg: RecordingConfig,
+    prompts_out: Path | None = None,
 ) -> dict:
-    """Render and write one recording; returns its ground-truth summary."""
+    """Render and write one recording and its annotator prompt (``prompts_out``, default a
+    ``prompts`` folder next to ``out``); returns its ground-truth summary."""
+    prompts_out = prompts_out or out.parent / "prompts"
     t_start = time.perf_counter()
     rng = np.random.default_rng([cfg.seed, int.from_bytes(f"{scene}/{target}".encode()[:8], "little")])
     doc = json.loads((bench / "bench.json").read_text())
@@ -227,6 +236,7 @@ def make_recording(
     renderer = RigRenderer(xml, body_order, cams)
     t_render = time.perf_counter()
     counts = {label: 0 for label in cams}
+    target_area = np.zeros(n)
     try:
         for f in range(n):
             if present[f]:
@@ -239,6 +249,8 @@ def make_recording(
                 _write_image(gt_dir / "depth" / label / f"{t_ns[f]}.png", depth_mm)
                 _write_image(gt_dir / "labels" / label / f"{t_ns[f]}.png", shot.labels)
                 counts[label] += 1
+                if label == "camera-rgb":
+                    target_area[f] = (shot.labels == LABEL_TARGET).sum()
     finally:
         renderer.close()
     render_s = time.perf_counter() - t_render
@@ -310,6 +322,19 @@ def make_recording(
         },
     )
 
+    # The annotator's click (what a person gives in the review app): the middle of the target in
+    # the look-around frame that shows most of it, after the first two seconds.
+    early = np.arange(n) < i0
+    early[: min(int(2 * cfg.fps), i0 - 1)] = False
+    k_ann = int(np.flatnonzero(early)[np.argmax(target_area[early])])
+    labels = cv2.imread(str(gt_dir / "labels" / "camera-rgb" / f"{t_ns[k_ann]}.png"), cv2.IMREAD_UNCHANGED)
+    inner = ndimage.distance_transform_edt(labels == LABEL_TARGET)
+    v, u = np.unravel_index(int(np.argmax(inner)), inner.shape)
+    prompts = {"format": "hug.stage_status", "version": 1, "part": "prompts", "object_id": target,
+               "points": [{"camera": "camera-rgb", "timestamp_ns": int(t_ns[k_ann]), "u": int(u), "v": int(v),
+                           "positive": True}]}  # fmt: skip
+    write_json(prompts_out / f"{rec_id}.json", prompts)
+
     # Ground truth.
     one = oracle.subset(np.array([k]))
     one.extra = {"source": "oracle synthesiser", "recording": rec_id}
@@ -358,6 +383,7 @@ def make_recording(
         "observed_frames": int(observed.sum()),
         "oracle_grasp_row": k,
         "frames": n,
+        "annotation_frame_index": k_ann,
         "config": asdict(cfg),
         "timings_s": {"total": time.perf_counter() - t_start, "render": render_s},
     }

@@ -62,6 +62,9 @@ def main() -> None:
 
     \b
     validate  check extracted recordings against the recording format
+    process   recordings -> depth, masks, grasp frame, MANO fit (resumable stages)
+    approve   record the review decision of a processed recording
+    export    processed recordings -> sharded dataset
     hand      the MANO hand model: export the canonical hand file, draw posed hands
     """
 
@@ -87,11 +90,6 @@ def validate(recordings: tuple[Path, ...]) -> None:
         raise CliError(f"{failed} of {len(recordings)} recordings failed validation")
 
 
-@main.group()
-def hand() -> None:
-    """The MANO hand model (official pickle via --mano-dir/$MANO_DIR, or the open surrogate)."""
-
-
 _mano_dir = click.option(
     "--mano-dir",
     type=click.Path(path_type=Path),
@@ -99,6 +97,170 @@ _mano_dir = click.option(
     help="Folder with the licensed MANO_RIGHT.pkl / MANO_LEFT.pkl (default: $MANO_DIR, "
     "else the open surrogate hand shipped with aria2mano).",
 )
+
+
+def _shard(text: str | None) -> tuple[int, int]:
+    if text is None:
+        return 0, 1
+    try:
+        i, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise CliError(f"--shard: expected i/n, got {text!r}") from None
+    if not 0 <= i < n:
+        raise CliError(f"--shard: expected 0 <= i < n, got {text!r}")
+    return i, n
+
+
+@main.command("process")
+@click.argument("recordings", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option(
+    "--work",
+    type=click.Path(path_type=Path),
+    default=Path("work"),
+    show_default=True,
+    help="Stage outputs go to WORK/<recording_id>/<stage>/.",
+)
+@click.option(
+    "--prompts",
+    type=click.Path(exists=True, path_type=Path),
+    default=None,
+    help="Object prompts: one file, or a folder of <recording_id>.json files.",
+)
+@click.option(
+    "--workers", type=click.IntRange(1), default=1, show_default=True, help="Recordings in parallel."
+)
+@click.option("--shard", default=None, metavar="i/n", help="Process only recordings with index % n == i.")
+@click.option(
+    "--force",
+    type=click.Choice(["depth", "prompts", "masks", "grasp_frame", "mano_fit"]),
+    default=None,
+    help="Rerun from this stage on, even if finished.",
+)
+@_mano_dir
+@click.option(
+    "--beta", default=None, help="The canonical hand's 10 shape values, comma-separated (default 0)."
+)
+@reports_input_errors
+def process(
+    recordings: tuple[Path, ...],
+    work: Path,
+    prompts: Path | None,
+    workers: int,
+    shard: str | None,
+    force: str | None,
+    mano_dir: Path | None,
+    beta: str | None,
+) -> None:
+    """Run the stages depth -> prompts -> masks -> grasp_frame -> mano_fit -> review on each
+    recording. Finished stages are skipped; a recording that fails or is rejected stops with its
+    reason in WORK/<id>/<stage>/status.json and the others go on. Exit code 2 if any failed."""
+    from aria2mano.pipeline.process import ProcessConfig, process_all
+
+    betas = parse_beta(beta)
+    cfg = ProcessConfig(
+        work=work,
+        prompts=prompts,
+        mano_dir=None if mano_dir is None else str(mano_dir),
+        betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
+        force=force,
+    )
+    results = process_all(list(recordings), cfg, workers=workers, shard=_shard(shard))
+    failed = 0
+    for r in results:
+        if r["state"] == "done":
+            click.echo(f"done     {r['recording']}")
+        else:
+            failed += r["state"] == "failed"
+            why = r.get("reason") or r.get("error")
+            click.echo(f"{r['state']:<8} {r['recording']}: {r.get('stage', 'read')}: {why}")
+    if failed:
+        raise CliError(f"{failed} of {len(results)} recordings failed (see their status.json)")
+
+
+@main.command("approve")
+@click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
+@click.option(
+    "--decision", type=click.Choice(["accept", "reject", "pending"]), default="accept", show_default=True
+)
+@click.option("--reviewer", default=None)
+@click.option("--notes", default="")
+@reports_input_errors
+def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes: str) -> None:
+    """Record the review decision of processed recordings (WORK/<recording_id> folders);
+    export takes only accepted ones."""
+    from aria2mano.pipeline.process import set_review
+
+    for w in works:
+        set_review(w, decision, reviewer, notes)
+        click.echo(f"{decision:<8} {w}")
+
+
+@main.command("export")
+@click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Dataset folder.")
+@click.option(
+    "--subsets", default="", help="Nested video-level subsets, e.g. 25k,50k,100k (all is always added)."
+)
+@click.option(
+    "--shard", default=None, metavar="i/n", help="Export only recordings with index % n == i (job i)."
+)
+@click.option(
+    "--merge", "merge_only", is_flag=True, help="Only merge the jobs' indexes into index.csv/dataset.json."
+)
+@click.option("--include-pending", is_flag=True, help="Also export recordings not reviewed yet.")
+@click.option("--no-gray", is_flag=True, help="RGB entries only.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the ranking.")
+@click.option("--name", default="hugs", show_default=True)
+@_mano_dir
+@click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
+@reports_input_errors
+def export(
+    works: tuple[Path, ...],
+    output: Path,
+    subsets: str,
+    shard: str | None,
+    merge_only: bool,
+    include_pending: bool,
+    no_gray: bool,
+    seed: int,
+    name: str,
+    mano_dir: Path | None,
+    beta: str | None,
+) -> None:
+    """Processed recordings (WORK/<id> folders, or WORK folders holding them) -> a sharded
+    WebDataset-layout dataset with index.csv, dataset.json and hand.npz."""
+    from aria2mano.hand.canonical import make_canonical_hand
+    from aria2mano.hand.model_file import load_mano
+    from aria2mano.pipeline.export import ExportParams, export_job, merge, parse_subsets
+
+    betas = parse_beta(beta)
+    hand = make_canonical_hand(load_mano("right", mano_dir), np.zeros(10) if betas is None else betas)
+    params = ExportParams(include_pending=include_pending, include_gray=not no_gray, seed=seed)
+    sizes = parse_subsets(subsets)
+    index, count = _shard(shard)
+    if not merge_only:
+        found = sorted(
+            {p for w in works for p in ([w] if (w / "source.json").exists() else w.glob("*/source.json"))}
+        )
+        folders = sorted(p if p.is_dir() else p.parent for p in found)
+        if not folders:
+            raise CliError(f"{works[0]}: no processed recordings (WORK/<id>/source.json) found")
+        mine = [w for k, w in enumerate(folders) if k % count == index]
+        summary = export_job(mine, output, hand, params, job=index)
+        for rec, why in summary["skipped"].items():
+            click.echo(f"skipped  {rec}: {why}")
+        click.echo(f"job {index}: {summary['entries']} entries")
+    if merge_only or count == 1:
+        doc = merge(output, hand, params, sizes, name)
+        counts = doc["counts"]
+        click.echo(f"dataset {output}: {counts['entries']} entries from {counts['recordings']} recordings")
+
+
+@main.group()
+def hand() -> None:
+    """The MANO hand model (official pickle via --mano-dir/$MANO_DIR, or the open surrogate)."""
+
+
 _side = click.option("--side", type=click.Choice(["right", "left"]), default="right", show_default=True)
 _beta = click.option(
     "--beta",

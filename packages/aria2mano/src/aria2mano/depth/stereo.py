@@ -69,11 +69,19 @@ class RectifiedPair:
         return out
 
 
-def rectify(left: Camera, right: Camera, width: int | None = None, height: int | None = None,
-            focal: float | None = None) -> RectifiedPair:  # fmt: skip
-    """Rectify two calibrated cameras (any model). Defaults: the left camera's size and focal."""
-    width, height = width or left.width, height or left.height
-    f = focal or left.focal[0]
+def rectify(
+    left: Camera, right: Camera, max_disparity: float = 0.0, fov_scale: float = 1.25
+) -> RectifiedPair:
+    """Rectify two calibrated cameras (any model).
+
+    The views are ``fov_scale`` times the left image in each direction at 1/``fov_scale`` of its
+    focal length (a fisheye sees more than a pinhole of its own size), and ``max_disparity``
+    pixels wider on the left: a matcher cannot match the first ``max_disparity`` columns of the
+    left view (their partners would lie left of the right view), so the padding puts those
+    columns outside the left camera's field of view instead of over it."""
+    f = left.focal[0] / fov_scale
+    width = round(left.width * fov_scale + max_disparity)
+    height = round(left.height * fov_scale)
     T_left_right = np.linalg.inv(left.T_device_camera) @ right.T_device_camera
     b = T_left_right[:3, 3]
     x = b / np.linalg.norm(b)
@@ -82,13 +90,22 @@ def rectify(left: Camera, right: Camera, width: int | None = None, height: int |
     z /= np.linalg.norm(z)
     R_left = np.stack([x, np.cross(z, x), z], axis=1)  # rectified axes, as columns in the left frame
     R_right = T_left_right[:3, :3].T @ R_left
-    K = np.array([[f, 0.0, (width - 1) / 2], [0.0, f, (height - 1) / 2], [0.0, 0.0, 1.0]])
+    cx = (left.width * fov_scale - 1) / 2 + max_disparity
+    K = np.array([[f, 0.0, cx], [0.0, f, (height - 1) / 2], [0.0, 0.0, 1.0]])
     T = np.eye(4)
     T[:3, :3] = R_left
     T_device_rect = left.T_device_camera @ T
-    return RectifiedPair(K, width, height, float(np.linalg.norm(b)), R_left, R_right, T_device_rect,
-                         pinhole_maps(left, K, width, height, R_left),
-                         pinhole_maps(right, K, width, height, R_right))  # fmt: skip
+    return RectifiedPair(
+        K,
+        width,
+        height,
+        float(np.linalg.norm(b)),
+        R_left,
+        R_right,
+        T_device_rect,
+        pinhole_maps(left, K, width, height, R_left),
+        pinhole_maps(right, K, width, height, R_right),
+    )
 
 
 def left_right_check(disp_left: np.ndarray, disp_right: np.ndarray, tolerance_px: float = 1.0) -> np.ndarray:
@@ -103,10 +120,15 @@ def left_right_check(disp_left: np.ndarray, disp_right: np.ndarray, tolerance_px
     return inside & (np.abs(back - disp_left) <= tolerance_px)
 
 
-def stereo_depth(pair: RectifiedPair, left: np.ndarray, right: np.ndarray,
-                 matcher: Matcher | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def stereo_depth(
+    pair: RectifiedPair,
+    left: np.ndarray,
+    right: np.ndarray,
+    matcher: Matcher | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Depth (metres along the rectified z axis, 0 = invalid) and confidence (True where the
-    left–right check passed) in the rectified left view, from raw 8-bit gray images."""
+    left–right check passed) in the rectified left view, from raw 8-bit
+    gray images."""
     matcher = matcher or SGBMMatcher()
     l_rect, r_rect = pair.remap(left, "left"), pair.remap(right, "right")
     disp = matcher(l_rect, r_rect)

@@ -1,0 +1,70 @@
+"""Stage ``mano_fit``: MANO fitted to the right hand in every grasp-frame candidate, batched.
+
+Writes ``fit.grasps.npz`` (world frame, one row per candidate, ``view_id`` = timestamp) posed
+with the canonical hand's fixed β, and ``fit.json`` with the per-frame fingertip error and
+anatomy loss of the fit.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from aria2mano.fitting.mano_fit import ManoFitter
+from aria2mano.hand.canonical import CanonicalHand
+from aria2mano.io.grasps import write_grasps
+from aria2mano.io.recording import Recording
+from aria2mano.pipeline.hands import hands_at
+from aria2mano.pipeline.status import StageResult, write_json
+
+
+def run_fit(
+    rec: Recording, folder: Path, grasp_frame: dict, fitter: ManoFitter, hand: CanonicalHand
+) -> StageResult:
+    cands = grasp_frame["candidates"]
+    t = np.array([c["timestamp_ns"] for c in cands], np.int64)
+    hands = hands_at(t, rec.hand_tracking(), rec.trajectory())
+    fit = fitter.fit(hands.landmarks[:, 1], valid=hands.valid(1), final_betas=hand.arrays["betas"])
+    grasps = write_grasps(
+        folder / "fit.grasps.npz",
+        fit.wrist_position,
+        fit.global_rotation,
+        fit.finger_rotations,
+        fit.landmarks,
+        "world",
+        hand.checksum,
+        hand.header["side"],
+        view_id=[str(x) for x in t],
+        score=-fit.quality,
+        recording=rec.id,
+    )
+    per_frame = [
+        {
+            "timestamp_ns": int(x),
+            "fingertip_error_m": float(e),
+            "anatomy_loss": float(a),
+            "quality": float(q),
+            "iterations": fit.iterations,
+            "start": "cold",
+        }
+        for x, e, a, q in zip(t, fit.fingertip_error_m, fit.anatomy_loss, fit.quality, strict=True)
+    ]
+    doc = {
+        "format": "hug.stage_status",
+        "version": 1,
+        "part": "mano_fit",
+        "grasp_timestamp_ns": grasp_frame["timestamp_ns"],
+        "hand_checksum": hand.checksum,
+        "betas_fitted": fit.betas.tolist(),
+        "per_frame": per_frame,
+    }
+    return StageResult([grasps, write_json(folder / "fit.json", doc)])
+
+
+def load_fit(folder: Path) -> tuple[dict, dict[str, np.ndarray]]:
+    doc = json.loads((folder / "fit.json").read_text())
+    with np.load(folder / "fit.grasps.npz", allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files if k != "header"}
+    return doc, arrays

@@ -1,0 +1,197 @@
+"""Stage ``masks``: the object's mask in every frame of every view, from one annotated frame.
+
+1. **Annotation frame.** The first positive prompt picks the frame. Its confident depth is lifted
+   to the gravity-aligned world frame; the table is the most common height; the object is the
+   connected region standing more than ``above_table_m`` above it that holds the positive points
+   (negative points remove regions). GrabCut refines the outline.
+2. **Propagation** (the default propagator; anything with ``propagate(...)`` plugs in): the
+   annotated mask's pixels, lifted through depth and the camera pose, are projected into every
+   other frame of every view; points behind the depth observed there (occluded, e.g. by the
+   hand) are dropped; the splat is closed and filled, then refined with GrabCut. The object is
+   static, so the same 3-D points serve the frames before and after the annotation alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from aria2mano.errors import InputError
+from aria2mano.io.recording import Recording
+from aria2mano.pipeline.images import read_depth, read_png, write_png
+from aria2mano.pipeline.prompts import Prompt
+from aria2mano.pipeline.status import Rejected, StageResult
+from aria2mano.pipeline.views import VIEW_LABELS, PinholeView, pinhole_view, pixel_rays
+
+
+@dataclass(frozen=True)
+class MaskParams:
+    above_table_m: float = 0.01
+    relative_height: float = 0.33
+    click_radius_px: float = 15.0  # a click may miss the object's depth region by this much
+    depth_tolerance_m: float = 0.02
+    grabcut_iterations: int = 3
+    margin_px: int = 12
+
+
+def grabcut(image: np.ndarray, prior: np.ndarray, params: MaskParams) -> np.ndarray:
+    """Refine a rough boolean mask with GrabCut in a window around it."""
+    if not prior.any():
+        return prior
+    k = params.margin_px
+    near = cv2.dilate(prior.astype(np.uint8), np.ones((2 * k + 1, 2 * k + 1), np.uint8)) > 0
+    ys, xs = np.nonzero(near)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    gc = np.full(prior.shape, cv2.GC_BGD, np.uint8)
+    gc[near] = cv2.GC_PR_BGD
+    # Only the core is sure foreground and seeds the object's colours; the rest of a rough prior
+    # (stereo fattens objects at depth edges) starts as probable background and joins the
+    # object only where its colour says so.
+    inner = ndimage.distance_transform_edt(prior)
+    gc[inner > 0.5 * inner.max()] = cv2.GC_FGD
+    crop = image[y0:y1, x0:x1]
+    if crop.ndim == 2:
+        crop = cv2.cvtColor(crop, cv2.COLOR_GRAY2BGR)
+    sub = np.ascontiguousarray(gc[y0:y1, x0:x1])
+    bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+    try:
+        cv2.grabCut(
+            np.ascontiguousarray(crop), sub, None, bgd, fgd, params.grabcut_iterations, cv2.GC_INIT_WITH_MASK
+        )
+    except cv2.error:  # a window without both classes: keep the prior
+        return prior
+    out = np.zeros_like(prior)
+    out[y0:y1, x0:x1] = (sub == cv2.GC_FGD) | (sub == cv2.GC_PR_FGD)
+    return out if out.any() else prior
+
+
+def world_points(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray) -> np.ndarray:
+    """(H, W, 3) world points of every pixel (meaningless where depth is 0)."""
+    p = pixel_rays(K, depth.shape[1], depth.shape[0]) * depth[..., None]
+    return p @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
+
+
+def annotate(
+    image: np.ndarray,
+    depth: np.ndarray,
+    K: np.ndarray,
+    T_world_camera: np.ndarray,
+    positive: np.ndarray,
+    negative: np.ndarray,
+    params: MaskParams,
+) -> np.ndarray:
+    """The object's mask in the annotation frame from clicked pixels (P, 2) in this view."""
+    valid = depth > 0
+    if not valid.any():
+        return np.zeros(depth.shape, bool)
+    z = world_points(depth, K, T_world_camera)[..., 2]
+    hist, edges = np.histogram(z[valid], bins=np.arange(z[valid].min(), z[valid].max() + 0.01, 0.005))
+    table = float(np.median(z[valid][np.abs(z[valid] - edges[np.argmax(hist)] - 0.0025) < 0.01]))
+    above = valid & (z > table + params.above_table_m)
+    # Measured depth is sparse where a coarser camera was splatted in: close the gaps.
+    above = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)) > 0
+    regions, _ = ndimage.label(above)
+    dist, (iy, ix) = ndimage.distance_transform_edt(regions == 0, return_indices=True)
+
+    def region_at(uv: np.ndarray) -> int:
+        u, v = (round(float(c)) for c in uv)
+        if not (0 <= v < depth.shape[0] and 0 <= u < depth.shape[1]) or dist[v, u] > params.click_radius_px:
+            return 0
+        return int(regions[iy[v, u], ix[v, u]])
+
+    keep = {region_at(p) for p in positive} - {0}
+    keep -= {region_at(p) for p in negative}
+    mask = np.isin(regions, list(keep)) if keep else np.zeros(depth.shape, bool)
+    if mask.any():
+        # Stereo smears an object's depth onto the table beside it at a fraction of its height:
+        # keep what stands higher than a third of the object (never less than the threshold).
+        height = z[mask] - table
+        mask &= z - table > max(
+            params.above_table_m, params.relative_height * float(np.percentile(height, 95))
+        )
+        mask = ndimage.binary_fill_holes(
+            cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)) > 0
+        )
+    return grabcut(image, mask, params)
+
+
+def propagate(
+    points_world: np.ndarray,
+    view: PinholeView,
+    T_world_camera: np.ndarray,
+    depth: np.ndarray,
+    image: np.ndarray,
+    params: MaskParams,
+) -> np.ndarray:
+    """The object's mask in another frame: visible projected points, closed, filled, refined."""
+    T_camera_world = np.linalg.inv(T_world_camera)
+    p = points_world @ T_camera_world[:3, :3].T + T_camera_world[:3, 3]
+    z = p[:, 2]
+    front = z > 1e-3
+    uv = p[front, :2] / z[front, None] * np.diag(view.K)[:2] + view.K[:2, 2]
+    ui, vi, z = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int), z[front]
+    inside = (ui >= 0) & (vi >= 0) & (ui < view.width) & (vi < view.height)
+    ui, vi, z = ui[inside], vi[inside], z[inside]
+    observed = depth[vi, ui]
+    visible = (observed <= 0) | (z <= observed + params.depth_tolerance_m)
+    splat = np.zeros((view.height, view.width), bool)
+    splat[vi[visible], ui[visible]] = True
+    if splat.sum() < 10:
+        return np.zeros_like(splat)
+    closed = cv2.morphologyEx(splat.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((7, 7), np.uint8)) > 0
+    return grabcut(image, ndimage.binary_fill_holes(closed), params)
+
+
+def _to_view(view: PinholeView, prompts: list[Prompt]) -> np.ndarray:
+    cam = view.stream.camera
+    if not prompts:
+        return np.zeros((0, 2))
+    ray = cam.unproject(np.array([[p.u, p.v] for p in prompts]))
+    return ray[:, :2] / ray[:, 2:] * np.diag(view.K)[:2] + view.K[:2, 2]
+
+
+def run_masks(
+    rec: Recording, folder: Path, depth_dir: Path, prompts: list[Prompt], params: MaskParams
+) -> StageResult:
+    positive = [p for p in prompts if p.positive]
+    anchor = positive[0]
+    if anchor.camera not in VIEW_LABELS:
+        raise InputError(f"prompts: camera {anchor.camera!r}: annotate one of {', '.join(VIEW_LABELS)}")
+    traj = rec.trajectory()
+    views = {label: pinhole_view(rec.cameras[label]) for label in VIEW_LABELS if label in rec.cameras}
+    view = views[anchor.camera]
+    k_ann = int(np.flatnonzero(view.stream.timestamps_ns == anchor.timestamp_ns)[0])
+    same = [p for p in prompts if p.camera == anchor.camera and p.timestamp_ns == anchor.timestamp_ns]
+    T_ann = traj.at(anchor.timestamp_ns)[0] @ view.T_device_camera
+    depth_ann = read_depth(depth_dir / view.label / f"{anchor.timestamp_ns}.depth.png")
+    # Only measured depth outlines the object: filled pixels beside it carry its depth.
+    depth_ann[read_png(depth_dir / view.label / f"{anchor.timestamp_ns}.conf.png") == 0] = 0.0
+    mask_ann = annotate(
+        view.image(k_ann),
+        depth_ann,
+        view.K,
+        T_ann,
+        _to_view(view, [p for p in same if p.positive]),
+        _to_view(view, [p for p in same if not p.positive]),
+        params,
+    )
+    if not mask_ann.any():
+        raise Rejected("empty_mask", "no object region at the positive prompt in the annotation frame")
+    points = world_points(depth_ann, view.K, T_ann)[mask_ann & (depth_ann > 0)]
+    result = StageResult()
+    for v in views.values():
+        poses = traj.at(v.stream.timestamps_ns) @ v.T_device_camera
+        for k, t_ns in enumerate(v.stream.timestamps_ns):
+            if v is view and k == k_ann:
+                mask = mask_ann
+            else:
+                depth = read_depth(depth_dir / v.label / f"{t_ns}.depth.png")
+                mask = propagate(points, v, poses[k], depth, v.image(k), params)
+            result.outputs.append(
+                write_png(folder / v.label / f"{t_ns}.mask.png", mask.astype(np.uint8) * 255)
+            )
+    return result

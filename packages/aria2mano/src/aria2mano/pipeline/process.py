@@ -1,0 +1,172 @@
+"""``aria2mano process``: run the stages of each recording in order, resumably.
+
+Every stage writes its result and a ``status.json`` under ``WORK/<recording_id>/<stage>/``
+(docs/formats.md §5). A stage is skipped when it finished with the same fingerprint; a failed or
+rejected stage stops that recording (the reason is in its status) and the others go on.
+Recordings run in a process pool; ``shard=(i, n)`` keeps recordings whose position in the sorted
+input is i modulo n, so a scheduler's job array splits the work without a coordinator.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import torch
+
+from aria2mano.errors import InputError
+from aria2mano.fitting.mano_fit import FitParams, ManoFitter
+from aria2mano.hand.canonical import make_canonical_hand
+from aria2mano.hand.layer import ManoLayer
+from aria2mano.hand.model_file import load_mano
+from aria2mano.io.recording import read_recording
+from aria2mano.pipeline.depth import DepthParams, run_depth
+from aria2mano.pipeline.fit import run_fit
+from aria2mano.pipeline.grasp_frame import GraspFrameParams, load_grasp_frame, run_grasp_frame
+from aria2mano.pipeline.masks import MaskParams, run_masks
+from aria2mano.pipeline.prompts import load_stage_prompts, run_prompts
+from aria2mano.pipeline.status import STAGES, StageResult, run_stage, write_json
+
+
+@dataclass(frozen=True)
+class ProcessConfig:
+    work: Path
+    prompts: Path | None = None  # a prompts file, or a folder of <recording_id>.json
+    mano_dir: str | None = None
+    betas: tuple[float, ...] = (0.0,) * 10
+    force: str | None = None  # rerun from this stage on
+    depth: DepthParams = field(default_factory=DepthParams)
+    masks: MaskParams = field(default_factory=MaskParams)
+    grasp_frame: GraspFrameParams = field(default_factory=GraspFrameParams)
+    fit: FitParams = field(default_factory=FitParams)
+
+
+def _prompts_file(cfg: ProcessConfig, rec_id: str, work: Path) -> Path | None:
+    review = work / "review" / "review_prompts.json"  # points added in the review app win
+    if review.exists():
+        return review
+    if cfg.prompts is None:
+        return None
+    return cfg.prompts / f"{rec_id}.json" if cfg.prompts.is_dir() else cfg.prompts
+
+
+def process_recording(path: Path, cfg: ProcessConfig) -> dict:
+    """Run every stage of one recording; returns {stage: state} and the stopping reason."""
+    torch.set_num_threads(1)  # recordings run in parallel processes
+    try:
+        rec = read_recording(path)
+    except InputError as exc:
+        return {"recording": str(path), "state": "failed", "error": str(exc), "stages": {}}
+    work = cfg.work / rec.id
+    write_json(work / "source.json", {"recording": str(Path(path).resolve()), "id": rec.id})
+    model = load_mano("right", cfg.mano_dir)
+    hand = make_canonical_hand(model, list(cfg.betas))
+    fitter = ManoFitter(ManoLayer(model, dtype=torch.float64, validate=False), cfg.fit)
+    prompts_file = _prompts_file(cfg, rec.id, work)
+    stages = {
+        "depth": (asdict(cfg.depth), lambda d: run_depth(rec, d, cfg.depth)),
+        "prompts": (
+            {
+                "file": None if prompts_file is None else str(prompts_file),
+                "content": None if prompts_file is None else prompts_file.read_text(),
+            },
+            lambda d: run_prompts(rec, d, prompts_file),
+        ),
+        "masks": (
+            asdict(cfg.masks),
+            lambda d: run_masks(rec, d, work / "depth", load_stage_prompts(work / "prompts"), cfg.masks),
+        ),
+        "grasp_frame": (
+            {**asdict(cfg.grasp_frame), **asdict(cfg.fit)},
+            lambda d: run_grasp_frame(rec, d, work / "masks", fitter, cfg.grasp_frame),
+        ),
+        "mano_fit": (
+            {**asdict(cfg.fit), "hand": hand.checksum},
+            lambda d: run_fit(rec, d, load_grasp_frame(work / "grasp_frame"), fitter, hand),
+        ),
+        "review": ({}, lambda d: _pending_review(rec.id, d)),
+    }
+    states: dict[str, str] = {}
+    upstream: list[str] = [rec.id]
+    forcing = False
+    for name in STAGES:
+        params, fn = stages[name]
+        forcing = forcing or cfg.force == name
+        if name == "review" and (work / "review" / "review.json").exists() and not forcing:
+            states[name] = "done"
+            continue
+        status = run_stage(rec.id, name, work / name, params, upstream, forcing, fn, rec.seed)
+        states[name] = status["state"]
+        upstream = [*upstream, status["fingerprint"]]
+        if status["state"] != "done":
+            return {
+                "recording": rec.id,
+                "state": status["state"],
+                "stage": name,
+                "reason": status.get("reason"),
+                "error": status.get("error"),
+                "stages": states,
+            }
+    return {"recording": rec.id, "state": "done", "stages": states}
+
+
+def _pending_review(rec_id: str, folder: Path) -> StageResult:
+    doc = {
+        "format": "hug.stage_status",
+        "version": 1,
+        "part": "review",
+        "decision": "pending",
+        "reviewer": None,
+        "notes": "",
+        "edited": [],
+    }
+    return StageResult([write_json(folder / "review.json", doc)])
+
+
+def set_review(work: Path, decision: str, reviewer: str | None = None, notes: str = "") -> Path:
+    """Record a review decision for one processed recording (what the review app's buttons do)."""
+    if decision not in ("accept", "reject", "pending"):
+        raise InputError(f"decision: expected accept, reject or pending, got {decision!r}")
+    if not (work / "mano_fit" / "status.json").exists():
+        raise InputError(f"{work}: not a processed recording (no mano_fit stage)")
+    path = work / "review" / "review.json"
+    old = json.loads(path.read_text()) if path.exists() else {}
+    doc = {
+        "format": "hug.stage_status",
+        "version": 1,
+        "part": "review",
+        "decision": decision,
+        "reviewer": reviewer,
+        "notes": notes,
+        "edited": old.get("edited", []),
+    }
+    return write_json(path, doc)
+
+
+def process_all(
+    paths: list[Path],
+    cfg: ProcessConfig,
+    workers: int = 1,
+    shard: tuple[int, int] = (0, 1),
+    progress: bool = True,
+) -> list[dict]:
+    from tqdm import tqdm
+
+    index, count = shard
+    chosen = [p for k, p in enumerate(sorted(paths)) if k % count == index]
+    results = []
+    bar = tqdm(total=len(chosen), desc="recordings", unit="rec", disable=not progress)
+    if workers > 1 and len(chosen) > 1:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            for r in pool.map(process_recording, chosen, [cfg] * len(chosen)):
+                results.append(r)
+                bar.update()
+    else:
+        for p in chosen:
+            results.append(process_recording(p, cfg))
+            bar.update()
+    bar.close()
+    return results
