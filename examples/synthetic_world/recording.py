@@ -50,7 +50,7 @@ class RecordingConfig:
     rgb_size: tuple[int, int] = (1008, 756)
     gray_size: tuple[int, int] = (512, 512)
     landmark_noise_m: float = 0.003  # per landmark, per frame
-    drift_noise_m: float = 0.002  # slowly varying offset of the whole hand
+    drift_noise_m: float = 0.002  # slowly varying offset of the whole hand, at most this per axis
     dropout_rate: float = 0.03  # chance per frame that a 1-3 frame dropout starts
     seed: int = 0
 
@@ -270,7 +270,7 @@ def make_recording(
     T_device_wrist[:, 1, :3, 3] = lm_dev[:, 0]
     aria_true = aria_landmarks(lm_dev)
     drift = np.cumsum(rng.normal(0, cfg.drift_noise_m * 0.3, (n, 1, 3)), axis=0)
-    drift = np.clip(drift, -cfg.drift_noise_m * 2, cfg.drift_noise_m * 2)
+    drift = np.clip(drift, -cfg.drift_noise_m, cfg.drift_noise_m)
     aria_noisy = aria_true + drift + rng.normal(0, cfg.landmark_noise_m, aria_true.shape)
     observed = tracked & ~_dropouts(n, cfg.dropout_rate, rng)
 

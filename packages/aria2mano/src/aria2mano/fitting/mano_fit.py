@@ -2,22 +2,23 @@
 
 Per frame the wrist is fixed from tracking: MANO joint 0 sits on the tracked wrist and the root
 rotation is the least-squares (Kabsch) rotation of the palm (wrist, index/middle/ring/pinky
-MCP) onto the tracked palm. The 15 finger rotations of every frame and one shape β shared by
-the recording are then optimised by L-BFGS (history 10, Wolfe line search) on
+MCP) onto the tracked palm. The 15 finger rotations and a shape β of every frame are then
+optimised by L-BFGS (history 10) on
 
     Σ_frames  Σ_k w_k |x_k − y_k|² / Σ_k w_k      (millimetres²)
 
 with weight 5 on the fingertips, 1 elsewhere and 0 on the wrist and thumb CMC (Aria tracks
-neither like MANO). Frames are independent, so one batched problem has the per-frame optima; it
-costs a few dozen batched forward/backward passes instead of that many small passes per frame.
+neither like MANO). Frames are independent problems; ``fitting.lbfgs`` runs one L-BFGS per
+frame, all in the same batched forward/backward passes, so a recording costs about what one
+frame costs (the paper runs them one after another; ``fit_sequential`` keeps that loop).
 
 **The anatomy prior.** Finger rotations are parametrised by their anatomical angles (twist,
 spread, bend about each joint's template frame, docs/conventions.md §9), R = A·Rxyz(e)·Aᵀ. The
 paper adds the prior as a linear hinge with λ = 2·10⁴ (``prior="soft"``). On noise-free
 landmarks of poses inside the limits that stalls L-BFGS on the hinges' kinks (measured on the
 synthetic world: 9.6 mm fingertip error with λ = 2·10⁴, 0.35 mm with λ = 100, 0.05 mm with no
-prior). The default ``prior="box"`` is the λ → ∞ limit: the limits become bounds of L-BFGS-B,
-the objective stays smooth, and the fit is anatomical by construction (anatomy loss 0).
+prior). The default ``prior="box"`` is the λ → ∞ limit: the limits become bounds (projected
+L-BFGS), the objective stays smooth, and the fit is anatomical by construction (anatomy loss 0).
 
 The fitted angles are then re-posed with the fixed canonical β (``final_betas``).
 """
@@ -28,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from scipy.optimize import minimize
 
+from aria2mano.fitting.lbfgs import minimize_batched
 from aria2mano.hand.anatomy import anatomy_frames, anatomy_penalty, joint_euler_angles, limit_tensors
 from aria2mano.hand.landmarks import OPENPOSE21_NAMES
 from aria2mano.hand.layer import ManoLayer
@@ -49,8 +50,8 @@ class FitParams:
     max_iter_cold: int = 50
     max_iter_warm: int = 20
     history: int = 10
-    gtol: float = 1e-7  # projected-gradient tolerance
-    ftol: float = 1e-9  # relative change of the objective
+    gtol: float = 1e-7  # projected-gradient tolerance (mm² per radian)
+    ftol: float = 1e-9  # relative change of a frame's objective
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,7 @@ class FitResult:
     """Per frame (N): ``global_rotation`` (N, 3, 3), ``finger_rotations`` (N, 15, 3, 3) local,
     ``wrist_position`` (N, 3) and ``landmarks`` (N, 21, 3) with the canonical β, in the frame of
     the input landmarks; ``fingertip_error_m`` (N,) mean tip distance of the fit (fitted β);
-    ``anatomy_loss`` (N,) mean hinge penalty (rad); ``betas`` (10,) the fitted shape."""
+    ``anatomy_loss`` (N,) mean hinge penalty (rad); ``betas`` (N, 10) the fitted shapes."""
 
     global_rotation: np.ndarray
     finger_rotations: np.ndarray
@@ -139,37 +140,33 @@ class ManoFitter:
             start = torch.zeros(n, 15, 3, dtype=dtype)
         else:
             start = joint_euler_angles(torch.as_tensor(init, dtype=dtype), self.frames, self.layer.side)
-        lower, upper = (t.numpy() for t in limit_tensors(torch.float64, torch.device("cpu")))
+        lower, upper = limit_tensors(dtype, torch.device("cpu"))
         n_shape = 10 if p.fit_shape else 0
-        if p.prior == "box":
-            bounds = list(zip(np.tile(lower.ravel(), n), np.tile(upper.ravel(), n), strict=True))
-            x0 = np.clip(start.numpy().ravel(), np.tile(lower.ravel(), n), np.tile(upper.ravel(), n))
-        else:
-            bounds = [(None, None)] * (n * 45)
-            x0 = start.numpy().ravel()
-        bounds += [(-3.0, 3.0)] * n_shape
-        x0 = np.concatenate([x0, np.zeros(n_shape)])
+        box = p.prior == "box"
+        inf = torch.full((n_shape,), 3.0, dtype=dtype)
+        lo = torch.cat([lower.reshape(-1) if box else torch.full((45,), -torch.inf, dtype=dtype), -inf])
+        hi = torch.cat([upper.reshape(-1) if box else torch.full((45,), torch.inf, dtype=dtype), inf])
+        x0 = torch.cat([start.reshape(n, 45), torch.zeros(n, n_shape, dtype=dtype)], 1)
 
         def unpack(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-            euler = x[: n * 45].reshape(n, 15, 3)
-            betas = x[n * 45 :] if n_shape else torch.zeros(10, dtype=dtype)
+            euler = x[:, :45].reshape(-1, 15, 3)
+            betas = x[:, 45:] if n_shape else torch.zeros(len(x), 10, dtype=dtype)
             return euler, betas
 
-        def objective(x_np: np.ndarray) -> tuple[float, np.ndarray]:
-            x = torch.as_tensor(x_np, dtype=dtype).requires_grad_(True)
+        def objective(x: torch.Tensor) -> torch.Tensor:
             euler, betas = unpack(x)
             err_mm2 = ((self._pose(betas, root, euler, wrist) - y) * 1000.0).pow(2).sum(-1)
-            loss = (err_mm2 * w).sum()
+            loss = (err_mm2 * w).sum(-1)
             if p.prior == "soft":
-                loss = loss + p.anatomy_weight * anatomy_penalty(euler).mean(-1).sum()
-            loss.backward()
-            return float(loss.detach()), x.grad.numpy().astype(np.float64)
+                loss = loss + p.anatomy_weight * anatomy_penalty(euler).mean(-1)
+            return loss
 
         budget = p.max_iter_warm if init is not None else p.max_iter_cold
-        options = {"maxiter": budget, "maxcor": p.history, "ftol": p.ftol, "gtol": p.gtol}
-        res = minimize(objective, x0, jac=True, method="L-BFGS-B", bounds=bounds, options=options)
+        res = minimize_batched(
+            objective, x0, lo, hi, max_iter=budget, history=p.history, gtol=p.gtol, ftol=p.ftol
+        )
         with torch.no_grad():
-            euler, betas = unpack(torch.as_tensor(res.x, dtype=dtype))
+            euler, betas = unpack(res.x)
             x = self._pose(betas, root, euler, wrist)
             tip_err = (x[:, TIPS] - y[:, TIPS]).norm(dim=-1)
             tip_w = (
@@ -177,15 +174,13 @@ class ManoFitter:
             )
             tip_err = (tip_err * tip_w).sum(1) / tip_w.sum(1).clamp_min(1)
             anatomy = anatomy_penalty(euler).mean(-1)
-            canon = (
-                torch.zeros(10, dtype=dtype)
-                if final_betas is None
-                else torch.as_tensor(final_betas, dtype=dtype)
-            )
+            canon = torch.zeros(n, 10, dtype=dtype)
+            if final_betas is not None:
+                canon[:] = torch.as_tensor(final_betas, dtype=dtype)
             final = self._pose(canon, root, euler, wrist)
             rot = self.rotations(euler)
         return FitResult(root.numpy(), rot.numpy(), wrist.numpy(), final.numpy(), tip_err.numpy(),
-                         anatomy.numpy(), betas.numpy().copy(), int(res.nit))  # fmt: skip
+                         anatomy.numpy(), betas.numpy().copy(), res.iterations)  # fmt: skip
 
     def fit_sequential(self, landmarks: np.ndarray, final_betas: np.ndarray | None = None) -> list[FitResult]:
         """The paper's per-frame loop: one L-BFGS per frame, warm-started from the previous one.

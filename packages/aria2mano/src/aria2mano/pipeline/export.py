@@ -119,7 +119,7 @@ def recording_entries(work: Path, hand: CanonicalHand, p: ExportParams) -> tuple
             f"{work}: fitted with hand {fit_doc['hand_checksum'][:12]}, exporting {hand.checksum[:12]}"
         )
     t_grasp = fit_doc["grasp_timestamp_ns"]
-    row = list(fit["view_id"]).index(str(t_grasp))
+    row = list(fit["view_id"]).index("grasp")
     grasp = {
         k: fit[k][row].astype(np.float64)
         for k in ("wrist_position", "wrist_rotation", "finger_rotations", "landmarks")

@@ -1,8 +1,12 @@
 """Stage ``mano_fit``: MANO fitted to the right hand in every grasp-frame candidate, batched.
 
-Writes ``fit.grasps.npz`` (world frame, one row per candidate, ``view_id`` = timestamp) posed
-with the canonical hand's fixed β, and ``fit.json`` with the per-frame fingertip error and
-anatomy loss of the fit.
+Writes ``fit.grasps.npz`` (world frame, posed with the canonical hand's fixed β): one row per
+candidate (``view_id`` = its timestamp) and a last row ``view_id = "grasp"``, the grasp the
+dataset uses. That row is fitted to the landmarks averaged over the candidates within
+``hold_window_s`` of the grasp frame: they passed the stillness test, so the hand is the same
+in all of them and averaging divides the tracking noise (3 mm per landmark on the synthetic
+world) by the square root of their number. ``fit.json`` has the per-frame fingertip error and
+anatomy loss.
 """
 
 from __future__ import annotations
@@ -21,12 +25,23 @@ from aria2mano.pipeline.status import StageResult, write_json
 
 
 def run_fit(
-    rec: Recording, folder: Path, grasp_frame: dict, fitter: ManoFitter, hand: CanonicalHand
+    rec: Recording,
+    folder: Path,
+    grasp_frame: dict,
+    fitter: ManoFitter,
+    hand: CanonicalHand,
+    hold_window_s: float = 0.5,
 ) -> StageResult:
     cands = grasp_frame["candidates"]
     t = np.array([c["timestamp_ns"] for c in cands], np.int64)
+    n = len(t)
     hands = hands_at(t, rec.hand_tracking(), rec.trajectory())
-    fit = fitter.fit(hands.landmarks[:, 1], valid=hands.valid(1), final_betas=hand.arrays["betas"])
+    right, valid = hands.landmarks[:, 1], hands.valid(1)
+    near = np.abs(t - grasp_frame["timestamp_ns"]) <= hold_window_s * 1e9
+    held = np.nanmean(np.where(valid[near, :, None], right[near], np.nan), axis=0)
+    rows = np.concatenate([right, held[None]])
+    rows_valid = np.concatenate([valid, np.isfinite(held).all(-1)[None]])
+    fit = fitter.fit(rows, valid=rows_valid, final_betas=hand.arrays["betas"])
     grasps = write_grasps(
         folder / "fit.grasps.npz",
         fit.wrist_position,
@@ -36,7 +51,7 @@ def run_fit(
         "world",
         hand.checksum,
         hand.header["side"],
-        view_id=[str(x) for x in t],
+        view_id=[*(str(x) for x in t), "grasp"],
         score=-fit.quality,
         recording=rec.id,
     )
@@ -49,7 +64,9 @@ def run_fit(
             "iterations": fit.iterations,
             "start": "cold",
         }
-        for x, e, a, q in zip(t, fit.fingertip_error_m, fit.anatomy_loss, fit.quality, strict=True)
+        for x, e, a, q in zip(
+            t, fit.fingertip_error_m[:n], fit.anatomy_loss[:n], fit.quality[:n], strict=True
+        )
     ]
     doc = {
         "format": "hug.stage_status",
@@ -59,6 +76,11 @@ def run_fit(
         "hand_checksum": hand.checksum,
         "betas_fitted": fit.betas.tolist(),
         "per_frame": per_frame,
+        "grasp": {
+            "frames_averaged": int(near.sum()),
+            "fingertip_error_m": float(fit.fingertip_error_m[n]),
+            "anatomy_loss": float(fit.anatomy_loss[n]),
+        },
     }
     return StageResult([grasps, write_json(folder / "fit.json", doc)])
 

@@ -143,7 +143,9 @@ def propagate(
     if splat.sum() < 10:
         return np.zeros_like(splat)
     closed = cv2.morphologyEx(splat.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((7, 7), np.uint8)) > 0
-    return grabcut(image, ndimage.binary_fill_holes(closed), params)
+    filled = ndimage.binary_fill_holes(closed)
+    # GrabCut needs colour: on gray frames it trades the geometric outline for worse ones.
+    return grabcut(image, filled, params) if image.ndim == 3 else filled
 
 
 def _to_view(view: PinholeView, prompts: list[Prompt]) -> np.ndarray:
