@@ -7,9 +7,7 @@ Slow: builds a 10-object bench and renders two short recordings (about 2-3 min o
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -21,39 +19,10 @@ from aria2mano.depth.stereo import rectify, stereo_depth
 from aria2mano.io.mps import read_hand_tracking
 from aria2mano.io.recording import read_recording
 
-ROOT = Path(__file__).resolve().parents[1]
-GENERATE = ROOT / "examples" / "synthetic_world" / "generate.py"
 pytestmark = pytest.mark.slow
 
 
-def run(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
-    bin_dir = Path(sys.executable).parent
-    env = {"MUJOCO_GL": "egl", "PATH": f"{bin_dir}:/usr/bin:/bin"}
-    out = subprocess.run(list(args), capture_output=True, text=True, timeout=1800, env=env)
-    if check:
-        assert out.returncode == 0, out.stderr[-3000:]
-    return out
-
-
-@pytest.fixture(scope="module")
-def world(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    # HUG_TEST_WORLD reuses (or creates) a world folder across runs while developing.
-    reuse = os.environ.get("HUG_TEST_WORLD")
-    root = Path(reuse) if reuse else tmp_path_factory.mktemp("world") / "w"
-    run(sys.executable, str(GENERATE), "--tiny", "-o", str(root))  # resumes: finished steps are skipped
-    return root
-
-
-def recordings(world: Path) -> list[tuple[Path, Path, dict]]:
-    doc = json.loads((world / "world.json").read_text())
-    out = []
-    for r in doc["recordings"]:
-        gt = world / "_gt" / r
-        out.append((world / "recordings" / r, gt, json.loads((gt / "gt.json").read_text())))
-    return out
-
-
-def test_layout_and_validator(world: Path) -> None:
+def test_layout_and_validator(world: Path, world_recordings: list, cli) -> None:
     doc = json.loads((world / "world.json").read_text())
     assert doc["preset"] == "tiny" and len(doc["recordings"]) == 2
     bench = json.loads((world / "bench" / "bench.json").read_text())
@@ -62,23 +31,23 @@ def test_layout_and_validator(world: Path) -> None:
         "prismatic",
     }
     models = set()
-    for rec_dir, _gt, _doc in recordings(world):
+    for rec_dir, _gt, _doc in world_recordings:
         rec = read_recording(rec_dir)
         models.add(rec.rgb.camera.model)
         assert {s.kind for s in rec.cameras.values()} == {"rgb", "gray"} and rec.stereo_pairs
         assert not (rec_dir / "_gt").exists() and "ground_truth" not in {p.name for p in rec_dir.iterdir()}
     assert models == {"pinhole", "fisheye624"}
-    out = run("aria2mano", "validate", *[str(r) for r, _, _ in recordings(world)])
+    out = cli("aria2mano", "validate", *[str(r) for r, _, _ in world_recordings])
     assert out.stdout.count("ok ") == 2
 
 
-def test_oracle_success_rate(world: Path) -> None:
+def test_oracle_success_rate(world: Path, world_recordings: list, cli) -> None:
     agg = json.loads((world / "oracle" / "results.json").read_text())["aggregates"]["all"]
     assert agg["success_rate_pct"]["mean"] >= 85.0 and agg["objects"] == 10
 
 
-def test_hand_tracking_matches_the_rendered_hand(world: Path) -> None:
-    for rec_dir, gt, doc in recordings(world):
+def test_hand_tracking_matches_the_rendered_hand(world: Path, world_recordings: list, cli) -> None:
+    for rec_dir, gt, doc in world_recordings:
         rec = read_recording(rec_dir)
         truth = read_hand_tracking(gt / "hand_tracking_noise_free.csv")
         noisy = rec.hand_tracking()
@@ -114,8 +83,8 @@ def test_hand_tracking_matches_the_rendered_hand(world: Path) -> None:
         assert truth.tracked("right").sum() == doc["tracked_frames"]
 
 
-def test_stereo_depth_matches_ground_truth(world: Path) -> None:
-    for rec_dir, gt, doc in recordings(world):
+def test_stereo_depth_matches_ground_truth(world: Path, world_recordings: list, cli) -> None:
+    for rec_dir, gt, doc in world_recordings:
         rec = read_recording(rec_dir)
         left, right = rec.cameras["slam-front-left"], rec.cameras["slam-front-right"]
         pair = rectify(left.camera, right.camera)
@@ -136,17 +105,19 @@ def test_stereo_depth_matches_ground_truth(world: Path) -> None:
             assert np.median(np.abs(depth[band] - truth[band])) < 0.01
 
 
-def test_ground_truth_grasp_passes_the_protocol(world: Path, tmp_path: Path) -> None:
-    for _rec, gt, doc in recordings(world):
+def test_ground_truth_grasp_passes_the_protocol(
+    world: Path, tmp_path: Path, world_recordings: list, cli
+) -> None:
+    for _rec, gt, doc in world_recordings:
         out = tmp_path / doc["recording"]
         grasps = str(gt / "grasp.grasps.npz")
-        run("aria2mesh", "bench", "eval", "--bench", str(world / "bench"), "--grasps", grasps, "-o", str(out))
+        cli("aria2mesh", "bench", "eval", "--bench", str(world / "bench"), "--grasps", grasps, "-o", str(out))
         agg = json.loads((out / "results.json").read_text())["aggregates"]["all"]
         assert agg["grasps"] == 1 and agg["success_rate_pct"]["mean"] == 100.0
 
 
-def test_bad_recordings_fail_alone(world: Path, tmp_path: Path) -> None:
-    good = recordings(world)[0][0]
+def test_bad_recordings_fail_alone(world: Path, tmp_path: Path, world_recordings: list, cli) -> None:
+    good = world_recordings[0][0]
     no_cal = tmp_path / "no_cal"
     shutil.copytree(good, no_cal)
     (no_cal / "calibration" / "camera-rgb.json").unlink()
@@ -156,16 +127,18 @@ def test_bad_recordings_fail_alone(world: Path, tmp_path: Path) -> None:
     lines = csv.read_text().splitlines()
     lines[5] = lines[5][:40]
     csv.write_text("\n".join(lines) + "\n")
-    out = run("aria2mano", "validate", str(good), str(no_cal), str(bad_csv), check=False)
+    out = cli("aria2mano", "validate", str(good), str(no_cal), str(bad_csv), check=False)
     assert out.returncode == 2 and "Traceback" not in out.stderr
     assert f"ok   {good}" in out.stdout
     assert "camera-rgb.json: missing calibration" in out.stderr
     assert "hand_tracking_results.csv: line 6: expected 155 numeric fields" in out.stderr
 
 
-def test_recordings_are_reproducible(world: Path, tmp_path: Path) -> None:
+def test_recordings_are_reproducible(
+    world: Path, tmp_path: Path, world_recordings: list, cli, generator: Path
+) -> None:
     """Rendering one recording again with the same seed gives the same files."""
-    rec_dir, gt, _doc = recordings(world)[0]
+    rec_dir, gt, _doc = world_recordings[0]
     script = (
         "import sys, json; from pathlib import Path; sys.path.insert(0, sys.argv[1]);"
         "from recording import make_recording, RecordingConfig;"
@@ -173,11 +146,11 @@ def test_recordings_are_reproducible(world: Path, tmp_path: Path) -> None:
         "make_recording(Path(sys.argv[3]), d['scene'], d['target'], out / 'r', out / 'g',"
         " RecordingConfig.from_json(d['config']))"
     )
-    run(
+    cli(
         sys.executable,
         "-c",
         script,
-        str(GENERATE.parent),
+        str(generator.parent),
         str(gt / "gt.json"),
         str(world / "bench"),
         str(tmp_path),

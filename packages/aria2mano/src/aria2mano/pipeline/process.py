@@ -50,7 +50,8 @@ def _prompts_file(cfg: ProcessConfig, rec_id: str, work: Path) -> Path | None:
         return review
     if cfg.prompts is None:
         return None
-    return cfg.prompts / f"{rec_id}.json" if cfg.prompts.is_dir() else cfg.prompts
+    path = cfg.prompts / f"{rec_id}.json" if cfg.prompts.is_dir() else cfg.prompts
+    return path if path.exists() else None
 
 
 def process_recording(path: Path, cfg: ProcessConfig) -> dict:

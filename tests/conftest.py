@@ -1,0 +1,57 @@
+"""Shared fixtures of the cross-package tests: the CLIs, and the --tiny synthetic world."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATE = ROOT / "examples" / "synthetic_world" / "generate.py"
+
+
+def run(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+    bin_dir = Path(sys.executable).parent
+    env = {"MUJOCO_GL": "egl", "PATH": f"{bin_dir}:/usr/bin:/bin"}
+    out = subprocess.run(list(args), capture_output=True, text=True, timeout=1800, env=env)
+    if check:
+        assert out.returncode == 0, out.stderr[-3000:]
+    return out
+
+
+@pytest.fixture(scope="session")
+def world(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The --tiny synthetic world, made once per test session through the CLIs.
+
+    HUG_TEST_WORLD names a folder to reuse (or create) across runs while developing."""
+    reuse = os.environ.get("HUG_TEST_WORLD")
+    root = Path(reuse) if reuse else tmp_path_factory.mktemp("world") / "w"
+    run(sys.executable, str(GENERATE), "--tiny", "-o", str(root))  # resumes: finished steps are skipped
+    return root
+
+
+@pytest.fixture(scope="session")
+def world_recordings(world: Path) -> list[tuple[Path, Path, dict]]:
+    """(recording folder, ground-truth folder, gt.json) of every recording of the world."""
+    doc = json.loads((world / "world.json").read_text())
+    out = []
+    for r in doc["recordings"]:
+        gt = world / "_gt" / r
+        out.append((world / "recordings" / r, gt, json.loads((gt / "gt.json").read_text())))
+    return out
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Run a command line (the packages' console scripts are on PATH); asserts exit 0 unless
+    ``check=False``."""
+    return run
+
+
+@pytest.fixture(scope="session")
+def generator() -> Path:
+    return GENERATE

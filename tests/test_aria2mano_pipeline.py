@@ -1,0 +1,193 @@
+"""aria2mano end to end on the --tiny synthetic world: process -> approve -> export, every
+stage checked against the world's ground truth (DESIGN.md §4 acceptance figures).
+
+Slow: shares the session's synthetic world (test_synthetic_world.py makes it if first).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import tarfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from aria2mano.fitting.mano_fit import ManoFitter
+from aria2mano.hand.layer import ManoLayer
+from aria2mano.hand.model_file import load_mano
+from aria2mano.io.mps import read_hand_tracking
+from aria2mano.io.recording import read_recording
+from aria2mano.pipeline.hands import hands_at
+from aria2mano.pipeline.views import pinhole_view
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def processed(world: Path, cli, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    root = tmp_path_factory.mktemp("pipeline")
+    work, dataset = root / "work", root / "dataset"
+    recs = sorted(str(p) for p in (world / "recordings").iterdir())
+    cli(
+        "aria2mano",
+        "process",
+        *recs,
+        "--work",
+        str(work),
+        "--prompts",
+        str(world / "prompts"),
+        "--workers",
+        "2",
+    )
+    cli("aria2mano", "approve", *[str(p) for p in sorted(work.iterdir())])
+    cli("aria2mano", "export", str(work), "-o", str(dataset), "--subsets", "20,40")
+    return work, dataset
+
+
+def entries(dataset: Path) -> list[dict]:
+    out = []
+    for shard in sorted((dataset / "shards").glob("*.tar")):
+        with tarfile.open(shard) as tar:
+            for m in tar.getmembers():
+                if m.name.endswith(".json"):
+                    out.append(json.loads(tar.extractfile(m).read()))
+    return out
+
+
+def test_grasp_frame_depth_and_masks(processed, world_recordings) -> None:
+    work, _ = processed
+    for rec_dir, gt, doc in world_recordings:
+        rec_work = work / doc["recording"]
+        chosen = json.loads((rec_work / "grasp_frame" / "grasp_frame.json").read_text())
+        assert abs(chosen["frame_index"] - doc["grasp_frame_index"]) <= 5
+        rec = read_recording(rec_dir)
+        for label, floor in (("camera-rgb", 0.8), ("slam-front-left", 0.6)):
+            view = pinhole_view(rec.cameras[label])
+            ious, errors = [], []
+            for t in view.stream.timestamps_ns:
+                truth = view.remap(
+                    cv2.imread(str(gt / "labels" / label / f"{t}.png"), cv2.IMREAD_UNCHANGED), nearest=True
+                )
+                mask = cv2.imread(str(rec_work / "masks" / label / f"{t}.mask.png"), cv2.IMREAD_UNCHANGED) > 0
+                if (truth == 1).sum() > 200:  # the object is visible
+                    ious.append(((truth == 1) & mask).sum() / ((truth == 1) | mask).sum())
+                depth = (
+                    cv2.imread(str(rec_work / "depth" / label / f"{t}.depth.png"), cv2.IMREAD_UNCHANGED)
+                    / 1000.0
+                )
+                true_mm = cv2.imread(str(gt / "depth" / label / f"{t}.png"), cv2.IMREAD_UNCHANGED)
+                true = view.remap(true_mm.astype(np.float32), nearest=True) / 1000.0
+                band = (depth > 0) & (np.abs(true - 0.5) < 0.1)
+                errors.append(np.median(np.abs(depth[band] - true[band])))
+            assert np.mean(ious) >= floor, (doc["recording"], label, np.mean(ious))
+            assert np.median(errors) <= 0.01, (label, np.median(errors))
+
+
+def test_fit_accuracy(processed, world_recordings) -> None:
+    work, _ = processed
+    fitter = ManoFitter(ManoLayer(load_mano("right"), dtype=torch.float64, validate=False))
+    for rec_dir, gt, doc in world_recordings:
+        fit = json.loads((work / doc["recording"] / "mano_fit" / "fit.json").read_text())
+        per_frame = np.array([f["fingertip_error_m"] for f in fit["per_frame"]])
+        assert per_frame.mean() < 0.006  # single frames under 3 mm landmark noise
+        assert fit["grasp"]["fingertip_error_m"] < 0.002  # the hold-averaged grasp
+        # Noise-free tracking of the hold: the fit itself is sub-millimetre.
+        rec = read_recording(rec_dir)
+        lo, hi = doc["hold_frames"]
+        t = rec.rgb.timestamps_ns[lo : hi + 1]
+        hands = hands_at(t, read_hand_tracking(gt / "hand_tracking_noise_free.csv"), rec.trajectory())
+        result = fitter.fit(hands.landmarks[:, 1], valid=hands.valid(1))
+        assert result.fingertip_error_m.mean() < 0.001 and (result.anatomy_loss == 0).all()
+
+
+def test_exported_grasps_match_the_truth(processed, world: Path) -> None:
+    _, dataset = processed
+    found = entries(dataset)
+    assert found
+    for e in found:
+        truth = np.load(world / "_gt" / e["recording"] / "grasp.grasps.npz")
+        T_camera_world = np.linalg.inv(np.array(e["T_world_camera"]))
+        wrist = T_camera_world[:3, :3] @ truth["wrist_position"][0] + T_camera_world[:3, 3]
+        R = T_camera_world[:3, :3] @ truth["wrist_rotation"][0]
+        assert np.linalg.norm(np.array(e["grasp"]["wrist_position"]) - wrist) <= 0.005
+        dR = np.array(e["grasp"]["wrist_rotation"]) @ R.T
+        assert np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1))) <= 5.0
+        # The entry's K projects the grasp into its 224 image, onto the object's side of it.
+        uv = (np.array(e["K"]) @ np.array(e["grasp"]["landmarks"]).T).T
+        uv = uv[:, :2] / uv[:, 2:]
+        assert ((uv >= 0) & (uv < 224)).all(1).sum() >= 5
+
+
+def test_dataset_layout(processed) -> None:
+    _, dataset = processed
+    doc = json.loads((dataset / "dataset.json").read_text())
+    with open(dataset / "index.csv", newline="") as f:
+        index = list(csv.DictReader(f))
+    assert doc["format"] == "hug.dataset" and doc["counts"]["entries"] == len(index) > 0
+    assert [int(r["rank"]) for r in index] == list(range(len(index)))
+    sizes = [s["size"] for s in doc["subsets"]]
+    assert sizes == sorted(sizes) and doc["subsets"][-1] == {"name": "all", "size": len(index)}
+    # Nested video-level subsets: whole recordings, each a prefix of the next in rank order.
+    for s in doc["subsets"]:
+        inside = {r["recording"] for r in index[: s["size"]]}
+        outside = {r["recording"] for r in index[s["size"] :]}
+        assert not inside & outside
+    for shard in doc["shards"]:
+        with tarfile.open(dataset / shard["path"]) as tar:
+            names = tar.getnames()
+        keys = {n.split(".", 1)[0] for n in names}
+        assert len(keys) == shard["entries"]
+        for key in keys:  # WebDataset: an entry's members sit together, the key has no dot
+            members = [n for n in names if n.split(".", 1)[0] == key]
+            kind = "rgb.jpg" if "__camera-rgb__" in key else "gray.png"
+            assert sorted(m.split(".", 1)[1] for m in members) == sorted(
+                [kind, "depth.png", "mask.png", "json"]
+            )
+            _, camera, stamp = key.rsplit("__", 2)
+            assert stamp.isdigit() and camera in ("camera-rgb", "slam-front-left")
+    e = entries(dataset)[0]
+    assert e["width"] == e["height"] == 224 and e["quality"]["confident_depth_fraction"] >= 0.6
+    assert e["frame_index"] >= 20
+    assert (dataset / "hand.npz").exists()
+
+
+def test_rerun_skips_finished_stages(processed, world: Path, cli) -> None:
+    work, _ = processed
+    before = {p: p.stat().st_mtime_ns for p in work.glob("*/*/status.json")}
+    recs = sorted(str(p) for p in (world / "recordings").iterdir())
+    cli("aria2mano", "process", *recs, "--work", str(work), "--prompts", str(world / "prompts"))
+    assert {p: p.stat().st_mtime_ns for p in work.glob("*/*/status.json")} == before
+
+
+def test_bad_recordings_fail_alone(world: Path, cli, tmp_path: Path) -> None:
+    recs = sorted((world / "recordings").iterdir())
+    broken = tmp_path / "broken"
+    shutil.copytree(recs[0], broken)
+    (broken / "recording.json").write_text(
+        (broken / "recording.json").read_text().replace(recs[0].name, "broken")
+    )
+    lines = (broken / "slam" / "closed_loop_trajectory.csv").read_text().splitlines()
+    lines[10] = lines[10].replace(",", ";", 3)
+    (broken / "slam" / "closed_loop_trajectory.csv").write_text("\n".join(lines) + "\n")
+    no_prompt = tmp_path / "no_prompt"
+    shutil.copytree(recs[1], no_prompt)
+    (no_prompt / "recording.json").write_text(
+        (no_prompt / "recording.json").read_text().replace(recs[1].name, "no_prompt")
+    )
+    prompts = tmp_path / "prompts"
+    prompts.mkdir()
+    work = tmp_path / "work"
+    inputs = [str(broken), str(no_prompt), str(tmp_path / "missing")]
+    out = cli("aria2mano", "process", *inputs, "--work", str(work), "--prompts", str(prompts), check=False)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "closed_loop_trajectory.csv: line 11" in out.stdout
+    assert "rejected no_prompt: prompts: no_prompts" in out.stdout
+    assert "not an extracted recording" in out.stdout
+    status = json.loads((work / "no_prompt" / "prompts" / "status.json").read_text())
+    assert status["state"] == "rejected" and status["reason"] == "no_prompts"
+    assert (work / "no_prompt" / "depth" / "status.json").exists()  # the stages before it finished
