@@ -66,6 +66,9 @@ def bench(session: nox.Session) -> None:
     """Benchmarks; each prints a table and writes out/benchmarks/<name>.{json,md}."""
     install_packages(session, *PACKAGES)
     session.run("python", "packages/aria2mano/benchmarks/bench_mano_layer.py", *session.posargs)
+    session.run("python", "packages/aria2mano/benchmarks/bench_fitting.py", "--frames", "256")
+    fitting = "packages/aria2mano/benchmarks/bench_fitting.py"
+    session.run("python", fitting, "--frames", "256", "--noise-mm", "3", "--out", "out/benchmarks/noise3")
     env = {"MUJOCO_GL": "egl"}
     session.run("python", "packages/aria2mesh/benchmarks/bench_build.py", env=env)
     # Protocol rollouts: a canonical hand, its simulation hand and one built object.

@@ -61,6 +61,7 @@ def main() -> None:
     """Egocentric Aria recordings -> a dataset of MANO hand grasps.
 
     \b
+    extract   an Aria VRS file (+ MPS folder) -> an extracted recording
     validate  check extracted recordings against the recording format
     process   recordings -> depth, masks, grasp frame, MANO fit (resumable stages)
     approve   record the review decision of a processed recording
@@ -109,6 +110,29 @@ def _shard(text: str | None) -> tuple[int, int]:
     if not 0 <= i < n:
         raise CliError(f"--shard: expected 0 <= i < n, got {text!r}")
     return i, n
+
+
+@main.command("extract")
+@click.argument("vrs", type=click.Path(path_type=Path))
+@click.option(
+    "--mps",
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    default=None,
+    help="MPS output folder (slam/, hand_tracking/); without it the on-device VIO and hand "
+    "tracking streams are used.",
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Recording folder.")
+@click.option("--location", default="", help="Location tag (used for dataset splits).")
+@reports_input_errors
+def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str) -> None:
+    """An Aria VRS file (+ MPS) -> an extracted recording folder (needs aria2mano[aria])."""
+    from aria2mano.io.recording import read_recording
+    from aria2mano.io.vrs import extract
+
+    extract(vrs, output, mps, location)
+    rec = read_recording(output)
+    frames = ", ".join(f"{s.label} {len(s.files)}" for s in rec.cameras.values())
+    click.echo(f"wrote {output}: {rec.id} ({frames})")
 
 
 @main.command("process")

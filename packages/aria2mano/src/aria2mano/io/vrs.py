@@ -1,0 +1,197 @@
+"""``aria2mano extract``: an Aria VRS file (+ MPS folder) -> an extracted recording (formats §4).
+
+Reads through projectaria-tools (the optional extra ``aria2mano[aria]``):
+- frames of the RGB and front SLAM cameras as recorded (RGB JPEG quality 95, gray PNG), named
+  by their device-clock capture time;
+- factory calibrations as the VRS provider gives them, i.e. already rescaled to the recorded
+  resolution (Fisheye624, ``T_device_camera``, valid radius);
+- the trajectory: MPS ``slam/closed_loop_trajectory.csv`` when ``--mps`` has one, else the
+  on-device high-frequency VIO stream (gravity-aligned odometry frame, open loop);
+- hand tracking: MPS ``hand_tracking/hand_tracking_results.csv`` when present, else the Gen 2
+  on-device hand-tracking stream, written in the MPS v2 schema.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import shutil
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from aria2mano.errors import InputError
+from aria2mano.geometry.cameras import Camera
+from aria2mano.io.atomic import atomic_path
+from aria2mano.io.mps import HandTracking, Trajectory, write_hand_tracking, write_trajectory
+from aria2mano.io.recording import write_recording_json
+
+CAMERAS = ("camera-rgb", "slam-front-left", "slam-front-right")
+
+
+def _provider(vrs: Path):
+    try:
+        from projectaria_tools.core import data_provider
+    except ImportError:
+        raise InputError("reading VRS needs projectaria-tools: pip install 'aria2mano[aria]'") from None
+    if not vrs.is_file():
+        raise InputError(f"{vrs}: no such VRS file")
+    provider = data_provider.create_vrs_data_provider(str(vrs))
+    if provider is None:
+        raise InputError(f"{vrs}: projectaria-tools cannot open it as an Aria recording")
+    return provider
+
+
+def _ns(delta) -> int:
+    """A datetime.timedelta of the device clock -> integer nanoseconds."""
+    return (delta.days * 86_400 + delta.seconds) * 1_000_000_000 + delta.microseconds * 1_000
+
+
+def _write_image(path: Path, image: np.ndarray) -> None:
+    if image.ndim == 3:
+        _, buf = cv2.imencode(".jpg", cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 95])
+    else:
+        _, buf = cv2.imencode(".png", image)
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(buf.tobytes())
+
+
+def _camera(device, label: str) -> Camera:
+    calib = device.get_camera_calib(label)
+    params = np.asarray(calib.get_projection_params(), dtype=np.float64)
+    if params.shape != (15,):
+        raise InputError(f"{label}: expected a Fisheye624 calibration, got {len(params)} parameters")
+    width, height = (int(v) for v in calib.get_image_size())
+    radius = calib.get_valid_radius() if hasattr(calib, "get_valid_radius") else None
+    return Camera(
+        label,
+        "fisheye624",
+        params,
+        width,
+        height,
+        calib.get_transform_device_camera().to_matrix(),
+        None if radius is None else float(radius),
+    )
+
+
+def _trajectory(provider, mps: Path | None, out: Path) -> str:
+    target = out / "slam" / "closed_loop_trajectory.csv"
+    for rel in ("slam/closed_loop_trajectory.csv", "trajectory/closed_loop_trajectory.csv"):
+        if mps is not None and (mps / rel).is_file():
+            with atomic_path(target) as tmp:
+                shutil.copyfile(mps / rel, tmp)
+            return f"mps:{rel}"
+    try:
+        sid = provider.get_stream_id_from_label("vio_high_frequency")
+    except Exception:  # older files lack the stream
+        sid = None
+    if sid is None or provider.get_num_data(sid) == 0:
+        raise InputError("trajectory: no MPS closed-loop trajectory (--mps) and no on-device VIO stream")
+    rows = [provider.get_vio_high_freq_data_by_index(sid, i) for i in range(provider.get_num_data(sid))]
+    t = np.array([_ns(r.tracking_timestamp) for r in rows], np.int64)
+    T = np.array([r.transform_odometry_device.to_matrix() for r in rows])
+    order = np.argsort(t, kind="stable")
+    keep = np.r_[True, np.diff(t[order]) > 0]
+    write_trajectory(target, Trajectory(t[order][keep], T[order][keep]))
+    return "vio_high_frequency"
+
+
+def _hand_tracking(provider, mps: Path | None, out: Path) -> str:
+    target = out / "hand_tracking" / "hand_tracking_results.csv"
+    if mps is not None and (mps / "hand_tracking" / "hand_tracking_results.csv").is_file():
+        with atomic_path(target) as tmp:
+            shutil.copyfile(mps / "hand_tracking" / "hand_tracking_results.csv", tmp)
+        return "mps"
+    try:
+        sid = provider.get_stream_id_from_label("handtracking")
+    except Exception:
+        sid = None
+    if sid is None or provider.get_num_data(sid) == 0:
+        raise InputError("hand tracking: no MPS hand_tracking_results.csv (--mps) and no on-device stream")
+    rows = [provider.get_hand_pose_data_by_index(sid, i) for i in range(provider.get_num_data(sid))]
+    n = len(rows)
+    conf = np.full((n, 2), -1.0)
+    lms = np.full((n, 2, 21, 3), np.nan)
+    wrist = np.tile(np.eye(4), (n, 2, 1, 1))
+    for k, r in enumerate(rows):
+        for s, hand in enumerate((r.left_hand, r.right_hand)):
+            if hand is None or hand.confidence <= 0:
+                continue
+            conf[k, s] = hand.confidence
+            lms[k, s] = np.asarray(hand.landmark_positions_device)
+            wrist[k, s] = hand.transform_device_wrist.to_matrix()
+    t = np.array([_ns(r.tracking_timestamp) for r in rows], np.int64)
+    write_hand_tracking(target, HandTracking(t, conf, lms, wrist, 2))
+    return "on-device handtracking"
+
+
+def extract(vrs: Path, out: Path, mps: Path | None = None, location: str = "", progress: bool = True) -> Path:
+    """Write the extracted recording of ``vrs`` into ``out``; returns ``out``."""
+    from tqdm import tqdm
+
+    provider = _provider(vrs)
+    device = provider.get_device_calibration()
+    rec_id = re.sub(r"[^A-Za-z0-9_-]", "-", vrs.stem)
+    cameras = []
+    for label in CAMERAS:
+        try:
+            sid = provider.get_stream_id_from_label(label)
+        except Exception:
+            sid = None
+        if sid is None or provider.get_num_data(sid) == 0:
+            continue
+        cam = _camera(device, label)
+        count = provider.get_num_data(sid)
+        for i in tqdm(range(count), desc=label, unit="frame", disable=not progress):
+            image, record = provider.get_image_data_by_index(sid, i)
+            array = image.to_numpy_array()
+            if array.shape[:2] != (cam.height, cam.width):
+                raise InputError(
+                    f"{vrs}: {label} frame {i} is {array.shape[1]}x{array.shape[0]}, "
+                    f"its calibration {cam.width}x{cam.height}"
+                )
+            ext = "jpg" if array.ndim == 3 else "png"
+            _write_image(out / "cameras" / label / f"{record.capture_timestamp_ns}.{ext}", array)
+        with atomic_path(out / "calibration" / f"{label}.json") as tmp:
+            tmp.write_text(json.dumps(cam.to_json(), indent=2) + "\n")
+        cameras.append(
+            {
+                "label": label,
+                "kind": "rgb" if label == "camera-rgb" else "gray",
+                "calibration": f"calibration/{label}.json",
+                "frames": f"cameras/{label}",
+                "count": count,
+            }
+        )
+    if not any(c["kind"] == "rgb" for c in cameras):
+        raise InputError(f"{vrs}: no camera-rgb stream")
+    trajectory = _trajectory(provider, mps, out)
+    hands = _hand_tracking(provider, mps, out)
+    labels = {c["label"] for c in cameras}
+    stereo = (
+        [["slam-front-left", "slam-front-right"]] if {"slam-front-left", "slam-front-right"} <= labels else []
+    )
+    version = str(getattr(provider, "get_device_version", lambda: "")()).lower()
+    write_recording_json(
+        out,
+        {
+            "id": rec_id,
+            "device": "aria_gen1" if "gen1" in version else "aria_gen2",
+            "location": location,
+            "tags": [f"trajectory:{trajectory}", f"hand_tracking:{hands}"],
+            "cameras": cameras,
+            "stereo_pairs": stereo,
+            "trajectory": "slam/closed_loop_trajectory.csv",
+            "hand_tracking": "hand_tracking/hand_tracking_results.csv",
+            "source": {
+                "vrs": vrs.name,
+                "vrs_sha256": hashlib.sha256(vrs.read_bytes()).hexdigest(),
+                "mps": None if mps is None else str(mps),
+            },
+            "seed": None,
+            "created_by": "aria2mano extract",
+        },
+    )
+    return out
