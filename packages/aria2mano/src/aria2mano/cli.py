@@ -64,6 +64,7 @@ def main() -> None:
     extract   an Aria VRS file (+ MPS folder) -> an extracted recording
     validate  check extracted recordings against the recording format
     process   recordings -> depth, masks, grasp frame, MANO fit (resumable stages)
+    review    a local web page to check, correct and approve processed recordings
     approve   record the review decision of a processed recording
     export    processed recordings -> sharded dataset
     hand      the MANO hand model: export the canonical hand file, draw posed hands
@@ -199,6 +200,47 @@ def process(
             click.echo(f"{r['state']:<8} {r['recording']}: {r.get('stage', 'read')}: {why}")
     if failed:
         raise CliError(f"{failed} of {len(results)} recordings failed (see their status.json)")
+
+
+@main.command("review")
+@click.argument("work", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind (keep it local).")
+@click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True)
+@click.option(
+    "--prompts",
+    type=click.Path(exists=True, path_type=Path),
+    default=None,
+    help="The prompts process used (stages rerun with them unless the review changed them).",
+)
+@_mano_dir
+@click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
+@reports_input_errors
+def review(
+    work: Path, host: str, port: int, prompts: Path | None, mano_dir: Path | None, beta: str | None
+) -> None:
+    """Serve a local page to step through processed recordings (WORK/<id>), add or remove
+    object points and re-propagate the mask, pick the grasp frame, and approve or mark "no
+    stable grasp". Only WORK's data is served; stop with Ctrl-C."""
+    from aria2mano.pipeline.process import ProcessConfig
+    from aria2mano.review.server import ReviewApp, make_server
+
+    betas = parse_beta(beta)
+    cfg = ProcessConfig(
+        work=work,
+        prompts=prompts,
+        mano_dir=None if mano_dir is None else str(mano_dir),
+        betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
+    )
+    server = make_server(ReviewApp(work, cfg), host, port)
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        click.echo(f"warning: serving {work} on {host}, reachable from other machines", err=True)
+    click.echo(f"review {work} at http://{host}:{server.server_address[1]}/  (Ctrl-C stops)")
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.server_close()
 
 
 @main.command("approve")

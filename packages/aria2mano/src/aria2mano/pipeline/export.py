@@ -155,15 +155,6 @@ def recording_entries(work: Path, hand: CanonicalHand, p: ExportParams) -> tuple
     return entries, "" if entries else "no frame passed the filters"
 
 
-def _project(
-    view: PinholeView, T_camera_world: np.ndarray, points: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    q = points @ T_camera_world[:3, :3].T + T_camera_world[:3, 3]
-    z = q[..., 2]
-    uv = q[..., :2] / np.where(np.abs(z) > 1e-9, z, 1e-9)[..., None] * np.diag(view.K)[:2] + view.K[:2, 2]
-    return uv, view.inside(uv, z)
-
-
 def _entry(
     rec,
     view: PinholeView,
@@ -180,7 +171,7 @@ def _entry(
     T_camera_world = np.linalg.inv(T_world_camera)
     for side in range(2):  # no tracked hand in view: the frame must show the object alone
         present = np.isfinite(hands[side]).all(-1)
-        if present.any() and _project(view, T_camera_world, hands[side][present])[1].any():
+        if present.any() and view.project_world(T_world_camera, hands[side][present])[1].any():
             return None
     kind = "rgb" if view.label == "camera-rgb" else "gray"
     x0, y0, w, h = crop_window(kind, view.width, view.height, p)
@@ -188,7 +179,7 @@ def _entry(
     depth = read_depth(work / "depth" / view.label / f"{t_ns}.depth.png")[y0 : y0 + h, x0 : x0 + w]
     if not mask.any() or (depth > 0).mean() < p.min_confident_depth:
         return None
-    uv, inside = _project(view, T_camera_world, grasp["landmarks"])
+    uv, inside = view.project_world(T_world_camera, grasp["landmarks"])
     uv = uv - [x0, y0]
     inside &= (uv[:, 0] >= 0) & (uv[:, 1] >= 0) & (uv[:, 0] <= w - 1) & (uv[:, 1] <= h - 1)
     if inside.sum() < p.min_landmarks_in_image:

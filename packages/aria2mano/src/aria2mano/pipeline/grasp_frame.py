@@ -34,19 +34,11 @@ class GraspFrameParams:
     last_s: float = 10.0
 
 
-def project_world(
-    view: PinholeView, T_world_device: np.ndarray, points: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """World points (..., 3) -> pixels and an inside-the-image mask in one frame of ``view``."""
-    T_device_world = np.linalg.inv(T_world_device)
-    p = points @ T_device_world[:3, :3].T + T_device_world[:3, 3]
-    uv, z = view.project(p)
-    return uv, view.inside(uv, z)
-
-
 def candidates(
-    rec: Recording, masks_dir: Path, params: GraspFrameParams
+    rec: Recording, masks_dir: Path, params: GraspFrameParams, chosen_ns: int | None = None
 ) -> tuple[PinholeView, FrameHands, list[dict]]:
+    """Frames passing the heuristics; a frame picked in review (``chosen_ns``, with a tracked
+    right hand) is kept even where it fails them."""
     view = pinhole_view(rec.rgb)
     t = view.stream.timestamps_ns
     traj = rec.trajectory()
@@ -56,11 +48,12 @@ def candidates(
     measured = [i for i in range(21) if i != 1]  # thumb CMC has no Aria partner
     out = []
     for k in np.flatnonzero(hands.tracked[:, 1]):
+        strict = int(t[k]) != chosen_ns
         seconds_before_end = (t[-1] - t[k]) * 1e-9
-        if seconds_before_end > params.last_s:
+        if strict and seconds_before_end > params.last_s:
             continue
-        _, inside = project_world(view, poses[k], right[k, measured])
-        if not inside.all():
+        _, inside = view.project_world(poses[k] @ view.T_device_camera, right[k, measured])
+        if strict and not inside.all():
             continue
         steps = [
             np.linalg.norm(right[j, measured] - right[k, measured], axis=-1).mean()
@@ -68,19 +61,20 @@ def candidates(
             if 0 <= j < len(t) and hands.tracked[j, 1]
         ]
         motion = max(steps) if steps else np.inf
-        if motion >= params.max_motion_m:
+        if strict and motion >= params.max_motion_m:
             continue
         mask = read_png(masks_dir / view.label / f"{t[k]}.mask.png") > 0
-        if not mask.any():
-            continue
-        dist = ndimage.distance_transform_edt(~mask)
-        tips_uv, _ = project_world(view, poses[k], right[k, TIPS])
-        ui = np.clip(np.round(tips_uv).astype(int), 0, [view.width - 1, view.height - 1])
-        tip_dist = float(dist[ui[:, 1], ui[:, 0]].mean())
-        if tip_dist >= params.max_tip_mask_px:
+        tip_dist = np.inf
+        if mask.any():
+            dist = ndimage.distance_transform_edt(~mask)
+            tips_uv, _ = view.project_world(poses[k] @ view.T_device_camera, right[k, TIPS])
+            ui = np.clip(np.round(tips_uv).astype(int), 0, [view.width - 1, view.height - 1])
+            tip_dist = float(dist[ui[:, 1], ui[:, 0]].mean())
+        if strict and tip_dist >= params.max_tip_mask_px:
             continue
         left_visible = bool(
-            hands.tracked[k, 0] and project_world(view, poses[k], hands.landmarks[k, 0, measured])[1].any()
+            hands.tracked[k, 0]
+            and view.project_world(poses[k] @ view.T_device_camera, hands.landmarks[k, 0, measured])[1].any()
         )
         out.append(
             {
@@ -96,17 +90,24 @@ def candidates(
 
 
 def run_grasp_frame(
-    rec: Recording, folder: Path, masks_dir: Path, fitter: ManoFitter, params: GraspFrameParams
+    rec: Recording,
+    folder: Path,
+    masks_dir: Path,
+    fitter: ManoFitter,
+    params: GraspFrameParams,
+    chosen_ns: int | None = None,
 ) -> StageResult:
-    view, hands, cands = candidates(rec, masks_dir, params)
+    view, hands, cands = candidates(rec, masks_dir, params, chosen_ns)
     if not cands:
         raise Rejected("no_grasp_frame", "no frame passes the grasp-frame heuristics")
     idx = np.array([c["frame_index"] for c in cands])
     fit = fitter.fit(hands.landmarks[idx, 1], valid=hands.valid(1)[idx])
     for c, q, e, a in zip(cands, fit.quality, fit.fingertip_error_m, fit.anatomy_loss, strict=True):
         c.update(quality=float(q), fingertip_error_m=float(e), anatomy_loss=float(a))
-    best = min(cands, key=lambda c: (c["left_hand_visible"], c["quality"]))
+    picked = [c for c in cands if c["timestamp_ns"] == chosen_ns]
+    best = picked[0] if picked else min(cands, key=lambda c: (c["left_hand_visible"], c["quality"]))
     doc = {
+        "chosen_in_review": bool(picked),
         "format": "hug.stage_status",
         "version": 1,
         "part": "grasp_frame",

@@ -67,6 +67,8 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
     hand = make_canonical_hand(model, list(cfg.betas))
     fitter = ManoFitter(ManoLayer(model, dtype=torch.float64, validate=False), cfg.fit)
     prompts_file = _prompts_file(cfg, rec.id, work)
+    choice = work / "review" / "grasp_frame_choice.json"  # a frame picked in the review app
+    chosen_ns = int(json.loads(choice.read_text())["timestamp_ns"]) if choice.exists() else None
     stages = {
         "depth": (asdict(cfg.depth), lambda d: run_depth(rec, d, cfg.depth)),
         "prompts": (
@@ -81,8 +83,8 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
             lambda d: run_masks(rec, d, work / "depth", load_stage_prompts(work / "prompts"), cfg.masks),
         ),
         "grasp_frame": (
-            {**asdict(cfg.grasp_frame), **asdict(cfg.fit)},
-            lambda d: run_grasp_frame(rec, d, work / "masks", fitter, cfg.grasp_frame),
+            {**asdict(cfg.grasp_frame), **asdict(cfg.fit), "chosen_ns": chosen_ns},
+            lambda d: run_grasp_frame(rec, d, work / "masks", fitter, cfg.grasp_frame, chosen_ns),
         ),
         "mano_fit": (
             {**asdict(cfg.fit), "hand": hand.checksum},

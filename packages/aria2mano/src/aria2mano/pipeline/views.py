@@ -58,6 +58,15 @@ class PinholeView:
         uv = p[..., :2] / np.where(np.abs(z) > 1e-9, z, 1e-9)[..., None] * np.diag(self.K)[:2] + self.K[:2, 2]
         return uv, z
 
+    def project_world(self, T_world_camera: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World points (..., 3) -> pixels (..., 2) and whether each lands in front, in the image,
+        for the camera at pose ``T_world_camera``."""
+        T = np.linalg.inv(T_world_camera)
+        p = points @ T[:3, :3].T + T[:3, 3]
+        z = p[..., 2]
+        uv = p[..., :2] / np.where(np.abs(z) > 1e-9, z, 1e-9)[..., None] * np.diag(self.K)[:2] + self.K[:2, 2]
+        return uv, self.inside(uv, z)
+
     def inside(self, uv: np.ndarray, z: np.ndarray) -> np.ndarray:
         u, v = uv[..., 0], uv[..., 1]
         return (z > 1e-3) & (u >= 0) & (v >= 0) & (u <= self.width - 1) & (v <= self.height - 1)

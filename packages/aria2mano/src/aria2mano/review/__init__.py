@@ -1,0 +1,1 @@
+"""The review web app: step through a processed recording, fix prompts, approve."""

@@ -1,0 +1,220 @@
+"""``aria2mano review WORK``: a local web page to check and correct processed recordings.
+
+The server binds to 127.0.0.1 by default and serves only what it derives from ``WORK``: the
+page, a JSON API, and frames rendered from the recordings that ``WORK/<id>/source.json`` names.
+Nothing is read from a path the browser sends; recordings are addressed by id and frames by
+timestamp, and both are checked against what exists.
+
+API (JSON unless noted):
+  GET  /api/recordings                    ids, stage states, review decisions
+  GET  /api/rec/<id>                      frames, grasp frame, prompts (view pixels), decision
+  GET  /api/rec/<id>/frame/<ts>.jpg       the RGB pinhole view with the object mask overlaid
+  POST /api/rec/<id>/prompts              {timestamp_ns, points: [{u, v, positive}]} -> re-propagate
+  POST /api/rec/<id>/grasp_frame          {timestamp_ns} -> refit from the grasp-frame stage
+  POST /api/rec/<id>/decision             {decision: accept|reject|pending, notes, reviewer}
+Edits rerun the affected stages in the server process and leave the review pending; approval
+writes the ``review.json`` that ``aria2mano export`` requires.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import threading
+from dataclasses import replace
+from functools import cached_property
+from http import HTTPStatus
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from importlib.resources import files
+from pathlib import Path
+from urllib.parse import urlsplit
+
+import cv2
+import numpy as np
+
+from aria2mano.errors import InputError
+from aria2mano.io.recording import Recording, read_recording
+from aria2mano.pipeline.process import ProcessConfig, process_recording, set_review
+from aria2mano.pipeline.status import STAGES, read_status, write_json
+from aria2mano.pipeline.views import PinholeView, pinhole_view
+
+_ROUTE = re.compile(r"^/api/rec/([A-Za-z0-9_-]+)(?:/(prompts|grasp_frame|decision|frame/(\d+)\.jpg))?$")
+
+
+class ReviewApp:
+    """The state behind the page: one WORK folder and the settings to rerun stages with."""
+
+    def __init__(self, work: Path, cfg: ProcessConfig) -> None:
+        self.work = work
+        self.cfg = cfg
+        self._lock = threading.Lock()  # one rerun at a time
+        self._views: dict[str, tuple[Recording, PinholeView]] = {}
+
+    def ids(self) -> list[str]:
+        return sorted(p.parent.name for p in self.work.glob("*/source.json"))
+
+    def _recording(self, rec_id: str) -> tuple[Recording, PinholeView]:
+        if rec_id not in self.ids():
+            raise KeyError(rec_id)
+        if rec_id not in self._views:
+            source = json.loads((self.work / rec_id / "source.json").read_text())["recording"]
+            rec = read_recording(source, check_tracks=False)
+            self._views[rec_id] = (rec, pinhole_view(rec.rgb))
+        return self._views[rec_id]
+
+    def summary(self) -> list[dict]:
+        out = []
+        for rec_id in self.ids():
+            states = {s: (read_status(self.work / rec_id / s) or {}).get("state", "not run") for s in STAGES}
+            out.append({"id": rec_id, "stages": states, "decision": self._decision(rec_id)})
+        return out
+
+    def _decision(self, rec_id: str) -> str:
+        path = self.work / rec_id / "review" / "review.json"
+        return json.loads(path.read_text())["decision"] if path.exists() else "pending"
+
+    def detail(self, rec_id: str) -> dict:
+        rec, view = self._recording(rec_id)
+        work = self.work / rec_id
+        grasp = work / "grasp_frame" / "grasp_frame.json"
+        prompts = work / "prompts" / "prompts.json"
+        points = json.loads(prompts.read_text())["points"] if prompts.exists() else []
+        for p in points:  # raw pixels -> the pinhole view the page shows
+            ray = rec.cameras[p["camera"]].camera.unproject(np.array([p["u"], p["v"]], float))
+            uv = ray[:2] / ray[2] * np.diag(view.K)[:2] + view.K[:2, 2]
+            p["u"], p["v"] = float(uv[0]), float(uv[1])
+        statuses = {s: read_status(work / s) or {} for s in STAGES}
+        problems = {s: st.get("reason") or st.get("error") for s, st in statuses.items()
+                    if st.get("state") not in ("done", None)}  # fmt: skip
+        return {
+            "id": rec_id, "frames": [int(t) for t in view.stream.timestamps_ns], "width": view.width,
+            "height": view.height, "points": points, "decision": self._decision(rec_id),
+            "grasp_frame": json.loads(grasp.read_text())["timestamp_ns"] if grasp.exists() else None,
+            "problems": problems,
+        }  # fmt: skip
+
+    def frame_jpeg(self, rec_id: str, t_ns: int) -> bytes:
+        _, view = self._recording(rec_id)
+        index = np.flatnonzero(view.stream.timestamps_ns == t_ns)
+        if not len(index):
+            raise KeyError(t_ns)
+        image = view.image(int(index[0]))
+        mask_path = self.work / rec_id / "masks" / view.label / f"{t_ns}.mask.png"
+        mask = cv2.imread(str(mask_path), cv2.IMREAD_GRAYSCALE) if mask_path.exists() else None
+        if mask is not None and mask.any():
+            image[mask > 0] = (0.55 * image[mask > 0] + [0, 110, 0]).astype(np.uint8)
+            contours, _ = cv2.findContours(
+                (mask > 0).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE
+            )
+            cv2.drawContours(image, contours, -1, (60, 255, 60), 1)
+        return cv2.imencode(".jpg", cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 90])[
+            1
+        ].tobytes()
+
+    def set_prompts(self, rec_id: str, body: dict) -> dict:
+        rec, view = self._recording(rec_id)
+        t_ns = int(body["timestamp_ns"])
+        if t_ns not in set(view.stream.timestamps_ns.tolist()):
+            raise InputError(f"timestamp_ns: no frame at {t_ns}")
+        raw = []
+        for p in body["points"]:  # view pixels -> raw pixels of the recorded frame
+            ray = np.linalg.inv(view.K) @ np.array([float(p["u"]), float(p["v"]), 1.0])
+            uv, _ = rec.rgb.camera.project(ray)
+            raw.append({"camera": rec.rgb.label, "timestamp_ns": t_ns, "u": float(uv[0]), "v": float(uv[1]),
+                        "positive": bool(p.get("positive", True))})  # fmt: skip
+        if not any(p["positive"] for p in raw):
+            raise InputError("points: expected at least one positive point on the object")
+        doc = {
+            "format": "hug.stage_status",
+            "version": 1,
+            "part": "prompts",
+            "object_id": None,
+            "points": raw,
+        }
+        write_json(self.work / rec_id / "review" / "review_prompts.json", doc)
+        return self._rerun(rec_id, "prompts")
+
+    def set_grasp_frame(self, rec_id: str, body: dict) -> dict:
+        _, view = self._recording(rec_id)
+        t_ns = int(body["timestamp_ns"])
+        if t_ns not in set(view.stream.timestamps_ns.tolist()):
+            raise InputError(f"timestamp_ns: no frame at {t_ns}")
+        write_json(self.work / rec_id / "review" / "grasp_frame_choice.json", {"timestamp_ns": t_ns})
+        return self._rerun(rec_id, "grasp_frame")
+
+    def set_decision(self, rec_id: str, body: dict) -> dict:
+        self._recording(rec_id)
+        decision = str(body.get("decision"))
+        set_review(self.work / rec_id, decision, body.get("reviewer"), str(body.get("notes", "")))
+        return {"decision": decision}
+
+    def _rerun(self, rec_id: str, stage: str) -> dict:
+        source = json.loads((self.work / rec_id / "source.json").read_text())["recording"]
+        with self._lock:
+            result = process_recording(Path(source), replace(self.cfg, force=stage))
+        edited = self.work / rec_id / "review" / "review.json"
+        if edited.exists():  # remember what the review changed
+            doc = json.loads(edited.read_text())
+            doc["edited"] = sorted(set(doc.get("edited", [])) | {stage})
+            write_json(edited, doc)
+        return result
+
+
+class _Handler(BaseHTTPRequestHandler):
+    app: ReviewApp
+
+    def log_message(self, *args) -> None:  # quiet; the CLI prints the address
+        pass
+
+    def _send(self, status: int, body: bytes, kind: str) -> None:
+        self.send_response(status)
+        self.send_header("Content-Type", kind)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.end_headers()
+        self.wfile.write(body)
+
+    def _json(self, status: int, doc: object) -> None:
+        self._send(status, json.dumps(doc).encode(), "application/json")
+
+    @cached_property
+    def _page(self) -> bytes:
+        return files("aria2mano.review").joinpath("page.html").read_bytes()
+
+    def do_GET(self) -> None:
+        path = urlsplit(self.path).path  # the page adds a query to frame URLs against caching
+        try:
+            if path in ("/", "/index.html"):
+                return self._send(HTTPStatus.OK, self._page, "text/html; charset=utf-8")
+            if path == "/api/recordings":
+                return self._json(HTTPStatus.OK, self.app.summary())
+            m = _ROUTE.match(path)
+            if m and m.group(2) is None:
+                return self._json(HTTPStatus.OK, self.app.detail(m.group(1)))
+            if m and m.group(3):
+                return self._send(
+                    HTTPStatus.OK, self.app.frame_jpeg(m.group(1), int(m.group(3))), "image/jpeg"
+                )
+        except KeyError:
+            pass
+        self._json(HTTPStatus.NOT_FOUND, {"error": "not found"})
+
+    def do_POST(self) -> None:
+        m = _ROUTE.match(urlsplit(self.path).path)
+        if not m or m.group(2) not in ("prompts", "grasp_frame", "decision"):
+            return self._json(HTTPStatus.NOT_FOUND, {"error": "not found"})
+        try:
+            length = min(int(self.headers.get("Content-Length", 0)), 1 << 20)
+            body = json.loads(self.rfile.read(length) or b"{}")
+            action = {"prompts": self.app.set_prompts, "grasp_frame": self.app.set_grasp_frame,
+                      "decision": self.app.set_decision}[m.group(2)]  # fmt: skip
+            self._json(HTTPStatus.OK, action(m.group(1), body))
+        except KeyError:
+            self._json(HTTPStatus.NOT_FOUND, {"error": "no such recording or frame"})
+        except (InputError, ValueError, TypeError) as exc:
+            self._json(HTTPStatus.BAD_REQUEST, {"error": str(exc)})
+
+
+def make_server(app: ReviewApp, host: str = "127.0.0.1", port: int = 8765) -> ThreadingHTTPServer:
+    handler = type("Handler", (_Handler,), {"app": app})
+    return ThreadingHTTPServer((host, port), handler)
