@@ -73,3 +73,28 @@ def test_missing_vrs_is_a_clear_error(tmp_path: Path) -> None:
     result = CliRunner().invoke(main, ["extract", str(tmp_path / "nope.vrs"), "-o", str(tmp_path / "out")])
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert "nope.vrs" in result.output
+
+
+def test_online_calibration_rescaled_like_projectaria_tools() -> None:
+    calibration = pytest.importorskip("projectaria_tools.core.calibration")
+    mps = pytest.importorskip("projectaria_tools.core.mps")
+    from aria2mano.io.vrs import online_camera
+
+    path = (
+        Path(__file__).parents[3]
+        / "../shared/reference/aria/gen1/mps_sample/trajectory/online_calibration.jsonl"
+    )
+    if not path.exists():
+        pytest.skip("reference MPS samples not available")
+    records = mps.read_online_calibration(str(path))
+    t_ns = int(records[5].tracking_timestamp.total_seconds() * 1e9)
+    for label, size in (("camera-slam-left", (640, 480)), ("camera-rgb", (1408, 1408))):
+        ours = online_camera(path, label, label, t_ns, size, calibration.DeviceVersion.Gen1)
+        ref = records[5].get_camera_calib(label)
+        if tuple(ref.get_image_size()) != size:
+            ref = calibration.rescale_camera_calibration(ref, list(size), calibration.DeviceVersion.Gen1)
+        assert (ours.width, ours.height) == size
+        points = np.random.default_rng(0).normal(size=(50, 3)) + np.array([0.0, 0.0, 3.0])
+        theirs = np.array([ref.project_no_checks(p) for p in points])
+        assert np.abs(ours.project(points)[0] - theirs).max() < 1e-6
+        assert np.allclose(ours.T_device_camera, ref.get_transform_device_camera().to_matrix())

@@ -4,7 +4,9 @@ Reads through projectaria-tools (the optional extra ``aria2mano[aria]``):
 - frames of the RGB and front SLAM cameras as recorded (RGB JPEG quality 95, gray PNG), named
   by their device-clock capture time;
 - factory calibrations as the VRS provider gives them, i.e. already rescaled to the recorded
-  resolution (Fisheye624, ``T_device_camera``, valid radius);
+  resolution (Fisheye624, ``T_device_camera``, valid radius); for the SLAM cameras, the MPS
+  online calibration (``online_calibration.jsonl``) nearest the middle of the recording instead
+  when ``--mps`` has it, rescaled to the recorded resolution by projectaria-tools;
 - the trajectory: MPS ``slam/closed_loop_trajectory.csv`` when ``--mps`` has one, else the
   on-device high-frequency VIO stream (gravity-aligned odometry frame, open loop);
 - hand tracking: MPS ``hand_tracking/hand_tracking_results.csv`` when present, else the Gen 2
@@ -29,6 +31,8 @@ from aria2mano.io.mps import HandTracking, Trajectory, write_hand_tracking, writ
 from aria2mano.io.recording import write_recording_json
 
 CAMERAS = ("camera-rgb", "slam-front-left", "slam-front-right")
+# Gen 1 names the front SLAM cameras differently; recordings use Gen 2's labels.
+GEN1_LABELS = {"slam-front-left": "camera-slam-left", "slam-front-right": "camera-slam-right"}
 
 
 def _provider(vrs: Path):
@@ -58,8 +62,7 @@ def _write_image(path: Path, image: np.ndarray) -> None:
         tmp.write_bytes(buf.tobytes())
 
 
-def _camera(device, label: str) -> Camera:
-    calib = device.get_camera_calib(label)
+def _camera_from(calib, label: str) -> Camera:
     params = np.asarray(calib.get_projection_params(), dtype=np.float64)
     if params.shape != (15,):
         raise InputError(f"{label}: expected a Fisheye624 calibration, got {len(params)} parameters")
@@ -74,6 +77,26 @@ def _camera(device, label: str) -> Camera:
         calib.get_transform_device_camera().to_matrix(),
         None if radius is None else float(radius),
     )
+
+
+def online_camera(
+    online_calibration: Path, source_label: str, label: str, t_ns: int, size: tuple[int, int], device_version
+) -> Camera | None:
+    """The MPS online calibration of one camera at the record nearest ``t_ns``, rescaled to the
+    recorded ``size`` with projectaria-tools' device-specific crop and scale (online records are
+    stored at the sensor's full resolution). None when the file has no record of that camera."""
+    from projectaria_tools.core import calibration, mps
+
+    records = mps.read_online_calibration(str(online_calibration))
+    if not records:
+        return None
+    record = min(records, key=lambda r: abs(_ns(r.tracking_timestamp) - t_ns))
+    calib = record.get_camera_calib(source_label)
+    if calib is None:
+        return None
+    if tuple(calib.get_image_size()) != tuple(size):
+        calib = calibration.rescale_camera_calibration(calib, list(size), device_version)
+    return _camera_from(calib, label)
 
 
 def _trajectory(provider, mps: Path | None, out: Path) -> str:
@@ -135,15 +158,28 @@ def extract(vrs: Path, out: Path, mps: Path | None = None, location: str = "", p
     device = provider.get_device_calibration()
     rec_id = re.sub(r"[^A-Za-z0-9_-]", "-", vrs.stem)
     cameras = []
+    online = None
+    for rel in ("slam/online_calibration.jsonl", "trajectory/online_calibration.jsonl"):
+        if mps is not None and (mps / rel).is_file():
+            online = mps / rel
     for label in CAMERAS:
-        try:
-            sid = provider.get_stream_id_from_label(label)
-        except Exception:
-            sid = None
+        source_label, sid = label, None
+        for name in (label, GEN1_LABELS.get(label)):
+            try:
+                sid = provider.get_stream_id_from_label(name) if name else None
+            except Exception:
+                sid = None
+            if sid is not None:
+                source_label = name
+                break
         if sid is None or provider.get_num_data(sid) == 0:
             continue
-        cam = _camera(device, label)
+        cam = _camera_from(device.get_camera_calib(source_label), label)
         count = provider.get_num_data(sid)
+        if online is not None and label != "camera-rgb":  # MPS refines only the SLAM cameras online
+            middle = provider.get_image_data_by_index(sid, count // 2)[1].capture_timestamp_ns
+            version = provider.get_device_version()
+            cam = online_camera(online, source_label, label, middle, (cam.width, cam.height), version) or cam
         for i in tqdm(range(count), desc=label, unit="frame", disable=not progress):
             image, record = provider.get_image_data_by_index(sid, i)
             array = image.to_numpy_array()
@@ -173,7 +209,7 @@ def extract(vrs: Path, out: Path, mps: Path | None = None, location: str = "", p
     stereo = (
         [["slam-front-left", "slam-front-right"]] if {"slam-front-left", "slam-front-right"} <= labels else []
     )
-    version = str(getattr(provider, "get_device_version", lambda: "")()).lower()
+    version = str(provider.get_device_version()).lower()
     write_recording_json(
         out,
         {
