@@ -191,3 +191,44 @@ def test_bad_recordings_fail_alone(world: Path, cli, tmp_path: Path) -> None:
     status = json.loads((work / "no_prompt" / "prompts" / "status.json").read_text())
     assert status["state"] == "rejected" and status["reason"] == "no_prompts"
     assert (work / "no_prompt" / "depth" / "status.json").exists()  # the stages before it finished
+
+
+def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> None:
+    """A pointing service over HTTP stands in for the prompts file (here a fake that answers
+    with the annotator's click)."""
+    import threading
+    from http.server import BaseHTTPRequestHandler, HTTPServer
+
+    rec = sorted((world / "recordings").iterdir())[0]
+    click = json.loads((world / "prompts" / f"{rec.name}.json").read_text())["points"][0]
+    asked = []
+
+    class Fake(BaseHTTPRequestHandler):
+        def log_message(self, *args) -> None:
+            pass
+
+        def do_POST(self) -> None:
+            body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+            asked.append(body)
+            labels = cv2.imread(
+                str(world / "_gt" / rec.name / "labels" / "camera-rgb" / f"{body['timestamp_ns']}.png"), -1
+            )
+            v, u = np.argwhere(labels == 1).mean(0)
+            out = json.dumps({"points": [{"u": float(u), "v": float(v), "positive": True}]}).encode()
+            self.send_response(200)
+            self.send_header("Content-Length", str(len(out)))
+            self.end_headers()
+            self.wfile.write(out)
+
+    server = HTTPServer(("127.0.0.1", 0), Fake)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        work = tmp_path / "work"
+        url = f"http://127.0.0.1:{server.server_address[1]}/point"
+        cli("aria2mano", "process", str(rec), "--work", str(work), "--locator-url", url)
+    finally:
+        server.shutdown()
+    assert len(asked) == 1 and asked[0]["camera"] == "camera-rgb" and asked[0]["image_jpeg_base64"]
+    prompts = json.loads((work / rec.name / "prompts" / "prompts.json").read_text())
+    assert prompts["source"] == "locator" and click["camera"] == prompts["points"][0]["camera"]
+    assert json.loads((work / rec.name / "mano_fit" / "status.json").read_text())["state"] == "done"

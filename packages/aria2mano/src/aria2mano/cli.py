@@ -152,6 +152,12 @@ def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str) -> Non
     help="Object prompts: one file, or a folder of <recording_id>.json files.",
 )
 @click.option(
+    "--locator-url",
+    default=None,
+    metavar="URL",
+    help="Ask this pointing service (e.g. a VLM) for prompts where none are given. Off by default.",
+)
+@click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="Recordings in parallel."
 )
 @click.option("--shard", default=None, metavar="i/n", help="Process only recordings with index % n == i.")
@@ -170,6 +176,7 @@ def process(
     recordings: tuple[Path, ...],
     work: Path,
     prompts: Path | None,
+    locator_url: str | None,
     workers: int,
     shard: str | None,
     force: str | None,
@@ -185,6 +192,7 @@ def process(
     cfg = ProcessConfig(
         work=work,
         prompts=prompts,
+        locator_url=locator_url,
         mano_dir=None if mano_dir is None else str(mano_dir),
         betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
         force=force,

@@ -27,7 +27,7 @@ from aria2mano.pipeline.depth import DepthParams, run_depth
 from aria2mano.pipeline.fit import run_fit
 from aria2mano.pipeline.grasp_frame import GraspFrameParams, load_grasp_frame, run_grasp_frame
 from aria2mano.pipeline.masks import MaskParams, run_masks
-from aria2mano.pipeline.prompts import load_stage_prompts, run_prompts
+from aria2mano.pipeline.prompts import HttpLocator, load_stage_prompts, run_prompts
 from aria2mano.pipeline.status import STAGES, StageResult, run_stage, write_json
 
 
@@ -35,6 +35,7 @@ from aria2mano.pipeline.status import STAGES, StageResult, run_stage, write_json
 class ProcessConfig:
     work: Path
     prompts: Path | None = None  # a prompts file, or a folder of <recording_id>.json
+    locator_url: str | None = None  # a pointing service asked when a recording has no prompts
     mano_dir: str | None = None
     betas: tuple[float, ...] = (0.0,) * 10
     force: str | None = None  # rerun from this stage on
@@ -67,16 +68,18 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
     hand = make_canonical_hand(model, list(cfg.betas))
     fitter = ManoFitter(ManoLayer(model, dtype=torch.float64, validate=False), cfg.fit)
     prompts_file = _prompts_file(cfg, rec.id, work)
+    locator = HttpLocator(cfg.locator_url) if cfg.locator_url else None
     choice = work / "review" / "grasp_frame_choice.json"  # a frame picked in the review app
     chosen_ns = int(json.loads(choice.read_text())["timestamp_ns"]) if choice.exists() else None
     stages = {
         "depth": (asdict(cfg.depth), lambda d: run_depth(rec, d, cfg.depth)),
         "prompts": (
             {
+                "locator": cfg.locator_url,
                 "file": None if prompts_file is None else str(prompts_file),
                 "content": None if prompts_file is None else prompts_file.read_text(),
             },
-            lambda d: run_prompts(rec, d, prompts_file),
+            lambda d: run_prompts(rec, d, prompts_file, locator),
         ),
         "masks": (
             asdict(cfg.masks),

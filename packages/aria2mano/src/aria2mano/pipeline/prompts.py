@@ -32,6 +32,67 @@ class Locator(Protocol):
     def locate(self, recording: Recording) -> list[Prompt]: ...
 
 
+@dataclass(frozen=True)
+class HttpLocator:
+    """Asks a pointing service (e.g. a vision-language model behind HTTP) where the object is.
+
+    POSTs ``{"recording", "camera", "timestamp_ns", "image_jpeg_base64", "prompt"}`` for one RGB
+    frame without a tracked hand and expects ``{"points": [{"u", "v", "positive"}]}`` in that
+    frame's raw pixels. Off unless ``aria2mano process --locator-url`` is given."""
+
+    url: str
+    prompt: str = "the object the hand is about to grasp"
+    timeout_s: float = 60.0
+
+    def locate(self, recording: Recording) -> list[Prompt]:
+        import base64
+        import urllib.error
+        import urllib.request
+
+        import cv2
+        import numpy as np
+
+        stream = recording.rgb
+        tracked = recording.hand_tracking()
+        # The first frame two seconds in with no hand tracked near it: the object alone.
+        hand_times = tracked.t_ns[(tracked.confidence > 0).any(1)]
+        start = stream.timestamps_ns[0]
+        alone = [
+            k
+            for k, t in enumerate(stream.timestamps_ns)
+            if t - start >= 2e9 and not (np.abs(hand_times - t) < 5e7).any()
+        ]
+        index = alone[0] if alone else 0
+        t_ns = int(stream.timestamps_ns[index])
+        jpeg = cv2.imencode(".jpg", cv2.cvtColor(stream.image(index), cv2.COLOR_RGB2BGR))[1].tobytes()
+        body = json.dumps(
+            {
+                "recording": recording.id,
+                "camera": stream.label,
+                "timestamp_ns": t_ns,
+                "image_jpeg_base64": base64.b64encode(jpeg).decode(),
+                "prompt": self.prompt,
+            }
+        ).encode()
+        request = urllib.request.Request(self.url, body, {"Content-Type": "application/json"})
+        try:
+            with urllib.request.urlopen(request, timeout=self.timeout_s) as response:
+                doc = json.loads(response.read())
+            return [
+                Prompt(stream.label, t_ns, float(p["u"]), float(p["v"]), bool(p.get("positive", True)))
+                for p in doc["points"]
+            ]
+        except (
+            urllib.error.URLError,
+            TimeoutError,
+            json.JSONDecodeError,
+            KeyError,
+            TypeError,
+            ValueError,
+        ) as exc:
+            raise InputError(f"{self.url}: the locator gave no usable points ({exc})") from None
+
+
 def read_prompts(path: Path, rec: Recording) -> tuple[list[Prompt], str | None]:
     """Points of a prompts file, checked against the recording's cameras and frames."""
     try:
