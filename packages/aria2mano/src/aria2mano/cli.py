@@ -279,6 +279,9 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
     "--shard", default=None, metavar="i/n", help="Export only recordings with index % n == i (job i)."
 )
 @click.option(
+    "--workers", type=click.IntRange(1), default=1, show_default=True, help="Recordings read in parallel."
+)
+@click.option(
     "--merge", "merge_only", is_flag=True, help="Only merge the jobs' indexes into index.csv/dataset.json."
 )
 @click.option("--include-pending", is_flag=True, help="Also export recordings not reviewed yet.")
@@ -291,6 +294,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
 def export(
     works: tuple[Path, ...],
     output: Path,
+    workers: int,
     subsets: str,
     shard: str | None,
     merge_only: bool,
@@ -320,7 +324,9 @@ def export(
         if not folders:
             raise CliError(f"{works[0]}: no processed recordings (WORK/<id>/source.json) found")
         mine = [w for k, w in enumerate(folders) if k % count == index]
-        summary = export_job(mine, output, hand, params, job=index)
+        summary = export_job(mine, output, hand, params, job=index, workers=workers)
+        if summary.get("resumed"):
+            click.echo(f"job {index}: unchanged since the last export, kept")
         for rec, why in summary["skipped"].items():
             click.echo(f"skipped  {rec}: {why}")
         click.echo(f"job {index}: {summary['entries']} entries")

@@ -19,8 +19,10 @@ import csv
 import hashlib
 import io
 import json
+import multiprocessing
 import tarfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -273,44 +275,87 @@ def _write_shard(path: Path, entries: list[Entry]) -> None:
                 tar.addfile(info, io.BytesIO(data))
 
 
+def _entries_of(args: tuple[Path, CanonicalHand, ExportParams]) -> tuple[list[Entry], str]:
+    work, hand, p = args
+    try:
+        return recording_entries(work, hand, p)
+    except (InputError, OSError, KeyError, ValueError) as exc:  # one bad recording fails alone
+        return [], f"failed: {exc}"
+
+
+def _job_fingerprint(works: list[Path], hand: CanonicalHand, p: ExportParams) -> str:
+    """What the job's output depends on: its recordings' finished stages, the hand, the filters."""
+    stamps = []
+    for work in works:
+        review = work / "review" / "review.json"
+        fits = work / "mano_fit" / "status.json"
+        stamps.append([work.name, *(f.read_text() if f.exists() else "" for f in (review, fits))])
+    text = json.dumps({"works": stamps, "hand": hand.checksum, "params": asdict(p)}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def export_job(
-    works: list[Path], out: Path, hand: CanonicalHand, p: ExportParams, job: int = 0, progress: bool = True
+    works: list[Path],
+    out: Path,
+    hand: CanonicalHand,
+    p: ExportParams,
+    job: int = 0,
+    workers: int = 1,
+    progress: bool = True,
 ) -> dict:
-    """Export one job's recordings into ``shards/part-<job>-*.tar`` and ``index/part-<job>.csv``."""
+    """Export one job's recordings into ``shards/part-<job>-*.tar`` and ``index/part-<job>.csv``.
+
+    Recordings are read in a process pool. A job whose summary records the same fingerprint
+    (recordings, reviews, fits, hand and filters) and whose shards all exist is not redone."""
     from tqdm import tqdm
 
-    rows, skipped, pending, seq = [], {}, [], 0
-    for work in tqdm(works, desc="export", unit="rec", disable=not progress):
-        try:
-            entries, reason = recording_entries(work, hand, p)
-        except (InputError, OSError, KeyError, ValueError) as exc:  # one bad recording fails alone
-            entries, reason = [], f"failed: {exc}"
-        if not entries:
-            skipped[work.name] = reason
-        pending.extend(entries)
-        while len(pending) >= p.shard_entries or (pending and work == works[-1]):
-            chunk, pending = pending[: p.shard_entries], pending[p.shard_entries :]
-            rel = f"shards/part-{job:03d}-{seq:06d}.tar"
-            _write_shard(out / rel, chunk)
-            seq += 1
-            for e in chunk:
-                r = e.record
-                rows.append(
-                    {
-                        "key": e.key,
-                        "rank": "",
-                        "shard": rel,
-                        "recording": r["recording"],
-                        "timestamp_ns": r["timestamp_ns"],
-                        "frame_index": r["frame_index"],
-                        "camera": r["camera"],
-                        "camera_kind": r["camera_kind"],
-                        "location": r["location"],
-                    }
-                )
+    summary_path = out / "index" / f"part-{job:03d}.json"
+    fp = _job_fingerprint(works, hand, p)
+    if summary_path.exists():
+        old = json.loads(summary_path.read_text())
+        if old.get("fingerprint") == fp and all((out / s).exists() for s in old.get("shards", [])):
+            return {**old, "resumed": True}
+    rows, skipped, pending, seq, shards = [], {}, [], 0, []
+    jobs = [(w, hand, p) for w in works]
+    bar = tqdm(total=len(works), desc="export", unit="rec", disable=not progress)
+    pool = (
+        ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) if workers > 1 else None
+    )
+    try:
+        results = pool.map(_entries_of, jobs) if pool else map(_entries_of, jobs)
+        for k, (entries, reason) in enumerate(results):
+            bar.update()
+            if not entries:
+                skipped[works[k].name] = reason
+            pending.extend(entries)
+            while len(pending) >= p.shard_entries or (pending and k == len(works) - 1):
+                chunk, pending = pending[: p.shard_entries], pending[p.shard_entries :]
+                rel = f"shards/part-{job:03d}-{seq:06d}.tar"
+                _write_shard(out / rel, chunk)
+                shards.append(rel)
+                seq += 1
+                for e in chunk:
+                    r = e.record
+                    rows.append(
+                        {
+                            "key": e.key,
+                            "rank": "",
+                            "shard": rel,
+                            "recording": r["recording"],
+                            "timestamp_ns": r["timestamp_ns"],
+                            "frame_index": r["frame_index"],
+                            "camera": r["camera"],
+                            "camera_kind": r["camera_kind"],
+                            "location": r["location"],
+                        }
+                    )
+    finally:
+        bar.close()
+        if pool:
+            pool.shutdown()
     _write_index(out / "index" / f"part-{job:03d}.csv", rows)
-    summary = {"job": job, "entries": len(rows), "skipped": skipped}
-    write_json(out / "index" / f"part-{job:03d}.json", summary)
+    summary = {"job": job, "entries": len(rows), "skipped": skipped, "shards": shards, "fingerprint": fp}
+    write_json(summary_path, summary)
     return summary
 
 
