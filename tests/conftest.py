@@ -55,3 +55,25 @@ def cli():
 @pytest.fixture(scope="session")
 def generator() -> Path:
     return GENERATE
+
+
+@pytest.fixture(scope="session")
+def processed(world: Path, cli, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """The world's recordings processed, approved and exported: (work folder, dataset)."""
+    root = tmp_path_factory.mktemp("pipeline")
+    work, dataset = root / "work", root / "dataset"
+    recs = sorted(str(p) for p in (world / "recordings").iterdir())
+    run(
+        "aria2mano",
+        "process",
+        *recs,
+        "--work",
+        str(work),
+        "--prompts",
+        str(world / "prompts"),
+        "--workers",
+        "2",
+    )
+    run("aria2mano", "approve", *[str(p) for p in sorted(work.iterdir())])
+    run("aria2mano", "export", str(work), "-o", str(dataset), "--subsets", "20,40", "--shard-size", "10")
+    return work, dataset

@@ -28,27 +28,6 @@ from aria2mano.pipeline.views import pinhole_view
 pytestmark = pytest.mark.slow
 
 
-@pytest.fixture(scope="module")
-def processed(world: Path, cli, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    root = tmp_path_factory.mktemp("pipeline")
-    work, dataset = root / "work", root / "dataset"
-    recs = sorted(str(p) for p in (world / "recordings").iterdir())
-    cli(
-        "aria2mano",
-        "process",
-        *recs,
-        "--work",
-        str(work),
-        "--prompts",
-        str(world / "prompts"),
-        "--workers",
-        "2",
-    )
-    cli("aria2mano", "approve", *[str(p) for p in sorted(work.iterdir())])
-    cli("aria2mano", "export", str(work), "-o", str(dataset), "--subsets", "20,40")
-    return work, dataset
-
-
 def entries(dataset: Path) -> list[dict]:
     out = []
     for shard in sorted((dataset / "shards").glob("*.tar")):

@@ -282,6 +282,9 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="Recordings read in parallel."
 )
 @click.option(
+    "--shard-size", type=click.IntRange(1), default=1000, show_default=True, help="Entries per tar shard."
+)
+@click.option(
     "--merge", "merge_only", is_flag=True, help="Only merge the jobs' indexes into index.csv/dataset.json."
 )
 @click.option("--include-pending", is_flag=True, help="Also export recordings not reviewed yet.")
@@ -295,6 +298,7 @@ def export(
     works: tuple[Path, ...],
     output: Path,
     workers: int,
+    shard_size: int,
     subsets: str,
     shard: str | None,
     merge_only: bool,
@@ -313,7 +317,9 @@ def export(
 
     betas = parse_beta(beta)
     hand = make_canonical_hand(load_mano("right", mano_dir), np.zeros(10) if betas is None else betas)
-    params = ExportParams(include_pending=include_pending, include_gray=not no_gray, seed=seed)
+    params = ExportParams(
+        include_pending=include_pending, include_gray=not no_gray, seed=seed, shard_entries=shard_size
+    )
     sizes = parse_subsets(subsets)
     index, count = _shard(shard)
     if not merge_only:

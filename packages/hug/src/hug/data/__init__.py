@@ -1,0 +1,1 @@
+"""Reading aria2mano datasets into training samples."""

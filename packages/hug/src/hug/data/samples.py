@@ -1,0 +1,103 @@
+"""One dataset entry -> one training sample (docs/formats.md §6 in, model inputs out).
+
+Per sample, in the camera frame of the 224 x 224 entry (metres):
+- ``image`` (3, 224, 224) float in [0, 1] (gray entries repeat their channel);
+- the depth back-projected with the entry's K to a point cloud; the **query point** is the
+  depth of a pixel on the object mask (the entry's click, or a random mask pixel when training);
+- the points within ``radius_m`` (0.3) of the query, ``n_points`` (4096) of them sampled (with
+  replacement when fewer), with their colours;
+- ``target`` (99,): wrist position relative to the query point (3), wrist rotation in 6D (6),
+  15 finger rotations in 6D (90): the grasp state of conventions §8, before normalisation.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import torch
+
+from hug.errors import InputError
+from hug.geometry.rotations import matrix_to_6d
+
+TARGET_DIM = 99
+
+
+@dataclass(frozen=True)
+class SampleParams:
+    n_points: int = 4096
+    radius_m: float = 0.3
+    min_points: int = 64  # fewer in the crop: the entry is unusable
+    random_query: bool = True  # training: any mask pixel; evaluation: the entry's click
+
+
+def decode_entry(members: dict[str, bytes]) -> dict:
+    """The raw members of one WebDataset entry (``json``, ``rgb.jpg``/``gray.png``,
+    ``depth.png``, ``mask.png``) -> arrays and the record."""
+    record = json.loads(members["json"])
+    if "rgb.jpg" in members:
+        image = cv2.cvtColor(
+            cv2.imdecode(np.frombuffer(members["rgb.jpg"], np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
+        )
+    else:
+        gray = cv2.imdecode(np.frombuffer(members["gray.png"], np.uint8), cv2.IMREAD_GRAYSCALE)
+        image = np.repeat(gray[..., None], 3, -1)
+    depth = (
+        cv2.imdecode(np.frombuffer(members["depth.png"], np.uint8), cv2.IMREAD_UNCHANGED).astype(np.float32)
+        / 1000.0
+    )
+    mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
+    return {"record": record, "image": image, "depth": depth, "mask": mask}
+
+
+def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
+    """The 99-d grasp state of a camera-frame grasp relative to the query point."""
+    wrist_r = torch.as_tensor(np.asarray(grasp["wrist_rotation"], np.float64))
+    fingers = torch.as_tensor(np.asarray(grasp["finger_rotations"], np.float64))
+    t = np.asarray(grasp["wrist_position"], np.float64) - query
+    return np.concatenate([t, matrix_to_6d(wrist_r).numpy(), matrix_to_6d(fingers).reshape(90).numpy()])
+
+
+def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(H, W) depth -> points (P, 3) of the valid pixels and their (row, col) indices."""
+    v, u = np.nonzero(depth > 0)
+    z = depth[v, u]
+    x = (u - K[0, 2]) / K[0, 0] * z
+    y = (v - K[1, 2]) / K[1, 1] * z
+    return np.stack([x, y, z], 1), np.stack([v, u], 1)
+
+
+def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> dict:
+    """Model inputs and the target of one decoded entry."""
+    record, depth, mask = entry["record"], entry["depth"], entry["mask"]
+    K = np.asarray(record["K"], np.float64)
+    where = f"{record.get('key', '?')}"
+    candidates = np.argwhere(mask & (depth > 0))
+    if not len(candidates):
+        raise InputError(f"{where}: no valid depth on the object mask")
+    if params.random_query:
+        v, u = candidates[rng.integers(len(candidates))]
+    else:
+        u, v = record["click"]
+        if depth[v, u] <= 0:  # the click fell on a hole: the nearest valid mask pixel
+            v, u = candidates[np.argmin(((candidates - [v, u]) ** 2).sum(1))]
+    z = depth[v, u]
+    query = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
+    points, pix = back_project(depth, K)
+    near = np.linalg.norm(points - query, axis=1) <= params.radius_m
+    if near.sum() < params.min_points:
+        raise InputError(f"{where}: {near.sum()} points within {params.radius_m} m of the query")
+    pick = rng.choice(np.flatnonzero(near), params.n_points, replace=near.sum() < params.n_points)
+    colours = entry["image"][pix[pick, 0], pix[pick, 1]].astype(np.float32) / 255.0
+    return {
+        "image": torch.from_numpy(entry["image"]).permute(2, 0, 1).float() / 255.0,
+        "points": torch.from_numpy(points[pick].astype(np.float32)),
+        "colours": torch.from_numpy(colours),
+        "query": torch.from_numpy(query.astype(np.float32)),
+        "query_pixel": torch.tensor([float(u), float(v)]),
+        "K": torch.from_numpy(K.astype(np.float32)),
+        "target": torch.from_numpy(grasp_target(record["grasp"], query).astype(np.float32)),
+        "key": record["key"],
+    }
