@@ -78,3 +78,20 @@ def test_subsets_and_bad_input(processed, tmp_path: Path) -> None:
         GraspStream(dataset, StreamParams(subset="huge"))
     with pytest.raises(InputError, match=r"dataset\.json: expected an aria2mano dataset"):
         GraspStream(tmp_path)
+
+
+def test_hand_kinematics_reproduce_the_exported_landmarks(processed) -> None:
+    """hug poses the dataset's hand.npz itself; its landmarks equal those aria2mano stored."""
+    from hug.hand.kinematics import HandKinematics
+    from hug.io.canonical_hand import load_canonical_hand
+
+    _, dataset = processed
+    kin = HandKinematics(load_canonical_hand(dataset / "hand.npz"), dtype=torch.float64)
+    grasps = [r["grasp"] for r in records(dataset).values()]
+    out = kin(
+        torch.tensor([g["wrist_position"] for g in grasps], dtype=torch.float64),
+        torch.tensor([g["wrist_rotation"] for g in grasps], dtype=torch.float64),
+        torch.tensor([g["finger_rotations"] for g in grasps], dtype=torch.float64),
+    )
+    stored = torch.tensor([g["landmarks"] for g in grasps], dtype=torch.float64)
+    assert float((out - stored).norm(dim=-1).max()) < 1e-5  # the entries store float32-rounded values

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -11,29 +10,10 @@ from click.testing import CliRunner
 
 from hug.cli import main
 from hug.errors import InputError
-from hug.io.canonical_hand import REQUIRED, array_checksum, load_canonical_hand
+from hug.io.canonical_hand import array_checksum, load_canonical_hand
 
 
-def write_hand(path: Path, version: int = 1, tamper: bool = False, drop: str | None = None) -> dict:
-    rng = np.random.default_rng(0)
-    arrays = {name: rng.normal(size=shape) for name, shape in REQUIRED.items() if name != drop}
-    arrays["faces"] = rng.integers(0, 778, size=(1538, 3))
-    arrays["tip_vertex_ids"] = np.array([744, 320, 443, 554, 671])
-    header = {
-        "format": "hug.canonical_hand",
-        "version": version,
-        "side": "right",
-        "source": "surrogate",
-        "model_file": "X.pkl",
-        "checksum": array_checksum(arrays),
-    }
-    if tamper:
-        arrays["rest_joints"] = arrays["rest_joints"] + 1.0
-    np.savez(path, header=np.array(json.dumps(header)), **arrays)
-    return arrays
-
-
-def test_reads_valid_file(tmp_path: Path) -> None:
+def test_reads_valid_file(tmp_path: Path, write_hand) -> None:
     arrays = write_hand(tmp_path / "hand.npz")
     hand = load_canonical_hand(tmp_path / "hand.npz")
     assert hand.side == "right"
@@ -54,13 +34,13 @@ def test_checksum_is_order_independent() -> None:
         ({"drop": "lbs_weights"}, "missing array 'lbs_weights'"),
     ],
 )
-def test_rejects_bad_files(tmp_path: Path, kwargs: dict, match: str) -> None:
+def test_rejects_bad_files(tmp_path: Path, kwargs: dict, match: str, write_hand) -> None:
     write_hand(tmp_path / "hand.npz", **kwargs)
     with pytest.raises(InputError, match=match):
         load_canonical_hand(tmp_path / "hand.npz")
 
 
-def test_cli_reports_one_line_exit_2(tmp_path: Path) -> None:
+def test_cli_reports_one_line_exit_2(tmp_path: Path, write_hand) -> None:
     write_hand(tmp_path / "hand.npz", version=7)
     args = ["hand-info"] if "hug" == "hug" else ["hand", "info"]
     result = CliRunner().invoke(main, [*args, str(tmp_path / "hand.npz")])

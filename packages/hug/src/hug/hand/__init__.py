@@ -1,0 +1,1 @@
+"""The canonical hand in torch: kinematics for losses and retargeting."""

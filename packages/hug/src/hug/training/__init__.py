@@ -1,0 +1,1 @@
+"""Training: target normalisation, the flow-matching loss, the loop."""

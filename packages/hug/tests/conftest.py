@@ -1,0 +1,45 @@
+"""Fixtures of hug's own tests."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hug.io.canonical_hand import REQUIRED, array_checksum
+
+
+def write_hand(
+    path: Path, version: int = 1, tamper: bool = False, drop: str | None = None, kinematic: bool = False
+) -> dict:
+    rng = np.random.default_rng(0)
+    arrays = {name: rng.normal(size=shape) for name, shape in REQUIRED.items() if name != drop}
+    arrays["faces"] = rng.integers(0, 778, size=(1538, 3))
+    arrays["tip_vertex_ids"] = np.array([744, 320, 443, 554, 671])
+    if kinematic:  # a valid MANO tree, landmark order and skinning weights; random geometry
+        arrays["parents"] = np.array([-1, 0, 1, 2, 0, 4, 5, 0, 7, 8, 0, 10, 11, 0, 13, 14])
+        arrays["landmark_index"] = np.array(
+            [0, 13, 14, 15, 16, 1, 2, 3, 17, 4, 5, 6, 18, 10, 11, 12, 19, 7, 8, 9, 20]
+        )
+        w = rng.random((778, 16))
+        arrays["lbs_weights"] = w / w.sum(1, keepdims=True)
+    header = {
+        "format": "hug.canonical_hand",
+        "version": version,
+        "side": "right",
+        "source": "surrogate",
+        "model_file": "X.pkl",
+        "checksum": array_checksum(arrays),
+    }
+    if tamper:
+        arrays["rest_joints"] = arrays["rest_joints"] + 1.0
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    return arrays
+
+
+@pytest.fixture(name="write_hand")
+def write_hand_fixture():
+    """A writer of random canonical-hand files built from the format spec (docs/formats.md)."""
+    return write_hand
