@@ -1,7 +1,7 @@
 """One dataset entry -> one training sample (docs/formats.md §6 in, model inputs out).
 
 Per sample, in the camera frame of the 224 x 224 entry (metres):
-- ``image`` (3, 224, 224) float in [0, 1] (gray entries repeat their channel);
+- ``image`` (3, 224, 224) uint8 RGB (gray entries repeat their channel; the model scales it);
 - the depth back-projected with the entry's K to a point cloud; the **query point** is the
   depth of a pixel on the object mask (the entry's click, or a random mask pixel when training);
 - the points within ``radius_m`` (0.3) of the query, ``n_points`` (4096) of them sampled (with
@@ -89,10 +89,14 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
     near = np.linalg.norm(points - query, axis=1) <= params.radius_m
     if near.sum() < params.min_points:
         raise InputError(f"{where}: {near.sum()} points within {params.radius_m} m of the query")
-    pick = rng.choice(np.flatnonzero(near), params.n_points, replace=near.sum() < params.n_points)
+    inside = np.flatnonzero(near)
+    if len(inside) >= params.n_points:  # a uniform subset without replacement, in O(n)
+        pick = inside[np.argpartition(rng.random(len(inside)), params.n_points - 1)[: params.n_points]]
+    else:
+        pick = inside[rng.integers(len(inside), size=params.n_points)]
     colours = entry["image"][pix[pick, 0], pix[pick, 1]].astype(np.float32) / 255.0
     return {
-        "image": torch.from_numpy(entry["image"]).permute(2, 0, 1).float() / 255.0,
+        "image": torch.from_numpy(np.ascontiguousarray(entry["image"].transpose(2, 0, 1))),  # uint8
         "points": torch.from_numpy(points[pick].astype(np.float32)),
         "colours": torch.from_numpy(colours),
         "query": torch.from_numpy(query.astype(np.float32)),
