@@ -9,6 +9,8 @@ nox -s demo        the main job on shipped defaults: export the canonical hand, 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import nox
 
 # The CPU wheel on these machines; an unpinned torch would pull a multi-GB CUDA build.
@@ -94,6 +96,16 @@ def bench(session: nox.Session) -> None:
         env=env,
     )
     session.run("python", "examples/synthetic_world/benchmark.py", env=env)
+    # The tiny world's recordings through aria2mano into a dataset, then hug's loader on it.
+    world = "out/benchmarks/work/synthetic_world"
+    recs = sorted(str(p) for p in Path(world, "recordings").iterdir())
+    pipe = "out/benchmarks/work/pipeline"
+    session.run(
+        "aria2mano", "process", *recs, "--work", pipe, "--prompts", f"{world}/prompts", "--workers", "2"
+    )
+    session.run("aria2mano", "approve", *sorted(str(p) for p in Path(pipe).iterdir()))
+    session.run("aria2mano", "export", pipe, "-o", "out/benchmarks/work/dataset", "--workers", "2")
+    session.run("python", "packages/hug/benchmarks/bench_loader.py", "out/benchmarks/work/dataset")
 
 
 @nox.session
