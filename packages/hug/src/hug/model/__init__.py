@@ -1,0 +1,1 @@
+"""The HUG grasp model, one idea per module."""
