@@ -29,6 +29,7 @@ def main() -> None:
 
     \b
     hand-info   check and describe a canonical-hand file (hand.npz from aria2mano)
+    model-info  per-module parameter counts of a model configuration, next to the paper's
     """
 
 
@@ -42,3 +43,39 @@ def hand_info(hand_file: Path) -> None:
         click.echo(describe(load_canonical_hand(hand_file)))
     except InputError as exc:
         raise CliError(str(exc)) from None
+
+
+# Per-module counts the paper reports (notes/model.md); None where it gives none.
+PAPER_COUNTS = {
+    "image encoder": 86_583_552,
+    "PointNeXt": 15_587_776,
+    "flow transformer": 37_682_374,
+}
+COUNT_NOTES = {
+    "image encoder": "timm's reg4 layout at 224 has no mask token and 256 (not 1 + 37x37) position rows; "
+    "the weights are the same",
+    "PointNeXt": "PointNeXt-B depth at width 64 (openpoints' layout); the paper's extra 328,704 match one "
+    "640->512 projection whose place is not published",
+}
+
+
+@main.command("model-info")
+@click.option(
+    "--config", "config", type=click.Choice(["default", "small"]), default="default", show_default=True
+)
+def model_info(config: str) -> None:
+    """Parameter counts per module (DINOv2 built without weights), and the paper's where known."""
+    from hug.model.hug_model import HugConfig, HugModel, parameter_counts
+
+    cfg = HugConfig() if config == "default" else HugConfig.small()
+    counts = parameter_counts(HugModel(cfg, load_dinov2=False))
+    click.echo(f"{'module':34s} {'ours':>12s} {'paper':>12s}  difference")
+    for name, n in counts.items():
+        paper = PAPER_COUNTS.get(name) if config == "default" else None
+        diff = f"{100 * (n - paper) / paper:+.2f} %" if paper else ""
+        click.echo(f"{name:34s} {n:>12,} {f'{paper:,}' if paper else '':>12}  {diff}")
+        if paper and name in COUNT_NOTES and abs(n - paper) / paper > 0.02:
+            click.echo(f"{'':34s} note: {COUNT_NOTES[name]}")
+        elif paper and name in COUNT_NOTES:
+            click.echo(f"{'':34s} ({COUNT_NOTES[name]})")
+    click.echo(f"{'total':34s} {sum(counts.values()):>12,}")

@@ -1,0 +1,97 @@
+"""The HUG model's parts: AdaLN-Zero initialisation, parameter counts, painting, sampling, and
+loading an official-layout DINOv2 checkpoint."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from hug.errors import InputError
+from hug.model.dit import DiTBlock
+from hug.model.hug_model import FlowTransformer, HugConfig, HugModel, parameter_counts
+from hug.model.painting import paint
+
+
+def batch(b: int = 2) -> dict:
+    g = torch.Generator().manual_seed(0)
+    K = torch.tensor([[200.0, 0, 111.5], [0, 200.0, 111.5], [0, 0, 1]]).expand(b, 3, 3)
+    return {
+        "image": torch.randint(0, 255, (b, 3, 224, 224), dtype=torch.uint8, generator=g),
+        "points": torch.rand(b, 1024, 3, generator=g) * 0.3 + torch.tensor([-0.15, -0.15, 0.5]),
+        "colours": torch.rand(b, 1024, 3, generator=g),
+        "K": K,
+        "query": torch.tensor([[0.0, 0.0, 0.6]]).expand(b, 3),
+    }
+
+
+def test_adaln_zero_starts_at_identity_and_zero_velocity() -> None:
+    cfg = HugConfig.small()
+    flow = FlowTransformer(cfg)
+    scene = torch.randn(2, 5, cfg.fusion_dim)
+    assert flow(torch.randn(2, 99), torch.rand(2), scene).abs().max() == 0
+    block = flow.blocks[0]
+    h = torch.randn(2, 3, cfg.flow_dim)
+    assert torch.equal(block(h, torch.randn(2, cfg.flow_dim), torch.randn(2, 5, cfg.flow_dim)), h)
+
+
+def test_parameter_counts() -> None:
+    assert sum(p.numel() for p in DiTBlock(512, 8).parameters()) == 5_776_896  # DiT block + cross-attention
+    counts = parameter_counts(HugModel(HugConfig(), load_dinov2=False))
+    assert counts["PointNeXt"] == 15_259_072 and counts["image encoder"] == 85_727_232
+    assert abs(counts["flow transformer"] - 37_682_374) / 37_682_374 < 0.02  # the paper's figure
+
+
+def test_painting_samples_the_patch_under_each_point() -> None:
+    grid = torch.arange(16.0)
+    features = torch.stack([grid.expand(16, 16), grid[:, None].expand(16, 16)])[
+        None
+    ]  # (1, 2, 16, 16): col, row
+    K = torch.tensor([[[100.0, 0, 111.5], [0, 100.0, 111.5], [0, 0, 1]]])
+    # Pixel centres of patches (col 3, row 10) and (12, 0): u = 14 k + 6.5.
+    uv = torch.tensor([[3 * 14 + 6.5, 10 * 14 + 6.5], [12 * 14 + 6.5, 6.5]])
+    z = 0.8
+    points = torch.cat([(uv - 111.5) / 100.0 * z, torch.full((2, 1), z)], -1)[None]
+    out = paint(features, points, K)
+    assert torch.allclose(out[0], torch.tensor([[3.0, 10.0], [12.0, 0.0]]), atol=1e-5)
+    behind = paint(features, -points, K)
+    assert behind.abs().max() == 0
+
+
+def test_sampling_encodes_the_scene_once() -> None:
+    model = HugModel(HugConfig.small()).eval()
+    calls = []
+    model.scene.register_forward_hook(lambda *a: calls.append(1))
+    x = model.sample(batch(2), samples=3, steps=4, generator=torch.Generator().manual_seed(0))
+    assert x.shape == (2, 3, 99) and len(calls) == 1 and torch.isfinite(x).all()
+    again = model.sample(batch(2), samples=3, steps=4, generator=torch.Generator().manual_seed(0))
+    assert torch.equal(x, again)
+
+
+def test_official_dinov2_checkpoint_converts_and_loads(tmp_path: Path) -> None:
+    timm = pytest.importorskip("timm")
+    from hug.model.image import Dinov2Encoder
+
+    ref = timm.create_model("vit_base_patch14_reg4_dinov2", pretrained=False, img_size=224, num_classes=0)
+    g = torch.Generator().manual_seed(0)
+    official = {}
+    for name, value in ref.state_dict().items():  # timm's keys -> the official repository's layout
+        official[{"reg_token": "register_tokens"}.get(name, name)] = torch.randn(value.shape, generator=g)
+    official["pos_embed"] = torch.randn(1, 1 + 37 * 37, 768, generator=g)  # native 518 px grid + class
+    official["mask_token"] = torch.zeros(1, 768)
+    path = tmp_path / "dinov2_vitb14_reg4_pretrain.pth"
+    torch.save(official, path)
+    enc = Dinov2Encoder(path)
+    state = enc.vit.state_dict()
+    assert torch.equal(state["patch_embed.proj.weight"], official["patch_embed.proj.weight"])
+    assert torch.equal(state["reg_token"], official["register_tokens"])
+    assert torch.allclose(state["cls_token"], official["cls_token"] + official["pos_embed"][:, :1])
+    assert state["pos_embed"].shape == (1, 256, 768)  # resampled from 37 x 37 to 16 x 16
+    assert not any(
+        p.requires_grad for p in enc.parameters() if p is not None and p in set(enc.vit.parameters())
+    )
+    out = enc(torch.randint(0, 255, (1, 3, 224, 224), dtype=torch.uint8))
+    assert out.shape == (1, 768, 16, 16)
+    with pytest.raises(InputError, match="DINOv2-B/14-reg4 weights"):
+        Dinov2Encoder(tmp_path / "missing.pth")
