@@ -1,0 +1,98 @@
+"""The trainer: the loss falls on a fixed batch, and a resumed run continues bit for bit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+from hug.geometry.rotations import matrix_to_6d
+from hug.hand.kinematics import HandKinematics
+from hug.io.canonical_hand import load_canonical_hand
+from hug.model.hug_model import HugConfig, HugModel
+from hug.model.pointnext import PointNeXtConfig
+from hug.training.loss import flow_matching_loss, interpolate
+from hug.training.normalise import Normaliser
+from hug.training.trainer import TrainConfig, Trainer
+
+
+def tiny_config() -> HugConfig:
+    pointnext = PointNeXtConfig(width=8, blocks=(1, 1, 1), strides=(1, 4, 4))
+    sizes = {
+        "fusion_dim": 32,
+        "fusion_layers": 1,
+        "fusion_heads": 2,
+        "flow_dim": 32,
+        "flow_blocks": 1,
+        "flow_heads": 2,
+    }
+    return HugConfig(
+        image_encoder="small",
+        small_image_dim=16,
+        pointnext=pointnext,
+        token_level=1,
+        fourier_size=16,
+        **sizes,
+    )
+
+
+def fixed_batch(b: int = 4) -> dict:
+    g = torch.Generator().manual_seed(0)
+    rot = torch.linalg.qr(torch.randn(b * 16, 3, 3, generator=g))[0]
+    rot = rot * torch.sign(torch.linalg.det(rot))[:, None, None]
+    target = torch.cat([torch.randn(b, 3, generator=g) * 0.05, matrix_to_6d(rot[:b]),
+                        matrix_to_6d(rot[b:]).reshape(b, 90)], 1)  # fmt: skip
+    return {
+        "image": torch.randint(0, 255, (b, 3, 224, 224), dtype=torch.uint8, generator=g),
+        "points": torch.rand(b, 256, 3, generator=g) * 0.2 + torch.tensor([-0.1, -0.1, 0.5]),
+        "colours": torch.rand(b, 256, 3, generator=g),
+        "K": torch.tensor([[200.0, 0, 111.5], [0, 200.0, 111.5], [0, 0, 1]]).expand(b, 3, 3),
+        "query": torch.tensor([[0.0, 0.0, 0.6]]).expand(b, 3),
+        "target": target,
+    }
+
+
+def make(tmp_path: Path, write_hand) -> Trainer:
+    torch.manual_seed(0)
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    kin = HandKinematics(load_canonical_hand(tmp_path / "hand.npz"))
+    batch = fixed_batch()
+    norm = Normaliser.fit([{"target": t} for t in batch["target"]])
+    return Trainer(
+        HugModel(tiny_config()), kin, norm, TrainConfig(lr=3e-3, lr_point_encoder=3e-3, warmup=1, ema_start=2)
+    )
+
+
+def held_out_loss(trainer: Trainer, batch: dict) -> float:
+    """The loss at fixed noise and flow times, so that it measures the model, not the draw."""
+    g = torch.Generator().manual_seed(123)
+    x0 = trainer.normaliser.normalise(batch["target"])
+    noise, t = torch.randn(x0.shape, generator=g), torch.rand(len(x0), generator=g)
+    trainer.model.eval()
+    with torch.no_grad():
+        v = trainer.model(batch, interpolate(x0, noise, t), t)
+    return flow_matching_loss(v, x0, noise, t, trainer.kin, trainer.normaliser).total.item()
+
+
+def test_loss_falls_on_a_fixed_batch(tmp_path: Path, write_hand) -> None:
+    trainer = make(tmp_path, write_hand)
+    batch = fixed_batch()
+    before = held_out_loss(trainer, batch)
+    for _ in range(60):
+        trainer.step(batch)
+    assert held_out_loss(trainer, batch) < 0.85 * before  # flow matching keeps an irreducible part
+
+
+def test_resume_continues_the_same_loss_curve(tmp_path: Path, write_hand) -> None:
+    batch = fixed_batch()
+    a = make(tmp_path / "a", write_hand)
+    for _ in range(3):
+        a.step(batch)
+    a.save_state(tmp_path / "state")
+    expected = [a.step(batch).total.item() for _ in range(3)]
+    b = make(tmp_path / "b", write_hand)
+    b.load_state(tmp_path / "state")
+    assert b.step_count == 3
+    assert [b.step(batch).total.item() for _ in range(3)] == expected
+    assert all(torch.equal(x, y) for x, y in zip(a.ema.values(), b.ema.values(), strict=True))
