@@ -39,7 +39,8 @@ def test_adaln_zero_starts_at_identity_and_zero_velocity() -> None:
 def test_parameter_counts() -> None:
     assert sum(p.numel() for p in DiTBlock(512, 8).parameters()) == 5_776_896  # DiT block + cross-attention
     counts = parameter_counts(HugModel(HugConfig(), load_dinov2=False))
-    assert counts["PointNeXt"] == 15_259_072 and counts["image encoder"] == 85_727_232
+    # PointNeXt-B at width 64, decoded to the 256-point token level (the two finer stages unused).
+    assert counts["PointNeXt"] == 15_259_072 - 66_048 - 16_640 and counts["image encoder"] == 85_727_232
     assert abs(counts["flow transformer"] - 37_682_374) / 37_682_374 < 0.02  # the paper's figure
 
 

@@ -17,7 +17,7 @@ from hug.training.trainer import TrainConfig, Trainer
 
 
 def tiny_config() -> HugConfig:
-    pointnext = PointNeXtConfig(width=8, blocks=(1, 1, 1), strides=(1, 4, 4))
+    pointnext = PointNeXtConfig(width=8, blocks=(1, 1, 1), strides=(1, 4, 4), decode_to=1)
     sizes = {
         "fusion_dim": 32,
         "fusion_layers": 1,

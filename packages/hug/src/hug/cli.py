@@ -30,6 +30,7 @@ def main() -> None:
     \b
     hand-info   check and describe a canonical-hand file (hand.npz from aria2mano)
     model-info  per-module parameter counts of a model configuration, next to the paper's
+    train       train the grasp model on an aria2mano dataset (torchrun -m hug.train for DDP)
     """
 
 
@@ -54,8 +55,9 @@ PAPER_COUNTS = {
 COUNT_NOTES = {
     "image encoder": "timm's reg4 layout at 224 has no mask token and 256 (not 1 + 37x37) position rows; "
     "the weights are the same",
-    "PointNeXt": "PointNeXt-B depth at width 64 (openpoints' layout); the paper's extra 328,704 match one "
-    "640->512 projection whose place is not published",
+    "PointNeXt": "PointNeXt-B depth at width 64 (openpoints' layout: 15,259,072 with the whole "
+    "decoder), decoded only to the 256-token level; the paper's count is 328,704 above the whole "
+    "U-Net (one 640->512 projection?)",
 }
 
 
@@ -79,3 +81,12 @@ def model_info(config: str) -> None:
         elif paper and name in COUNT_NOTES:
             click.echo(f"{'':34s} ({COUNT_NOTES[name]})")
     click.echo(f"{'total':34s} {sum(counts.values()):>12,}")
+
+
+def _train_command() -> click.Command:
+    from hug.train import main as train_main
+
+    return train_main
+
+
+main.add_command(_train_command(), "train")

@@ -35,7 +35,8 @@ class HugConfig:
 
     image_encoder: str = "dinov2"  # or "small"
     small_image_dim: int = 128
-    pointnext: PointNeXtConfig = field(default_factory=PointNeXtConfig)
+    # The decoder stops at the token level: the finer levels' features would go unused.
+    pointnext: PointNeXtConfig = field(default_factory=lambda: PointNeXtConfig(decode_to=2))
     token_level: int = 2  # PointNeXt level whose points become the scene tokens (256 of 4096)
     painting: bool = True
     fourier_scale: float = 1.0
@@ -53,7 +54,7 @@ class HugConfig:
     def small(cls) -> HugConfig:
         return cls(
             image_encoder="small",
-            pointnext=PointNeXtConfig(width=16),
+            pointnext=PointNeXtConfig(width=16, decode_to=2),
             fusion_dim=128,
             fusion_layers=2,
             fusion_heads=4,
@@ -86,7 +87,8 @@ class SceneEncoder(nn.Module):
         paint_dim = self.image.dim if cfg.painting else 0
         token_in = self.points.widths[cfg.token_level] + paint_dim
         self.token_mlp = nn.Sequential(nn.Linear(token_in, d), nn.GELU(), nn.Linear(d, d))
-        self.image_tokens = nn.Linear(self.image.dim, d)  # the "RGB only" ablation's tokens
+        # The "RGB only" ablation's tokens; absent otherwise (DDP wants every parameter used).
+        self.image_tokens = None if cfg.use_points else nn.Linear(self.image.dim, d)
         self.fourier = FourierFeatures(3, cfg.fourier_size, cfg.fourier_scale)
         self.pos = nn.Linear(self.fourier.out_dim, d)
         self.query_embed = nn.Sequential(nn.Linear(self.fourier.out_dim, d), nn.GELU(), nn.Linear(d, d))

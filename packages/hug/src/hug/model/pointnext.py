@@ -128,10 +128,12 @@ class PointNeXtConfig:
     strides: tuple[int, ...] = (1, 4, 4, 4, 4)
     radius: float = 0.025  # the first set abstraction's; doubles per stage
     nsample: int = 32
+    decode_to: int = 0  # the finest level the decoder reaches (0: all the way to the input points)
 
 
 class PointNeXt(nn.Module):
-    """Encoder-decoder; returns the decoded features and points of every level (finest first)."""
+    """Encoder-decoder; returns the points and features of every level (finest first), decoded
+    from the deepest level up to ``decode_to`` (finer levels keep their encoder features)."""
 
     def __init__(self, cfg: PointNeXtConfig = PointNeXtConfig()) -> None:
         super().__init__()
@@ -150,7 +152,7 @@ class PointNeXt(nn.Module):
             )
             r *= 2
         self.up = nn.ModuleList(FeaturePropagation(widths[k] + widths[k - 1], widths[k - 1])
-                                for k in range(len(widths) - 1, 0, -1))  # fmt: skip
+                                for k in range(len(widths) - 1, cfg.decode_to, -1))  # fmt: skip
         self.widths = widths
 
     def forward(

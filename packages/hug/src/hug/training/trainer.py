@@ -44,6 +44,7 @@ class Trainer:
     def __init__(self, model: HugModel, kin: HandKinematics | None, normaliser: Normaliser, cfg: TrainConfig,
                  device: str | torch.device = "cpu") -> None:  # fmt: skip
         self.model, self.kin, self.normaliser, self.cfg = model.to(device), kin, normaliser, cfg
+        self.forward: nn.Module = self.model  # what the step calls: the model, or its DDP wrapper
         self.device = torch.device(device)
         point = [p for p in model.scene.points.parameters() if p.requires_grad]
         ids = {id(p) for p in point}
@@ -73,7 +74,7 @@ class Trainer:
         noise = torch.randn(b, x0.shape[1], generator=self.generator).to(self.device)
         t = torch.rand(b, generator=self.generator).to(self.device)
         with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.autocast):
-            v = self.model(batch, interpolate(x0, noise, t), t)
+            v = self.forward(batch, interpolate(x0, noise, t), t)
         parts = flow_matching_loss(
             v.float(), x0, noise, t, self.kin, self.normaliser, self.cfg.landmark_weight
         )
