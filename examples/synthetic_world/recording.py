@@ -30,7 +30,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from aria2mano.hand.landmarks import OPENPOSE_FROM_ARIA
 from aria2mano.io.mps import HandTracking, Trajectory, write_hand_tracking, write_trajectory
 from aria2mano.io.recording import write_recording_json
-from aria2mesh.io.atomic import atomic_path, write_json
+from aria2mesh.io.atomic import write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps, read_grasps, write_grasps
 from aria2mesh.sim.lbs import pose_hand
@@ -293,9 +293,7 @@ def make_recording(
     )
 
     for label, cam in cams.items():
-        path = rec_dir / "calibration" / f"{label}.json"
-        with atomic_path(path) as tmp:
-            tmp.write_text(json.dumps(cam.to_json(), indent=2) + "\n")
+        write_json(rec_dir / "calibration" / f"{label}.json", cam.to_json())
     write_recording_json(
         rec_dir,
         {

@@ -49,6 +49,13 @@ def _colour(name: str) -> np.ndarray:
     return np.clip(base, 0.1, 0.95)
 
 
+def _dot_texture(asset: ET.Element, name: str, rgb1, rgb2, mark, density: float, size: int) -> None:
+    """A ``size``-texel square of ``rgb1`` with random dots of ``mark`` (``density`` of the texels)."""
+    attrs = {"name": f"{name}_tex", "type": "2d", "builtin": "flat", "mark": "random", "random": str(density)}
+    colours = {"rgb1": _fmt(rgb1), "rgb2": _fmt(rgb2), "markrgb": _fmt(mark)}
+    ET.SubElement(asset, "texture", {**attrs, **colours, "width": str(size), "height": str(size)})
+
+
 def write_scene(
     scene_json: Path, hand_vertices: np.ndarray, hand_faces: np.ndarray, work: Path
 ) -> tuple[Path, list[str]]:
@@ -67,22 +74,7 @@ def write_scene(
         ("table", (0.62, 0.45, 0.30), (0.45, 0.31, 0.20), (3.2, 2.1)),
         ("floor", (0.55, 0.55, 0.58), (0.35, 0.35, 0.38), (20, 20)),
     ):
-        ET.SubElement(
-            asset,
-            "texture",
-            {
-                "name": f"{name}_tex",
-                "type": "2d",
-                "builtin": "flat",
-                "mark": "random",
-                "random": "0.5",
-                "rgb1": _fmt(rgb1),
-                "rgb2": _fmt(rgb2),
-                "markrgb": _fmt(rgb2),
-                "width": "128",
-                "height": "128",
-            },
-        )
+        _dot_texture(asset, name, rgb1, rgb2, rgb2, 0.5, 128)
         ET.SubElement(
             asset, "material", {"name": f"{name}_mat", "texture": f"{name}_tex", "texrepeat": _fmt(repeat)}
         )
@@ -102,22 +94,7 @@ def write_scene(
         src = scene_json.parent / obj["asset"] / "visual.obj"
         _uv_mesh(src, work / "meshes" / f"{name}.obj")
         c = _colour(name)
-        ET.SubElement(
-            asset,
-            "texture",
-            {
-                "name": f"{name}_tex",
-                "type": "2d",
-                "builtin": "flat",
-                "mark": "random",
-                "random": "0.45",
-                "rgb1": _fmt(c),
-                "rgb2": _fmt(c * 0.55),
-                "markrgb": _fmt(np.clip(c * 1.3, 0, 1)),
-                "width": "16",
-                "height": "16",
-            },
-        )
+        _dot_texture(asset, name, c, c * 0.55, np.clip(c * 1.3, 0, 1), 0.45, 16)
         ET.SubElement(asset, "material", {"name": f"{name}_mat", "texture": f"{name}_tex", "specular": "0.2"})
         ET.SubElement(asset, "mesh", {"name": f"{name}_mesh", "file": f"{name}.obj"})
         T = np.array(obj["T_world_object"])

@@ -19,7 +19,22 @@ class CliError(click.ClickException):
         click.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
+class _LazyGroup(click.Group):
+    """Imports ``hug.train`` (torch, webdataset, the model) only when ``train`` is invoked."""
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name == "train":
+            from hug.train import main as train_main
+
+            return train_main
+        return super().get_command(ctx, name)
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted([*super().list_commands(ctx), "train"])
+
+
 @click.group(
+    cls=_LazyGroup,
     context_settings={"help_option_names": ["-h", "--help"]},
     epilog="Run 'hug COMMAND --help' for the options of each command.",
 )
@@ -81,12 +96,3 @@ def model_info(config: str) -> None:
         elif paper and name in COUNT_NOTES:
             click.echo(f"{'':34s} ({COUNT_NOTES[name]})")
     click.echo(f"{'total':34s} {sum(counts.values()):>12,}")
-
-
-def _train_command() -> click.Command:
-    from hug.train import main as train_main
-
-    return train_main
-
-
-main.add_command(_train_command(), "train")

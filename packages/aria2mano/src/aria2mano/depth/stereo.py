@@ -58,6 +58,7 @@ class RectifiedPair:
     R_left: np.ndarray
     R_right: np.ndarray
     T_device_rect: np.ndarray  # pose of the rectified left view in the device frame
+    max_disparity: int  # pixels of padding on the left: the disparity range to search
     maps_left: tuple[np.ndarray, np.ndarray, np.ndarray]
     maps_right: tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -70,20 +71,22 @@ class RectifiedPair:
 
 
 def rectify(
-    left: Camera, right: Camera, max_disparity: float = 0.0, fov_scale: float = 1.25
+    left: Camera, right: Camera, min_depth_m: float | None = None, fov_scale: float = 1.25
 ) -> RectifiedPair:
     """Rectify two calibrated cameras (any model).
 
     The views are ``fov_scale`` times the left image in each direction at 1/``fov_scale`` of its
     focal length (a fisheye sees more than a pinhole of its own size), and ``max_disparity``
-    pixels wider on the left: a matcher cannot match the first ``max_disparity`` columns of the
+    pixels wider on the left, where ``max_disparity`` = f·B / ``min_depth_m`` rounded up to 16 (none
+    without ``min_depth_m``): a matcher cannot match the first ``max_disparity`` columns of the
     left view (their partners would lie left of the right view), so the padding puts those
     columns outside the left camera's field of view instead of over it."""
     f = left.focal[0] / fov_scale
-    width = round(left.width * fov_scale + max_disparity)
-    height = round(left.height * fov_scale)
     T_left_right = np.linalg.inv(left.T_device_camera) @ right.T_device_camera
     b = T_left_right[:3, 3]
+    max_disparity = 0 if min_depth_m is None else int(np.ceil(f * np.linalg.norm(b) / min_depth_m / 16) * 16)
+    width = round(left.width * fov_scale + max_disparity)
+    height = round(left.height * fov_scale)
     x = b / np.linalg.norm(b)
     z = np.array([0.0, 0.0, 1.0]) + T_left_right[:3, 2]
     z = z - x * (z @ x)
@@ -103,6 +106,7 @@ def rectify(
         R_left,
         R_right,
         T_device_rect,
+        max_disparity,
         pinhole_maps(left, K, width, height, R_left),
         pinhole_maps(right, K, width, height, R_right),
     )

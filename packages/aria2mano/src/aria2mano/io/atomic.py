@@ -30,3 +30,13 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
+
+
+def write_json(path: str | os.PathLike[str], doc: dict, sort_keys: bool = True) -> Path:
+    """Write ``doc`` as indented JSON, atomically; ``sort_keys=False`` keeps the document's order
+    (recording files put their format header first)."""
+    import json
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(doc, indent=2, sort_keys=sort_keys) + "\n")
+    return Path(path)

@@ -18,7 +18,7 @@ import numpy as np
 
 from aria2mano.errors import InputError
 from aria2mano.geometry.cameras import Camera, read_camera
-from aria2mano.io.atomic import atomic_path
+from aria2mano.io.atomic import write_json
 from aria2mano.io.mps import HandTracking, Trajectory, read_hand_tracking, read_trajectory
 
 FORMAT, VERSION = "hug.recording", 1
@@ -180,7 +180,4 @@ def _existing(root: Path, rel: str, legacy: str | None = None) -> Path:
 def write_recording_json(root: Path, doc: dict) -> Path:
     """``recording.json`` with the format header; ``doc`` holds the other keys."""
     full = {"format": FORMAT, "version": VERSION, "time_domain": "device", **doc}
-    path = root / "recording.json"
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(full, indent=2) + "\n")
-    return path
+    return write_json(root / "recording.json", full, sort_keys=False)

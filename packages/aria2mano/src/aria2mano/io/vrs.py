@@ -16,7 +16,6 @@ Reads through projectaria-tools (the optional extra ``aria2mano[aria]``):
 from __future__ import annotations
 
 import hashlib
-import json
 import re
 import shutil
 from pathlib import Path
@@ -26,7 +25,7 @@ import numpy as np
 
 from aria2mano.errors import InputError
 from aria2mano.geometry.cameras import Camera
-from aria2mano.io.atomic import atomic_path
+from aria2mano.io.atomic import atomic_path, write_json
 from aria2mano.io.mps import HandTracking, Trajectory, write_hand_tracking, write_trajectory
 from aria2mano.io.recording import write_recording_json
 
@@ -190,8 +189,7 @@ def extract(vrs: Path, out: Path, mps: Path | None = None, location: str = "", p
                 )
             ext = "jpg" if array.ndim == 3 else "png"
             _write_image(out / "cameras" / label / f"{record.capture_timestamp_ns}.{ext}", array)
-        with atomic_path(out / "calibration" / f"{label}.json") as tmp:
-            tmp.write_text(json.dumps(cam.to_json(), indent=2) + "\n")
+        write_json(out / "calibration" / f"{label}.json", cam.to_json(), sort_keys=False)
         cameras.append(
             {
                 "label": label,

@@ -36,10 +36,8 @@ def run_depth(
     if not rec.stereo_pairs:
         raise Rejected("no_stereo_pair", "recording.json lists no stereo pair")
     left, right = (rec.cameras[label] for label in rec.stereo_pairs[0])
-    probe = rectify(left.camera, right.camera)  # its focal and baseline set the disparity range
-    max_disparity = int(np.ceil(probe.K[0, 0] * probe.baseline_m / params.min_depth_m / 16) * 16)
-    pair = rectify(left.camera, right.camera, max_disparity=max_disparity)
-    matcher = matcher or SGBMMatcher(max_disparity=max_disparity)
+    pair = rectify(left.camera, right.camera, min_depth_m=params.min_depth_m)
+    matcher = matcher or SGBMMatcher(max_disparity=pair.max_disparity)
     views = [pinhole_view(rec.cameras[label]) for label in VIEW_LABELS if label in rec.cameras]
     rays = pixel_rays(pair.K, pair.width, pair.height)
     R, t = pair.T_device_rect[:3, :3], pair.T_device_rect[:3, 3]

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from aria2mano import __version__
 from aria2mano.errors import InputError
-from aria2mano.io.atomic import atomic_path
+from aria2mano.io.atomic import write_json
 
 STAGES = ("depth", "prompts", "masks", "grasp_frame", "mano_fit", "review")
 FORMAT, VERSION = "hug.stage_status", 1
@@ -35,12 +35,6 @@ class Rejected(Exception):
 class StageResult:
     outputs: list[Path] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
-
-
-def write_json(path: Path, doc: dict) -> Path:
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
-    return path
 
 
 def fingerprint(stage: str, params: dict, upstream: list[str]) -> str:
