@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from hug.io.canonical_hand import REQUIRED, array_checksum
+from hug.model.hug_model import HugConfig
+from hug.model.pointnext import PointNeXtConfig
 
 
 def write_hand(
@@ -43,3 +45,29 @@ def write_hand(
 def write_hand_fixture():
     """A writer of random canonical-hand files built from the format spec (docs/formats.md)."""
     return write_hand
+
+
+def tiny_config() -> HugConfig:
+    """A model small enough for unit tests (seconds on a CPU)."""
+    pointnext = PointNeXtConfig(width=8, blocks=(1, 1, 1), strides=(1, 4, 4), decode_to=1)
+    sizes = {
+        "fusion_dim": 32,
+        "fusion_layers": 1,
+        "fusion_heads": 2,
+        "flow_dim": 32,
+        "flow_blocks": 1,
+        "flow_heads": 2,
+    }
+    return HugConfig(
+        image_encoder="small",
+        small_image_dim=16,
+        pointnext=pointnext,
+        token_level=1,
+        fourier_size=16,
+        **sizes,
+    )
+
+
+@pytest.fixture(name="tiny_config")
+def tiny_config_fixture():
+    return tiny_config

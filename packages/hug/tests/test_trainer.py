@@ -9,31 +9,10 @@ import torch
 from hug.geometry.rotations import matrix_to_6d
 from hug.hand.kinematics import HandKinematics
 from hug.io.canonical_hand import load_canonical_hand
-from hug.model.hug_model import HugConfig, HugModel
-from hug.model.pointnext import PointNeXtConfig
+from hug.model.hug_model import HugModel
 from hug.training.loss import flow_matching_loss, interpolate
 from hug.training.normalise import Normaliser
 from hug.training.trainer import TrainConfig, Trainer
-
-
-def tiny_config() -> HugConfig:
-    pointnext = PointNeXtConfig(width=8, blocks=(1, 1, 1), strides=(1, 4, 4), decode_to=1)
-    sizes = {
-        "fusion_dim": 32,
-        "fusion_layers": 1,
-        "fusion_heads": 2,
-        "flow_dim": 32,
-        "flow_blocks": 1,
-        "flow_heads": 2,
-    }
-    return HugConfig(
-        image_encoder="small",
-        small_image_dim=16,
-        pointnext=pointnext,
-        token_level=1,
-        fourier_size=16,
-        **sizes,
-    )
 
 
 def fixed_batch(b: int = 4) -> dict:
@@ -52,7 +31,7 @@ def fixed_batch(b: int = 4) -> dict:
     }
 
 
-def make(tmp_path: Path, write_hand) -> Trainer:
+def make(tmp_path: Path, write_hand, tiny_config) -> Trainer:
     torch.manual_seed(0)
     tmp_path.mkdir(parents=True, exist_ok=True)
     write_hand(tmp_path / "hand.npz", kinematic=True)
@@ -75,8 +54,8 @@ def held_out_loss(trainer: Trainer, batch: dict) -> float:
     return flow_matching_loss(v, x0, noise, t, trainer.kin, trainer.normaliser).total.item()
 
 
-def test_loss_falls_on_a_fixed_batch(tmp_path: Path, write_hand) -> None:
-    trainer = make(tmp_path, write_hand)
+def test_loss_falls_on_a_fixed_batch(tmp_path: Path, write_hand, tiny_config) -> None:
+    trainer = make(tmp_path, write_hand, tiny_config)
     batch = fixed_batch()
     before = held_out_loss(trainer, batch)
     for _ in range(60):
@@ -84,14 +63,14 @@ def test_loss_falls_on_a_fixed_batch(tmp_path: Path, write_hand) -> None:
     assert held_out_loss(trainer, batch) < 0.85 * before  # flow matching keeps an irreducible part
 
 
-def test_resume_continues_the_same_loss_curve(tmp_path: Path, write_hand) -> None:
+def test_resume_continues_the_same_loss_curve(tmp_path: Path, write_hand, tiny_config) -> None:
     batch = fixed_batch()
-    a = make(tmp_path / "a", write_hand)
+    a = make(tmp_path / "a", write_hand, tiny_config)
     for _ in range(3):
         a.step(batch)
     a.save_state(tmp_path / "state")
     expected = [a.step(batch).total.item() for _ in range(3)]
-    b = make(tmp_path / "b", write_hand)
+    b = make(tmp_path / "b", write_hand, tiny_config)
     b.load_state(tmp_path / "state")
     assert b.step_count == 3
     assert [b.step(batch).total.item() for _ in range(3)] == expected

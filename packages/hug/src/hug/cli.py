@@ -46,7 +46,36 @@ def main() -> None:
     hand-info   check and describe a canonical-hand file (hand.npz from aria2mano)
     model-info  per-module parameter counts of a model configuration, next to the paper's
     train       train the grasp model on an aria2mano dataset (torchrun -m hug.train for DDP)
+    predict     K grasps for the object under a click in an RGB-D frame, with an overlay picture
+    bench       predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'
     """
+
+
+def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[int, int] | None:
+    if value is None:
+        return None
+    try:
+        u, v = (int(x) for x in value.split(","))
+    except ValueError:
+        raise click.BadParameter(f"expected U,V integer pixels, got {value!r}") from None
+    return u, v
+
+
+def checkpoint_options(f):
+    """--checkpoint, --dinov2 and --device, shared by predict and bench."""
+    f = click.option("--device", default="cpu", show_default=True, help="torch device, e.g. cuda:0.")(f)
+    f = click.option(
+        "--dinov2",
+        type=click.Path(path_type=Path),
+        default=None,
+        help="DINOv2-B/14-reg4 weights for default-config checkpoints ($HUG_DINOV2).",
+    )(f)
+    return click.option(
+        "--checkpoint",
+        type=click.Path(path_type=Path),
+        default=None,
+        help="A checkpoint folder from hug train, e.g. RUN/last ($HUG_CHECKPOINT).",
+    )(f)
 
 
 @main.command("hand-info")
@@ -96,3 +125,146 @@ def model_info(config: str) -> None:
         elif paper and name in COUNT_NOTES:
             click.echo(f"{'':34s} ({COUNT_NOTES[name]})")
     click.echo(f"{'total':34s} {sum(counts.values()):>12,}")
+
+
+@main.command("predict")
+@click.option(
+    "--rgbd",
+    "rgbd",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="RGB-D frame npz: rgb (H,W,3) uint8, depth (H,W) float metres, K (3,3).",
+)
+@click.option(
+    "--click",
+    "click_uv",
+    callback=parse_click,
+    default=None,
+    metavar="U,V",
+    help="Pixel on the object to grasp (column,row).",
+)
+@click.option("--object", "object_name", default=None, help="Use the frame header's click for this object.")
+@checkpoint_options
+@click.option(
+    "--samples",
+    "-k",
+    type=click.IntRange(1, 1024),
+    default=16,
+    show_default=True,
+    help="Grasps to sample (one batch).",
+)
+@click.option(
+    "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
+)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--rank", is_flag=True, help="Order grasps by a contact/penetration score against the depth.")
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Output folder [default: hug_predict/<frame name>].",
+)
+def predict(
+    rgbd: Path,
+    click_uv: tuple[int, int] | None,
+    object_name: str | None,
+    checkpoint: Path | None,
+    dinov2: Path | None,
+    device: str,
+    samples: int,
+    steps: int,
+    seed: int,
+    rank: bool,
+    output: Path | None,
+) -> None:
+    """Predict K grasps for the object under --click in an RGB-D frame.
+
+    Writes OUT/grasps.grasps.npz (hug.grasps, camera frame), OUT/prediction.json (scores,
+    distances, timings) and OUT/overlay.png (the hands drawn on the image).
+    """
+    from hug.inference.frame import read_rgbd_frame
+    from hug.inference.outputs import save_prediction
+    from hug.inference.predictor import Predictor, predict_frame
+
+    try:
+        frame = read_rgbd_frame(rgbd)
+        if click_uv is None:
+            if object_name is None:
+                raise InputError(
+                    "--click: expected U,V (or --object NAME with a click in the frame's header)"
+                )
+            if object_name not in frame.clicks:
+                raise InputError(
+                    f"--object {object_name}: not among the clicks of {rgbd} "
+                    f"({', '.join(frame.clicks) or 'none'})"
+                )
+            click_uv = frame.clicks[object_name]
+        predictor = Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device)
+        result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+    out = output or Path("hug_predict") / rgbd.stem
+    meta = {"checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
+    summary = save_prediction(out, result, frame, meta)
+    best = summary["grasps"][0]
+    click.echo(
+        f"{samples} grasps in {summary['timing_s']['total']:.2f} s, first wrist "
+        f"{best['wrist_to_query_m'] * 100:.1f} cm from the query point -> {out}"
+    )
+
+
+@main.command("bench")
+@click.option(
+    "--bench",
+    "bench",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A HUG-Bench folder from 'aria2mesh bench build'.",
+)
+@checkpoint_options
+@click.option("--split", type=click.Choice(["val", "test", "all"]), default="val", show_default=True)
+@click.option(
+    "--samples",
+    "-k",
+    type=click.IntRange(1, 1024),
+    default=4,
+    show_default=True,
+    help="Grasps per object and view.",
+)
+@click.option("--steps", type=click.IntRange(1), default=50, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+def bench(
+    bench: Path,
+    checkpoint: Path | None,
+    dinov2: Path | None,
+    device: str,
+    split: str,
+    samples: int,
+    steps: int,
+    seed: int,
+    workers: int,
+    output: Path,
+) -> None:
+    """Predict grasps on every view of a benchmark and evaluate them with 'aria2mesh bench eval'.
+
+    Writes OUT/predicted.grasps.npz (world frame) and aria2mesh's OUT/results.json, report.md
+    and plot.
+    """
+    from hug.inference.bench import run_bench
+    from hug.inference.predictor import Predictor
+
+    try:
+        predictor = Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device)
+        table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+    sr = table.get("success_rate_pct", {})
+    click.echo(
+        f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps, "
+        f"{table.get('objects_with_success', 0)}/{table.get('objects', 0)} objects with a success -> {output}"
+    )

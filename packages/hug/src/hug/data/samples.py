@@ -28,7 +28,7 @@ TARGET_DIM = 99
 @dataclass(frozen=True)
 class SampleParams:
     n_points: int = 4096
-    radius_m: float = 0.3
+    radius_m: float | None = 0.3  # None: no crop (an ablation)
     min_points: int = 64  # fewer in the crop: the entry is unusable
     random_query: bool = True  # training: any mask pixel; evaluation: the entry's click
 
@@ -69,6 +69,36 @@ def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return np.stack([x, y, z], 1), np.stack([v, u], 1)
 
 
+def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel: tuple[int, int],
+                params: SampleParams, rng: np.random.Generator, where: str) -> dict:  # fmt: skip
+    """Model inputs of one 224 x 224 view: the query point lifted from ``query_pixel`` (u, v),
+    which must have valid depth, and the crop of the back-projected depth around it."""
+    u, v = query_pixel
+    z = depth[v, u]
+    query = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
+    points, pix = back_project(depth, K)
+    if params.radius_m is None:  # the "without crop" ablation: the whole view
+        inside = np.arange(len(points))
+    else:
+        inside = np.flatnonzero(((points - query) ** 2).sum(1) <= params.radius_m**2)
+    if len(inside) < params.min_points:
+        raise InputError(f"{where}: {len(inside)} points within {params.radius_m} m of the query point, "
+                         f"expected at least {params.min_points}")  # fmt: skip
+    if len(inside) >= params.n_points:  # a uniform subset without replacement, in O(n)
+        pick = inside[np.argpartition(rng.random(len(inside)), params.n_points - 1)[: params.n_points]]
+    else:
+        pick = inside[rng.integers(len(inside), size=params.n_points)]
+    colours = image[pix[pick, 0], pix[pick, 1]].astype(np.float32) / 255.0
+    return {
+        "image": torch.from_numpy(np.ascontiguousarray(image.transpose(2, 0, 1))),  # uint8
+        "points": torch.from_numpy(points[pick].astype(np.float32)),
+        "colours": torch.from_numpy(colours),
+        "query": torch.from_numpy(query.astype(np.float32)),
+        "query_pixel": torch.tensor([float(u), float(v)]),
+        "K": torch.from_numpy(K.astype(np.float32)),
+    }
+
+
 def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> dict:
     """Model inputs and the target of one decoded entry."""
     record, depth, mask = entry["record"], entry["depth"], entry["mask"]
@@ -83,25 +113,8 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
         u, v = record["click"]
         if depth[v, u] <= 0:  # the click fell on a hole: the nearest valid mask pixel
             v, u = candidates[np.argmin(((candidates - [v, u]) ** 2).sum(1))]
-    z = depth[v, u]
-    query = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
-    points, pix = back_project(depth, K)
-    near = np.linalg.norm(points - query, axis=1) <= params.radius_m
-    if near.sum() < params.min_points:
-        raise InputError(f"{where}: {near.sum()} points within {params.radius_m} m of the query")
-    inside = np.flatnonzero(near)
-    if len(inside) >= params.n_points:  # a uniform subset without replacement, in O(n)
-        pick = inside[np.argpartition(rng.random(len(inside)), params.n_points - 1)[: params.n_points]]
-    else:
-        pick = inside[rng.integers(len(inside), size=params.n_points)]
-    colours = entry["image"][pix[pick, 0], pix[pick, 1]].astype(np.float32) / 255.0
-    return {
-        "image": torch.from_numpy(np.ascontiguousarray(entry["image"].transpose(2, 0, 1))),  # uint8
-        "points": torch.from_numpy(points[pick].astype(np.float32)),
-        "colours": torch.from_numpy(colours),
-        "query": torch.from_numpy(query.astype(np.float32)),
-        "query_pixel": torch.tensor([float(u), float(v)]),
-        "K": torch.from_numpy(K.astype(np.float32)),
-        "target": torch.from_numpy(grasp_target(record["grasp"], query).astype(np.float32)),
-        "key": record["key"],
-    }
+    sample = make_inputs(entry["image"], depth, K, (int(u), int(v)), params, rng, where)
+    query = sample["query"].double().numpy()
+    sample["target"] = torch.from_numpy(grasp_target(record["grasp"], query).astype(np.float32))
+    sample["key"] = record["key"]
+    return sample

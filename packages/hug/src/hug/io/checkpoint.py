@@ -37,6 +37,13 @@ class Checkpoint:
     weights: dict[str, torch.Tensor]
     normaliser: Normaliser
     doc: dict
+    folder: Path
+
+    @property
+    def hand_file(self) -> Path | None:
+        """The canonical hand the model was trained for, when the checkpoint carries it."""
+        path = self.folder / "hand.npz"
+        return path if path.is_file() else None
 
 
 def _sha256(path: Path) -> str:
@@ -54,7 +61,11 @@ def save_checkpoint(
     train: dict | None = None,
     ema: bool = False,
     seed: int | None = None,
+    hand_file: str | os.PathLike[str] | None = None,
+    extra: dict | None = None,
 ) -> Path:
+    """Write a checkpoint folder atomically; ``hand_file`` (the training hand.npz) is copied in,
+    so that prediction can pose the hand without the dataset; ``extra`` keys join config.json."""
     folder = Path(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.tmp-", dir=folder.parent))
@@ -67,6 +78,8 @@ def save_checkpoint(
             tmp / "model.safetensors",
             metadata={"format": FORMAT, "version": str(VERSION), "part": "weights"},
         )
+        if hand_file is not None:
+            shutil.copyfile(hand_file, tmp / "hand.npz")
         header = json.dumps({"format": FORMAT, "version": VERSION, "part": "normalization"})
         stats = {"state_mean": normaliser.mean.numpy().astype(np.float32),
                  "state_std": normaliser.std.numpy().astype(np.float32)}  # fmt: skip
@@ -75,7 +88,7 @@ def save_checkpoint(
         doc = {"format": FORMAT, "version": VERSION, "model": config.to_json(), "train": train or {},
                "sampling": {"steps": 50, "solver": "euler"}, "step": step, "ema": ema,
                "hand_checksum": hand_checksum, "side": side, "seed": seed, "created_by": f"hug {__version__}",
-               "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+               "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **(extra or {}),
                "files": {p.name: _sha256(p) for p in sorted(tmp.iterdir())}}  # fmt: skip
         (tmp / "config.json").write_text(json.dumps(doc, indent=2) + "\n")
         if folder.exists():  # replace the old checkpoint only once the new one is complete
@@ -116,4 +129,4 @@ def load_checkpoint(folder: str | os.PathLike[str], hand_checksum: str | None = 
         raise InputError(f"{folder / 'model.safetensors'}: not a safetensors file ({exc})") from None
     with np.load(folder / "normalization.npz", allow_pickle=False) as z:
         normaliser = Normaliser(torch.from_numpy(z["state_mean"]), torch.from_numpy(z["state_std"]))
-    return Checkpoint(HugConfig.from_json(doc["model"]), weights, normaliser, doc)
+    return Checkpoint(HugConfig.from_json(doc["model"]), weights, normaliser, doc, folder)

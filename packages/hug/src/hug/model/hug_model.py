@@ -34,6 +34,8 @@ class HugConfig:
     """The default is the paper's model; ``HugConfig.small()`` is a CPU-sized variant."""
 
     image_encoder: str = "dinov2"  # or "small"
+    crop_radius_m: float | None = 0.3  # ball around the query point; None: the whole view (ablation)
+    num_points: int = 4096  # sampled from the crop
     small_image_dim: int = 128
     # The decoder stops at the token level: the finer levels' features would go unused.
     pointnext: PointNeXtConfig = field(default_factory=lambda: PointNeXtConfig(decode_to=2))
@@ -49,6 +51,7 @@ class HugConfig:
     flow_heads: int = 8
     use_points: bool = True  # ablation "RGB only": False
     use_image: bool = True  # ablation "point cloud only": False
+    point_colours: bool = True  # "point cloud only" also drops the points' RGB
 
     @classmethod
     def small(cls) -> HugConfig:
@@ -78,17 +81,23 @@ class SceneEncoder(nn.Module):
     def __init__(self, cfg: HugConfig, dinov2_weights: str | None = None, load_dinov2: bool = True) -> None:
         super().__init__()
         self.cfg = cfg
-        if cfg.image_encoder == "dinov2":
-            self.image = Dinov2Encoder(dinov2_weights, load=load_dinov2)
-        else:
-            self.image = SmallImageEncoder(cfg.small_image_dim)
-        self.points = PointNeXt(cfg.pointnext)
+        # Built only when something reads it (DDP wants every parameter used): the image feeds
+        # the tokens through painting, or is the tokens in the "RGB only" ablation.
+        self.image: nn.Module | None = None
+        if cfg.use_image and (cfg.painting or not cfg.use_points):
+            if cfg.image_encoder == "dinov2":
+                self.image = Dinov2Encoder(dinov2_weights, load=load_dinov2)
+            else:
+                self.image = SmallImageEncoder(cfg.small_image_dim)
+        self.points = PointNeXt(cfg.pointnext) if cfg.use_points else None
         d = cfg.fusion_dim
-        paint_dim = self.image.dim if cfg.painting else 0
-        token_in = self.points.widths[cfg.token_level] + paint_dim
-        self.token_mlp = nn.Sequential(nn.Linear(token_in, d), nn.GELU(), nn.Linear(d, d))
-        # The "RGB only" ablation's tokens; absent otherwise (DDP wants every parameter used).
-        self.image_tokens = None if cfg.use_points else nn.Linear(self.image.dim, d)
+        self.token_mlp = self.image_tokens = None
+        if cfg.use_points:
+            paint_dim = self.image.dim if self.image is not None else 0
+            token_in = self.points.widths[cfg.token_level] + paint_dim
+            self.token_mlp = nn.Sequential(nn.Linear(token_in, d), nn.GELU(), nn.Linear(d, d))
+        else:  # "RGB only": the patch features are the tokens
+            self.image_tokens = nn.Linear(self.image.dim, d)
         self.fourier = FourierFeatures(3, cfg.fourier_size, cfg.fourier_scale)
         self.pos = nn.Linear(self.fourier.out_dim, d)
         self.query_embed = nn.Sequential(nn.Linear(self.fourier.out_dim, d), nn.GELU(), nn.Linear(d, d))
@@ -101,16 +110,15 @@ class SceneEncoder(nn.Module):
                 query: torch.Tensor) -> torch.Tensor:  # fmt: skip
         """Camera-frame inputs (metres) -> (B, 1 + T, fusion_dim) tokens, the query token first."""
         cfg = self.cfg
-        patches = self.image(image) if cfg.use_image else None
+        patches = self.image(image) if self.image is not None else None
         if cfg.use_points:
             rel = points - query[:, None]  # PointNeXt sees the crop centred on the query
+            colours = colours if cfg.point_colours else torch.zeros_like(colours)
             levels, feats = self.points(rel, torch.cat([rel, colours], -1).transpose(1, 2))
             centroids = levels[cfg.token_level] + query[:, None]
             tok = feats[cfg.token_level].transpose(1, 2)
-            if cfg.painting:
-                painted = paint(patches, centroids, K) if patches is not None else tok.new_zeros(
-                    *tok.shape[:2], self.image.dim)  # fmt: skip
-                tok = torch.cat([tok, painted], -1)
+            if patches is not None:
+                tok = torch.cat([tok, paint(patches, centroids, K)], -1)
             tokens = self.token_mlp(tok) + self.pos(self.fourier(centroids))
         else:
             tokens = self.image_tokens(patches.flatten(2).transpose(1, 2))
@@ -191,13 +199,13 @@ def parameter_counts(model: HugModel) -> dict[str, int]:
     """Parameters per module, as ``hug model-info`` prints them."""
     s = model.scene
 
-    def count(m: nn.Module) -> int:
-        return sum(p.numel() for p in m.parameters())
+    def count(m: nn.Module | None) -> int:
+        return 0 if m is None else sum(p.numel() for p in m.parameters())
 
     return {
         "image encoder": count(s.image),
         "PointNeXt": count(s.points),
-        "point painting + token MLP": count(s.token_mlp),
+        "point painting + token MLP": count(s.token_mlp) + count(s.image_tokens),
         "Fourier projections + query": count(s.pos) + count(s.query_embed) + count(s.query_attn),
         "fusion transformer": count(s.fusion),
         "flow transformer": count(model.flow),

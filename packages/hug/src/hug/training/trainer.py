@@ -10,6 +10,7 @@ through safetensors, so a resumed run continues the same loss curve.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -18,7 +19,7 @@ from safetensors.torch import load_file, save_file
 from torch import nn
 
 from hug.hand.kinematics import HandKinematics
-from hug.io.atomic import atomic_path
+from hug.io.atomic import atomic_path, write_json
 from hug.model.hug_model import HugModel
 from hug.training.loss import LossParts, flow_matching_loss, interpolate
 from hug.training.normalise import Normaliser
@@ -36,6 +37,7 @@ class TrainConfig:
     ema_decay: float = 0.9999
     ema_start: int = 50_000
     landmark_weight: float = 20.0
+    schedule: str = "constant"  # after warm-up: "constant" (the paper) or "cosine" (decays to 0 at `steps`)
     precision: str = "bf16"  # autocast on devices with bf16 support; float32 elsewhere
     seed: int = 0
 
@@ -46,21 +48,27 @@ class Trainer:
         self.model, self.kin, self.normaliser, self.cfg = model.to(device), kin, normaliser, cfg
         self.forward: nn.Module = self.model  # what the step calls: the model, or its DDP wrapper
         self.device = torch.device(device)
-        point = [p for p in model.scene.points.parameters() if p.requires_grad]
+        points = model.scene.points  # absent in the "RGB only" ablation
+        point = [p for p in points.parameters() if p.requires_grad] if points is not None else []
         ids = {id(p) for p in point}
         rest = [p for p in model.parameters() if p.requires_grad and id(p) not in ids]
         self.optimizer = torch.optim.AdamW(
             [{"params": rest, "lr": cfg.lr}, {"params": point, "lr": cfg.lr_point_encoder}],
             weight_decay=cfg.weight_decay,
         )
-        warm = max(cfg.warmup, 1)
-        self.scheduler = torch.optim.lr_scheduler.LambdaLR(self.optimizer, lambda s: min(1.0, (s + 1) / warm))
+        self.scheduler = torch.optim.lr_scheduler.LambdaLR(self.optimizer, self._lr_factor)
         self.ema = {k: v.detach().clone() for k, v in self._trainable().items()}
         self.generator = torch.Generator(device="cpu").manual_seed(cfg.seed)
         self.step_count = 0
         self.autocast = (
             cfg.precision == "bf16" and self.device.type == "cuda" and torch.cuda.is_bf16_supported()
         )
+
+    def _lr_factor(self, step: int) -> float:
+        warm = min(1.0, (step + 1) / max(self.cfg.warmup, 1))
+        if self.cfg.schedule == "cosine":
+            return warm * 0.5 * (1 + math.cos(math.pi * min(step / self.cfg.steps, 1.0)))
+        return warm
 
     def _trainable(self) -> dict[str, torch.Tensor]:
         names = {id(p): n for n, p in self.model.named_parameters() if p.requires_grad}
@@ -121,8 +129,7 @@ class Trainer:
         doc = {"format": "hug.checkpoint", "version": 1, "part": "trainer_state", "step": self.step_count,
                "scheduler": self.scheduler.state_dict(), "param_groups": opt["param_groups"],
                "train": asdict(self.cfg)}  # fmt: skip
-        with atomic_path(folder / "trainer_state.json") as tmp:
-            tmp.write_text(json.dumps(doc, indent=2) + "\n")
+        write_json(folder / "trainer_state.json", doc)
 
     def load_state(self, folder: Path) -> None:
         tensors = load_file(folder / "trainer_state.safetensors")

@@ -1,0 +1,1 @@
+"""Prediction: RGB-D frames in, grasps out (``hug predict``, ``hug bench``)."""

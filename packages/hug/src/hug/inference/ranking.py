@@ -1,0 +1,58 @@
+"""A geometric score of predicted grasps against the observed depth (the paper's future work).
+
+Two terms, in metres, from the grasp's 21 landmarks and the depth map alone (no object model):
+- **contact**: ½ (thumb-tip distance + the smallest of the other fingertips' distances) to the
+  observed surface points near the hand, as the benchmark's fingertip contact error;
+- **penetration**: the deepest landmark lying *just behind* the observed surface along its camera
+  ray (between ``tolerance_m`` and ``band_m`` behind). That band is almost surely inside the
+  object; landmarks farther behind may be wrapping around it and are not penalised.
+score = −(contact + penetration): higher is better.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+TIPS = (4, 8, 12, 16, 20)  # OpenPose fingertips: thumb, index, middle, ring, pinky
+
+
+@dataclass(frozen=True)
+class GeometricScore:
+    score: float
+    contact_m: float
+    penetration_m: float
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+def observed_points(depth: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """(H, W) metres -> (P, 3) camera-frame points of the valid pixels."""
+    v, u = np.nonzero(depth > 0)
+    z = depth[v, u].astype(np.float64)
+    return np.stack([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z], 1)
+
+
+def geometric_scores(
+    landmarks: np.ndarray, depth: np.ndarray, K: np.ndarray, tolerance_m: float = 0.005, band_m: float = 0.03
+) -> list[GeometricScore]:
+    """Scores of N grasps given their (N, 21, 3) camera-frame landmarks."""
+    tree = cKDTree(observed_points(depth, K))
+    tip_d = tree.query(landmarks[:, TIPS].reshape(-1, 3))[0].reshape(len(landmarks), 5)
+    contact = 0.5 * (tip_d[:, 0] + tip_d[:, 1:].min(1))
+    h, w = depth.shape
+    z = landmarks[..., 2]
+    safe_z = np.where(z > 1e-6, z, 1.0)
+    u = np.round(K[0, 0] * landmarks[..., 0] / safe_z + K[0, 2]).astype(int)
+    v = np.round(K[1, 1] * landmarks[..., 1] / safe_z + K[1, 2]).astype(int)
+    seen = (z > 1e-6) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    surface = np.where(seen, depth[np.clip(v, 0, h - 1), np.clip(u, 0, w - 1)], 0.0)
+    behind = np.where(seen & (surface > 0), z - surface, 0.0)
+    inside = np.where((behind > tolerance_m) & (behind < band_m), behind, 0.0)
+    penetration = inside.max(1)
+    return [
+        GeometricScore(float(-(c + p)), float(c), float(p)) for c, p in zip(contact, penetration, strict=True)
+    ]

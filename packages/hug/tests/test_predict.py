@@ -1,0 +1,151 @@
+"""hug predict and its inputs: RGB-D frame checks, the model view, grasps out, one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from click.testing import CliRunner
+
+from hug.cli import main
+from hug.inference.frame import model_view, read_rgbd_frame
+from hug.inference.ranking import geometric_scores
+from hug.io.canonical_hand import load_canonical_hand
+from hug.io.checkpoint import save_checkpoint
+from hug.io.grasps import read_grasps
+from hug.model.hug_model import HugModel
+from hug.training.normalise import Normaliser
+
+H, W = 240, 320
+K = np.array([[300.0, 0, 159.5], [0, 300.0, 119.5], [0, 0, 1]])
+
+
+def scene_depth() -> np.ndarray:
+    """A table plane at 0.8 m with a 10 cm box at 0.6 m in the middle of the image."""
+    depth = np.full((H, W), 0.8, np.float32)
+    depth[90:150, 130:190] = 0.6
+    return depth
+
+
+def write_frame(path: Path, **changes) -> Path:
+    rng = np.random.default_rng(0)
+    arrays = {"rgb": rng.integers(0, 255, (H, W, 3), dtype=np.uint8), "depth": scene_depth(), "K": K,
+              "T_world_camera": np.eye(4)}  # fmt: skip
+    arrays.update(changes)
+    arrays = {k: v for k, v in arrays.items() if v is not None}
+    header = {"format": "hug.rgbd_frame", "version": 1, "scene": "s", "clicks": {"box": [160, 120]}}
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    return path
+
+
+@pytest.fixture(name="checkpoint")
+def checkpoint_fixture(tmp_path: Path, write_hand, tiny_config) -> Path:
+    """An untrained tiny model whose statistics put the wrist 8 cm above the query point."""
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    hand = load_canonical_hand(tmp_path / "hand.npz")
+    torch.manual_seed(0)
+    model = HugModel(tiny_config())
+    mean = torch.zeros(99)
+    mean[:3] = torch.tensor([0.0, -0.08, 0.0])
+    mean[3:9] = torch.tensor([1.0, 0, 0, 0, 1, 0])
+    mean[9:] = torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(15)
+    norm = Normaliser(mean, torch.full((99,), 0.01))
+    return save_checkpoint(tmp_path / "ckpt", model.state_dict(), model.cfg, norm, hand.checksum, hand.side,
+                           hand_file=tmp_path / "hand.npz")  # fmt: skip
+
+
+def run(*args: str):
+    return CliRunner().invoke(main, list(args))
+
+
+def test_model_view_keeps_the_click_and_intrinsics(tmp_path: Path) -> None:
+    frame = read_rgbd_frame(write_frame(tmp_path / "f.npz"))
+    view = model_view(frame, (160, 120))
+    assert view.image.shape == (224, 224, 3) and view.depth.shape == (224, 224)
+    u, v = view.click
+    assert view.depth[v, u] == pytest.approx(0.6)  # still on the box
+    # The same 3-D point projects to corresponding pixels in the frame and in the view.
+    p = np.array([0.03, -0.02, 0.6])
+    src = (K @ p)[:2] / p[2]
+    dst = (view.K @ p)[:2] / p[2]
+    x0, y0, side = view.window
+    assert np.allclose((src - [x0, y0] + 0.5) * 224 / side - 0.5, dst)
+
+
+def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpoint: Path) -> None:
+    frame = write_frame(tmp_path / "f.npz")
+    out = tmp_path / "pred"
+    result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint),
+                 "-k", "6", "--steps", "4", "--rank", "-o", str(out))  # fmt: skip
+    assert result.exit_code == 0, result.output
+    grasps = read_grasps(out / "grasps.grasps.npz")  # the format's own checks: rotations, shapes
+    assert len(grasps) == 6 and grasps.frame == "camera"
+    R = np.concatenate([grasps.wrist_rotation, grasps.finger_rotations.reshape(-1, 3, 3)])
+    assert np.abs(R @ R.transpose(0, 2, 1) - np.eye(3)).max() < 1e-5
+    clicked = np.array([(160 - K[0, 2]) / K[0, 0] * 0.6, (120 - K[1, 2]) / K[1, 1] * 0.6, 0.6])
+    assert (np.linalg.norm(grasps.wrist_position - clicked, axis=1) < 0.3).all()
+    assert list(grasps.object_id) == ["box"] * 6  # named through the header's click
+    summary = json.loads((out / "prediction.json").read_text())
+    scores = [g["score"] for g in summary["grasps"]]
+    assert summary["ranked"] and scores == sorted(scores, reverse=True)
+    assert (out / "overlay.png").stat().st_size > 1000
+
+
+def test_ranking_prefers_contact_and_penalises_penetration() -> None:
+    depth = scene_depth()
+    tips = np.zeros((3, 21, 3))
+    tips[:] = [0.0, 0.0, 0.58]  # 2 cm in front of the box face
+    touching = tips[0].copy()
+    touching[:, 2] = 0.6  # on the surface (within the 2 mm pixel spacing at 0.6 m)
+    inside = tips[0].copy()
+    inside[:, 2] = 0.615  # 1.5 cm behind the visible face: inside the box
+    scores = geometric_scores(np.stack([tips[0], touching, inside]), depth, K)
+    assert scores[1].score > scores[0].score > scores[2].score
+    assert scores[1].contact_m < 2e-3 and scores[2].penetration_m == pytest.approx(0.015, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("changes", "click", "expected"),
+    [
+        ({"K": None}, "160,120", "missing array 'K'"),
+        ({"rgb": np.zeros((H, W, 3), np.float32)}, "160,120", "rgb: expected (H, W, 3) uint8"),
+        ({"depth": np.zeros((H, W + 1), np.float32)}, "160,120", "depth: expected shape"),
+        ({"depth": (scene_depth() * 1000).astype(np.uint16)}, "160,120", "millimetres"),
+        ({"depth": scene_depth() * 1000}, "160,120", "millimetres"),
+        ({}, "400,120", "outside the 320x240 image"),
+        ({"depth": np.where(np.arange(W) < 100, scene_depth(), 0).astype(np.float32)}, "160,120",
+         "no valid depth"),
+        ({"depth": np.pad(np.full((3, 3), 0.6, np.float32), ((119, H - 122), (159, W - 162)))}, "160,120",
+         "points within"),
+    ],
+)  # fmt: skip
+def test_bad_frames_fail_in_one_line(tmp_path: Path, checkpoint: Path, changes, click, expected) -> None:
+    frame = write_frame(tmp_path / "f.npz", **changes)
+    result = run("predict", "--rgbd", str(frame), "--click", click, "--checkpoint", str(checkpoint),
+                 "-o", str(tmp_path / "out"))  # fmt: skip
+    assert result.exit_code == 2 and expected in result.output, result.output
+    assert "Traceback" not in result.output and not (tmp_path / "out").exists()
+
+
+def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> None:
+    frame = str(write_frame(tmp_path / "f.npz"))
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "config.json").write_text(json.dumps({"format": "hug.dataset", "version": 1}))
+    result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(other))
+    assert result.exit_code == 2 and "expected hug.checkpoint version 1" in result.output
+    (checkpoint / "hand.npz").write_bytes((checkpoint / "hand.npz").read_bytes() + b"x")  # another hand
+    result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint))
+    assert result.exit_code == 2 and "hand.npz: missing or changed" in result.output
+
+
+def test_bench_refuses_another_hand(tmp_path: Path, checkpoint: Path) -> None:
+    bench = tmp_path / "bench"
+    bench.mkdir()
+    doc = {"format": "hug.bench", "version": 1, "hand_checksum": "0" * 64, "objects": [], "views": []}
+    (bench / "bench.json").write_text(json.dumps(doc))
+    result = run("bench", "--bench", str(bench), "--checkpoint", str(checkpoint), "-o", str(tmp_path / "r"))
+    assert result.exit_code == 2 and "is not the checkpoint's hand" in result.output
