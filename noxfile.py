@@ -104,8 +104,10 @@ def bench(session: nox.Session) -> None:
         "aria2mano", "process", *recs, "--work", pipe, "--prompts", f"{world}/prompts", "--workers", "2"
     )
     session.run("aria2mano", "approve", *sorted(str(p) for p in Path(pipe).iterdir()))
-    session.run("aria2mano", "export", pipe, "-o", "out/benchmarks/work/dataset", "--workers", "2")
-    session.run("python", "packages/hug/benchmarks/bench_loader.py", "out/benchmarks/work/dataset")
+    dataset = "out/benchmarks/work/dataset"
+    session.run("aria2mano", "export", pipe, "-o", dataset, "--workers", "2", "--shard-size", "16")
+    session.run("python", "packages/hug/benchmarks/bench_loader.py", dataset)
+    session.run("python", "packages/hug/benchmarks/bench_model.py", f"{work}/hand.npz")
 
 
 @nox.session

@@ -4,14 +4,27 @@ with 2 gloo processes under torchrun. Slow: shares the session's processed world
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
+import torch
 
+from hug.data.samples import SampleParams
+from hug.data.stream import GraspStream, StreamParams, collate
+from hug.hand.kinematics import HandKinematics
 from hug.io.canonical_hand import load_canonical_hand
 from hug.io.checkpoint import load_checkpoint
+from hug.io.grasps import read_grasps
+from hug.model.hug_model import HugConfig, HugModel
+from hug.model.pointnext import PointNeXtConfig
+from hug.training.loss import state_landmarks
+from hug.training.normalise import Normaliser
+from hug.training.trainer import TrainConfig, Trainer
 
 pytestmark = pytest.mark.slow
 SMALL = ["--config", "small", "--batch", "2", "--workers", "0", "--warmup", "0", "--lr", "1e-3"]
@@ -46,3 +59,65 @@ def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
     assert len(list(run.glob("weights_rank*.sha256"))) == 2 and len(digests) == 1  # identical weights
     curve = losses(run)
     assert len(curve) == 12 and sum(curve[-4:]) < sum(curve[:4])  # the loss falls
+
+
+def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, tmp_path: Path) -> None:
+    """Train with --bench (val SR each 3 steps, best checkpoint kept), then hug predict on a
+    rendered bench view and hug bench, both through aria2mesh's files."""
+    _, dataset = processed
+    run = tmp_path / "run"
+    cli("hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "3", *SMALL,
+        "--bench", str(world / "bench"), "--bench-every", "3", "--bench-samples", "1")  # fmt: skip
+    with open(run / "bench.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["step"] for r in rows] == ["3"] and int(rows[0]["grasps"]) > 0
+    best = load_checkpoint(run / "best")
+    assert best.doc["bench"]["success_rate_pct"] == float(rows[0]["success_rate_pct"])
+
+    bench = json.loads((world / "bench" / "bench.json").read_text())
+    view = bench["views"][0]
+    name, (u, v) = sorted(view["clicks"].items())[0]
+    frame = world / "bench" / view["file"]
+    out = tmp_path / "pred"
+    cli("hug", "predict", "--rgbd", str(frame), "--click", f"{u},{v}", "--checkpoint", str(run / "last"),
+        "-k", "4", "--rank", "-o", str(out))  # fmt: skip
+    with np.load(frame) as z:
+        depth, K = z["depth"], z["K"]
+    clicked = depth[v, u] * np.array([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], 1.0])
+    grasps = read_grasps(out / "grasps.grasps.npz")
+    R = np.concatenate([grasps.wrist_rotation, grasps.finger_rotations.reshape(-1, 3, 3)])
+    assert len(grasps) == 4 and np.abs(R @ R.transpose(0, 2, 1) - np.eye(3)).max() < 1e-5
+    assert (np.linalg.norm(grasps.wrist_position - clicked, axis=1) < 0.3).all()
+    assert list(grasps.object_id) == [name] * 4 and (out / "overlay.png").stat().st_size > 10_000
+
+    results = tmp_path / "bench"
+    done = cli("hug", "bench", "--bench", str(world / "bench"), "--checkpoint", str(run / "last"),
+               "-k", "1", "--split", "test", "-o", str(results))  # fmt: skip
+    doc = json.loads((results / "results.json").read_text())
+    assert doc["split"] == "test" and len(doc["grasps"]) == len(read_grasps(results / "predicted.grasps.npz"))
+    assert done.stdout.startswith("SR ")
+
+
+def test_overfitting_eight_samples(processed) -> None:
+    """The model and loss can memorise: 8 dataset samples, 600 steps (about 2.5 min on 2 CPU
+    cores, docs/benchmarks.md), then 50-step sampling lands within 5 mm of the landmarks."""
+    _, dataset = processed
+    torch.manual_seed(0)
+    params = StreamParams(SampleParams(n_points=1024, random_query=False), shuffle_buffer=0)
+    samples = list(itertools.islice(GraspStream(dataset, params), 0, None, 3))[:8]
+    assert len(samples) == 8
+    batch = collate(samples)
+    kin = HandKinematics(load_canonical_hand(dataset / "hand.npz"))
+    cfg = replace(HugConfig.small(), small_image_dim=32, num_points=1024,
+                  pointnext=PointNeXtConfig(width=8, nsample=16, decode_to=2))  # fmt: skip
+    steps = 600
+    train_cfg = TrainConfig(lr=2e-3, lr_point_encoder=2e-3, warmup=30, schedule="cosine", steps=steps,
+                            ema_start=steps + 1, flow_samples=8)  # fmt: skip
+    trainer = Trainer(HugModel(cfg), kin, Normaliser.fit(samples), train_cfg)
+    for _ in range(steps):
+        trainer.step(batch)
+    trainer.model.eval()
+    z = trainer.model.sample(batch, samples=4, generator=torch.Generator().manual_seed(1))
+    predicted = state_landmarks(trainer.normaliser.denormalise(z.reshape(-1, 99)), kin).reshape(8, 4, 21, 3)
+    error = (predicted - state_landmarks(batch["target"], kin)[:, None]).norm(dim=-1).mean()
+    assert error < 0.005, f"mean landmark error {error * 1000:.1f} mm"

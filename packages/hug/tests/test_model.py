@@ -33,7 +33,21 @@ def test_adaln_zero_starts_at_identity_and_zero_velocity() -> None:
     assert flow(torch.randn(2, 99), torch.rand(2), scene).abs().max() == 0
     block = flow.blocks[0]
     h = torch.randn(2, 3, cfg.flow_dim)
-    assert torch.equal(block(h, torch.randn(2, cfg.flow_dim), torch.randn(2, 5, cfg.flow_dim)), h)
+    kv = block.cross.keys_values(torch.randn(2, 5, cfg.flow_dim))
+    assert torch.equal(block(h, torch.randn(2, cfg.flow_dim), kv), h)
+
+
+def test_shared_scene_keys_equal_per_sample_attention() -> None:
+    """S samples reading one scene's keys/values = nn.MultiheadAttention on repeated scenes."""
+    torch.manual_seed(0)
+    block = DiTBlock(64, 4)
+    for p in block.parameters():
+        torch.nn.init.normal_(p, std=0.2)  # away from the zero initialisation
+    x, context = torch.randn(2 * 3, 3, 64), torch.randn(2, 7, 64)
+    shared = block.cross(x, block.cross.keys_values(context))
+    repeated = context.repeat_interleave(3, 0)
+    reference = block.cross.attn(x, repeated, repeated, need_weights=False)[0]
+    assert torch.allclose(shared, reference, atol=1e-5)
 
 
 def test_parameter_counts() -> None:
@@ -96,3 +110,17 @@ def test_official_dinov2_checkpoint_converts_and_loads(tmp_path: Path) -> None:
     assert out.shape == (1, 768, 16, 16)
     with pytest.raises(InputError, match="DINOv2-B/14-reg4 weights"):
         Dinov2Encoder(tmp_path / "missing.pth")
+
+
+def test_bf16_flow_samples_like_float32() -> None:
+    """``--precision bf16`` casts only the flow transformer; the state and time stay float32, so
+    the sampled states match float32 sampling to bf16's resolution."""
+    torch.manual_seed(0)
+    model = HugModel(HugConfig.small()).eval()
+    for p in model.flow.parameters():
+        torch.nn.init.normal_(p, std=0.05)  # a non-trivial velocity field
+    reference = model.sample(batch(1), samples=4, steps=10, generator=torch.Generator().manual_seed(0))
+    model.flow.to(torch.bfloat16)
+    fast = model.sample(batch(1), samples=4, steps=10, generator=torch.Generator().manual_seed(0))
+    assert fast.dtype == torch.float32
+    assert (fast - reference).norm() / reference.norm() < 0.02

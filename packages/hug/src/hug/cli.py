@@ -62,7 +62,10 @@ def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -
 
 
 def checkpoint_options(f):
-    """--checkpoint, --dinov2 and --device, shared by predict and bench."""
+    """--checkpoint, --dinov2, --device and --precision, shared by predict and bench."""
+    f = click.option("--precision", type=click.Choice(["auto", "fp32", "bf16"]), default="auto",
+                     show_default=True, help="The flow transformer's weights; auto: bf16 where the device "
+                     "computes it natively (CUDA, AVX512-BF16/AMX CPUs), else fp32.")(f)  # fmt: skip
     f = click.option("--device", default="cpu", show_default=True, help="torch device, e.g. cuda:0.")(f)
     f = click.option(
         "--dinov2",
@@ -172,6 +175,7 @@ def predict(
     checkpoint: Path | None,
     dinov2: Path | None,
     device: str,
+    precision: str,
     samples: int,
     steps: int,
     seed: int,
@@ -200,7 +204,9 @@ def predict(
                     f"({', '.join(frame.clicks) or 'none'})"
                 )
             click_uv = frame.clicks[object_name]
-        predictor = Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device)
+        predictor = Predictor.from_checkpoint(
+            checkpoint, None if dinov2 is None else str(dinov2), device, precision
+        )
         result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
     except InputError as exc:
         raise CliError(str(exc)) from None
@@ -243,6 +249,7 @@ def bench(
     checkpoint: Path | None,
     dinov2: Path | None,
     device: str,
+    precision: str,
     split: str,
     samples: int,
     steps: int,
@@ -259,7 +266,9 @@ def bench(
     from hug.inference.predictor import Predictor
 
     try:
-        predictor = Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device)
+        predictor = Predictor.from_checkpoint(
+            checkpoint, None if dinov2 is None else str(dinov2), device, precision
+        )
         table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
     except InputError as exc:
         raise CliError(str(exc)) from None

@@ -61,12 +61,17 @@ def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
 
 
 def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(H, W) depth -> points (P, 3) of the valid pixels and their (row, col) indices."""
-    v, u = np.nonzero(depth > 0)
-    z = depth[v, u]
-    x = (u - K[0, 2]) / K[0, 0] * z
-    y = (v - K[1, 2]) / K[1, 1] * z
-    return np.stack([x, y, z], 1), np.stack([v, u], 1)
+    """(H, W) depth -> float32 coordinates (3, P) of the valid pixels and their flat indices.
+
+    Coordinates stay separate rows (not (P, 3) points): the crop test and the sampling index
+    them, and only the few thousand kept points are ever stacked."""
+    flat = depth.reshape(-1)
+    index = np.flatnonzero(flat > 0)
+    z = flat[index].astype(np.float32)
+    w = depth.shape[1]
+    x = ((index % w).astype(np.float32) - np.float32(K[0, 2])) * (z / np.float32(K[0, 0]))
+    y = ((index // w).astype(np.float32) - np.float32(K[1, 2])) * (z / np.float32(K[1, 1]))
+    return np.stack([x, y, z]), index
 
 
 def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel: tuple[int, int],
@@ -76,22 +81,23 @@ def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel
     u, v = query_pixel
     z = depth[v, u]
     query = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
-    points, pix = back_project(depth, K)
+    xyz, index = back_project(depth, K)
     if params.radius_m is None:  # the "without crop" ablation: the whole view
-        inside = np.arange(len(points))
+        inside = np.arange(len(index))
     else:
-        inside = np.flatnonzero(((points - query) ** 2).sum(1) <= params.radius_m**2)
+        q = query.astype(np.float32)[:, None]
+        inside = np.flatnonzero(np.square(xyz - q).sum(0) <= np.float32(params.radius_m**2))
     if len(inside) < params.min_points:
         raise InputError(f"{where}: {len(inside)} points within {params.radius_m} m of the query point, "
                          f"expected at least {params.min_points}")  # fmt: skip
-    if len(inside) >= params.n_points:  # a uniform subset without replacement, in O(n)
-        pick = inside[np.argpartition(rng.random(len(inside)), params.n_points - 1)[: params.n_points]]
+    if len(inside) >= params.n_points:  # a uniform subset without replacement
+        pick = rng.choice(inside, params.n_points, replace=False, shuffle=False)
     else:
         pick = inside[rng.integers(len(inside), size=params.n_points)]
-    colours = image[pix[pick, 0], pix[pick, 1]].astype(np.float32) / 255.0
+    colours = image.reshape(-1, 3)[index[pick]].astype(np.float32) / 255.0
     return {
         "image": torch.from_numpy(np.ascontiguousarray(image.transpose(2, 0, 1))),  # uint8
-        "points": torch.from_numpy(points[pick].astype(np.float32)),
+        "points": torch.from_numpy(np.ascontiguousarray(xyz[:, pick].T)),
         "colours": torch.from_numpy(colours),
         "query": torch.from_numpy(query.astype(np.float32)),
         "query_pixel": torch.tensor([float(u), float(v)]),

@@ -30,6 +30,17 @@ from hug.training.normalise import Normaliser
 CHECKPOINT_ENV = "HUG_CHECKPOINT"
 
 
+def native_bf16(device: torch.device) -> bool:
+    """Whether ``device`` has bf16 matrix units (CUDA Ampere+, x86 with AVX512-BF16 or AMX)."""
+    if device.type == "cuda":
+        return torch.cuda.is_bf16_supported()
+    return (
+        device.type == "cpu"
+        and torch.backends.mkldnn.is_available()
+        and bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
+    )
+
+
 @dataclass
 class Predictor:
     model: HugModel
@@ -45,8 +56,11 @@ class Predictor:
         folder: str | os.PathLike[str] | None,
         dinov2: str | None = None,
         device: str | torch.device = "cpu",
+        precision: str = "auto",
     ) -> Predictor:
-        """Load ``folder`` (or ``$HUG_CHECKPOINT``); the DINOv2 backbone comes from ``dinov2``."""
+        """Load ``folder`` (or ``$HUG_CHECKPOINT``); the DINOv2 backbone comes from ``dinov2``.
+        ``precision`` "bf16" runs the flow transformer's weights in bfloat16 (the state stays
+        float32); "auto" picks it where the device computes bf16 natively."""
         folder = folder or os.environ.get(CHECKPOINT_ENV)
         if not folder:
             raise InputError(f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV})")
@@ -66,6 +80,8 @@ class Predictor:
                 f"{(missing + unexpected)[0]})"
             )
         device = torch.device(device)
+        if precision == "bf16" or (precision == "auto" and native_bf16(device)):
+            model.flow.to(torch.bfloat16)
         return cls(
             model.to(device).eval(),
             ckpt.normaliser,

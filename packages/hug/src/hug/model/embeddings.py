@@ -37,5 +37,7 @@ class TimestepEmbedder(nn.Module):
         self.mlp = nn.Sequential(nn.Linear(frequency_size, dim), nn.SiLU(), nn.Linear(dim, dim))
 
     def forward(self, t: torch.Tensor) -> torch.Tensor:
-        args = (t * self.t_scale)[:, None] * self.freqs[None]
-        return self.mlp(torch.cat([args.cos(), args.sin()], -1))
+        # In float32 even when the MLP runs in bf16: t * 1000 needs the mantissa.
+        args = (t.float() * self.t_scale)[:, None] * self.freqs[None].float()
+        features = torch.cat([args.cos(), args.sin()], -1)
+        return self.mlp(features.to(self.mlp[0].weight.dtype))

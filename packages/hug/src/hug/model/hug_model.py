@@ -157,14 +157,32 @@ class FlowTransformer(nn.Module):
         for head in self.final.heads:
             zero_init(head)
 
-    def forward(self, x: torch.Tensor, t: torch.Tensor, scene: torch.Tensor) -> torch.Tensor:
-        parts = torch.split(x, GROUPS, -1)
-        h = torch.stack([emb(p) for emb, p in zip(self.embed, parts, strict=True)], 1) + self.group_pos
-        c = self.t_embed(t) + self.cond(scene[:, 0])
+    def prepare(self, scene: torch.Tensor) -> tuple[torch.Tensor, list]:
+        """Once per scene: the query token's conditioning and each block's cross-attention keys
+        and values, shared by all samples of that scene."""
+        scene = scene.to(self.dtype)
         context = self.context(scene)
-        for block in self.blocks:
-            h = block(h, c, context)
-        return self.final(h, c)
+        return self.cond(scene[:, 0]), [block.cross.keys_values(context) for block in self.blocks]
+
+    @property
+    def dtype(self) -> torch.dtype:
+        """The weights' dtype: float32, or bfloat16 for fast sampling (``HugModel.sample``)."""
+        return self.context.weight.dtype
+
+    def forward(self, x: torch.Tensor, t: torch.Tensor, scene: torch.Tensor | None = None,
+                prepared: tuple[torch.Tensor, list] | None = None) -> torch.Tensor:  # fmt: skip
+        """Velocity of x (b * S, 99) at times t, (b * S,) or one per scene (b,): S samples of each
+        of b scenes, given the scene tokens (b, T, fusion_dim) or their ``prepare``d form."""
+        cond, kvs = prepared if prepared is not None else self.prepare(scene)
+        parts = torch.split(x.to(self.dtype), GROUPS, -1)
+        h = torch.stack([emb(p) for emb, p in zip(self.embed, parts, strict=True)], 1) + self.group_pos
+        # One flow time per scene (sampling) conditions once per scene; one per row (training) per row.
+        c = self.t_embed(t) + (
+            cond if len(t) == len(cond) else cond.repeat_interleave(len(t) // len(cond), 0)
+        )
+        for block, kv in zip(self.blocks, kvs, strict=True):
+            h = block(h, c, kv)
+        return self.final(h, c).float()
 
 
 class HugModel(nn.Module):
@@ -176,6 +194,7 @@ class HugModel(nn.Module):
         self.flow = FlowTransformer(self.cfg)
 
     def forward(self, batch: dict, x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        """Velocity at (x_t, t), (B * S, 99) and (B * S,): S consecutive rows per scene."""
         scene = self.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
         return self.flow(x_t, t, scene)
 
@@ -184,15 +203,17 @@ class HugModel(nn.Module):
         self, batch: dict, samples: int = 1, steps: int = 50, generator: torch.Generator | None = None
     ) -> torch.Tensor:
         """(B, samples, 99) normalised states by Euler integration from noise (t = 1) to data:
-        the scene is encoded once and the ``samples`` flows run as one batch."""
+        the scene is encoded once, its cross-attention keys/values computed once, and the
+        ``samples`` flows run as one batch."""
         scene = self.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
-        b = scene.shape[0]
-        scene = scene.repeat_interleave(samples, 0)
-        x = torch.randn(b * samples, sum(GROUPS), generator=generator, device=scene.device, dtype=scene.dtype)
+        prepared = self.flow.prepare(scene)
+        n = scene.shape[0] * samples
+        # The state and the flow time stay float32 whatever the flow's weights are.
+        x = torch.randn(n, sum(GROUPS), generator=generator, device=scene.device)
         for k in range(steps):
-            t = torch.full((b * samples,), 1.0 - k / steps, device=scene.device, dtype=scene.dtype)
-            x = x - self.flow(x, t, scene) / steps
-        return x.reshape(b, samples, -1)
+            t = torch.full((scene.shape[0],), 1.0 - k / steps, device=scene.device)
+            x = x - self.flow(x, t, prepared=prepared) / steps
+        return x.reshape(scene.shape[0], samples, -1)
 
 
 def parameter_counts(model: HugModel) -> dict[str, int]:

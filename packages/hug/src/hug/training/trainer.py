@@ -37,6 +37,7 @@ class TrainConfig:
     ema_decay: float = 0.9999
     ema_start: int = 50_000
     landmark_weight: float = 20.0
+    flow_samples: int = 1  # noised copies of each target per step (1: the paper)
     schedule: str = "constant"  # after warm-up: "constant" (the paper) or "cosine" (decays to 0 at `steps`)
     precision: str = "bf16"  # autocast on devices with bf16 support; float32 elsewhere
     seed: int = 0
@@ -77,7 +78,9 @@ class Trainer:
     def step(self, batch: dict) -> LossParts:
         self.model.train()
         batch = {k: v.to(self.device) if torch.is_tensor(v) else v for k, v in batch.items()}
-        x0 = self.normaliser.normalise(batch["target"])
+        # Each scene is encoded once and its target noised flow_samples times (the model's flow
+        # shares the scene's keys across its samples): more flow-time coverage per encoder pass.
+        x0 = self.normaliser.normalise(batch["target"]).repeat_interleave(self.cfg.flow_samples, 0)
         b = len(x0)
         noise = torch.randn(b, x0.shape[1], generator=self.generator).to(self.device)
         t = torch.rand(b, generator=self.generator).to(self.device)
