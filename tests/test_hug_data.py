@@ -41,6 +41,7 @@ def test_samples_decode_back_to_the_grasp(processed) -> None:
     for s in samples:
         r = truth[s["key"]]
         assert s["image"].shape == (3, 224, 224) and s["points"].shape == (4096, 3)
+        assert s["image"].dtype == torch.uint8 and s["points"].dtype == s["colours"].dtype == torch.float32
         assert float(torch.linalg.norm(s["points"] - s["query"], dim=1).max()) <= 0.3 + 1e-6
         t = s["target"].double()
         assert np.allclose(t[:3] + s["query"].double(), r["grasp"]["wrist_position"], atol=1e-5)

@@ -92,9 +92,9 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
 
     results = tmp_path / "bench"
     done = cli("hug", "bench", "--bench", str(world / "bench"), "--checkpoint", str(run / "last"),
-               "-k", "1", "--split", "test", "-o", str(results))  # fmt: skip
+               "-k", "1", "--split", "all", "-o", str(results))  # fmt: skip
     doc = json.loads((results / "results.json").read_text())
-    assert doc["split"] == "test" and len(doc["grasps"]) == len(read_grasps(results / "predicted.grasps.npz"))
+    assert doc["split"] == "all" and len(doc["grasps"]) == len(read_grasps(results / "predicted.grasps.npz"))
     assert done.stdout.startswith("SR ")
 
 

@@ -27,6 +27,8 @@ def write_hand(
         )
         w = rng.random((778, 16))
         arrays["lbs_weights"] = w / w.sum(1, keepdims=True)
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        arrays["palm_axes"] = q * np.sign(np.linalg.det(q))  # a rotation: the palm frame's axes
     header = {
         "format": "hug.canonical_hand",
         "version": version,

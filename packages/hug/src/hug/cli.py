@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+import numpy as np
 
 from hug import __version__
 from hug.errors import InputError
@@ -48,6 +49,8 @@ def main() -> None:
     train       train the grasp model on an aria2mano dataset (torchrun -m hug.train for DDP)
     predict     K grasps for the object under a click in an RGB-D frame, with an overlay picture
     bench       predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'
+    retarget    MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses
+    robot-info  describe a robot hand (shipped name or config): joints, limits, couplings, tips
     """
 
 
@@ -277,3 +280,67 @@ def bench(
         f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps, "
         f"{table.get('objects_with_success', 0)}/{table.get('objects', 0)} objects with a success -> {output}"
     )
+
+
+@main.command("retarget")
+@click.option("--grasps", "grasps_file", type=click.Path(path_type=Path), required=True,
+              help="A hug.grasps file (hug predict, hug bench, aria2mano, aria2mesh).")  # fmt: skip
+@click.option("--hand", "robot", required=True, help="ability, wuji, or a hug.robot_hand JSON config.")
+@click.option("--mano", "mano_file", type=click.Path(path_type=Path), required=True,
+              help="The canonical hand (hand.npz) the grasps were made with.")  # fmt: skip
+@click.option("--max-error", type=float, default=0.02, show_default=True,
+              help="Fingertip distance (m) above which a grasp is flagged unreachable.")  # fmt: skip
+@click.option("--sequence", is_flag=True, help="Rows are a time series: warm-start each from the last.")
+@click.option("--alpha", type=click.FloatRange(0, 1, min_open=True), default=1.0, show_default=True,
+              help="Low-pass factor for --sequence (1: no smoothing).")  # fmt: skip
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
+def retarget_cmd(grasps_file: Path, robot: str, mano_file: Path, max_error: float, sequence: bool,
+                 alpha: float, output: Path) -> None:  # fmt: skip
+    """Retarget MANO grasps to a robot hand: joint targets, wrist pose and pre-grasp per grasp.
+
+    Writes a hug.robot_grasps npz (docs/formats.md §11a). Grasps whose fingertips cannot be
+    reached within --max-error are kept but flagged (reachable = false) and reported.
+    """
+    from hug.io.canonical_hand import load_canonical_hand
+    from hug.io.grasps import read_grasps
+    from hug.io.robot_grasps import write_robot_grasps
+    from hug.retarget.grasps import retarget_grasps
+    from hug.retarget.solver import RobotHand
+    from hug.robots.config import load_robot_hand
+
+    try:
+        hand = RobotHand(load_robot_hand(robot))
+        result = retarget_grasps(read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error,
+                                 sequence, alpha)  # fmt: skip
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+    write_robot_grasps(output, result, source=str(grasps_file), max_error_m=max_error)
+    worst = result.tip_error_m.max(1)
+    bad = int((~result.reachable).sum())
+    click.echo(f"{len(worst)} grasps -> {hand.config.name}: fingertip error median "
+               f"{np.median(worst) * 1000:.1f} mm, max {worst.max() * 1000:.1f} mm -> {output}")  # fmt: skip
+    if bad:
+        click.echo(f"warning: {bad} grasps unreachable (fingertip error > {max_error * 1000:.0f} mm; "
+                   f"worst {worst.max() * 1000:.1f} mm): flagged reachable = false", err=True)  # fmt: skip
+
+
+@main.command("robot-info")
+@click.argument("robot")
+def robot_info(robot: str) -> None:
+    """Describe a robot hand: a shipped name (ability, wuji) or a hug.robot_hand config."""
+    from hug.retarget.solver import RobotHand
+    from hug.robots.config import load_robot_hand
+
+    try:
+        hand = RobotHand(load_robot_hand(robot))
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+    c = hand.config
+    click.echo(f"{c.name} ({c.side}): {c.urdf}")
+    for name, lo, hi, op in zip(c.joints, c.lower, c.upper, c.open, strict=True):
+        click.echo(f"  {name:24s} [{lo:+.3f}, {hi:+.3f}] rad, open {op:+.3f}")
+    for k in c.coupled:
+        click.echo(f"  {k.name:24s} = {k.multiplier:.8g} * {k.source} + {k.offset:.8g}")
+    tips = hand.points(np.array([c.open]), list(c.tip_links.values()))[0].numpy() * 1000
+    for (finger, link), p in zip(c.tip_links.items(), tips, strict=True):
+        click.echo(f"  tip {finger:7s} {link:18s} at ({p[0]:+.1f}, {p[1]:+.1f}, {p[2]:+.1f}) mm (open pose)")

@@ -1,0 +1,65 @@
+"""Retargeted grasps, ``hug.robot_grasps`` v1 (docs/formats.md §11a): what ``hug retarget``
+writes and the execution plan reads, one row per MANO grasp."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hug import __version__
+from hug.errors import InputError
+from hug.io.atomic import atomic_path
+
+FORMAT, VERSION = "hug.robot_grasps", 1
+
+
+@dataclass
+class RobotGrasps:
+    robot: str
+    joint_names: list[str]  # actuated, in command order
+    q: np.ndarray  # (N, n) radians at the grasp
+    q_pregrasp: np.ndarray  # (N, n) radians (the open pose)
+    T_robot: np.ndarray  # (N, 4, 4) robot hand frame at the grasp, in `frame`
+    T_pregrasp: np.ndarray  # (N, 4, 4) at the pre-grasp
+    tip_error_m: np.ndarray  # (N, fingers) distance of each robot fingertip to its landmark
+    reachable: np.ndarray  # (N,) bool: every fingertip within max_error_m
+    frame: str
+    T_world_camera: np.ndarray | None = None
+    object_id: np.ndarray | None = None
+    header: dict | None = None
+
+
+def write_robot_grasps(path: str | os.PathLike[str], g: RobotGrasps, **extra: object) -> Path:
+    header = {"format": FORMAT, "version": VERSION, "robot": g.robot, "joint_names": g.joint_names,
+              "frame": g.frame, "created_by": f"hug {__version__}",
+              "T_world_camera": None if g.T_world_camera is None else np.asarray(g.T_world_camera).tolist(),
+              **extra}  # fmt: skip
+    arrays = {"q": g.q, "q_pregrasp": g.q_pregrasp, "T_robot": g.T_robot, "T_pregrasp": g.T_pregrasp,
+              "tip_error_m": g.tip_error_m, "reachable": g.reachable.astype(bool)}  # fmt: skip
+    if g.object_id is not None:
+        arrays["object_id"] = np.asarray(g.object_id).astype(str)
+    with atomic_path(Path(path)) as tmp, open(tmp, "wb") as f:
+        np.savez(f, header=np.array(json.dumps(header)), **{k: np.asarray(v) for k, v in arrays.items()})
+    return Path(path)
+
+
+def read_robot_grasps(path: str | os.PathLike[str]) -> RobotGrasps:
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+        header = json.loads(str(data["header"]))
+    except (OSError, ValueError, KeyError) as exc:
+        raise InputError(f"{path}: expected a hug.robot_grasps npz ({exc})") from None
+    if header.get("format") != FORMAT or header.get("version") != VERSION:
+        raise InputError(f"{path}: expected {FORMAT} version {VERSION}, got {header.get('format')!r}")
+    T = header.get("T_world_camera")
+    return RobotGrasps(
+        header["robot"], list(header["joint_names"]), data["q"], data["q_pregrasp"], data["T_robot"],
+        data["T_pregrasp"], data["tip_error_m"], data["reachable"], header["frame"],
+        None if T is None else np.asarray(T), data.get("object_id"), header,
+    )  # fmt: skip

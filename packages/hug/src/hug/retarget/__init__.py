@@ -1,0 +1,1 @@
+"""Retargeting MANO grasps to robot hands (``hug retarget``)."""

@@ -1,0 +1,1 @@
+"""Robot hands: descriptions written by the project, their configs (formats.md §11), kinematics."""

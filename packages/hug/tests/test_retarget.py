@@ -1,0 +1,138 @@
+"""Robot hands and retargeting: our descriptions against the vendors', reachable grasps solved to
+the millimetre with limits and couplings kept, the MANO-to-robot frame chain, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from click.testing import CliRunner
+from scipy.spatial.transform import Rotation
+
+from hug.cli import main
+from hug.io.canonical_hand import load_canonical_hand
+from hug.io.grasps import Grasps, write_grasps
+from hug.io.robot_grasps import read_robot_grasps
+from hug.retarget.grasps import retarget_grasps
+from hug.retarget.mano import palm_poses
+from hug.retarget.solver import RobotHand, retarget
+from hug.robots.config import load_robot_hand, write_shipped
+from hug.robots.kinematics import TreeKinematics
+
+VENDOR = Path(__file__).resolve().parents[3] / ".." / "shared" / "reference" / "robot_hands"
+VENDOR_URDF = {
+    "ability": (VENDOR / "ability_hand" / "dex-urdf" / "ability_hand_right.urdf", ""),
+    "wuji": (VENDOR / "wuji_hand" / "urdf" / "right.urdf", "right_"),
+}
+
+
+def random_q(hand: RobotHand, n: int, seed: int = 0) -> torch.Tensor:
+    g = torch.Generator().manual_seed(seed)
+    return hand.lower + (hand.upper - hand.lower) * torch.rand(
+        n, len(hand.lower), generator=g, dtype=torch.float64
+    )
+
+
+def test_shipped_files_match_the_tables(tmp_path: Path) -> None:
+    """The checked-in URDF and JSON files are what ``python -m hug.robots.config`` writes."""
+    shipped = Path(load_robot_hand("ability").path).parent
+    for path in write_shipped(tmp_path):
+        assert path.read_text() == (shipped / path.name).read_text(), f"{path.name} is stale"
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_descriptions_agree_with_the_vendors(name: str) -> None:
+    urdf, prefix = VENDOR_URDF[name]
+    if not urdf.is_file():
+        pytest.skip(f"{urdf} absent")
+    hand = RobotHand(load_robot_hand(name))
+    vendor = TreeKinematics(urdf.read_text(), str(urdf))
+    assert [prefix + j for j in hand.kin.joint_names] == vendor.joint_names
+    q_full = hand.full(random_q(hand, 500))  # couplings applied, as the vendor's mimic joints
+    tips = list(hand.config.tip_links.values())
+    vendor_tips = [prefix + (f"finger{i + 1}_tip_link" if name == "wuji" else t) for i, t in enumerate(tips)]
+    ours = hand.kin.points(q_full, tips)
+    theirs = vendor.points(q_full, vendor_tips)
+    assert float((ours - theirs).norm(dim=-1).max()) < 0.002  # 2 mm
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_reachable_targets_are_reached_within_limits(name: str) -> None:
+    hand = RobotHand(load_robot_hand(name))
+    truth = random_q(hand, 64, seed=1)
+    result = retarget(hand, hand.points(truth).numpy())
+    tips = [hand.links.index(link) for link in hand.tip_links]
+    assert result.error_m[:, tips].max() <= 0.003
+    assert (result.q >= hand.config.lower).all() and (result.q <= hand.config.upper).all()
+    names = hand.kin.joint_names
+    for c in hand.config.coupled:  # couplings hold exactly in the full joint vector
+        source = result.q_full[:, names.index(c.source)]
+        assert np.allclose(result.q_full[:, names.index(c.name)], c.multiplier * source + c.offset)
+
+
+def grasps_from_robot(hand: RobotHand, mano, q: torch.Tensor, seed: int = 0) -> Grasps:
+    """MANO grasps whose correspondence landmarks are the robot's own link points, with the robot
+    hand at random poses: the MANO wrist is set so that T_palm * T_palm_robot is that pose."""
+    rng = np.random.default_rng(seed)
+    n = len(q)
+    T_robot = np.tile(np.eye(4), (n, 1, 1))
+    T_robot[:, :3, :3] = Rotation.random(n, random_state=seed).as_matrix()
+    T_robot[:, :3, 3] = rng.normal(size=(n, 3)) * 0.2 + [0, 0, 0.6]
+    T_palm = T_robot @ np.linalg.inv(hand.config.T_palm_robot)
+    W = T_palm[:, :3, :3] @ np.asarray(mano["palm_axes"]).T
+    offset = np.asarray(mano["palm_origin"]) - np.asarray(mano["rest_joints"])[0]
+    wrist = T_palm[:, :3, 3] - W @ offset
+    landmarks = rng.normal(size=(n, 21, 3))
+    points = hand.points(q).numpy()
+    for k, c in enumerate(hand.config.correspondences):
+        landmarks[:, c.landmark] = (
+            np.einsum("nij,nj->ni", T_robot[:, :3, :3], points[:, k]) + T_robot[:, :3, 3]
+        )
+    return Grasps(wrist, W, np.tile(np.eye(3), (n, 15, 1, 1)), landmarks, frame="world",
+                  hand_checksum=mano.checksum, side="right")  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_mano_grasps_made_from_the_robot_retarget_to_it(tmp_path: Path, write_hand, name: str) -> None:
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    mano = load_canonical_hand(tmp_path / "hand.npz")
+    hand = RobotHand(load_robot_hand(name))
+    truth = random_q(hand, 16, seed=2)
+    grasps = grasps_from_robot(hand, mano, truth)
+    out = retarget_grasps(grasps, mano, hand)
+    assert out.tip_error_m.max() <= 0.003 and out.reachable.all()
+    # The frame chain: the palm pose of the made-up grasps is the robot pose times T_palm_robot^-1.
+    assert np.allclose(palm_poses(grasps, mano) @ hand.config.T_palm_robot, out.T_robot, atol=1e-9)
+    # The pre-grasp is the config's offset, expressed in the robot hand frame.
+    assert np.allclose((np.linalg.inv(out.T_robot) @ out.T_pregrasp)[:, :3, 3], hand.config.pregrasp_offset)
+
+
+def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    mano = load_canonical_hand(tmp_path / "hand.npz")
+    hand = RobotHand(load_robot_hand("ability"))
+    grasps = grasps_from_robot(hand, mano, random_q(hand, 4, seed=3))
+    grasps.landmarks[0, 8] += [0.3, 0, 0]  # the index tip 30 cm off: unreachable
+    write_grasps(tmp_path / "g.grasps.npz", grasps)
+    run = CliRunner().invoke
+    base = ["retarget", "--grasps", str(tmp_path / "g.grasps.npz"), "--mano", str(tmp_path / "hand.npz")]
+    result = run(main, [*base, "--hand", "ability", "-o", str(tmp_path / "out.npz")])
+    assert result.exit_code == 0, result.output
+    out = read_robot_grasps(tmp_path / "out.npz")
+    assert out.reachable.tolist() == [False, True, True, True] and "1 grasps unreachable" in result.output
+    assert out.tip_error_m[0, 1] > 0.2  # the residual is reported, not hidden
+    assert out.joint_names == hand.config.joints and out.q.shape == (4, 6)
+
+    result = run(main, [*base, "--hand", "shadow", "-o", str(tmp_path / "x.npz")])
+    assert result.exit_code == 2 and "expected ability, wuji or a hug.robot_hand JSON file" in result.output
+    config = json.loads(Path(hand.config.path).read_text())
+    config["tip_links"]["index"] = "index_fingernail"
+    shutil.copy(hand.config.urdf, tmp_path / hand.config.urdf.name)
+    (tmp_path / "broken.json").write_text(json.dumps(config))
+    result = run(main, [*base, "--hand", str(tmp_path / "broken.json"), "-o", str(tmp_path / "x.npz")])
+    assert result.exit_code == 2 and "no link 'index_fingernail'" in result.output
+    assert "Traceback" not in result.output and not (tmp_path / "x.npz").exists()
