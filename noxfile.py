@@ -32,6 +32,11 @@ def install_packages(session: nox.Session, *packages: str) -> None:
     for package in packages:
         args += _editable(package)
     session.install(*args)
+    if "hug" in packages:  # the peer retargeter to compare with; its tests skip without it
+        try:
+            session.install("-e", "packages/hug[compare]")
+        except nox.command.CommandFailed:
+            session.warn("dex_retargeting did not install: its comparison tests will skip")
 
 
 @nox.session
@@ -108,6 +113,7 @@ def bench(session: nox.Session) -> None:
     session.run("aria2mano", "export", pipe, "-o", dataset, "--workers", "2", "--shard-size", "16")
     session.run("python", "packages/hug/benchmarks/bench_loader.py", dataset)
     session.run("python", "packages/hug/benchmarks/bench_model.py", f"{work}/hand.npz")
+    session.run("python", "packages/hug/benchmarks/bench_retarget.py")
 
 
 @nox.session

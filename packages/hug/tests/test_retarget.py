@@ -136,3 +136,44 @@ def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
     result = run(main, [*base, "--hand", str(tmp_path / "broken.json"), "-o", str(tmp_path / "x.npz")])
     assert result.exit_code == 2 and "no link 'index_fingernail'" in result.output
     assert "Traceback" not in result.output and not (tmp_path / "x.npz").exists()
+
+
+def vendor_ability(tmp_path: Path) -> RobotHand:
+    """A config for the vendor's own Ability URDF (the one dex-retargeting loads), fingertips only."""
+    urdf, _ = VENDOR_URDF["ability"]
+    if not urdf.is_file():
+        pytest.skip(f"{urdf} absent")
+    doc = json.loads(Path(load_robot_hand("ability").path).read_text())
+    doc["description"]["urdf"] = str(urdf)
+    doc["palm_link"] = "base_link"
+    doc["correspondences"] = [c for c in doc["correspondences"] if c["link"].endswith("_tip")]
+    (tmp_path / "vendor_ability.json").write_text(json.dumps(doc))
+    return RobotHand(load_robot_hand(str(tmp_path / "vendor_ability.json")))
+
+
+def test_no_worse_than_dex_retargeting(tmp_path: Path) -> None:
+    """Same vendor URDF, same fingertip targets (from random reachable joint angles): our
+    fingertip error is no worse than dex-retargeting's position optimiser."""
+    pytest.importorskip("dex_retargeting")
+    from dex_retargeting.retargeting_config import RetargetingConfig
+
+    hand = vendor_ability(tmp_path)
+    targets = hand.points(random_q(hand, 24, seed=4)).numpy()  # (24, 5, 3) in base_link
+    ours = retarget(hand, targets).error_m
+    config = RetargetingConfig(
+        type="position", urdf_path=str(hand.config.urdf), target_joint_names=hand.config.joints,
+        target_link_names=list(hand.config.tip_links.values()),
+        target_link_human_indices=np.arange(5), low_pass_alpha=1.0,
+    )  # fmt: skip
+    dex = config.build()
+    names = dex.joint_names
+    theirs = []
+    for t in targets:
+        q = dex.retarget(t)
+        q_full = torch.zeros(1, len(hand.kin.joint_names), dtype=torch.float64)
+        for k, name in enumerate(hand.kin.joint_names):
+            q_full[0, k] = float(q[names.index(name)])
+        tips = hand.kin.points(q_full, list(hand.config.tip_links.values()), "base_link")[0].numpy()
+        theirs.append(np.linalg.norm(tips - t, axis=1))
+    theirs = np.array(theirs)
+    assert ours.mean() <= theirs.mean() + 1e-4 and ours.max() <= max(theirs.max(), 0.003)

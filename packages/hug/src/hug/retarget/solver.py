@@ -5,11 +5,11 @@ robot link origin and a MANO landmark, both in the robot hand frame; positions i
 frame double as palm-to-joint vectors), with couplings q_coupled = m · q_source + b applied
 inside the kinematics and the actuated joints kept in their limits.
 
-Solver: projected Levenberg–Marquardt, every grasp of the batch at once. The Jacobian comes from
-forward differences in one batched forward-kinematics call (n + 1 configurations per grasp);
-Huber is handled by iteratively reweighted least squares; a step is kept only where it lowers
-the grasp's cost, and the damping adapts per grasp. Warm start from ``q0`` (the open pose, or a
-previous solution for sequences).
+Solver: projected Levenberg–Marquardt, every grasp of the batch at once. The Jacobian is
+analytic (axis × lever arm per revolute joint, couplings by the chain rule); Huber is handled
+by iteratively reweighted least squares; a step is kept only where it lowers the grasp's cost,
+the damping adapts per grasp, and a grasp stops once its cost stalls. Warm start from ``q0``
+(a previous solution for sequences) or from several fixed starts, keeping the best.
 """
 
 from __future__ import annotations
@@ -56,6 +56,12 @@ class RobotHand:
     def full(self, q: torch.Tensor | np.ndarray) -> torch.Tensor:
         return torch.as_tensor(q, dtype=torch.float64) @ self.A.T + self.b
 
+    def points_jacobian(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Correspondence points (B, L, 3) and d points / d q_actuated (B, 3L, n), couplings
+        included by the chain rule."""
+        p, J = self.kin.points_jacobian(self.full(q), self.links, self.config.palm_link)
+        return p, J.reshape(len(p), -1, J.shape[-1]) @ self.A
+
     def points(self, q: torch.Tensor | np.ndarray, links: list[str] | None = None) -> torch.Tensor:
         """(B, n_actuated) -> (B, L, 3) link origins in the robot hand (palm) frame."""
         return self.kin.points(self.full(q), links or self.links, self.config.palm_link)
@@ -75,18 +81,24 @@ def retarget(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray
              tolerance: float | None = None) -> RetargetResult:  # fmt: skip
     """Solve for (B, L, 3) targets in the robot hand frame (the config's correspondence order).
 
-    Without a warm start each grasp is solved from the open pose and from mid-range (one batch)
-    and keeps the better: a flexed grasp can trap a solver started open in a local minimum."""
+    Without a warm start each grasp is solved from the open pose; grasps left more than 1 mm off
+    are solved again from mid-range and from a flexed pose, keeping the best (one start alone
+    can end in a local minimum)."""
     if q0 is not None:
         return _solve(hand, targets, q0, max_iters, huber_delta, tolerance)
     t = np.asarray(targets)
-    starts = [hand.config.open, (hand.config.lower + hand.config.upper) / 2]
-    q0s = np.concatenate([np.broadcast_to(s, (len(t), len(s))) for s in starts])
-    both = _solve(hand, np.concatenate([t] * len(starts)), q0s, max_iters, huber_delta, tolerance)
-    pick = both.cost.reshape(len(starts), len(t)).argmin(0) * len(t) + np.arange(len(t))
-    return RetargetResult(
-        both.q[pick], both.q_full[pick], both.error_m[pick], both.cost[pick], both.iterations
-    )
+    result = _solve(hand, t, hand.config.open, max_iters, huber_delta, tolerance)
+    # Grasps left with a fingertip more than 1 mm off try again from mid-range and a flexed pose.
+    retry = np.flatnonzero(result.error_m.max(1, initial=0) > 1e-3)
+    if len(retry):
+        lo, hi = hand.config.lower, hand.config.upper
+        for start in ((lo + hi) / 2, lo + 0.75 * (hi - lo)):
+            again = _solve(hand, t[retry], start, max_iters, huber_delta, tolerance)
+            better = again.cost < result.cost[retry]
+            for name in ("q", "q_full", "error_m", "cost"):
+                getattr(result, name)[retry[better]] = getattr(again, name)[better]
+            result.iterations = max(result.iterations, again.iterations)
+    return result
 
 
 def _solve(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray, max_iters: int | None,
@@ -106,37 +118,46 @@ def _solve(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray, 
         huber = torch.where(d <= delta, 0.5 * d**2, delta * (d - 0.5 * delta))
         return (w * huber).sum(-1)
 
-    eps = 1e-7
     damping = torch.full((b,), 1e-3, dtype=torch.float64)
-    eye = torch.eye(n, dtype=torch.float64)
     errors = hand.points(q) - t
     cost = cost_of(errors)
     iterations = 0
+    done = torch.zeros(b, dtype=torch.bool)
     for iterations in range(1, max_iters + 1):  # noqa: B007
-        # Forward differences (float64), all grasps and joints in one forward-kinematics call.
-        probes = (q[:, None] + eps * eye[None]).reshape(-1, n)
-        moved = hand.points(probes).reshape(b, n, -1, 3)
-        J = ((moved - (errors + t)[:, None]) / eps).permute(0, 2, 3, 1).reshape(b, -1, n)  # (B, 3L, n)
-        d = errors.norm(dim=-1)
-        irls = w * torch.where(d <= delta, torch.ones_like(d), delta / d.clamp_min(1e-12))  # Huber as IRLS
-        W = irls.repeat_interleave(3, 1)
-        r = errors.reshape(b, -1)
-        JtW = J.transpose(1, 2) * W[:, None]
-        H = JtW @ J
-        g = (JtW @ r[..., None])[..., 0]
-        H = H + damping[:, None, None] * (torch.diagonal(H, dim1=1, dim2=2).diag_embed() + 1e-9 * eye)
-        step = torch.linalg.solve(H, -g)
-        q_new = (q + step).clamp(hand.lower, hand.upper)
-        errors_new = hand.points(q_new) - t
+        a = torch.nonzero(~done)[:, 0]  # only the grasps still improving are computed
+        q_new = _lm_step(hand, q[a], errors[a], damping[a], w, delta)
+        errors_new = hand.points(q_new) - t[a]
         cost_new = cost_of(errors_new)
-        better = cost_new < cost
-        q = torch.where(better[:, None], q_new, q)
-        errors = torch.where(better[:, None, None], errors_new, errors)
-        improvement = (cost - cost_new).clamp_min(0)
-        cost = torch.where(better, cost_new, cost)
-        damping = torch.where(better, damping / 3, damping * 4).clamp(1e-9, 1e9)
-        if bool((improvement < tolerance).all()) and bool(better.any() | (damping > 1e6).all()):
+        better = cost_new < cost[a]
+        improvement = (cost[a] - cost_new).clamp_min(0)
+        q[a] = torch.where(better[:, None], q_new, q[a])
+        errors[a] = torch.where(better[:, None, None], errors_new, errors[a])
+        cost[a] = torch.where(better, cost_new, cost[a])
+        damping[a] = torch.where(better, damping[a] / 3, damping[a] * 4).clamp(1e-9, 1e9)
+        # A grasp is done when its cost is at the numerical floor, stalls, or no step helps.
+        done[a] = (cost[a] < 1e-14) | (better & (improvement < tolerance)) | (damping[a] > 1e4)
+        if bool(done.all()):
             break
     return RetargetResult(
         q.numpy(), hand.full(q).numpy(), errors.norm(dim=-1).numpy(), cost.numpy(), iterations
     )
+
+
+def _lm_step(hand: RobotHand, q: torch.Tensor, errors: torch.Tensor, damping: torch.Tensor, w: torch.Tensor,
+             delta: float) -> torch.Tensor:  # fmt: skip
+    """One damped Gauss–Newton step of the Huber objective (as IRLS), within the limits."""
+    b, n = q.shape
+    _, J = hand.points_jacobian(q)  # (B, 3L, n), analytic
+    d = errors.norm(dim=-1)
+    W = (w * torch.where(d <= delta, torch.ones_like(d), delta / d.clamp_min(1e-12))).repeat_interleave(3, 1)
+    JtW = J.transpose(1, 2) * W[:, None]
+    H = JtW @ J
+    g = (JtW @ errors.reshape(b, -1, 1))[..., 0]
+    eye = torch.eye(n, dtype=torch.float64)
+    H = H + damping[:, None, None] * (torch.diagonal(H, dim1=1, dim2=2).diag_embed() + 1e-9 * eye)
+    # Joints at a limit that the descent direction pushes further out are held there (an
+    # active set); clamping their step instead would stall the free joints' progress too.
+    held = ((q <= hand.lower + 1e-12) & (g > 0)) | ((q >= hand.upper - 1e-12) & (g < 0))
+    free = (~held).to(H.dtype)
+    H = H * free[:, :, None] * free[:, None, :] + torch.diag_embed(1 - free)
+    return (q + torch.linalg.solve(H, -g * free)).clamp(hand.lower, hand.upper)

@@ -67,6 +67,17 @@ class TreeKinematics:
             stack.extend((child, index) for child in reversed(frame.children))
         self.index = {f.name: k for k, f in enumerate(self.frames)}
         self.root = self.frames[0].name
+        # moves[f, j]: joint j is on the path from the root to frame f (it moves that frame).
+        self.moves = torch.zeros(len(self.frames), len(self.joint_names), dtype=torch.bool)
+        for k, f in enumerate(self.frames):
+            if f.parent >= 0:
+                self.moves[k] = self.moves[f.parent]
+            if f.q_index >= 0:
+                self.moves[k, f.q_index] = True
+        self.joint_frame = [next(k for k, f in enumerate(self.frames) if f.q_index == j)
+                            for j in range(len(self.joint_names))]  # fmt: skip
+        self.joint_axis = torch.stack([self.frames[k].axis for k in self.joint_frame]) if self.joint_frame \
+            else torch.zeros(0, 3, dtype=torch.float64)  # fmt: skip
 
     def require(self, links: list[str], source: str) -> None:
         missing = [name for name in links if name not in self.index]
@@ -91,6 +102,26 @@ class TreeKinematics:
             rots.append(R)
             origins.append(t)
         return torch.stack(rots, 1), torch.stack(origins, 1)
+
+    def points_jacobian(self, q: torch.Tensor, links: list[str], frame: str | None = None
+                        ) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+        """Link origins (B, L, 3) and their Jacobian (B, L, 3, n_joints) in the frame of a link
+        that no joint moves (default: the root). Revolute joint j moves point p by
+        axis_j × (p − origin_j) per radian, for the links below it."""
+        if frame is not None and bool(self.moves[self.index[frame]].any()):
+            raise ValueError(f"{frame}: the reference link must not move with the joints")
+        rots, origins = self.poses(q)
+        p = origins[:, [self.index[name] for name in links]]
+        axes = (rots[:, self.joint_frame] * self.joint_axis[None, :, None, :]).sum(-1)  # (B, n, 3)
+        pivots = origins[:, self.joint_frame]
+        J = torch.linalg.cross(axes[:, None], p[:, :, None] - pivots[:, None], dim=-1)  # (B, L, n, 3)
+        J = J * self.moves[[self.index[name] for name in links]][None, :, :, None]
+        J = J.transpose(2, 3)
+        if frame is not None and frame != self.root:
+            R, t = rots[:, self.index[frame]], origins[:, self.index[frame]]
+            p = ((p - t[:, None])[..., :, None] * R[:, None]).sum(-2)
+            J = torch.einsum("bji,bljn->blin", R, J)
+        return p, J
 
     def points(self, q: torch.Tensor, links: list[str], frame: str | None = None) -> torch.Tensor:
         """(B, L, 3) origins of ``links`` in the frame of link ``frame`` (default: the root)."""
