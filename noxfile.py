@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import nox
+from nox.command import CommandFailed
 
 # The CPU wheel on these machines; an unpinned torch would pull a multi-GB CUDA build.
 TORCH = "torch==2.13.0"
@@ -35,7 +36,7 @@ def install_packages(session: nox.Session, *packages: str) -> None:
     if "hug" in packages:  # the peer retargeter to compare with; its tests skip without it
         try:
             session.install("-e", "packages/hug[compare]")
-        except nox.command.CommandFailed:
+        except CommandFailed:
             session.warn("dex_retargeting did not install: its comparison tests will skip")
 
 
