@@ -18,6 +18,7 @@ from scipy.spatial.transform import Rotation
 
 from hug import __version__
 from hug.errors import InputError
+from hug.robots.mjcf import table_to_mjcf
 from hug.robots.tables import TABLES, HandTable
 from hug.robots.urdf import table_to_urdf
 
@@ -47,6 +48,7 @@ class RobotHandConfig:
     name: str
     side: str
     urdf: Path
+    mjcf: Path | None  # for simulation: palm body welded to a mocap body "target"
     palm_link: str
     joints: list[str]  # actuated, in command order
     lower: np.ndarray  # (n,) radians
@@ -77,7 +79,9 @@ def read_robot_hand(path: str | os.PathLike[str]) -> RobotHandConfig:
     if doc.get("format") != FORMAT or doc.get("version") != VERSION:
         raise InputError(f"{path}: expected {FORMAT} version {VERSION}, got {doc.get('format')!r}")
     joints = _require(doc, "joints", path)
-    urdf = path.parent / _require(doc, "description", path)["urdf"]
+    description = _require(doc, "description", path)
+    urdf = path.parent / description["urdf"]
+    mjcf = path.parent / description["mjcf"] if description.get("mjcf") else None
     if not urdf.is_file():
         raise InputError(f"{path}: description urdf {urdf} not found")
     T = np.asarray(_require(doc, "T_palm_robot", path), np.float64)
@@ -91,6 +95,7 @@ def read_robot_hand(path: str | os.PathLike[str]) -> RobotHandConfig:
         name=doc.get("name", path.stem),
         side=doc.get("side", "right"),
         urdf=urdf,
+        mjcf=mjcf,
         palm_link=_require(doc, "palm_link", path),
         joints=[j["name"] for j in joints],
         lower=np.array([j["lower"] for j in joints], np.float64),
@@ -175,7 +180,7 @@ def shipped_config(table: HandTable) -> dict:
         "version": VERSION,
         "name": table.name,
         "side": "right",
-        "description": {"urdf": f"{table.name}_right.urdf", "mjcf": None},
+        "description": {"urdf": f"{table.name}_right.urdf", "mjcf": f"{table.name}_right.xml"},
         "palm_link": "palm",
         "joints": joints,
         "coupled": coupled,
@@ -190,10 +195,12 @@ def shipped_config(table: HandTable) -> dict:
 
 
 def write_shipped(folder: Path) -> list[Path]:
-    """(Re)write ``<name>_right.json`` and ``.urdf`` of every shipped hand into ``folder``."""
+    """(Re)write ``<name>_right.json``, ``.urdf`` and ``.xml`` (MJCF) of every shipped hand."""
     written = []
     for name, table in TABLES.items():
         (folder / f"{name}_right.urdf").write_text(table_to_urdf(table))
+        (folder / f"{name}_right.xml").write_text(table_to_mjcf(table))
+        written.append(folder / f"{name}_right.xml")
         doc = shipped_config(table)
         doc["created_by"] = "hug"  # no version in shipped files: they change only with the tables
         (folder / f"{name}_right.json").write_text(json.dumps(doc, indent=2) + "\n")
