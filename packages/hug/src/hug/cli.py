@@ -51,6 +51,7 @@ def main() -> None:
     bench       predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'
     retarget    MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses
     robot-info  describe a robot hand (shipped name or config): joints, limits, couplings, tips
+    sim         a robot hand executes retargeted bench grasps in MuJoCo; results as bench eval's
     """
 
 
@@ -344,3 +345,59 @@ def robot_info(robot: str) -> None:
     tips = hand.points(np.array([c.open]), list(c.tip_links.values()))[0].numpy() * 1000
     for (finger, link), p in zip(c.tip_links.items(), tips, strict=True):
         click.echo(f"  tip {finger:7s} {link:18s} at ({p[0]:+.1f}, {p[1]:+.1f}, {p[2]:+.1f}) mm (open pose)")
+
+
+@main.command("sim")
+@click.option("--bench", "bench", type=click.Path(path_type=Path), required=True, help="A HUG-Bench folder.")
+@click.option(
+    "--hand", "robot", required=True, help="ability, wuji, or a hug.robot_hand config with an MJCF."
+)
+@click.option(
+    "--grasps",
+    "grasps_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="MANO grasps in the bench world frame [default: BENCH/oracle.grasps.npz]; retargeted first.",
+)
+@click.option(
+    "--robot-grasps",
+    "robot_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Already retargeted grasps (hug retarget output) instead of --grasps.",
+)
+@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+def sim_cmd(bench: Path, robot: str, grasps_file: Path | None, robot_file: Path | None, split: str,
+            output: Path) -> None:  # fmt: skip
+    """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
+
+    Writes OUT/results.json (hug.bench_results, with "robot") and OUT/report.md, like
+    'aria2mesh bench eval' for MANO grasps, so robot and human grasps compare on one table.
+    """
+    from hug.io.canonical_hand import load_canonical_hand
+    from hug.io.grasps import read_grasps
+    from hug.io.robot_grasps import read_robot_grasps, write_robot_grasps
+    from hug.retarget.grasps import retarget_grasps
+    from hug.retarget.solver import RobotHand
+    from hug.robots.config import load_robot_hand
+    from hug.sim.bench_sim import simulate_bench
+
+    try:
+        hand = RobotHand(load_robot_hand(robot))
+        if robot_file is not None:
+            source, retargeted = robot_file, read_robot_grasps(robot_file)
+        else:
+            source = grasps_file or bench / "oracle.grasps.npz"
+            mano = load_canonical_hand(bench / "hand.npz")
+            retargeted = retarget_grasps(read_grasps(source), mano, hand)
+            write_robot_grasps(
+                output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source)
+            )
+        table = simulate_bench(bench, retargeted, hand.config, output, split, str(source))
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+    sr = table.get("success_rate_pct", {})
+    wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
+    click.echo(f"{hand.config.name}: SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over "
+               f"{table.get('grasps', 0)} grasps, {wins}/{objects} objects with a success -> {output}")  # fmt: skip

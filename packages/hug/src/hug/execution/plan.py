@@ -29,6 +29,7 @@ class PlanLimits:
     joint_rad_s: float = 1.5  # finger joint speed
     hold_s: float = 0.2  # at the pre-grasp
     lift_m: float = 0.5
+    lift_m_s: float = 0.25  # wrist speed while lifting
     dt: float = 0.01  # sample spacing of the trajectory
 
 
@@ -70,10 +71,10 @@ def plan_grasp(rg: RobotGrasps, k: int, config: RobotHandConfig, limits: PlanLim
 
     times, poses, joints, phases = [0.0], [T_pre], [q_open], {}
 
-    def add(name: str, T_a, T_b, q_a, q_b, minimum: float = 0.0) -> None:
+    def add(name: str, T_a, T_b, q_a, q_b, minimum: float = 0.0, speed: float = limits.linear_m_s) -> None:
         t0 = times[-1]
         angle = (Rotation.from_matrix(T_b[:3, :3]) * Rotation.from_matrix(T_a[:3, :3]).inv()).magnitude()
-        linear = np.linalg.norm(T_b[:3, 3] - T_a[:3, 3]) / limits.linear_m_s
+        linear = np.linalg.norm(T_b[:3, 3] - T_a[:3, 3]) / speed
         joint = np.abs(q_b - q_a).max(initial=0) / limits.joint_rad_s
         duration = max(minimum, linear, angle / limits.angular_rad_s, joint)
         fractions, stamps = _segment(t0, duration, limits.dt)
@@ -90,5 +91,5 @@ def plan_grasp(rg: RobotGrasps, k: int, config: RobotHandConfig, limits: PlanLim
     add("pregrasp", T_pre, T_pre, q_open, q_open, minimum=limits.hold_s)
     add("approach", T_pre, T_grasp, q_open, q_grasp)
     add("close", T_grasp, T_grasp, q_grasp, q_close)
-    add("lift", T_grasp, T_lift, q_close, q_close)
+    add("lift", T_grasp, T_lift, q_close, q_close, speed=limits.lift_m_s)
     return Plan(np.array(times), np.stack(poses), np.stack(joints), phases)

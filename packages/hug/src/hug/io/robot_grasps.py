@@ -32,6 +32,9 @@ class RobotGrasps:
     object_id: np.ndarray | None = None
     header: dict | None = None
 
+    def __len__(self) -> int:
+        return len(self.q)
+
 
 def write_robot_grasps(path: str | os.PathLike[str], g: RobotGrasps, **extra: object) -> Path:
     header = {"format": FORMAT, "version": VERSION, "robot": g.robot, "joint_names": g.joint_names,

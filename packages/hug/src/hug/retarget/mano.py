@@ -2,7 +2,8 @@
 
 For a grasp with wrist rotation W and wrist position p in frame F, the MANO palm sits at
 ``T_F_palm = [W · palm_axes | W · (palm_origin − J0) + p]``; the robot hand frame at
-``T_F_robot = T_F_palm · T_palm_robot`` (the config's fixed per-hand offset) and the pre-grasp at
+``T_F_robot = T_F_palm · T_palm_robot`` (the config's fixed per-hand offset; with the "vector"
+method the palm frame is anchored at the wrist joint instead) and the pre-grasp at
 ``T_F_pre = T_F_robot · [I | pregrasp_offset]``. Retargeting targets are the grasp's landmarks
 expressed in the robot hand frame.
 """
@@ -29,8 +30,16 @@ def palm_poses(grasps: Grasps, hand: CanonicalHand) -> np.ndarray:
 def robot_poses(
     grasps: Grasps, hand: CanonicalHand, config: RobotHandConfig
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 4, 4) robot hand poses at the grasp and at the pre-grasp, in the grasps' frame."""
-    T_robot = palm_poses(grasps, hand) @ config.T_palm_robot
+    """(N, 4, 4) robot hand poses at the grasp and at the pre-grasp, in the grasps' frame.
+
+    ``retarget.method`` "position" anchors the offset at the palm origin (conventions.md §7);
+    "vector" (the shipped hands) at the wrist joint, with the palm frame's axes: the robot hand
+    frame's origin sits at the robot's wrist, so wrist-to-joint vectors of the human hand map
+    onto the robot's own, whatever the palm's length."""
+    palm = palm_poses(grasps, hand)
+    if config.retarget.get("method", "position") == "vector":
+        palm[:, :3, 3] = grasps.wrist_position
+    T_robot = palm @ config.T_palm_robot
     offset = np.eye(4)
     offset[:3, 3] = config.pregrasp_offset
     return T_robot, T_robot @ offset

@@ -1,6 +1,6 @@
 <mujoco model="ability_right">
   <compiler angle="radian"/>
-  <default><geom condim="4" friction="0.9 0.01 0.0001" solref="0.004 1" rgba="0.75 0.75 0.8 1"/></default>
+  <default><geom contype="2" conaffinity="1" condim="4" friction="0.9 0.01 0.0001" solref="0.004 1" rgba="0.75 0.75 0.8 1"/></default>
   <worldbody>
     <body name="target" mocap="true"/>
     <body name="palm">

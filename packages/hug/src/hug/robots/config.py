@@ -187,7 +187,7 @@ def shipped_config(table: HandTable) -> dict:
         "tip_links": table.tips,
         "correspondences": corr,
         **offsets,
-        "retarget": {"method": "position", "huber_delta": 0.02, "max_iters": 40, "tolerance": 1e-9},
+        "retarget": {"method": "vector", "huber_delta": 0.02, "max_iters": 40, "tolerance": 1e-9},
         "force_close": {"delta": 0.15, "max_effort": None},
         "driver": {"kind": "mujoco", "options": {}},
         "created_by": f"hug {__version__}",

@@ -76,7 +76,8 @@ def table_to_mjcf(table: HandTable, side: str = "right") -> str:
     return (
         f'<mujoco model="{table.name}_{side}">\n'
         '  <compiler angle="radian"/>\n'
-        '  <default><geom condim="4" friction="0.9 0.01 0.0001" solref="0.004 1"'
+        # contype 2 / conaffinity 1: the hand touches the world (contype 1) but not itself.
+        '  <default><geom contype="2" conaffinity="1" condim="4" friction="0.9 0.01 0.0001" solref="0.004 1"'
         ' rgba="0.75 0.75 0.8 1"/></default>\n'
         "  <worldbody>\n"
         f'    <body name="{prefix}target" mocap="true"/>\n'

@@ -1,0 +1,1 @@
+"""Simulated execution of retargeted grasps on HUG-Bench objects (``hug sim``)."""
