@@ -399,5 +399,7 @@ def sim_cmd(bench: Path, robot: str, grasps_file: Path | None, robot_file: Path 
         raise CliError(str(exc)) from None
     sr = table.get("success_rate_pct", {})
     wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
-    click.echo(f"{hand.config.name}: SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over "
-               f"{table.get('grasps', 0)} grasps, {wins}/{objects} objects with a success -> {output}")  # fmt: skip
+    click.echo(
+        f"{hand.config.name}: SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over "
+        f"{table.get('grasps', 0)} grasps, {wins}/{objects} objects with a success -> {output}"
+    )
