@@ -86,6 +86,8 @@ def grasps_from_robot(hand: RobotHand, mano, q: torch.Tensor, seed: int = 0) -> 
     W = T_palm[:, :3, :3] @ np.asarray(mano["palm_axes"]).T
     offset = np.asarray(mano["palm_origin"]) - np.asarray(mano["rest_joints"])[0]
     wrist = T_palm[:, :3, 3] - W @ offset
+    if hand.config.retarget["method"] == "vector":  # the palm frame anchored at the wrist joint
+        wrist = T_palm[:, :3, 3]
     landmarks = rng.normal(size=(n, 21, 3))
     points = hand.points(q).numpy()
     for k, c in enumerate(hand.config.correspondences):
@@ -105,8 +107,10 @@ def test_mano_grasps_made_from_the_robot_retarget_to_it(tmp_path: Path, write_ha
     grasps = grasps_from_robot(hand, mano, truth)
     out = retarget_grasps(grasps, mano, hand)
     assert out.tip_error_m.max() <= 0.003 and out.reachable.all()
-    # The frame chain: the palm pose of the made-up grasps is the robot pose times T_palm_robot^-1.
-    assert np.allclose(palm_poses(grasps, mano) @ hand.config.T_palm_robot, out.T_robot, atol=1e-9)
+    # The frame chain: the (wrist-anchored) palm pose times T_palm_robot is the robot pose.
+    palm = palm_poses(grasps, mano)
+    palm[:, :3, 3] = grasps.wrist_position
+    assert np.allclose(palm @ hand.config.T_palm_robot, out.T_robot, atol=1e-9)
     # The pre-grasp is the config's offset, expressed in the robot hand frame.
     assert np.allclose((np.linalg.inv(out.T_robot) @ out.T_pregrasp)[:, :3, 3], hand.config.pregrasp_offset)
 
