@@ -1,0 +1,44 @@
+"""The execution plan: phases in order, velocity limits kept, pre-grasp and lift where they belong."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from hug.execution.plan import PlanLimits, closing_targets, plan_grasp
+from hug.io.robot_grasps import RobotGrasps
+from hug.robots.config import load_robot_hand
+
+
+def one_grasp(config) -> RobotGrasps:
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler("xyz", [0.3, -0.2, 1.0]).as_matrix()
+    T[:3, 3] = [0.1, 0.0, 0.2]
+    pre = T.copy()
+    pre[:3, 3] += T[:3, :3] @ config.pregrasp_offset
+    q = np.clip(config.open + 0.8, config.lower, config.upper)
+    return RobotGrasps(config.name, config.joints, q[None], config.open[None], T[None], pre[None],
+                       np.zeros((1, 5)), np.ones(1, bool), "world")  # fmt: skip
+
+
+def test_plan_phases_limits_and_lift() -> None:
+    config = load_robot_hand("ability")
+    rg = one_grasp(config)
+    limits = PlanLimits(linear_m_s=0.1, angular_rad_s=1.0, joint_rad_s=1.5, lift_m=0.5, lift_m_s=0.25)
+    plan = plan_grasp(rg, 0, config, limits)
+    names = list(plan.phases)
+    assert names == ["pregrasp", "approach", "close", "lift"]
+    assert all(plan.phases[a][1] == plan.phases[b][0] for a, b in itertools.pairwise(names))
+    assert np.all(np.diff(plan.t) > 0) and np.allclose(plan.T_robot[0], rg.T_pregrasp[0])
+    dt = np.diff(plan.t)
+    speed = np.linalg.norm(np.diff(plan.T_robot[:, :3, 3], axis=0), axis=1) / dt
+    assert speed.max() <= 0.25 + 1e-9  # the lift is the fastest phase
+    assert (np.abs(np.diff(plan.q, axis=0)) / dt[:, None]).max() <= 1.5 + 1e-9
+    # The grasp pose is reached at the end of the approach, then lifted 0.5 m straight up.
+    k = np.searchsorted(plan.t, plan.phases["approach"][1])
+    assert np.allclose(plan.T_robot[k], rg.T_robot[0]) and np.allclose(plan.q[k], rg.q[0])
+    assert np.allclose(plan.T_robot[-1][:3, 3] - rg.T_robot[0][:3, 3], [0, 0, 0.5])
+    assert np.allclose(plan.q[-1], closing_targets(rg.q[0], rg.q_pregrasp[0], config))
+    assert (plan.q >= config.lower - 1e-12).all() and (plan.q <= config.upper + 1e-12).all()
