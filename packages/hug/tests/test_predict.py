@@ -149,3 +149,23 @@ def test_bench_refuses_another_hand(tmp_path: Path, checkpoint: Path) -> None:
     (bench / "bench.json").write_text(json.dumps(doc))
     result = run("bench", "--bench", str(bench), "--checkpoint", str(checkpoint), "-o", str(tmp_path / "r"))
     assert result.exit_code == 2 and "is not the checkpoint's hand" in result.output
+
+
+def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None:
+    """predict -> retarget -> plan -> run: in MuJoCo, and on the xArm + Ability drivers in dry-run."""
+    frame = str(write_frame(tmp_path / "f.npz"))
+    base = ["execute", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint), "-k", "2"]
+    result = run(*base, "--robot", "sim", "--hand", "wuji", "-o", str(tmp_path / "sim"))
+    assert result.exit_code == 0, result.output
+    doc = json.loads((tmp_path / "sim" / "execution.json").read_text())
+    plan = np.load(tmp_path / "sim" / "plan.npz")
+    assert doc["completed"] and doc["commands"] == len(plan["t"]) and doc["final_palm_error_m"] < 0.02
+    result = run(*base, "--robot", "xarm-ability", "-o", str(tmp_path / "dry"))
+    doc = json.loads((tmp_path / "dry" / "execution.json").read_text())
+    assert result.exit_code == 0 and doc["dry_run"] and doc["completed"]
+    result = run(*base, "--robot", "xarm-ability", "--send", "-o", str(tmp_path / "live"))
+    assert result.exit_code == 2 and "--T-base-camera: required with --send" in result.output
+    np.save(tmp_path / "T.npy", np.eye(4))
+    result = run(*base, "--robot", "xarm-ability", "--send", "--T-base-camera", str(tmp_path / "T.npy"),
+                 "-o", str(tmp_path / "live"))  # fmt: skip
+    assert result.exit_code == 2 and "--ip is required" in result.output and "Traceback" not in result.output

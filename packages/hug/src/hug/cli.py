@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import click
@@ -52,6 +53,7 @@ def main() -> None:
     retarget    MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses
     robot-info  describe a robot hand (shipped name or config): joints, limits, couplings, tips
     sim         a robot hand executes retargeted bench grasps in MuJoCo; results as bench eval's
+    execute     predict -> retarget -> plan -> run on a robot (MuJoCo, xArm + Ability, NERO + WUJI)
     """
 
 
@@ -402,4 +404,168 @@ def sim_cmd(bench: Path, robot: str, grasps_file: Path | None, robot_file: Path 
     click.echo(
         f"{hand.config.name}: SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over "
         f"{table.get('grasps', 0)} grasps, {wins}/{objects} objects with a success -> {output}"
+    )
+
+
+ROBOTS = {"sim": None, "xarm-ability": "ability", "nero-wuji": "wuji"}
+
+
+def _load_transform(path: Path | None) -> np.ndarray | None:
+    if path is None:
+        return None
+    try:
+        T = np.load(path) if path.suffix == ".npy" else np.asarray(json.loads(path.read_text()), np.float64)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--T-base-camera {path}: expected a 4x4 matrix (.npy or JSON) ({exc})") from None
+    if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
+        raise InputError(f"--T-base-camera {path}: expected a 4x4 rigid transform")
+    return T
+
+
+@main.command("execute")
+@click.option(
+    "--robot",
+    type=click.Choice(list(ROBOTS)),
+    default="sim",
+    show_default=True,
+    help="sim: the hand floating in MuJoCo; xarm-ability / nero-wuji: real arms and hands.",
+)
+@click.option("--hand", "sim_hand", default="ability", show_default=True, help="The hand for --robot sim.")
+@click.option("--rgbd", "rgbd", type=click.Path(path_type=Path), required=True, help="RGB-D frame npz.")
+@click.option("--click", "click_uv", callback=parse_click, required=True, metavar="U,V")
+@checkpoint_options
+@click.option("--samples", "-k", type=click.IntRange(1, 1024), default=16, show_default=True)
+@click.option(
+    "--T-base-camera",
+    "T_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="The camera in the arm's base frame (4x4, .npy or JSON); needed with --send.",
+)
+@click.option("--send", is_flag=True, help="Really command the hardware (default: dry-run, nothing is sent).")
+@click.option("--port", default=None, help="Ability hand serial port, e.g. /dev/ttyUSB0.")
+@click.option("--ip", default=None, help="xArm controller address.")
+@click.option("--channel", default="can0", show_default=True, help="NERO CAN channel.")
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output folder.")
+def execute_cmd(
+    robot: str,
+    sim_hand: str,
+    rgbd: Path,
+    click_uv: tuple[int, int],
+    checkpoint: Path | None,
+    dinov2: Path | None,
+    device: str,
+    precision: str,
+    samples: int,
+    T_file: Path | None,
+    send: bool,
+    port: str | None,
+    ip: str | None,
+    channel: str,
+    output: Path,
+) -> None:
+    """Predict a grasp in a frame, retarget it, plan it and execute it.
+
+    The best-ranked of K predictions is retargeted to the robot's hand, planned (pre-grasp,
+    approach, force-close, lift) and sent through the safety layer (joint, velocity and
+    workspace limits, heartbeat watchdog, stop on any error). Real robots stay in dry-run
+    unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz, execution.json).
+    """
+    from hug.drivers.safety import Limits, Safety
+    from hug.execution.plan import PlanLimits, plan_grasp
+    from hug.execution.run import execute
+    from hug.inference.frame import read_rgbd_frame
+    from hug.inference.outputs import save_prediction
+    from hug.inference.predictor import Predictor, predict_frame
+    from hug.io.atomic import write_json
+    from hug.io.robot_grasps import write_robot_grasps
+    from hug.retarget.grasps import retarget_grasps
+    from hug.retarget.solver import RobotHand
+    from hug.robots.config import load_robot_hand
+
+    try:
+        T_base_camera = _load_transform(T_file)
+        if send and robot != "sim" and T_base_camera is None:
+            raise InputError(
+                "--T-base-camera: required with --send (where the camera sits in the arm's base frame)"
+            )
+        frame = read_rgbd_frame(rgbd)
+        predictor = Predictor.from_checkpoint(
+            checkpoint, None if dinov2 is None else str(dinov2), device, precision
+        )
+        prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
+        hand = RobotHand(load_robot_hand(ROBOTS[robot] or sim_hand))
+        config = hand.config
+        retargeted = retarget_grasps(prediction.grasps, predictor.hand, hand)
+        limits = PlanLimits()
+        plan = plan_grasp(retargeted, 0, config, limits)
+        if robot == "sim":
+            from hug.drivers.mujoco_sim import MujocoRobot
+
+            arm = hand_device = MujocoRobot(config, limits.dt)
+            T_base_frame = frame.T_world_camera if frame.T_world_camera is not None else np.eye(4)
+        elif robot == "xarm-ability":
+            from hug.drivers.ability import AbilitySerialHand
+            from hug.drivers.xarm import XArm
+
+            arm, hand_device = (
+                XArm(ip, dry_run=not send),
+                AbilitySerialHand(config.joints, port=port, dry_run=not send),
+            )
+            T_base_frame = T_base_camera if T_base_camera is not None else np.eye(4)
+        else:
+            from hug.drivers.nero import NeroArm
+            from hug.drivers.wuji import WujiHand
+
+            arm, hand_device = NeroArm(channel, dry_run=not send), WujiHand(config.joints, dry_run=not send)
+            T_base_frame = T_base_camera if T_base_camera is not None else np.eye(4)
+        safety = Safety(
+            Limits(
+                config.lower,
+                config.upper,
+                max_joint_step=2 * limits.joint_rad_s * limits.dt,
+                workspace_min=np.array([-1.5, -1.5, -1.5]),
+                workspace_max=np.array([1.5, 1.5, 1.5]),
+                max_linear_step=2 * max(limits.linear_m_s, limits.lift_m_s) * limits.dt,
+            ),
+            [arm, hand_device],
+        )
+        for dev in {id(arm): arm, id(hand_device): hand_device}.values():
+            dev.connect()
+        report = execute(plan, hand_device, arm, safety, T_base_frame, realtime=send and robot != "sim")
+    except InputError as exc:
+        raise CliError(str(exc)) from None
+    output.mkdir(parents=True, exist_ok=True)
+    save_prediction(
+        output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}
+    )
+    write_robot_grasps(output / "robot_grasps.npz", retargeted, source=str(rgbd))
+    np.savez(
+        output / "plan.npz", t=plan.t, T_robot=plan.T_robot, q=plan.q, joint_names=np.array(config.joints)
+    )
+    doc = {
+        "format": "hug.execution",
+        "version": 1,
+        "robot": robot,
+        "hand": config.name,
+        "dry_run": robot != "sim" and not send,
+        "commands": report.commands,
+        "completed": report.completed,
+        "stopped_reason": report.stopped_reason,
+        "duration_s": plan.duration,
+        "phases": plan.phases,
+        "reachable": bool(retargeted.reachable[0]),
+        "tip_error_m": retargeted.tip_error_m[0].tolist(),
+        "max_joint_clamp_rad": report.max_joint_clamp_rad,
+        "max_position_clamp_m": report.max_position_clamp_m,
+    }
+    if robot == "sim":
+        doc["final_palm_error_m"] = float(
+            np.linalg.norm(arm.palm_pose()[:3, 3] - (T_base_frame @ plan.T_robot[-1])[:3, 3])
+        )
+    write_json(output / "execution.json", doc)
+    mode = "dry-run" if not send and robot != "sim" else robot
+    click.echo(
+        f"{config.name} via {mode}: {report.commands} commands over {plan.duration:.1f} s"
+        f"{'' if report.completed else ', stopped: ' + str(report.stopped_reason)} -> {output}"
     )

@@ -70,6 +70,8 @@ class AbilitySerialHand:
     def connect(self) -> None:
         if self.dry_run or self.transport is not None:
             return
+        if not self.port:
+            raise InputError("ability_serial: --port is required to talk to the hand (e.g. /dev/ttyUSB0)")
         try:
             import serial
         except ImportError:

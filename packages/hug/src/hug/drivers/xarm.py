@@ -29,6 +29,8 @@ class XArm:
         if self.dry_run:
             return
         if self.api is None:
+            if not self.ip:
+                raise InputError("xarm: --ip is required to talk to the controller")
             try:
                 from xarm.wrapper import XArmAPI
             except ImportError:

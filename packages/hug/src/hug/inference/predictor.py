@@ -21,7 +21,7 @@ from hug.geometry.rotations import rotation_6d_to_matrix
 from hug.hand.kinematics import HandKinematics
 from hug.inference.frame import ModelView, RgbdFrame, model_view
 from hug.inference.ranking import GeometricScore, geometric_scores
-from hug.io.canonical_hand import load_canonical_hand
+from hug.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
 from hug.io.grasps import Grasps
 from hug.model.hug_model import HugModel
@@ -49,6 +49,7 @@ class Predictor:
     hand_checksum: str
     side: str
     device: torch.device = field(default_factory=lambda: torch.device("cpu"))
+    hand: CanonicalHand | None = None  # the checkpoint's hand (for retargeting its grasps)
 
     @classmethod
     def from_checkpoint(
@@ -89,6 +90,7 @@ class Predictor:
             hand.checksum,
             hand.side,
             device,
+            hand,
         )
 
     @property
