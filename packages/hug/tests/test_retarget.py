@@ -181,3 +181,17 @@ def test_no_worse_than_dex_retargeting(tmp_path: Path) -> None:
         theirs.append(np.linalg.norm(tips - t, axis=1))
     theirs = np.array(theirs)
     assert ours.mean() <= theirs.mean() + 1e-4 and ours.max() <= max(theirs.max(), 0.003)
+
+
+def test_sequences_warm_start_and_smooth(tmp_path: Path, write_hand) -> None:
+    """A smooth joint trajectory retargeted frame by frame: tracked, and alpha < 1 smooths it."""
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    mano = load_canonical_hand(tmp_path / "hand.npz")
+    hand = RobotHand(load_robot_hand("ability"))
+    s = torch.linspace(0, 1, 12, dtype=torch.float64)[:, None]
+    q = hand.lower + (hand.upper - hand.lower) * (0.2 + 0.5 * s)  # a straight sweep through the range
+    grasps = grasps_from_robot(hand, mano, q)
+    tracked = retarget_grasps(grasps, mano, hand, sequence=True)
+    assert tracked.tip_error_m.max() <= 0.003
+    smoothed = retarget_grasps(grasps, mano, hand, sequence=True, alpha=0.5)
+    assert np.abs(np.diff(smoothed.q, axis=0)).max() < np.abs(np.diff(tracked.q, axis=0)).max()
