@@ -162,3 +162,39 @@ def test_missed_heartbeat_and_exceptions_stop_the_devices() -> None:
     with safety.guard():
         safety.heartbeat()
     assert not safety.stopped and device.stops == 0
+
+
+def test_cameras_write_frames_that_predict_reads(tmp_path) -> None:
+    from hug.drivers.cameras import FrameFileCamera, save_frame
+    from hug.inference.frame import read_rgbd_frame
+
+    rng = np.random.default_rng(0)
+    frame = {
+        "rgb": rng.integers(0, 255, (48, 64, 3), dtype=np.uint8),
+        "depth": np.full((48, 64), 0.7, np.float32),
+        "K": np.array([[60.0, 0, 31.5], [0, 60.0, 23.5], [0, 0, 1]]),
+        "T_world_camera": np.eye(4),
+    }
+    path = save_frame(tmp_path / "capture.npz", frame)
+    read = read_rgbd_frame(path)
+    assert (
+        np.array_equal(read.rgb, frame["rgb"])
+        and np.allclose(read.depth, 0.7)
+        and np.allclose(read.K, frame["K"])
+    )
+    camera = FrameFileCamera([path, path])
+    camera.connect()
+    assert np.array_equal(camera.capture()["rgb"], frame["rgb"])
+    with pytest.raises(InputError, match="not found"):
+        FrameFileCamera([tmp_path / "missing.npz"]).connect()
+
+
+def test_sdks_that_are_absent_fail_in_one_line() -> None:
+    from hug.drivers.nero import NeroArm
+
+    try:
+        import pyAgxArm  # noqa: F401
+    except ImportError:
+        with pytest.raises(InputError, match="needs pyAgxArm"):
+            NeroArm(dry_run=False).connect()
+    NeroArm().connect()  # dry-run needs no SDK
