@@ -211,3 +211,34 @@ def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> Non
     prompts = json.loads((work / rec.name / "prompts" / "prompts.json").read_text())
     assert prompts["source"] == "locator" and click["camera"] == prompts["points"][0]["camera"]
     assert json.loads((work / rec.name / "mano_fit" / "status.json").read_text())["state"] == "done"
+
+
+def test_a_processed_frame_is_what_hug_predict_reads(
+    processed, world_recordings, cli, tmp_path: Path
+) -> None:
+    """aria2mano frame: the prompted RGB frame as hug.rgbd_frame; read back through hug's own
+    reader (the packages share the file, not code), depth in metres against the truth."""
+    from hug.inference.frame import check_click, read_rgbd_frame
+
+    work, _ = processed
+    rec_dir, gt, doc = world_recordings[0]
+    out = tmp_path / "frame.npz"
+    cli("aria2mano", "frame", str(work / doc["recording"]), "-o", str(out))
+    frame = read_rgbd_frame(out)
+    ((_name, click),) = frame.clicks.items()
+    check_click(frame, click)  # on the image and on valid depth
+    view = pinhole_view(read_recording(rec_dir).cameras["camera-rgb"])
+    t = json.loads(str(np.load(out)["header"]))["timestamp_ns"]
+    true = view.remap(cv2.imread(str(gt / "depth" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED).astype(
+        np.float32), nearest=True) / 1000.0  # fmt: skip
+    valid = (frame.depth > 0) & (true > 0)
+    assert np.median(np.abs(frame.depth[valid] - true[valid])) < 0.01 and np.allclose(frame.K, view.K)
+    labels = view.remap(cv2.imread(str(gt / "labels" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED),
+                        nearest=True)  # fmt: skip
+    assert (
+        frame.rgb.shape == (view.height, view.width, 3) and labels[click[1], click[0]] == 1
+    )  # on the object
+    bad = cli(
+        "aria2mano", "frame", str(work / doc["recording"]), "--index", "100000", "-o", str(out), check=False
+    )
+    assert bad.returncode == 2 and "--index 100000" in bad.stderr

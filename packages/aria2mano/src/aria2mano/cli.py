@@ -67,6 +67,7 @@ def main() -> None:
     review    a local web page to check, correct and approve processed recordings
     approve   record the review decision of a processed recording
     export    processed recordings -> sharded dataset
+    frame     one processed frame -> an RGB-D frame npz for 'hug predict --rgbd'
     hand      the MANO hand model: export the canonical hand file, draw posed hands
     """
 
@@ -267,6 +268,22 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
     for w in works:
         set_review(w, decision, reviewer, notes)
         click.echo(f"{decision:<8} {w}")
+
+
+@main.command("frame")
+@click.argument("work", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--camera", default="camera-rgb", show_default=True, help="camera-rgb or a gray camera label.")
+@click.option(
+    "--index", type=click.IntRange(0), default=None, help="Frame index [default: the prompted frame]."
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
+@reports_input_errors
+def frame(work: Path, camera: str, index: int | None, output: Path) -> None:
+    """Write one processed frame (undistorted image, stereo depth, K, pose, prompt clicks) as a
+    hug.rgbd_frame npz, the input of 'hug predict --rgbd'."""
+    from aria2mano.pipeline.frames import export_frame
+
+    click.echo(f"frame -> {export_frame(work, output, camera, index)}")
 
 
 @main.command("export")
