@@ -75,13 +75,15 @@ def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel: tuple[int, int],
-                params: SampleParams, rng: np.random.Generator, where: str) -> dict:  # fmt: skip
+                params: SampleParams, rng: np.random.Generator, where: str,
+                projected: tuple[np.ndarray, np.ndarray] | None = None) -> dict:  # fmt: skip
     """Model inputs of one 224 x 224 view: the query point lifted from ``query_pixel`` (u, v),
-    which must have valid depth, and the crop of the back-projected depth around it."""
+    which must have valid depth, and the crop of the back-projected depth around it
+    (``projected``: the view's ``back_project``, when the caller has it already)."""
     u, v = query_pixel
     z = depth[v, u]
     query = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
-    xyz, index = back_project(depth, K)
+    xyz, index = projected if projected is not None else back_project(depth, K)
     if params.radius_m is None:  # the "without crop" ablation: the whole view
         inside = np.arange(len(index))
     else:
@@ -110,16 +112,19 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
     record, depth, mask = entry["record"], entry["depth"], entry["mask"]
     K = np.asarray(record["K"], np.float64)
     where = f"{record.get('key', '?')}"
-    candidates = np.argwhere(mask & (depth > 0))
-    if not len(candidates):
+    projected = back_project(depth, K)
+    flat = projected[1][mask.reshape(-1)[projected[1]]]  # valid depth on the mask, flat indices
+    if not len(flat):
         raise InputError(f"{where}: no valid depth on the object mask")
+    w = depth.shape[1]
     if params.random_query:
-        v, u = candidates[rng.integers(len(candidates))]
+        v, u = divmod(int(flat[rng.integers(len(flat))]), w)
     else:
         u, v = record["click"]
         if depth[v, u] <= 0:  # the click fell on a hole: the nearest valid mask pixel
-            v, u = candidates[np.argmin(((candidates - [v, u]) ** 2).sum(1))]
-    sample = make_inputs(entry["image"], depth, K, (int(u), int(v)), params, rng, where)
+            rows, cols = np.divmod(flat, w)
+            v, u = divmod(int(flat[np.argmin((rows - v) ** 2 + (cols - u) ** 2)]), w)
+    sample = make_inputs(entry["image"], depth, K, (int(u), int(v)), params, rng, where, projected)
     query = sample["query"].double().numpy()
     sample["target"] = torch.from_numpy(grasp_target(record["grasp"], query).astype(np.float32))
     sample["key"] = record["key"]
