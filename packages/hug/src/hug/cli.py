@@ -478,6 +478,7 @@ def execute_cmd(
     from hug.inference.outputs import save_prediction
     from hug.inference.predictor import Predictor, predict_frame
     from hug.io.atomic import write_json
+    from hug.io.npz import write_npz
     from hug.io.robot_grasps import write_robot_grasps
     from hug.retarget.grasps import retarget_grasps
     from hug.retarget.solver import RobotHand
@@ -540,9 +541,9 @@ def execute_cmd(
         output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}
     )
     write_robot_grasps(output / "robot_grasps.npz", retargeted, source=str(rgbd))
-    np.savez(
-        output / "plan.npz", t=plan.t, T_robot=plan.T_robot, q=plan.q, joint_names=np.array(config.joints)
-    )
+    plan_header = {"format": "hug.plan", "version": 1, "robot": robot, "hand": config.name}
+    plan_arrays = {"t": plan.t, "T_robot": plan.T_robot, "q": plan.q, "joint_names": np.array(config.joints)}
+    write_npz(output / "plan.npz", plan_header, plan_arrays)
     doc = {
         "format": "hug.execution",
         "version": 1,

@@ -8,7 +8,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
@@ -16,7 +15,7 @@ import numpy as np
 
 from hug.errors import InputError
 from hug.inference.frame import read_rgbd_frame
-from hug.io.atomic import atomic_path
+from hug.io.npz import write_npz
 
 
 def save_frame(path: str | os.PathLike[str], frame: dict, scene: str = "capture") -> Path:
@@ -25,9 +24,7 @@ def save_frame(path: str | os.PathLike[str], frame: dict, scene: str = "capture"
     arrays = {"rgb": np.asarray(frame["rgb"], np.uint8), "depth": np.asarray(frame["depth"], np.float32),
               "K": np.asarray(frame["K"], np.float64),
               "T_world_camera": np.asarray(frame.get("T_world_camera", np.eye(4)), np.float64)}  # fmt: skip
-    with atomic_path(Path(path)) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(header)), **arrays)
-    return Path(path)
+    return write_npz(path, header, arrays)
 
 
 class FrameFileCamera:

@@ -9,7 +9,6 @@ the model sees and resizes it to 224 x 224, scaling K with it (the dataset's ima
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +17,7 @@ import cv2
 import numpy as np
 
 from hug.errors import InputError
+from hug.io.npz import read_npz
 
 SIZE = 224
 MAX_PLAUSIBLE_DEPTH_M = 20.0  # a median beyond this is millimetres (or garbage), not metres
@@ -54,12 +54,8 @@ class RgbdFrame:
 def read_rgbd_frame(path: str | os.PathLike[str]) -> RgbdFrame:
     """Load and check a frame; each failed check is one ``InputError`` naming file and field."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: expected an npz RGB-D frame with rgb, depth and K ({exc})") from None
-    header = json.loads(str(data["header"])) if "header" in data else {}
+    header, data = read_npz(path, "an npz RGB-D frame with rgb, depth and K")
+    header = header or {}  # plain npz files (no header) are frames too
     if header.get("format", "hug.rgbd_frame") != "hug.rgbd_frame" or header.get("version", 1) > 1:
         raise InputError(
             f"{path}: expected hug.rgbd_frame version 1, got {header.get('format')!r} "

@@ -7,7 +7,6 @@ naming the file.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,7 +15,7 @@ import numpy as np
 
 from hug import __version__
 from hug.errors import InputError
-from hug.io.atomic import atomic_path
+from hug.io.npz import check_format, read_npz, write_npz
 
 FORMAT, VERSION = "hug.grasps", 1
 SHAPES = {
@@ -70,25 +69,14 @@ def write_grasps(
             arrays[name] = np.asarray(getattr(grasps, name)).astype(str)
     if grasps.score is not None:
         arrays["score"] = np.asarray(grasps.score, np.float32)
-    with atomic_path(Path(path)) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(header)), **arrays)
-    return Path(path)
+    return write_npz(path, header, arrays)
 
 
 def read_grasps(path: str | os.PathLike[str]) -> Grasps:
     """Load and check a grasps file; every failed check is an ``InputError`` naming the file."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-        header = json.loads(str(data["header"]))
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(f"{path}: expected a hug.grasps npz with a header ({exc})") from None
-    if header.get("format") != FORMAT or header.get("version") != VERSION:
-        raise InputError(
-            f"{path}: expected hug.grasps version 1, got {header.get('format')!r}"
-            f" version {header.get('version')!r}"
-        )
+    header, data = read_npz(path, "a hug.grasps npz")
+    header = check_format(path, header, FORMAT, VERSION)
     if header.get("frame") not in ("camera", "world"):
         raise InputError(f"{path}: header frame: expected 'camera' or 'world', got {header.get('frame')!r}")
     arrays = {}

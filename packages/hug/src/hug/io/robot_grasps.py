@@ -3,7 +3,6 @@ writes and the execution plan reads, one row per MANO grasp."""
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +11,7 @@ import numpy as np
 
 from hug import __version__
 from hug.errors import InputError
-from hug.io.atomic import atomic_path
+from hug.io.npz import check_format, read_npz, write_npz
 
 FORMAT, VERSION = "hug.robot_grasps", 1
 
@@ -45,21 +44,18 @@ def write_robot_grasps(path: str | os.PathLike[str], g: RobotGrasps, **extra: ob
               "tip_error_m": g.tip_error_m, "reachable": g.reachable.astype(bool)}  # fmt: skip
     if g.object_id is not None:
         arrays["object_id"] = np.asarray(g.object_id).astype(str)
-    with atomic_path(Path(path)) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(header)), **{k: np.asarray(v) for k, v in arrays.items()})
-    return Path(path)
+    return write_npz(path, header, arrays)
 
 
 def read_robot_grasps(path: str | os.PathLike[str]) -> RobotGrasps:
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-        header = json.loads(str(data["header"]))
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(f"{path}: expected a hug.robot_grasps npz ({exc})") from None
-    if header.get("format") != FORMAT or header.get("version") != VERSION:
-        raise InputError(f"{path}: expected {FORMAT} version {VERSION}, got {header.get('format')!r}")
+    header, data = read_npz(path, "a hug.robot_grasps npz")
+    header = check_format(path, header, FORMAT, VERSION)
+    missing = [
+        k for k in ("q", "q_pregrasp", "T_robot", "T_pregrasp", "tip_error_m", "reachable") if k not in data
+    ]
+    if missing:
+        raise InputError(f"{path}: missing array {missing[0]!r}")
     T = header.get("T_world_camera")
     return RobotGrasps(
         header["robot"], list(header["joint_names"]), data["q"], data["q_pregrasp"], data["T_robot"],

@@ -16,13 +16,12 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from hug.execution.plan import Plan
 from hug.robots.config import RobotHandConfig
+from hug.sim.hand import AttachedHand, attach_hand, pose
 
 TABLE_HALF = (0.6, 0.4, 0.02)
-PREFIX = "hand/"
 SUBSTEPS_DT = 0.002
 
 
@@ -39,80 +38,44 @@ class SimOutcome:
 class RobotGraspSim:
     def __init__(self, object_xml: Path, config: RobotHandConfig, settle_s: float = 0.5,
                  lifted_m: float = 0.1) -> None:  # fmt: skip
-        if config.mjcf is None:
-            raise ValueError(f"{config.path}: description.mjcf is needed for simulation")
         self.config, self.lifted_m = config, lifted_m
         spec = mujoco.MjSpec.from_file(str(object_xml))
         hx, hy, hz = TABLE_HALF
         spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, hz],
                                 pos=[0, 0, -hz], condim=4, friction=[0.9, 0.01, 0.0001],
                                 solref=[0.004, 1])  # fmt: skip
-        spec.attach(
-            mujoco.MjSpec.from_file(str(config.mjcf)), frame=spec.worldbody.add_frame(), prefix=PREFIX
-        )
+        attach_hand(spec, config)
         spec.option.timestep = SUBSTEPS_DT
         self.model = m = spec.compile()
-
-        def body(name: str) -> int:
-            return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, PREFIX + name)
-
-        self.palm, self.target = body(config.palm_link), body("target")
-        self.mocap = m.body_mocapid[self.target]
+        self.hand = AttachedHand(m, config)
         self.object_body = 1
         self.table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
-        self.actuators = [
-            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, PREFIX + j) for j in config.joints
-        ]
-        if min(self.actuators) < 0:
-            raise ValueError(f"{config.mjcf}: expected position actuators named {', '.join(config.joints)}")
-        self.hand_geoms = {g for g in range(m.ngeom) if self._in_hand(m.geom_bodyid[g])}
         self.object_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self.object_body]
-        self.tip_geoms = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, PREFIX + link)
-                          for link in config.tip_links.values()]  # fmt: skip
-        self.free_qpos = m.jnt_qposadr[m.body_jntadr[self.palm]]
         self.data = mujoco.MjData(m)
         self._park()
         mujoco.mj_step(m, self.data, round(settle_s / SUBSTEPS_DT))
         self.rest = self._state()
-
-    def _in_hand(self, body: int) -> bool:
-        while body > 0:
-            if body == self.palm:
-                return True
-            body = self.model.body_parentid[body]
-        return False
 
     def _state(self) -> np.ndarray:
         state = np.empty(mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
         mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         return state
 
-    def _set_hand(self, T: np.ndarray, q: np.ndarray | None = None) -> None:
-        d = self.data
-        w, x, y, z = np.roll(Rotation.from_matrix(T[:3, :3]).as_quat(), 1)
-        d.mocap_pos[self.mocap], d.mocap_quat[self.mocap] = T[:3, 3], [w, x, y, z]
-        if q is not None:
-            d.ctrl[self.actuators] = q
-
     def _park(self) -> None:
         T = np.eye(4)
-        T[2, 3] = 1.0
-        self._set_hand(T, self.config.open)
-        self.data.qpos[self.free_qpos : self.free_qpos + 3] = T[:3, 3]
+        T[2, 3] = 1.0  # a metre above the table: out of the way while the object settles
+        self.hand.place(self.data, T, self.config.open)
         mujoco.mj_forward(self.model, self.data)
 
     @property
     def object_rest_pose(self) -> np.ndarray:
         mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         mujoco.mj_forward(self.model, self.data)
-        T = np.eye(4)
-        T[:3, :3] = self.data.xmat[self.object_body].reshape(3, 3)
-        T[:3, 3] = self.data.xpos[self.object_body]
-        return T
+        return pose(self.model, self.data, self.object_body)
 
     def _contacts(self) -> tuple[int, int, int]:
         """(hand-object, hand-table, object-table) contact counts."""
-        d, hand, obj = self.data, self.hand_geoms, set(self.object_geoms)
+        d, hand, obj = self.data, self.hand.geoms, set(self.object_geoms)
         counts = [0, 0, 0]
         for c in d.contact[: d.ncon]:
             pair = {c.geom1, c.geom2}
@@ -134,10 +97,7 @@ class RobotGraspSim:
         """Execute one plan (poses in this simulation's frame) from the settled scene."""
         m, d = self.model, self.data
         mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        T0 = plan.T_robot[0]
-        self._set_hand(T0, plan.q[0])
-        d.qpos[self.free_qpos : self.free_qpos + 3] = T0[:3, 3]
-        d.qpos[self.free_qpos + 3 : self.free_qpos + 7] = d.mocap_quat[self.mocap]
+        self.hand.place(d, plan.T_robot[0], plan.q[0])
         d.qvel[:] = 0
         mujoco.mj_forward(m, d)
         z0 = d.xpos[self.object_body, 2]
@@ -146,14 +106,14 @@ class RobotGraspSim:
         dt = np.diff(plan.t, prepend=0.0)
         rise_during, shift, metrics = 0.0, 0.0, None
         for k in range(len(plan.t)):
-            self._set_hand(plan.T_robot[k], plan.q[k])
+            self.hand.drive(d, plan.T_robot[k], plan.q[k])
             mujoco.mj_step(m, d, max(1, round(dt[k] / SUBSTEPS_DT)))
             if not np.isfinite(d.qpos).all():
                 return SimOutcome(False, "unstable", 0.0, float("nan"), 0.0, 0.0)
             t = plan.t[k]
             if metrics is None and t >= plan.phases["approach"][1]:
-                tips = [self._distance([g]) for g in self.tip_geoms]
-                closest = self._distance(self.hand_geoms)
+                tips = [self._distance([g]) for g in self.hand.tip_geoms]
+                closest = self._distance(self.hand.geoms)
                 metrics = (0.5 * (abs(tips[0]) + min(abs(x) for x in tips[1:])), max(-closest, 0.0),
                            max(closest, 0.0))  # fmt: skip
             if t <= plan.phases["close"][1]:
