@@ -119,18 +119,21 @@ def _solve(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray, 
         return (w * huber).sum(-1)
 
     damping = torch.full((b,), 1e-3, dtype=torch.float64)
-    errors = hand.points(q) - t
+    points, J = hand.points_jacobian(q)  # kept for each grasp's current q: one kinematics pass a step
+    errors = points - t
     cost = cost_of(errors)
     iterations = 0
     done = torch.zeros(b, dtype=torch.bool)
     for iterations in range(1, max_iters + 1):  # noqa: B007
         a = torch.nonzero(~done)[:, 0]  # only the grasps still improving are computed
-        q_new = _lm_step(hand, q[a], errors[a], damping[a], w, delta)
-        errors_new = hand.points(q_new) - t[a]
+        q_new = _lm_step(hand, q[a], J[a], errors[a], damping[a], w, delta)
+        points_new, J_new = hand.points_jacobian(q_new)
+        errors_new = points_new - t[a]
         cost_new = cost_of(errors_new)
         better = cost_new < cost[a]
         improvement = (cost[a] - cost_new).clamp_min(0)
         q[a] = torch.where(better[:, None], q_new, q[a])
+        J[a] = torch.where(better[:, None, None], J_new, J[a])
         errors[a] = torch.where(better[:, None, None], errors_new, errors[a])
         cost[a] = torch.where(better, cost_new, cost[a])
         damping[a] = torch.where(better, damping[a] / 3, damping[a] * 4).clamp(1e-9, 1e9)
@@ -143,11 +146,11 @@ def _solve(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray, 
     )
 
 
-def _lm_step(hand: RobotHand, q: torch.Tensor, errors: torch.Tensor, damping: torch.Tensor, w: torch.Tensor,
-             delta: float) -> torch.Tensor:  # fmt: skip
-    """One damped Gauss–Newton step of the Huber objective (as IRLS), within the limits."""
+def _lm_step(hand: RobotHand, q: torch.Tensor, J: torch.Tensor, errors: torch.Tensor, damping: torch.Tensor,
+             w: torch.Tensor, delta: float) -> torch.Tensor:  # fmt: skip
+    """One damped Gauss–Newton step of the Huber objective (as IRLS) from q with Jacobian J
+    (B, 3L, n), within the limits."""
     b, n = q.shape
-    _, J = hand.points_jacobian(q)  # (B, 3L, n), analytic
     d = errors.norm(dim=-1)
     W = (w * torch.where(d <= delta, torch.ones_like(d), delta / d.clamp_min(1e-12))).repeat_interleave(3, 1)
     JtW = J.transpose(1, 2) * W[:, None]
