@@ -1,7 +1,10 @@
 """Sessions for the HUG toolkit monorepo.
 
-nox -s tests       every package's tests plus the cross-package tests in tests/
-nox -s aria2mano   one package's tests (also aria2mesh, hug)
+nox -s tests         every package's tests plus the cross-package tests in tests/, installed from
+                     the lock (constraints/lock.txt): what CI runs
+nox -s tests_latest  the same tests on the newest versions the packages' ranges allow
+nox -s lock          re-resolve the newest allowed versions and rewrite constraints/lock.txt
+nox -s aria2mano     one package's tests (also aria2mesh, hug)
 nox -s lint        ruff check and format check
 nox -s bench       benchmarks (results in out/benchmarks/, summarised in docs/benchmarks.md)
 nox -s demo        the main job on shipped defaults: export the canonical hand, draw it
@@ -9,43 +12,92 @@ nox -s demo        the main job on shipped defaults: export the canonical hand, 
 
 from __future__ import annotations
 
+import urllib.request
+from functools import cache
 from pathlib import Path
 
 import nox
 from nox.command import CommandFailed
 
-# The CPU wheel on these machines; an unpinned torch would pull a multi-GB CUDA build.
-TORCH = "torch==2.13.0"
+# Every install holds torch at the CPU build (constraints/cpu.txt): an unpinned torch, or a
+# torchvision pulled in by another package, would bring a multi-GB CUDA build and nvidia-* wheels.
+CPU = "constraints/cpu.txt"
+# Exact versions of everything the tests run against (written by `nox -s lock`).
+LOCK = "constraints/lock.txt"
 PACKAGES = ("aria2mano", "aria2mesh", "hug")
 EXTRAS = {"aria2mano": "test,generate,aria", "aria2mesh": "test,envpool", "hug": "test"}
+# The packaging test builds, checks and installs each package's wheel on its own.
+TOOLS = ("build", "twine")
 
 nox.options.sessions = ["lint", "tests"]
 nox.options.reuse_existing_virtualenvs = True
+
+
+# Where the CPU builds of torch live on a user's machine (PyPI's Linux torch is a CUDA build).
+TORCH_CPU_INDEX = "https://download.pytorch.org/whl/cpu"
+
+
+@cache
+def _torch_index() -> list[str]:
+    """``--extra-index-url`` for PyTorch's CPU wheels when that index answers (a machine whose pip
+    already finds the CPU build, e.g. through ``find-links``, needs none, and an unreachable index
+    would only add timeouts)."""
+    try:
+        urllib.request.urlopen(f"{TORCH_CPU_INDEX}/torch/", timeout=5).close()
+    except OSError:
+        return []
+    return ["--extra-index-url", TORCH_CPU_INDEX]
 
 
 def _editable(package: str) -> list[str]:
     return ["-e", f"packages/{package}[{EXTRAS[package]}]"]
 
 
-def install_packages(session: nox.Session, *packages: str) -> None:
-    session.install(TORCH)
+def install_packages(session: nox.Session, *packages: str, constraints: str = LOCK) -> None:
+    """The packages (editable, with their test extras) under ``constraints``; for hug also the
+    peer retargeter it compares with (its tests skip when it does not install)."""
     args: list[str] = []
     for package in packages:
         args += _editable(package)
-    session.install(*args)
-    if "hug" in packages:  # the peer retargeter to compare with; its tests skip without it
+    pins = [*_torch_index(), "-c", constraints, "-c", CPU]
+    session.install(*pins, *args, *TOOLS)
+    if "hug" in packages:
         try:
-            session.install("-e", "packages/hug[compare]")
+            session.install(*pins, "-e", "packages/hug[compare]")
         except CommandFailed:
             session.warn("dex_retargeting did not install: its comparison tests will skip")
+    assert_cpu_only(session)
+
+
+def assert_cpu_only(session: nox.Session) -> None:
+    """Fail when any CUDA build of torch or any nvidia/CUDA wheel is in the environment."""
+    session.run("python", "constraints/check_cpu.py", silent=False)
+
+
+def _tests(session: nox.Session) -> None:
+    paths = [f"packages/{p}/tests" for p in PACKAGES] + ["tests"]
+    session.run("pytest", *paths, *session.posargs, env={"MUJOCO_GL": "egl"})
 
 
 @nox.session
 def tests(session: nox.Session) -> None:
-    """All package tests and the cross-package tests, slow ones included."""
+    """All package tests and the cross-package tests, slow ones included, on the locked versions."""
     install_packages(session, *PACKAGES)
-    paths = [f"packages/{p}/tests" for p in PACKAGES] + ["tests"]
-    session.run("pytest", *paths, *session.posargs, env={"MUJOCO_GL": "egl"})
+    _tests(session)
+
+
+@nox.session
+def tests_latest(session: nox.Session) -> None:
+    """The same tests on the newest versions the packages' declared ranges allow (torch held at CPU)."""
+    install_packages(session, *PACKAGES, constraints=CPU)
+    _tests(session)
+
+
+@nox.session(reuse_venv=False)
+def lock(session: nox.Session) -> None:
+    """Resolve the newest allowed versions in a fresh environment and write constraints/lock.txt."""
+    install_packages(session, *PACKAGES, constraints=CPU)
+    session.run("python", "constraints/write_lock.py", LOCK)
 
 
 def _package_session(package: str) -> None:

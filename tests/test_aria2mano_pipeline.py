@@ -1,5 +1,5 @@
 """aria2mano end to end on the --tiny synthetic world: process -> approve -> export, every
-stage checked against the world's ground truth (DESIGN.md §4 acceptance figures).
+stage checked against the world's ground truth (the paper's acceptance figures).
 
 Slow: shares the session's synthetic world (test_synthetic_world.py makes it if first).
 """
@@ -218,7 +218,7 @@ def test_a_processed_frame_is_what_hug_predict_reads(
 ) -> None:
     """aria2mano frame: the prompted RGB frame as hug.rgbd_frame; read back through hug's own
     reader (the packages share the file, not code), depth in metres against the truth."""
-    from hug.inference.frame import check_click, read_rgbd_frame
+    from hug_grasp.inference.frame import check_click, read_rgbd_frame
 
     work, _ = processed
     rec_dir, gt, doc = world_recordings[0]

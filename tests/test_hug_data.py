@@ -13,10 +13,10 @@ import pytest
 import torch
 from torch.utils.data import DataLoader
 
-from hug.data.samples import SampleParams
-from hug.data.stream import GraspStream, StreamParams, collate
-from hug.errors import InputError
-from hug.geometry.rotations import rotation_6d_to_matrix
+from hug_grasp.data.samples import SampleParams
+from hug_grasp.data.stream import GraspStream, StreamParams, collate
+from hug_grasp.errors import InputError
+from hug_grasp.geometry.rotations import rotation_6d_to_matrix
 
 pytestmark = pytest.mark.slow
 
@@ -83,8 +83,8 @@ def test_subsets_and_bad_input(processed, tmp_path: Path) -> None:
 
 def test_hand_kinematics_reproduce_the_exported_landmarks(processed) -> None:
     """hug poses the dataset's hand.npz itself; its landmarks equal those aria2mano stored."""
-    from hug.hand.kinematics import HandKinematics
-    from hug.io.canonical_hand import load_canonical_hand
+    from hug_grasp.hand.kinematics import HandKinematics
+    from hug_grasp.io.canonical_hand import load_canonical_hand
 
     _, dataset = processed
     kin = HandKinematics(load_canonical_hand(dataset / "hand.npz"), dtype=torch.float64)

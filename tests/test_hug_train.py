@@ -14,17 +14,17 @@ import numpy as np
 import pytest
 import torch
 
-from hug.data.samples import SampleParams
-from hug.data.stream import GraspStream, StreamParams, collate
-from hug.hand.kinematics import HandKinematics
-from hug.io.canonical_hand import load_canonical_hand
-from hug.io.checkpoint import load_checkpoint
-from hug.io.grasps import read_grasps
-from hug.model.hug_model import HugConfig, HugModel
-from hug.model.pointnext import PointNeXtConfig
-from hug.training.loss import state_landmarks
-from hug.training.normalise import Normaliser
-from hug.training.trainer import TrainConfig, Trainer
+from hug_grasp.data.samples import SampleParams
+from hug_grasp.data.stream import GraspStream, StreamParams, collate
+from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.io.canonical_hand import load_canonical_hand
+from hug_grasp.io.checkpoint import load_checkpoint
+from hug_grasp.io.grasps import read_grasps
+from hug_grasp.model.hug_model import HugConfig, HugModel
+from hug_grasp.model.pointnext import PointNeXtConfig
+from hug_grasp.training.loss import state_landmarks
+from hug_grasp.training.normalise import Normaliser
+from hug_grasp.training.trainer import TrainConfig, Trainer
 
 pytestmark = pytest.mark.slow
 SMALL = ["--config", "small", "--batch", "2", "--workers", "0", "--warmup", "0", "--lr", "1e-3"]
@@ -53,7 +53,7 @@ def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
     assert len(json.loads((dataset / "dataset.json").read_text())["shards"]) >= 2  # one per rank at least
     run = tmp_path / "ddp"
     torchrun = str(Path(sys.executable).parent / "torchrun")
-    cli(torchrun, "--nproc-per-node", "2", "-m", "hug.train", "--data", str(dataset), "-o", str(run),
+    cli(torchrun, "--nproc-per-node", "2", "-m", "hug_grasp.train", "--data", str(dataset), "-o", str(run),
         "--steps", "12", *SMALL)  # fmt: skip
     digests = {p.read_text() for p in run.glob("weights_rank*.sha256")}
     assert len(list(run.glob("weights_rank*.sha256"))) == 2 and len(digests) == 1  # identical weights

@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("aria2mano", "aria2mesh", "hug")
+# Repository folder -> import name (hug's distribution and import names differ from the CLI: see
+# packages/hug/README.md, "Names").
+PACKAGES = {"aria2mano": "aria2mano", "aria2mesh": "aria2mesh", "hug": "hug_grasp"}
 
 
 def imported_top_level_names(path: Path) -> set[str]:
@@ -33,7 +35,7 @@ def imported_top_level_names(path: Path) -> set[str]:
 def test_no_cross_package_imports(package: str) -> None:
     files = sorted((ROOT / "packages" / package).rglob("*.py"))
     assert files, f"no sources found for {package}"
-    others = set(PACKAGES) - {package}
+    others = set(PACKAGES.values()) - {PACKAGES[package]}
     offenders = {
         str(f.relative_to(ROOT)): sorted(imported_top_level_names(f) & others)
         for f in files
@@ -44,8 +46,8 @@ def test_no_cross_package_imports(package: str) -> None:
 
 def test_detector_catches_an_import(tmp_path: Path) -> None:
     src = tmp_path / "x.py"
-    src.write_text("import os\nfrom hug.io import canonical_hand\nimport aria2mesh.cli as c\n")
-    assert imported_top_level_names(src) >= {"hug", "aria2mesh"}
+    src.write_text("import os\nfrom hug_grasp.io import canonical_hand\nimport aria2mesh.cli as c\n")
+    assert imported_top_level_names(src) >= {"hug_grasp", "aria2mesh"}
 
 
 @pytest.mark.parametrize("package", PACKAGES)
@@ -53,4 +55,4 @@ def test_package_has_its_own_metadata(package: str) -> None:
     base = ROOT / "packages" / package
     for name in ("pyproject.toml", "README.md", "CHANGELOG.md"):
         assert (base / name).is_file(), f"{package} lacks {name}"
-    assert (base / "src" / package / "cli.py").is_file()
+    assert (base / "src" / PACKAGES[package] / "cli.py").is_file()

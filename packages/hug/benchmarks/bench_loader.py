@@ -20,7 +20,7 @@ from pathlib import Path
 
 from torch.utils.data import DataLoader, IterableDataset
 
-from hug.data.stream import GraspStream, StreamParams, collate
+from hug_grasp.data.stream import GraspStream, StreamParams, collate
 
 
 class Epochs(IterableDataset):

@@ -24,13 +24,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from hug.hand.kinematics import HandKinematics
-from hug.inference.frame import RgbdFrame
-from hug.inference.predictor import Predictor, native_bf16, predict_frame
-from hug.io.canonical_hand import load_canonical_hand
-from hug.model.hug_model import HugConfig, HugModel
-from hug.training.normalise import Normaliser
-from hug.training.trainer import TrainConfig, Trainer
+from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.inference.frame import RgbdFrame
+from hug_grasp.inference.predictor import Predictor, native_bf16, predict_frame
+from hug_grasp.io.canonical_hand import load_canonical_hand
+from hug_grasp.model.hug_model import HugConfig, HugModel
+from hug_grasp.training.normalise import Normaliser
+from hug_grasp.training.trainer import TrainConfig, Trainer
 
 
 def synthetic_frame() -> RgbdFrame:

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from hug.retarget.solver import RobotHand, retarget
-from hug.robots.config import load_robot_hand, read_robot_hand
+from hug_grasp.retarget.solver import RobotHand, retarget
+from hug_grasp.robots.config import load_robot_hand, read_robot_hand
 
 VENDOR = {
     "ability": ("ability_hand/dex-urdf/ability_hand_right.urdf", "", "base_link"),

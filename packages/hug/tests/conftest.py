@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hug.io.canonical_hand import REQUIRED, array_checksum
-from hug.model.hug_model import HugConfig
-from hug.model.pointnext import PointNeXtConfig
+from hug_grasp.io.canonical_hand import REQUIRED, array_checksum
+from hug_grasp.model.hug_model import HugConfig
+from hug_grasp.model.pointnext import PointNeXtConfig
 
 
 def write_hand(

@@ -9,12 +9,12 @@ import time
 import numpy as np
 import pytest
 
-from hug.drivers.ability import FRAME_ORDER, AbilitySerialHand, position_frame, stuff, unstuff
-from hug.drivers.safety import Limits, Safety
-from hug.drivers.wuji import WujiHand
-from hug.drivers.xarm import XArm
-from hug.errors import InputError
-from hug.robots.config import load_robot_hand
+from hug_grasp.drivers.ability import FRAME_ORDER, AbilitySerialHand, position_frame, stuff, unstuff
+from hug_grasp.drivers.safety import Limits, Safety
+from hug_grasp.drivers.wuji import WujiHand
+from hug_grasp.drivers.xarm import XArm
+from hug_grasp.errors import InputError
+from hug_grasp.robots.config import load_robot_hand
 
 
 class FakeSerial:
@@ -165,8 +165,8 @@ def test_missed_heartbeat_and_exceptions_stop_the_devices() -> None:
 
 
 def test_cameras_write_frames_that_predict_reads(tmp_path) -> None:
-    from hug.drivers.cameras import FrameFileCamera, save_frame
-    from hug.inference.frame import read_rgbd_frame
+    from hug_grasp.drivers.cameras import FrameFileCamera, save_frame
+    from hug_grasp.inference.frame import read_rgbd_frame
 
     rng = np.random.default_rng(0)
     frame = {
@@ -190,7 +190,7 @@ def test_cameras_write_frames_that_predict_reads(tmp_path) -> None:
 
 
 def test_sdks_that_are_absent_fail_in_one_line() -> None:
-    from hug.drivers.nero import NeroArm
+    from hug_grasp.drivers.nero import NeroArm
 
     try:
         import pyAgxArm  # noqa: F401

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from hug.cli import main
-from hug.errors import InputError
-from hug.io.canonical_hand import array_checksum, load_canonical_hand
+from hug_grasp.cli import main
+from hug_grasp.errors import InputError
+from hug_grasp.io.canonical_hand import array_checksum, load_canonical_hand
 
 
 def test_reads_valid_file(tmp_path: Path, write_hand) -> None:

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 import torch
 
-from hug.errors import InputError
-from hug.model.dit import DiTBlock
-from hug.model.hug_model import FlowTransformer, HugConfig, HugModel, parameter_counts
-from hug.model.painting import paint
+from hug_grasp.errors import InputError
+from hug_grasp.model.dit import DiTBlock
+from hug_grasp.model.hug_model import FlowTransformer, HugConfig, HugModel, parameter_counts
+from hug_grasp.model.painting import paint
 
 
 def batch(b: int = 2) -> dict:
@@ -84,17 +84,26 @@ def test_sampling_encodes_the_scene_once() -> None:
     assert torch.equal(x, again)
 
 
-def test_official_dinov2_checkpoint_converts_and_loads(tmp_path: Path) -> None:
-    timm = pytest.importorskip("timm")
-    from hug.model.image import Dinov2Encoder
+def official_dinov2_state(seed: int = 0, side: int = 37) -> dict[str, torch.Tensor]:
+    """Random weights in the official ``dinov2_vitb14_reg4_pretrain.pth`` key layout."""
+    from hug_grasp.model.vit import Dinov2ViT
 
-    ref = timm.create_model("vit_base_patch14_reg4_dinov2", pretrained=False, img_size=224, num_classes=0)
-    g = torch.Generator().manual_seed(0)
+    g = torch.Generator().manual_seed(seed)
     official = {}
-    for name, value in ref.state_dict().items():  # timm's keys -> the official repository's layout
-        official[{"reg_token": "register_tokens"}.get(name, name)] = torch.randn(value.shape, generator=g)
-    official["pos_embed"] = torch.randn(1, 1 + 37 * 37, 768, generator=g)  # native 518 px grid + class
+    for name, value in Dinov2ViT().state_dict().items():  # ours -> the official repository's layout
+        official[{"reg_token": "register_tokens"}.get(name, name)] = 0.02 * torch.randn(
+            value.shape, generator=g
+        )
+    official["pos_embed"] = torch.randn(1, 1 + side * side, 768, generator=g)  # class + patch grid
     official["mask_token"] = torch.zeros(1, 768)
+    return official
+
+
+def test_official_dinov2_checkpoint_converts_and_loads(tmp_path: Path) -> None:
+    from hug_grasp.model.image import Dinov2Encoder
+    from hug_grasp.model.vit import resample_positions
+
+    official = official_dinov2_state()
     path = tmp_path / "dinov2_vitb14_reg4_pretrain.pth"
     torch.save(official, path)
     enc = Dinov2Encoder(path)
@@ -103,13 +112,59 @@ def test_official_dinov2_checkpoint_converts_and_loads(tmp_path: Path) -> None:
     assert torch.equal(state["reg_token"], official["register_tokens"])
     assert torch.allclose(state["cls_token"], official["cls_token"] + official["pos_embed"][:, :1])
     assert state["pos_embed"].shape == (1, 256, 768)  # resampled from 37 x 37 to 16 x 16
-    assert not any(
-        p.requires_grad for p in enc.parameters() if p is not None and p in set(enc.vit.parameters())
-    )
+    # Resampling a smooth grid keeps it: a linear ramp over the image stays that ramp.
+    ramp = torch.linspace(-1, 1, 37)[None, :, None, None].expand(1, 37, 37, 768).reshape(1, 37 * 37, 768)
+    centres = (torch.arange(16) + 0.5) * 37 / 16 - 0.5  # output pixel centres on the input grid
+    got = resample_positions(ramp, 16).reshape(16, 16, 768)[:, 0, 0]
+    assert torch.allclose(got[2:-2], (-1 + 2 * centres / 36)[2:-2], atol=1e-3)
+    assert not any(p.requires_grad for p in enc.vit.parameters())
     out = enc(torch.randint(0, 255, (1, 3, 224, 224), dtype=torch.uint8))
     assert out.shape == (1, 768, 16, 16)
     with pytest.raises(InputError, match="DINOv2-B/14-reg4 weights"):
         Dinov2Encoder(tmp_path / "missing.pth")
+
+
+def test_dinov2_weights_that_are_not_refused(tmp_path: Path) -> None:
+    """A pickle with code, a truncated file and another model's weights: one-line refusals."""
+    from hug_grasp.model.image import Dinov2Encoder
+
+    class Payload:
+        def __reduce__(self):
+            return (print, ("ran",))
+
+    torch.save({"x": Payload()}, tmp_path / "evil.pth")
+    with pytest.raises(InputError, match="refused") as refused:
+        Dinov2Encoder(tmp_path / "evil.pth")
+    assert "weights_only" not in str(refused.value)
+    torch.save(official_dinov2_state(), tmp_path / "good.pth")
+    (tmp_path / "cut.pth").write_bytes((tmp_path / "good.pth").read_bytes()[:5000])
+    with pytest.raises(InputError, match=r"cut\.pth: not a readable"):
+        Dinov2Encoder(tmp_path / "cut.pth")
+    torch.save({"conv.weight": torch.zeros(3)}, tmp_path / "other.pth")
+    with pytest.raises(InputError, match=r"other\.pth: not DINOv2-B/14-reg4 weights"):
+        Dinov2Encoder(tmp_path / "other.pth")
+
+
+def test_dinov2_matches_timm(tmp_path: Path) -> None:
+    """Our ViT against timm's vit_base_patch14_reg4_dinov2 loaded through timm's own converter,
+    on the same official-layout weights (16 x 16 grid, so no resampling is involved)."""
+    try:
+        import timm
+        from timm.models.vision_transformer import checkpoint_filter_fn
+    except Exception as exc:  # absent, or its torchvision does not match this torch
+        pytest.skip(f"timm unavailable: {type(exc).__name__}")
+    from hug_grasp.model.image import Dinov2Encoder
+
+    official = official_dinov2_state(side=16)
+    torch.save(official, tmp_path / "w.pth")
+    ours = Dinov2Encoder(tmp_path / "w.pth")
+    ref = timm.create_model("vit_base_patch14_reg4_dinov2", pretrained=False, img_size=224, num_classes=0)
+    ref.load_state_dict(checkpoint_filter_fn(dict(official), ref))
+    x = torch.rand(2, 3, 224, 224, generator=torch.Generator().manual_seed(1))
+    with torch.no_grad():
+        expected = ref.forward_features(ours.normalise(x))[:, ref.num_prefix_tokens :]
+    got = ours(x).flatten(2).transpose(1, 2)
+    assert torch.allclose(got, expected, atol=1e-4)
 
 
 def test_bf16_flow_samples_like_float32() -> None:

@@ -7,9 +7,9 @@ import itertools
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from hug.execution.plan import PlanLimits, closing_targets, plan_grasp
-from hug.io.robot_grasps import RobotGrasps
-from hug.robots.config import load_robot_hand
+from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
+from hug_grasp.io.robot_grasps import RobotGrasps
+from hug_grasp.robots.config import load_robot_hand
 
 
 def one_grasp(config) -> RobotGrasps:

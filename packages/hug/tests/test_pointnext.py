@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import torch
 
-from hug.model.pointnext import PointNeXt, PointNeXtConfig, ball_query, farthest_point_sample
+from hug_grasp.model.pointnext import PointNeXt, PointNeXtConfig, ball_query, farthest_point_sample
 
 
 def test_farthest_point_sample_matches_the_greedy_definition() -> None:

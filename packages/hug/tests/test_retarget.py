@@ -13,15 +13,15 @@ import torch
 from click.testing import CliRunner
 from scipy.spatial.transform import Rotation
 
-from hug.cli import main
-from hug.io.canonical_hand import load_canonical_hand
-from hug.io.grasps import Grasps, write_grasps
-from hug.io.robot_grasps import read_robot_grasps
-from hug.retarget.grasps import retarget_grasps
-from hug.retarget.mano import palm_poses
-from hug.retarget.solver import RobotHand, retarget
-from hug.robots.config import load_robot_hand, write_shipped
-from hug.robots.kinematics import TreeKinematics
+from hug_grasp.cli import main
+from hug_grasp.io.canonical_hand import load_canonical_hand
+from hug_grasp.io.grasps import Grasps, write_grasps
+from hug_grasp.io.robot_grasps import read_robot_grasps
+from hug_grasp.retarget.grasps import retarget_grasps
+from hug_grasp.retarget.mano import palm_poses
+from hug_grasp.retarget.solver import RobotHand, retarget
+from hug_grasp.robots.config import load_robot_hand, write_shipped
+from hug_grasp.robots.kinematics import TreeKinematics
 
 VENDOR = Path(__file__).resolve().parents[3] / ".." / "shared" / "reference" / "robot_hands"
 VENDOR_URDF = {
@@ -38,7 +38,7 @@ def random_q(hand: RobotHand, n: int, seed: int = 0) -> torch.Tensor:
 
 
 def test_shipped_files_match_the_tables(tmp_path: Path) -> None:
-    """The checked-in URDF and JSON files are what ``python -m hug.robots.config`` writes."""
+    """The checked-in URDF and JSON files are what ``python -m hug_grasp.robots.config`` writes."""
     shipped = Path(load_robot_hand("ability").path).parent
     for path in write_shipped(tmp_path):
         assert path.read_text() == (shipped / path.name).read_text(), f"{path.name} is stale"

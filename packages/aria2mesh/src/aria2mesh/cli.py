@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -12,8 +11,6 @@ import click
 
 from aria2mesh import __version__
 from aria2mesh.errors import InputError
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering; must precede importing mujoco
 
 
 class CliError(click.ClickException):
@@ -48,6 +45,8 @@ def main() -> None:
     objects   make scene directories: a procedural object library, or import existing objects
     build     scene directories -> watertight, decomposed MJCF/URDF assets and scene.xml
     hand      the simulation hand built from a canonical-hand file (hand.npz)
+    render    RGB, depth and object masks of a built scene from given cameras
+    bench     HUG-Bench: build a benchmark, evaluate grasps, the oracle, the offset study
     """
 
 

@@ -1,4 +1,4 @@
-"""Fitting MANO to 3-D hand landmarks, many frames in one optimisation (DESIGN.md §4).
+"""Fitting MANO to 3-D hand landmarks, many frames in one optimisation (the paper's data pipeline).
 
 Per frame the wrist is fixed from tracking: MANO joint 0 sits on the tracked wrist and the root
 rotation is the least-squares (Kabsch) rotation of the palm (wrist, index/middle/ring/pinky

@@ -1,12 +1,25 @@
-"""Atomic writes: write to a temporary name in the target folder, then rename into place."""
+"""Atomic writes: write to a temporary name in the target folder, then rename into place.
+
+The same module ships in aria2mano, aria2mesh and hug (the packages share no code); a test keeps
+the three copies identical. Results get the permissions a plain ``open()`` or ``mkdir()`` would
+give them under the user's umask, not the 0600/0700 of ``tempfile``.
+"""
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 @contextmanager
@@ -22,21 +35,45 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
-        # mkstemp creates 0600 files; give the result the permissions a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp_path, 0o666 & ~umask)
+        os.chmod(tmp_path, 0o666 & ~_umask())
         os.replace(tmp_path, path)
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
 
 
-def write_json(path: str | os.PathLike[str], doc: dict, sort_keys: bool = True) -> Path:
-    """Write ``doc`` as indented JSON, atomically; ``sort_keys=False`` keeps the document's order
-    (recording files put their format header first)."""
-    import json
+@contextmanager
+def atomic_dir(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield an empty temporary folder next to ``path``; on success it replaces ``path``.
 
+    An existing ``path`` is moved aside first and put back if the swap fails; on any exception
+    the temporary folder is removed and ``path`` is left as it was.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.tmp-", dir=path.parent))
+    try:
+        yield tmp
+        os.chmod(tmp, 0o777 & ~_umask())
+        if path.exists():
+            old = path.with_name(f".{path.name}.old-{os.getpid()}")
+            path.rename(old)
+            try:
+                tmp.rename(path)
+            except BaseException:
+                old.rename(path)
+                raise
+            shutil.rmtree(old)
+        else:
+            tmp.rename(path)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+
+
+def write_json(path: str | os.PathLike[str], doc: dict, sort_keys: bool = False) -> Path:
+    """``doc`` as 2-space-indented JSON with a final newline, written atomically; ``sort_keys``
+    orders the keys (the document's own order is kept by default)."""
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(doc, indent=2, sort_keys=sort_keys) + "\n")
     return Path(path)

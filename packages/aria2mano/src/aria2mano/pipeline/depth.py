@@ -43,7 +43,7 @@ def run_depth(
     R, t = pair.T_device_rect[:3, :3], pair.T_device_rect[:3, 3]
     result = StageResult()
     for view in views:
-        result.outputs.append(write_json(folder / view.label / "camera.json", view.to_json()))
+        result.outputs.append(write_json(folder / view.label / "camera.json", view.to_json(), sort_keys=True))
     best = 0.0
     for k, t_ns in enumerate(left.timestamps_ns):
         # The right frame closest in time (the pair is captured together on Aria).

@@ -2,7 +2,7 @@
 
 For every accepted recording the fitted grasp (world frame) is carried into each frame before
 the hand appears through the camera poses, and the paper's filters decide which frames become
-entries (DESIGN.md §4): frame index in [20, grasp − 10), the annotation frame dropped, ≥ 60 %
+entries (the paper's data pipeline): frame index in [20, grasp − 10), the annotation frame dropped, ≥ 60 %
 confident depth, an object mask with at least one grasp landmark on it, ≥ 5 grasp landmarks in
 the image, no tracked hand in the image. RGB frames are cropped to 75 % of the width without the
 top 25 %; every view is resized to 224 x 224 (depth and mask by nearest neighbour).
@@ -355,7 +355,7 @@ def export_job(
             pool.shutdown()
     _write_index(out / "index" / f"part-{job:03d}.csv", rows)
     summary = {"job": job, "entries": len(rows), "skipped": skipped, "shards": shards, "fingerprint": fp}
-    write_json(summary_path, summary)
+    write_json(summary_path, summary, sort_keys=True)
     return summary
 
 
@@ -449,7 +449,7 @@ def merge(out: Path, hand: CanonicalHand, p: ExportParams, subsets: list[int], n
         "created_by": f"aria2mano {__version__}",
         "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
-    write_json(out / "dataset.json", doc)
+    write_json(out / "dataset.json", doc, sort_keys=True)
     return doc
 
 

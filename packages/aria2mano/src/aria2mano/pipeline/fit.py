@@ -82,7 +82,7 @@ def run_fit(
             "anatomy_loss": float(fit.anatomy_loss[n]),
         },
     }
-    return StageResult([grasps, write_json(folder / "fit.json", doc)])
+    return StageResult([grasps, write_json(folder / "fit.json", doc, sort_keys=True)])
 
 
 def load_fit(folder: Path) -> tuple[dict, dict[str, np.ndarray]]:

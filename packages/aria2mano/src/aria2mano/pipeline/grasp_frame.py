@@ -1,4 +1,4 @@
-"""Stage ``grasp_frame``: the frame where the right hand holds the object (DESIGN.md §4).
+"""Stage ``grasp_frame``: the frame where the right hand holds the object (the paper's data pipeline).
 
 Candidates are RGB frames with valid right-hand tracking whose landmarks all fall inside the
 image, whose hand moves less than ``max_motion_m`` per frame (to the previous and to the next
@@ -116,7 +116,7 @@ def run_grasp_frame(
         **best,
         "candidates": cands,
     }
-    return StageResult([write_json(folder / "grasp_frame.json", doc)])
+    return StageResult([write_json(folder / "grasp_frame.json", doc, sort_keys=True)])
 
 
 def load_grasp_frame(folder: Path) -> dict:

@@ -63,7 +63,7 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
     except InputError as exc:
         return {"recording": str(path), "state": "failed", "error": str(exc), "stages": {}}
     work = cfg.work / rec.id
-    write_json(work / "source.json", {"recording": str(Path(path).resolve()), "id": rec.id})
+    write_json(work / "source.json", {"recording": str(Path(path).resolve()), "id": rec.id}, sort_keys=True)
     model = load_mano("right", cfg.mano_dir)
     hand = make_canonical_hand(model, list(cfg.betas))
     fitter = ManoFitter(ManoLayer(model, dtype=torch.float64, validate=False), cfg.fit)
@@ -129,7 +129,7 @@ def _pending_review(rec_id: str, folder: Path) -> StageResult:
         "notes": "",
         "edited": [],
     }
-    return StageResult([write_json(folder / "review.json", doc)])
+    return StageResult([write_json(folder / "review.json", doc, sort_keys=True)])
 
 
 def set_review(work: Path, decision: str, reviewer: str | None = None, notes: str = "") -> Path:
@@ -149,7 +149,7 @@ def set_review(work: Path, decision: str, reviewer: str | None = None, notes: st
         "notes": notes,
         "edited": old.get("edited", []),
     }
-    return write_json(path, doc)
+    return write_json(path, doc, sort_keys=True)
 
 
 def process_all(

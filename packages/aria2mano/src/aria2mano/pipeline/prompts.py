@@ -142,7 +142,7 @@ def run_prompts(
         "object_id": object_id,
         "points": [asdict(p) for p in points],
     }
-    return StageResult([write_json(folder / "prompts.json", doc)])
+    return StageResult([write_json(folder / "prompts.json", doc, sort_keys=True)])
 
 
 def load_stage_prompts(folder: Path) -> list[Prompt]:

@@ -106,7 +106,7 @@ def run_stage(
         )
     finished = time.time()
     doc.update(started_at=_iso(started), finished_at=_iso(finished), duration_s=round(finished - started, 3))
-    write_json(folder / "status.json", doc)
+    write_json(folder / "status.json", doc, sort_keys=True)
     return doc
 
 

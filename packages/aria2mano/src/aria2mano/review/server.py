@@ -131,7 +131,7 @@ class ReviewApp:
             "object_id": None,
             "points": raw,
         }
-        write_json(self.work / rec_id / "review" / "review_prompts.json", doc)
+        write_json(self.work / rec_id / "review" / "review_prompts.json", doc, sort_keys=True)
         return self._rerun(rec_id, "prompts")
 
     def set_grasp_frame(self, rec_id: str, body: dict) -> dict:
@@ -139,7 +139,9 @@ class ReviewApp:
         t_ns = int(body["timestamp_ns"])
         if t_ns not in set(view.stream.timestamps_ns.tolist()):
             raise InputError(f"timestamp_ns: no frame at {t_ns}")
-        write_json(self.work / rec_id / "review" / "grasp_frame_choice.json", {"timestamp_ns": t_ns})
+        write_json(
+            self.work / rec_id / "review" / "grasp_frame_choice.json", {"timestamp_ns": t_ns}, sort_keys=True
+        )
         return self._rerun(rec_id, "grasp_frame")
 
     def set_decision(self, rec_id: str, body: dict) -> dict:
@@ -156,7 +158,7 @@ class ReviewApp:
         if edited.exists():  # remember what the review changed
             doc = json.loads(edited.read_text())
             doc["edited"] = sorted(set(doc.get("edited", [])) | {stage})
-            write_json(edited, doc)
+            write_json(edited, doc, sort_keys=True)
         return result
 
 

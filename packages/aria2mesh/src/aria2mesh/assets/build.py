@@ -13,8 +13,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +24,7 @@ from aria2mesh import __version__
 from aria2mesh.assets.mjcf import RigidObject, object_mjcf, object_urdf, scene_mjcf
 from aria2mesh.assets.simcheck import drop_on_table
 from aria2mesh.errors import InputError
-from aria2mesh.io.atomic import atomic_path, write_json
+from aria2mesh.io.atomic import atomic_dir, atomic_path, write_json
 from aria2mesh.io.scene_source import ObjectSpec, SceneSource
 from aria2mesh.mesh.align import gravity_alignment, resting_pose
 from aria2mesh.mesh.decompose import CoacdParams, decompose
@@ -161,9 +159,7 @@ def build_object(
         np.asarray(props.center_mass),
         np.asarray(props.moment_inertia),
     )
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}.tmp-", dir=out_dir))
-    try:
+    with atomic_dir(final) as tmp:  # replaces a previous build only once this one is complete
         (tmp / "collision").mkdir()
         solid.export(tmp / obj.visual_file)
         for part, file in zip(parts, obj.part_files, strict=True):
@@ -205,10 +201,6 @@ def build_object(
             },
         }
         (tmp / "meta.json").write_text(json.dumps(meta, indent=2))  # written last: marks completion
-        _replace_dir(tmp, final)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
     return meta | {"cached": False}
 
 
@@ -219,16 +211,6 @@ def _placement(world_centre: np.ndarray, pose: np.ndarray) -> np.ndarray:
     t[:2, 3] = world_centre[:2]
     t[2, 3] = 0.0
     return t
-
-
-def _replace_dir(new: Path, final: Path) -> None:
-    if final.exists():
-        trash = final.with_name(f".{final.name}.old-{time.time_ns()}")
-        final.rename(trash)
-        new.rename(final)
-        shutil.rmtree(trash)
-    else:
-        new.rename(final)
 
 
 def grid_positions(count: int, spacing: float = 0.25) -> list[np.ndarray]:

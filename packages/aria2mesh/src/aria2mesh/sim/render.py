@@ -8,14 +8,11 @@ boundary, and K becomes MuJoCo's focal/principal-pixel camera intrinsics.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco
+import numpy as np
 
 _CV_TO_GL = np.diag([1.0, -1.0, -1.0])
 

@@ -1,0 +1,131 @@
+"""One dataset entry -> one training sample (docs/formats.md §6 in, model inputs out).
+
+Per sample, in the camera frame of the 224 x 224 entry (metres):
+- ``image`` (3, 224, 224) uint8 RGB (gray entries repeat their channel; the model scales it);
+- the depth back-projected with the entry's K to a point cloud; the **query point** is the
+  depth of a pixel on the object mask (the entry's click, or a random mask pixel when training);
+- the points within ``radius_m`` (0.3) of the query, ``n_points`` (4096) of them sampled (with
+  replacement when fewer), with their colours;
+- ``target`` (99,): wrist position relative to the query point (3), wrist rotation in 6D (6),
+  15 finger rotations in 6D (90): the grasp state of conventions §8, before normalisation.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import torch
+
+from hug_grasp.errors import InputError
+from hug_grasp.geometry.rotations import matrix_to_6d
+
+TARGET_DIM = 99
+
+
+@dataclass(frozen=True)
+class SampleParams:
+    n_points: int = 4096
+    radius_m: float | None = 0.3  # None: no crop (an ablation)
+    min_points: int = 64  # fewer in the crop: the entry is unusable
+    random_query: bool = True  # training: any mask pixel; evaluation: the entry's click
+
+
+def decode_entry(members: dict[str, bytes]) -> dict:
+    """The raw members of one WebDataset entry (``json``, ``rgb.jpg``/``gray.png``,
+    ``depth.png``, ``mask.png``) -> arrays and the record."""
+    record = json.loads(members["json"])
+    if "rgb.jpg" in members:
+        image = cv2.cvtColor(
+            cv2.imdecode(np.frombuffer(members["rgb.jpg"], np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
+        )
+    else:
+        gray = cv2.imdecode(np.frombuffer(members["gray.png"], np.uint8), cv2.IMREAD_GRAYSCALE)
+        image = np.repeat(gray[..., None], 3, -1)
+    depth = (
+        cv2.imdecode(np.frombuffer(members["depth.png"], np.uint8), cv2.IMREAD_UNCHANGED).astype(np.float32)
+        / 1000.0
+    )
+    mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
+    return {"record": record, "image": image, "depth": depth, "mask": mask}
+
+
+def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
+    """The 99-d grasp state of a camera-frame grasp relative to the query point."""
+    wrist_r = torch.as_tensor(np.asarray(grasp["wrist_rotation"], np.float64))
+    fingers = torch.as_tensor(np.asarray(grasp["finger_rotations"], np.float64))
+    t = np.asarray(grasp["wrist_position"], np.float64) - query
+    return np.concatenate([t, matrix_to_6d(wrist_r).numpy(), matrix_to_6d(fingers).reshape(90).numpy()])
+
+
+def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(H, W) depth -> float32 coordinates (3, P) of the valid pixels and their flat indices.
+
+    Coordinates stay separate rows (not (P, 3) points): the crop test and the sampling index
+    them, and only the few thousand kept points are ever stacked."""
+    flat = depth.reshape(-1)
+    index = np.flatnonzero(flat > 0)
+    z = flat[index].astype(np.float32)
+    w = depth.shape[1]
+    x = ((index % w).astype(np.float32) - np.float32(K[0, 2])) * (z / np.float32(K[0, 0]))
+    y = ((index // w).astype(np.float32) - np.float32(K[1, 2])) * (z / np.float32(K[1, 1]))
+    return np.stack([x, y, z]), index
+
+
+def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel: tuple[int, int],
+                params: SampleParams, rng: np.random.Generator, where: str,
+                projected: tuple[np.ndarray, np.ndarray] | None = None) -> dict:  # fmt: skip
+    """Model inputs of one 224 x 224 view: the query point lifted from ``query_pixel`` (u, v),
+    which must have valid depth, and the crop of the back-projected depth around it
+    (``projected``: the view's ``back_project``, when the caller has it already)."""
+    u, v = query_pixel
+    z = depth[v, u]
+    query = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
+    xyz, index = projected if projected is not None else back_project(depth, K)
+    if params.radius_m is None:  # the "without crop" ablation: the whole view
+        inside = np.arange(len(index))
+    else:
+        q = query.astype(np.float32)[:, None]
+        inside = np.flatnonzero(np.square(xyz - q).sum(0) <= np.float32(params.radius_m**2))
+    if len(inside) < params.min_points:
+        raise InputError(f"{where}: {len(inside)} points within {params.radius_m} m of the query point, "
+                         f"expected at least {params.min_points}")  # fmt: skip
+    if len(inside) >= params.n_points:  # a uniform subset without replacement
+        pick = rng.choice(inside, params.n_points, replace=False, shuffle=False)
+    else:
+        pick = inside[rng.integers(len(inside), size=params.n_points)]
+    colours = image.reshape(-1, 3)[index[pick]].astype(np.float32) / 255.0
+    return {
+        "image": torch.from_numpy(np.ascontiguousarray(image.transpose(2, 0, 1))),  # uint8
+        "points": torch.from_numpy(np.ascontiguousarray(xyz[:, pick].T)),
+        "colours": torch.from_numpy(colours),
+        "query": torch.from_numpy(query.astype(np.float32)),
+        "query_pixel": torch.tensor([float(u), float(v)]),
+        "K": torch.from_numpy(K.astype(np.float32)),
+    }
+
+
+def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> dict:
+    """Model inputs and the target of one decoded entry."""
+    record, depth, mask = entry["record"], entry["depth"], entry["mask"]
+    K = np.asarray(record["K"], np.float64)
+    where = f"{record.get('key', '?')}"
+    projected = back_project(depth, K)
+    flat = projected[1][mask.reshape(-1)[projected[1]]]  # valid depth on the mask, flat indices
+    if not len(flat):
+        raise InputError(f"{where}: no valid depth on the object mask")
+    w = depth.shape[1]
+    if params.random_query:
+        v, u = divmod(int(flat[rng.integers(len(flat))]), w)
+    else:
+        u, v = record["click"]
+        if depth[v, u] <= 0:  # the click fell on a hole: the nearest valid mask pixel
+            rows, cols = np.divmod(flat, w)
+            v, u = divmod(int(flat[np.argmin((rows - v) ** 2 + (cols - u) ** 2)]), w)
+    sample = make_inputs(entry["image"], depth, K, (int(u), int(v)), params, rng, where, projected)
+    query = sample["query"].double().numpy()
+    sample["target"] = torch.from_numpy(grasp_target(record["grasp"], query).astype(np.float32))
+    sample["key"] = record["key"]
+    return sample

@@ -1,0 +1,111 @@
+"""Streaming an aria2mano dataset (docs/formats.md §6) into training samples.
+
+Shards are split across DDP ranks (``rank``/``world_size``) and then across loader workers, so
+every shard is read by exactly one (rank, worker) per epoch; webdataset groups each tar's
+members into entries, a shuffle buffer mixes them, and ``make_sample`` turns each into model
+inputs. A named subset keeps the entries whose ``rank`` in ``index.csv`` is below its size.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+import webdataset as wds
+from torch.utils.data import IterableDataset, get_worker_info
+
+from hug_grasp.data.samples import SampleParams, decode_entry, make_sample
+from hug_grasp.errors import InputError
+
+MEMBERS = ("json", "rgb.jpg", "gray.png", "depth.png", "mask.png")
+
+
+def read_dataset(root: Path) -> dict:
+    path = Path(root) / "dataset.json"
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: expected an aria2mano dataset ({exc})") from None
+    if doc.get("format") != "hug.dataset" or doc.get("version") != 1:
+        raise InputError(
+            f"{path}: expected hug.dataset version 1, got {doc.get('format')!r} {doc.get('version')!r}"
+        )
+    return doc
+
+
+def subset_keys(root: Path, doc: dict, name: str) -> set[str]:
+    sizes = {s["name"]: s["size"] for s in doc["subsets"]}
+    if name not in sizes:
+        raise InputError(f"subset: {name!r} is not one of {', '.join(sizes)}")
+    with open(Path(root) / doc["index"], newline="") as f:
+        return {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < sizes[name]}
+
+
+@dataclass(frozen=True)
+class StreamParams:
+    sample: SampleParams = field(default_factory=SampleParams)
+    shuffle_buffer: int = 1000
+    subset: str | None = None
+    seed: int = 0
+
+
+class GraspStream(IterableDataset):
+    """Training samples of one dataset, for one DDP rank."""
+
+    def __init__(self, root: Path, params: StreamParams | None = None, rank: int = 0, world_size: int = 1,
+                 epoch: int = 0) -> None:  # fmt: skip
+        self.root = Path(root)
+        self.params = params or StreamParams()
+        self.doc = read_dataset(self.root)
+        self.shards = [str(self.root / s["path"]) for s in self.doc["shards"]]
+        self.keys = subset_keys(self.root, self.doc, self.params.subset) if self.params.subset else None
+        self.rank, self.world_size, self.epoch = rank, world_size, epoch
+        self.skipped = 0
+
+    def _by_node(self, urls: Iterator) -> Iterator:
+        return itertools.islice(urls, self.rank, None, self.world_size)
+
+    def __iter__(self) -> Iterator[dict]:
+        worker = get_worker_info()
+        wid = 0 if worker is None else worker.id
+        rng = np.random.default_rng([self.params.seed, self.epoch, self.rank, wid])
+        order = np.random.default_rng([self.params.seed, self.epoch]).permutation(len(self.shards))
+        urls = [self.shards[i] for i in order]  # the same order on every rank, then split
+        pipeline = wds.WebDataset(urls, shardshuffle=False, nodesplitter=self._by_node,
+                                  workersplitter=wds.split_by_worker, empty_check=False)  # fmt: skip
+        if self.params.shuffle_buffer > 1:
+            pipeline = pipeline.shuffle(self.params.shuffle_buffer, rng=_PyRandom(rng))
+        for raw in pipeline:
+            if self.keys is not None and raw["__key__"] not in self.keys:
+                continue
+            try:
+                yield make_sample(
+                    decode_entry({k: raw[k] for k in MEMBERS if k in raw}), self.params.sample, rng
+                )
+            except InputError:
+                self.skipped += 1  # e.g. too few points near the query: skip the entry
+
+
+class _PyRandom:
+    """webdataset's shuffle wants a ``random.Random``-like object; this one draws from numpy."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    def randint(self, a: int, b: int) -> int:
+        return int(self.rng.integers(a, b + 1))
+
+    def random(self) -> float:
+        return float(self.rng.random())
+
+
+def collate(samples: list[dict]) -> dict:
+    out = {k: torch.stack([s[k] for s in samples]) for k in samples[0] if k != "key"}
+    out["key"] = [s["key"] for s in samples]
+    return out

@@ -1,0 +1,62 @@
+"""UFactory xArm through ``xarm-python-sdk`` (``XArmAPI``): servo the tool to Cartesian poses.
+
+Poses go out as ``set_servo_cartesian([x, y, z, roll, pitch, yaw])`` in millimetres and
+radians (mode 1, servo), which executes only the latest command and is meant to be streamed at
+about 100 Hz. ``stop`` puts the arm in state 4 (stop).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from hug_grasp.drivers.interfaces import DryRunLog
+from hug_grasp.errors import InputError
+
+
+def pose_to_xarm(T: np.ndarray) -> list[float]:
+    """4 x 4 metres -> [x, y, z] mm + extrinsic roll, pitch, yaw (radians), xArm's convention."""
+    rpy = Rotation.from_matrix(T[:3, :3]).as_euler("xyz")
+    return [*(np.asarray(T[:3, 3]) * 1000.0).tolist(), *rpy.tolist()]
+
+
+class XArm:
+    def __init__(self, ip: str | None = None, api=None, dry_run: bool = True) -> None:
+        self.ip, self.api, self.dry_run = ip, api, dry_run
+        self.log = DryRunLog()
+
+    def connect(self) -> None:
+        if self.dry_run:
+            return
+        if self.api is None:
+            if not self.ip:
+                raise InputError("xarm: --ip is required to talk to the controller")
+            try:
+                from xarm.wrapper import XArmAPI
+            except ImportError:
+                raise InputError("xarm: needs xarm-python-sdk (pip install 'hug-grasp[xarm]')") from None
+            self.api = XArmAPI(self.ip, is_radian=True)
+        if not getattr(self.api, "connected", True):
+            raise InputError(f"xarm {self.ip}: cannot connect (check the address and the network)")
+        for call, args in (
+            ("clean_error", ()),
+            ("motion_enable", (True,)),
+            ("set_mode", (1,)),
+            ("set_state", (0,)),
+        ):
+            code = getattr(self.api, call)(*args)
+            if code not in (0, None):
+                raise InputError(f"xarm {self.ip}: {call} failed with code {code}")
+
+    def move_to(self, T_base_tool: np.ndarray) -> None:
+        pose = pose_to_xarm(T_base_tool)
+        if self.dry_run:
+            self.log.record("set_servo_cartesian", pose)
+            return
+        code = self.api.set_servo_cartesian(pose, is_radian=True)
+        if code not in (0, None):
+            raise RuntimeError(f"xarm: set_servo_cartesian returned {code}")
+
+    def stop(self) -> None:
+        if not self.dry_run and self.api is not None:
+            self.api.set_state(4)

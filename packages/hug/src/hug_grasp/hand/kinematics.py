@@ -1,0 +1,59 @@
+"""Posing the canonical hand (hand.npz) in torch: the 21 landmarks of a grasp, differentiably.
+
+MANO's forward pass restricted to what landmarks need (docs/formats.md §2 "Posing"): the 16
+joints by forward kinematics from the rest joints, and the five fingertip vertices by linear
+blend skinning (with the pose blend shapes when the file has them). Landmarks come out in
+OpenPose order through the file's ``landmark_index``.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from hug_grasp.io.canonical_hand import CanonicalHand
+
+# Joints of each depth of the MANO tree below the root; level k+1's parents are level k.
+TREE_LEVELS = ((1, 4, 7, 10, 13), (2, 5, 8, 11, 14), (3, 6, 9, 12, 15))
+
+
+class HandKinematics(nn.Module):
+    """(wrist position, wrist rotation, 15 local finger rotations) -> (B, 21, 3) landmarks."""
+
+    def __init__(self, hand: CanonicalHand, dtype: torch.dtype = torch.float32) -> None:
+        super().__init__()
+        tips = torch.as_tensor(hand["tip_vertex_ids"], dtype=torch.long)
+        self.register_buffer("rest_joints", torch.as_tensor(hand["rest_joints"], dtype=dtype))
+        self.register_buffer("tip_rest", torch.as_tensor(hand["rest_vertices"], dtype=dtype)[tips])
+        self.register_buffer("tip_weights", torch.as_tensor(hand["lbs_weights"], dtype=dtype)[tips])
+        self.register_buffer("landmark_index", torch.as_tensor(hand["landmark_index"], dtype=torch.long))
+        self.parents = [int(p) for p in hand["parents"]]
+        self.use_posedirs = "posedirs" in hand.arrays
+        if self.use_posedirs:  # (778, 3, 135) -> the tips' rows, (5 * 3, 135)
+            self.register_buffer(
+                "tip_posedirs", torch.as_tensor(hand["posedirs"], dtype=dtype)[tips].reshape(15, 135)
+            )
+
+    def forward(self, wrist_position: torch.Tensor, wrist_rotation: torch.Tensor,
+                finger_rotations: torch.Tensor) -> torch.Tensor:  # fmt: skip
+        """(B, 3) metres, (B, 3, 3), (B, 15, 3, 3) -> (B, 21, 3) landmarks, same frame."""
+        b = len(wrist_position)
+        j = self.rest_joints
+        rot = [wrist_rotation] + [None] * 15
+        pos = [wrist_position] + [None] * 15
+        for level in TREE_LEVELS:
+            for k in level:
+                p = self.parents[k]
+                rot[k] = rot[p] @ finger_rotations[:, k - 1]
+                pos[k] = pos[p] + (rot[p] @ (j[k] - j[p]))
+        R = torch.stack(rot, 1)  # (B, 16, 3, 3)
+        P = torch.stack(pos, 1)  # (B, 16, 3)
+        trans = P - (R @ j[:, :, None]).squeeze(-1)  # joint k maps rest x to R_k x + trans_k
+        v = self.tip_rest.expand(b, 5, 3)
+        if self.use_posedirs:
+            feature = (finger_rotations - torch.eye(3, dtype=R.dtype, device=R.device)).reshape(b, 135)
+            v = v + (feature @ self.tip_posedirs.T).reshape(b, 5, 3)
+        Rb = torch.einsum("vj,bjik->bvik", self.tip_weights, R)
+        tb = torch.einsum("vj,bji->bvi", self.tip_weights, trans)
+        tips = torch.einsum("bvik,bvk->bvi", Rb, v) + tb
+        return torch.cat([P, tips], 1)[:, self.landmark_index]

@@ -1,0 +1,152 @@
+"""``hug bench``: predict on every HUG-Bench view and score the grasps with ``aria2mesh bench eval``.
+
+The benchmark (docs/formats.md §9) is read through its files only: ``bench.json`` for the objects
+and their splits, and its views (§9a) with one click per visible object. Every (view, object)
+gets K grasps; they are moved into the bench world frame with the view's ``T_world_camera`` and
+written as one world-frame grasps file with ``object_id`` and ``view_id``, which the
+``aria2mesh`` command evaluates in a subprocess (the packages share files, not code).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from hug_grasp.errors import InputError
+from hug_grasp.inference.frame import read_rgbd_frame
+from hug_grasp.inference.predictor import Predictor, predict_frame
+from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
+
+ARIA2MESH_ENV = "HUG_ARIA2MESH"  # the aria2mesh executable, when it is not on PATH
+
+
+def read_bench(bench: Path) -> dict:
+    path = Path(bench) / "bench.json"
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: not found (build the benchmark with 'aria2mesh bench build')") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: expected hug.bench version 1 ({exc})") from None
+    if doc.get("format") != "hug.bench" or doc.get("version") != 1:
+        raise InputError(f"{path}: expected hug.bench version 1")
+    return doc
+
+
+def to_world(grasps: Grasps) -> Grasps:
+    """Camera-frame grasps -> the world frame of their ``T_world_camera``."""
+    T = grasps.T_world_camera
+    R, t = T[:3, :3], T[:3, 3]
+    return Grasps(
+        wrist_position=grasps.wrist_position @ R.T + t,
+        wrist_rotation=R @ grasps.wrist_rotation,
+        finger_rotations=grasps.finger_rotations,
+        landmarks=grasps.landmarks @ R.T + t,
+        frame="world",
+        hand_checksum=grasps.hand_checksum,
+        side=grasps.side,
+        object_id=grasps.object_id,
+        view_id=grasps.view_id,
+        score=grasps.score,
+    )
+
+
+def concatenate(parts: list[Grasps]) -> Grasps:
+    """One world-frame file of several (non-empty list) grasp sets of the same hand."""
+    names = (*SHAPES, "object_id", "view_id")
+    arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
+    return Grasps(**arrays, frame="world", hand_checksum=parts[0].hand_checksum, side=parts[0].side)
+
+
+def predict_bench(
+    predictor: Predictor,
+    bench: Path,
+    split: str = "val",
+    samples: int = 4,
+    steps: int = 50,
+    seed: int = 0,
+    progress: bool = True,
+) -> Grasps:
+    """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all")."""
+    doc = read_bench(bench)
+    if doc.get("hand_checksum") and doc["hand_checksum"] != predictor.hand_checksum:
+        raise InputError(
+            f"{Path(bench) / 'bench.json'}: benchmark hand {doc['hand_checksum'][:12]} is not "
+            f"the checkpoint's hand {predictor.hand_checksum[:12]}"
+        )
+    splits = {o["name"]: o["split"] for o in doc["objects"]}
+    jobs = [
+        (view["file"], name, tuple(c))
+        for view in doc["views"]
+        for name, c in sorted(view["clicks"].items())
+        if split == "all" or splits.get(name) == split
+    ]
+    if not jobs:
+        raise InputError(f"{Path(bench) / 'bench.json'}: no clicked object in split {split!r}")
+    parts = []
+    for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
+        frame = read_rgbd_frame(Path(bench) / file)
+        pred = predict_frame(predictor, frame, click, samples, steps, seed + k)
+        g = to_world(pred.grasps)
+        g.object_id = np.array([name] * len(g))
+        g.view_id = np.array([file] * len(g))
+        parts.append(g)
+    return concatenate(parts)
+
+
+def aria2mesh_command() -> str:
+    exe = os.environ.get(ARIA2MESH_ENV) or shutil.which("aria2mesh")
+    if not exe:
+        raise InputError(
+            f"aria2mesh: not found on PATH (pip install 'hug-grasp[bench]', or set ${ARIA2MESH_ENV})"
+        )
+    return exe
+
+
+def evaluate(bench: Path, grasps_file: Path, out: Path, split: str, workers: int = 1) -> dict:
+    """Run ``aria2mesh bench eval`` and return its ``results.json`` aggregates (``all`` table)."""
+    cmd = [
+        aria2mesh_command(),
+        "bench",
+        "eval",
+        "--bench",
+        str(bench),
+        "--grasps",
+        str(grasps_file),
+        "-o",
+        str(out),
+        "--split",
+        split,
+        "--workers",
+        str(workers),
+    ]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
+        raise InputError(f"aria2mesh bench eval failed (exit {done.returncode}): {last}")
+    return json.loads((out / "results.json").read_text())["aggregates"].get("all", {})
+
+
+def run_bench(
+    predictor: Predictor,
+    bench: Path,
+    out: Path,
+    split: str = "val",
+    samples: int = 4,
+    steps: int = 50,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = True,
+) -> dict:
+    """Predict, write ``OUT/predicted.grasps.npz`` and evaluate it into ``OUT/`` (results.json,
+    report.md and the plot of aria2mesh); returns the ``all`` metric table."""
+    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress)
+    out.mkdir(parents=True, exist_ok=True)
+    path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")
+    return evaluate(bench, path, out, split, workers)

@@ -1,0 +1,59 @@
+"""What ``hug predict`` writes: the grasps file, a JSON summary and the overlay picture.
+
+OUT/grasps.grasps.npz   hug.grasps (camera frame, T_world_camera from the frame)
+OUT/prediction.json     hug.prediction: inputs, per-grasp scores and distances, timings
+OUT/overlay.png         the hands drawn on the image (best first when ranked)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from hug_grasp import __version__
+from hug_grasp.inference.frame import RgbdFrame
+from hug_grasp.inference.overlay import draw_overlay
+from hug_grasp.inference.predictor import Prediction
+from hug_grasp.io.atomic import atomic_path, write_json
+from hug_grasp.io.grasps import write_grasps
+
+
+def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: dict) -> dict:
+    """Write the three files atomically; returns the summary."""
+    out.mkdir(parents=True, exist_ok=True)
+    g = prediction.grasps
+    write_grasps(out / "grasps.grasps.npz", g, seed=meta.get("seed"), source="hug predict")
+    distance = np.linalg.norm(g.wrist_position - prediction.query_point, axis=1)
+    rows = []
+    for k in range(len(g)):
+        row = {
+            "index": k,
+            "wrist_position_m": g.wrist_position[k].round(5).tolist(),
+            "wrist_to_query_m": round(float(distance[k]), 5),
+        }
+        if prediction.scores is not None:
+            row |= prediction.scores[k].to_json()
+        rows.append(row)
+    summary = {
+        "format": "hug.prediction",
+        "version": 1,
+        "frame": str(frame.path),
+        "click": list(prediction.click),
+        "object_id": None if g.object_id is None else str(g.object_id[0]),
+        "query_point_m": prediction.query_point.round(5).tolist(),
+        "ranked": prediction.scores is not None,
+        **meta,
+        "timing_s": {k: round(v, 4) for k, v in prediction.timing_s.items()},
+        "grasps": rows,
+        "created_by": f"hug {__version__}",
+    }
+    write_json(out / "prediction.json", summary)
+    picture = draw_overlay(
+        frame.rgb, frame.K, g.landmarks, prediction.click, best_first=prediction.scores is not None
+    )
+    with atomic_path(out / "overlay.png") as tmp:
+        if not cv2.imwrite(str(tmp), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR)):
+            raise OSError(f"{out / 'overlay.png'}: could not write")
+    return summary

@@ -1,0 +1,100 @@
+"""Reader of the canonical-hand file ``hand.npz`` (format hug.canonical_hand v1).
+
+The file is written by ``aria2mano hand export``; this package only reads it, through the
+format (docs/formats.md), never through aria2mano's code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hug_grasp.errors import InputError
+
+FORMAT, VERSION = "hug.canonical_hand", 1
+REQUIRED: dict[str, tuple[int, ...]] = {
+    "betas": (10,),
+    "rest_joints": (16, 3),
+    "parents": (16,),
+    "rest_vertices": (778, 3),
+    "faces": (1538, 3),
+    "lbs_weights": (778, 16),
+    "tip_vertex_ids": (5,),
+    "landmark_index": (21,),
+    "palm_origin": (3,),
+    "palm_axes": (3, 3),
+    "anatomy_frames": (15, 3, 3),
+}
+
+
+@dataclass(frozen=True)
+class CanonicalHand:
+    """One fixed-shape hand: metres, in the MANO frame of its side, at zero pose."""
+
+    path: Path
+    header: dict
+    arrays: dict[str, np.ndarray]
+
+    @property
+    def side(self) -> str:
+        return str(self.header["side"])
+
+    @property
+    def checksum(self) -> str:
+        return str(self.header["checksum"])
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+
+def array_checksum(arrays: dict[str, np.ndarray]) -> str:
+    """sha256 over (name, dtype, shape, bytes) of every array, in sorted name order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        for part in (name.encode(), a.dtype.str.encode(), str(a.shape).encode(), a.tobytes()):
+            h.update(part)
+    return h.hexdigest()
+
+
+def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
+    """Read a canonical hand and check its format, version, array shapes and checksum."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable canonical-hand npz ({exc})") from None
+    if "header" not in arrays:
+        raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
+    header = json.loads(str(arrays.pop("header")))
+    if header.get("format") != FORMAT:
+        raise InputError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
+    if header.get("version") != VERSION:
+        raise InputError(f"{path}: {FORMAT} version {header.get('version')}, this reader knows {VERSION}")
+    for name, shape in REQUIRED.items():
+        if name not in arrays:
+            raise InputError(f"{path}: missing array {name!r}")
+        if arrays[name].shape != shape:
+            raise InputError(f"{path}: {name} has shape {arrays[name].shape}, expected {shape}")
+    if array_checksum(arrays) != header.get("checksum"):
+        raise InputError(f"{path}: checksum mismatch (the arrays were modified or truncated)")
+    return CanonicalHand(path=path, header=header, arrays=arrays)
+
+
+def describe(hand: CanonicalHand) -> str:
+    """A few human-readable lines about a canonical hand."""
+    v, j = hand["rest_vertices"], hand["rest_joints"]
+    length = np.linalg.norm(v[hand["tip_vertex_ids"][2]] - j[0])
+    return "\n".join([
+        f"{hand.path}: {FORMAT} v{VERSION}, {hand.side} hand from {hand.header['source']} "
+        f"({hand.header['model_file']})",
+        f"  vertices {len(v)}, faces {len(hand['faces'])}, joints {len(j)}, "
+        f"pose blend shapes {'yes' if 'posedirs' in hand.arrays else 'no'}",
+        f"  wrist to middle tip {length * 100:.1f} cm, checksum {hand.checksum[:16]}",
+    ])  # fmt: skip

@@ -1,0 +1,120 @@
+"""Checkpoints (``hug.checkpoint`` v1, docs/formats.md §10): safetensors weights + JSON.
+
+Weights are only ever read from safetensors, never from a pickled torch file. The frozen DINOv2
+backbone is not stored (its file is given at run time). A checkpoint folder is written under a
+temporary name and renamed into place, so a crash never leaves one that looks complete; every
+file's sha256 is recorded in ``config.json`` and checked on loading.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+
+from hug_grasp import __version__
+from hug_grasp.errors import InputError
+from hug_grasp.io.atomic import atomic_dir
+from hug_grasp.model.hug_model import HugConfig
+from hug_grasp.training.normalise import Normaliser
+
+FORMAT, VERSION = "hug.checkpoint", 1
+BACKBONE_PREFIX = "scene.image.vit."  # frozen DINOv2 weights: not stored
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    config: HugConfig
+    weights: dict[str, torch.Tensor]
+    normaliser: Normaliser
+    doc: dict
+    folder: Path
+
+    @property
+    def hand_file(self) -> Path | None:
+        """The canonical hand the model was trained for, when the checkpoint carries it."""
+        path = self.folder / "hand.npz"
+        return path if path.is_file() else None
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def save_checkpoint(
+    folder: str | os.PathLike[str],
+    weights: dict[str, torch.Tensor],
+    config: HugConfig,
+    normaliser: Normaliser,
+    hand_checksum: str,
+    side: str,
+    step: int = 0,
+    train: dict | None = None,
+    ema: bool = False,
+    seed: int | None = None,
+    hand_file: str | os.PathLike[str] | None = None,
+    extra: dict | None = None,
+) -> Path:
+    """Write a checkpoint folder atomically; ``hand_file`` (the training hand.npz) is copied in,
+    so that prediction can pose the hand without the dataset; ``extra`` keys join config.json."""
+    folder = Path(folder)
+    with atomic_dir(folder) as tmp:  # the old checkpoint is replaced only once the new one is complete
+        stored = {
+            k: v.detach().contiguous().cpu() for k, v in weights.items() if not k.startswith(BACKBONE_PREFIX)
+        }
+        save_file(
+            stored,
+            tmp / "model.safetensors",
+            metadata={"format": FORMAT, "version": str(VERSION), "part": "weights"},
+        )
+        if hand_file is not None:
+            shutil.copyfile(hand_file, tmp / "hand.npz")
+        header = json.dumps({"format": FORMAT, "version": VERSION, "part": "normalization"})
+        stats = {"state_mean": normaliser.mean.numpy().astype(np.float32),
+                 "state_std": normaliser.std.numpy().astype(np.float32)}  # fmt: skip
+        reference = np.array("query_point")  # the translation is the wrist minus the query point
+        np.savez(tmp / "normalization.npz", header=np.array(header), translation_reference=reference, **stats)
+        doc = {"format": FORMAT, "version": VERSION, "model": config.to_json(), "train": train or {},
+               "sampling": {"steps": 50, "solver": "euler"}, "step": step, "ema": ema,
+               "hand_checksum": hand_checksum, "side": side, "seed": seed, "created_by": f"hug {__version__}",
+               "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **(extra or {}),
+               "files": {p.name: _sha256(p) for p in sorted(tmp.iterdir())}}  # fmt: skip
+        (tmp / "config.json").write_text(json.dumps(doc, indent=2) + "\n")
+    return folder
+
+
+def load_checkpoint(folder: str | os.PathLike[str], hand_checksum: str | None = None) -> Checkpoint:
+    """Read and check a checkpoint; ``hand_checksum`` refuses one trained for another hand."""
+    folder = Path(folder)
+    path = folder / "config.json"
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: expected a hug checkpoint folder ({exc})") from None
+    if doc.get("format") != FORMAT or doc.get("version") != VERSION:
+        raise InputError(
+            f"{path}: expected {FORMAT} version {VERSION}, got {doc.get('format')!r} {doc.get('version')!r}"
+        )
+    for name, digest in doc.get("files", {}).items():
+        if not (folder / name).is_file() or _sha256(folder / name) != digest:
+            raise InputError(f"{folder / name}: missing or changed since the checkpoint was written")
+    if hand_checksum is not None and doc.get("hand_checksum") != hand_checksum:
+        raise InputError(
+            f"{path}: trained for hand {str(doc.get('hand_checksum'))[:12]}, not {hand_checksum[:12]}"
+        )
+    try:
+        weights = load_file(folder / "model.safetensors")
+    except (SafetensorError, OSError) as exc:
+        raise InputError(f"{folder / 'model.safetensors'}: not a safetensors file ({exc})") from None
+    with np.load(folder / "normalization.npz", allow_pickle=False) as z:
+        normaliser = Normaliser(torch.from_numpy(z["state_mean"]), torch.from_numpy(z["state_std"]))
+    return Checkpoint(HugConfig.from_json(doc["model"]), weights, normaliser, doc, folder)

@@ -1,0 +1,118 @@
+"""``hug.grasps`` v1 files (docs/formats.md §3): N grasps of one canonical hand in one frame.
+
+``hug predict`` writes camera-frame files, ``hug bench`` world-frame ones; ``hug retarget`` reads
+any. Reading applies the format's checks (shapes, finiteness, rotations) and fails with one line
+naming the file.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hug_grasp import __version__
+from hug_grasp.errors import InputError
+from hug_grasp.io.npz import check_format, read_npz, write_npz
+
+FORMAT, VERSION = "hug.grasps", 1
+SHAPES = {
+    "wrist_position": (3,),
+    "wrist_rotation": (3, 3),
+    "finger_rotations": (15, 3, 3),
+    "landmarks": (21, 3),
+}
+
+
+@dataclass
+class Grasps:
+    """Positions in metres in ``frame`` ("camera" or "world"); rotations as 3 x 3 matrices."""
+
+    wrist_position: np.ndarray  # (N, 3) MANO joint 0
+    wrist_rotation: np.ndarray  # (N, 3, 3) global root rotation
+    finger_rotations: np.ndarray  # (N, 15, 3, 3) local rotations of joints 1..15
+    landmarks: np.ndarray  # (N, 21, 3) OpenPose order
+    frame: str
+    hand_checksum: str = ""
+    side: str = "right"
+    T_world_camera: np.ndarray | None = None
+    object_id: np.ndarray | None = None
+    view_id: np.ndarray | None = None
+    score: np.ndarray | None = None
+    header: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.wrist_position)
+
+
+def write_grasps(
+    path: str | os.PathLike[str], grasps: Grasps, seed: int | None = None, **extra: object
+) -> Path:
+    header = {
+        "format": FORMAT,
+        "version": VERSION,
+        "frame": grasps.frame,
+        "hand_checksum": grasps.hand_checksum,
+        "side": grasps.side,
+        "seed": seed,
+        "created_by": f"hug {__version__}",
+        "T_world_camera": None
+        if grasps.T_world_camera is None
+        else np.asarray(grasps.T_world_camera).tolist(),
+        **extra,
+    }
+    arrays = {name: np.asarray(getattr(grasps, name), np.float32) for name in SHAPES}
+    for name in ("object_id", "view_id"):
+        if getattr(grasps, name) is not None:
+            arrays[name] = np.asarray(getattr(grasps, name)).astype(str)
+    if grasps.score is not None:
+        arrays["score"] = np.asarray(grasps.score, np.float32)
+    return write_npz(path, header, arrays)
+
+
+def read_grasps(path: str | os.PathLike[str]) -> Grasps:
+    """Load and check a grasps file; every failed check is an ``InputError`` naming the file."""
+    path = Path(path)
+    header, data = read_npz(path, "a hug.grasps npz")
+    header = check_format(path, header, FORMAT, VERSION)
+    if header.get("frame") not in ("camera", "world"):
+        raise InputError(f"{path}: header frame: expected 'camera' or 'world', got {header.get('frame')!r}")
+    arrays = {}
+    n = None
+    for name, shape in SHAPES.items():
+        if name not in data:
+            raise InputError(f"{path}: missing array {name}")
+        a = data[name].astype(np.float64)
+        n = len(a) if n is None else n
+        if a.shape != (n, *shape):
+            raise InputError(f"{path}: {name}: expected shape {(n, *shape)}, got {a.shape}")
+        if not np.isfinite(a).all():
+            raise InputError(f"{path}: {name}: not finite")
+        arrays[name] = a
+    for name in ("wrist_rotation", "finger_rotations"):
+        r = arrays[name].reshape(-1, 3, 3)
+        if len(r) and (
+            np.abs(r @ r.transpose(0, 2, 1) - np.eye(3)).max() > 1e-4
+            or np.abs(np.linalg.det(r) - 1).max() > 1e-4
+        ):
+            raise InputError(f"{path}: {name}: expected rotation matrices")
+    T = header.get("T_world_camera")
+    if header["frame"] == "camera" and T is None:
+        raise InputError(f"{path}: a camera-frame file needs T_world_camera in its header")
+    optional = {}
+    for name in ("object_id", "view_id", "score"):
+        if name in data:
+            if len(data[name]) != n:
+                raise InputError(f"{path}: {name}: expected {n} entries, got {len(data[name])}")
+            optional[name] = data[name]
+    return Grasps(
+        **arrays,
+        frame=header["frame"],
+        hand_checksum=header.get("hand_checksum", ""),
+        side=header.get("side", "right"),
+        T_world_camera=None if T is None else np.asarray(T, np.float64),
+        header=header,
+        **optional,
+    )

@@ -1,0 +1,233 @@
+"""The HUG grasp model: scene encoder + flow transformer (the paper's model section; docs/architecture.md).
+
+Scene (once per frame and click):
+  image  -> patch features (16 x 16): frozen DINOv2-B/14-reg4, or a small encoder for CPU;
+  points -> PointNeXt U-Net -> the 256 decoded tokens of its 256-point level with metric centroids;
+  point painting: each centroid samples the patch features at its projection, concatenated with
+  its point feature, 2-layer MLP to the fusion width, plus Fourier features of the centroid
+  relative to the query point;
+  fusion: a query token (Fourier features of the query) cross-attends to the 256 tokens, then a
+  4-layer pre-norm transformer over [query, tokens].
+Flow (50 Euler steps, K samples in one batch): 3 group tokens (wrist translation, wrist rotation,
+finger rotations) embedded from the normalised 99-d state, 6 DiT blocks conditioned on
+c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output heads -> velocity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import torch
+from torch import nn
+
+from hug_grasp.model.dit import DiTBlock, FinalLayer, zero_init
+from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
+from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
+from hug_grasp.model.painting import paint
+from hug_grasp.model.pointnext import PointNeXt, PointNeXtConfig
+
+GROUPS = (3, 6, 90)  # wrist translation, wrist rotation (6D), 15 finger rotations (6D)
+
+
+@dataclass(frozen=True)
+class HugConfig:
+    """The default is the paper's model; ``HugConfig.small()`` is a CPU-sized variant."""
+
+    image_encoder: str = "dinov2"  # or "small"
+    crop_radius_m: float | None = 0.3  # ball around the query point; None: the whole view (ablation)
+    num_points: int = 4096  # sampled from the crop
+    small_image_dim: int = 128
+    # The decoder stops at the token level: the finer levels' features would go unused.
+    pointnext: PointNeXtConfig = field(default_factory=lambda: PointNeXtConfig(decode_to=2))
+    token_level: int = 2  # PointNeXt level whose points become the scene tokens (256 of 4096)
+    painting: bool = True
+    fourier_scale: float = 1.0
+    fourier_size: int = 256
+    fusion_dim: int = 1024
+    fusion_layers: int = 4
+    fusion_heads: int = 8
+    flow_dim: int = 512
+    flow_blocks: int = 6
+    flow_heads: int = 8
+    use_points: bool = True  # ablation "RGB only": False
+    use_image: bool = True  # ablation "point cloud only": False
+    point_colours: bool = True  # "point cloud only" also drops the points' RGB
+
+    @classmethod
+    def small(cls) -> HugConfig:
+        return cls(
+            image_encoder="small",
+            pointnext=PointNeXtConfig(width=16, decode_to=2),
+            fusion_dim=128,
+            fusion_layers=2,
+            fusion_heads=4,
+            flow_dim=128,
+            flow_blocks=2,
+            flow_heads=4,
+            fourier_size=64,
+        )
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, doc: dict) -> HugConfig:
+        pn = doc["pointnext"]
+        pointnext = PointNeXtConfig(**{**pn, "blocks": tuple(pn["blocks"]), "strides": tuple(pn["strides"])})
+        return cls(**{**doc, "pointnext": pointnext})
+
+
+class SceneEncoder(nn.Module):
+    def __init__(self, cfg: HugConfig, dinov2_weights: str | None = None, load_dinov2: bool = True) -> None:
+        super().__init__()
+        self.cfg = cfg
+        # Built only when something reads it (DDP wants every parameter used): the image feeds
+        # the tokens through painting, or is the tokens in the "RGB only" ablation.
+        self.image: nn.Module | None = None
+        if cfg.use_image and (cfg.painting or not cfg.use_points):
+            if cfg.image_encoder == "dinov2":
+                self.image = Dinov2Encoder(dinov2_weights, load=load_dinov2)
+            else:
+                self.image = SmallImageEncoder(cfg.small_image_dim)
+        self.points = PointNeXt(cfg.pointnext) if cfg.use_points else None
+        d = cfg.fusion_dim
+        self.token_mlp = self.image_tokens = None
+        if cfg.use_points:
+            paint_dim = self.image.dim if self.image is not None else 0
+            token_in = self.points.widths[cfg.token_level] + paint_dim
+            self.token_mlp = nn.Sequential(nn.Linear(token_in, d), nn.GELU(), nn.Linear(d, d))
+        else:  # "RGB only": the patch features are the tokens
+            self.image_tokens = nn.Linear(self.image.dim, d)
+        self.fourier = FourierFeatures(3, cfg.fourier_size, cfg.fourier_scale)
+        self.pos = nn.Linear(self.fourier.out_dim, d)
+        self.query_embed = nn.Sequential(nn.Linear(self.fourier.out_dim, d), nn.GELU(), nn.Linear(d, d))
+        self.query_attn = nn.MultiheadAttention(d, cfg.fusion_heads, batch_first=True)
+        layer = nn.TransformerEncoderLayer(d, cfg.fusion_heads, 4 * d, dropout=0.0, activation="gelu",
+                                           batch_first=True, norm_first=True)  # fmt: skip
+        self.fusion = nn.TransformerEncoder(layer, cfg.fusion_layers, enable_nested_tensor=False)
+
+    def forward(self, image: torch.Tensor, points: torch.Tensor, colours: torch.Tensor, K: torch.Tensor,
+                query: torch.Tensor) -> torch.Tensor:  # fmt: skip
+        """Camera-frame inputs (metres) -> (B, 1 + T, fusion_dim) tokens, the query token first."""
+        cfg = self.cfg
+        patches = self.image(image) if self.image is not None else None
+        if cfg.use_points:
+            rel = points - query[:, None]  # PointNeXt sees the crop centred on the query
+            colours = colours if cfg.point_colours else torch.zeros_like(colours)
+            levels, feats = self.points(rel, torch.cat([rel, colours], -1).transpose(1, 2))
+            centroids = levels[cfg.token_level] + query[:, None]
+            tok = feats[cfg.token_level].transpose(1, 2)
+            if patches is not None:
+                tok = torch.cat([tok, paint(patches, centroids, K)], -1)
+            tokens = self.token_mlp(tok) + self.pos(self.fourier(centroids))
+        else:
+            tokens = self.image_tokens(patches.flatten(2).transpose(1, 2))
+        q = self.query_embed(self.fourier(query))[:, None]
+        q = q + self.query_attn(q, tokens, tokens, need_weights=False)[0]
+        return self.fusion(torch.cat([q, tokens], 1))
+
+
+class FlowTransformer(nn.Module):
+    """Velocity of the normalised 99-d state at flow time t, given the scene tokens."""
+
+    def __init__(self, cfg: HugConfig) -> None:
+        super().__init__()
+        d = cfg.flow_dim
+        self.embed = nn.ModuleList(nn.Linear(g, d) for g in GROUPS)
+        self.group_pos = nn.Parameter(torch.zeros(1, len(GROUPS), d))
+        self.t_embed = TimestepEmbedder(d)
+        self.cond = nn.Sequential(nn.Linear(cfg.fusion_dim, d), nn.SiLU(), nn.Linear(d, d))
+        self.context = nn.Linear(cfg.fusion_dim, d)
+        self.blocks = nn.ModuleList(DiTBlock(d, cfg.flow_heads) for _ in range(cfg.flow_blocks))
+        self.final = FinalLayer(d, GROUPS)
+        self._init()
+
+    def _init(self) -> None:
+        for m in self.modules():
+            if isinstance(m, nn.Linear):
+                nn.init.xavier_uniform_(m.weight)
+                nn.init.zeros_(m.bias)
+        for lin in (self.t_embed.mlp[0], self.t_embed.mlp[2]):
+            nn.init.normal_(lin.weight, std=0.02)
+        nn.init.normal_(self.group_pos, std=0.02)
+        for block in self.blocks:
+            zero_init(block.adaLN_modulation[-1])
+            zero_init(block.cross.attn.out_proj)
+        zero_init(self.final.adaLN_modulation[-1])
+        for head in self.final.heads:
+            zero_init(head)
+
+    def prepare(self, scene: torch.Tensor) -> tuple[torch.Tensor, list]:
+        """Once per scene: the query token's conditioning and each block's cross-attention keys
+        and values, shared by all samples of that scene."""
+        scene = scene.to(self.dtype)
+        context = self.context(scene)
+        return self.cond(scene[:, 0]), [block.cross.keys_values(context) for block in self.blocks]
+
+    @property
+    def dtype(self) -> torch.dtype:
+        """The weights' dtype: float32, or bfloat16 for fast sampling (``HugModel.sample``)."""
+        return self.context.weight.dtype
+
+    def forward(self, x: torch.Tensor, t: torch.Tensor, scene: torch.Tensor | None = None,
+                prepared: tuple[torch.Tensor, list] | None = None) -> torch.Tensor:  # fmt: skip
+        """Velocity of x (b * S, 99) at times t, (b * S,) or one per scene (b,): S samples of each
+        of b scenes, given the scene tokens (b, T, fusion_dim) or their ``prepare``d form."""
+        cond, kvs = prepared if prepared is not None else self.prepare(scene)
+        parts = torch.split(x.to(self.dtype), GROUPS, -1)
+        h = torch.stack([emb(p) for emb, p in zip(self.embed, parts, strict=True)], 1) + self.group_pos
+        # One flow time per scene (sampling) conditions once per scene; one per row (training) per row.
+        c = self.t_embed(t) + (
+            cond if len(t) == len(cond) else cond.repeat_interleave(len(t) // len(cond), 0)
+        )
+        for block, kv in zip(self.blocks, kvs, strict=True):
+            h = block(h, c, kv)
+        return self.final(h, c).float()
+
+
+class HugModel(nn.Module):
+    def __init__(self, cfg: HugConfig | None = None, dinov2_weights: str | None = None,
+                 load_dinov2: bool = True) -> None:  # fmt: skip
+        super().__init__()
+        self.cfg = cfg or HugConfig()
+        self.scene = SceneEncoder(self.cfg, dinov2_weights, load_dinov2)
+        self.flow = FlowTransformer(self.cfg)
+
+    def forward(self, batch: dict, x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        """Velocity at (x_t, t), (B * S, 99) and (B * S,): S consecutive rows per scene."""
+        scene = self.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
+        return self.flow(x_t, t, scene)
+
+    @torch.no_grad()
+    def sample(
+        self, batch: dict, samples: int = 1, steps: int = 50, generator: torch.Generator | None = None
+    ) -> torch.Tensor:
+        """(B, samples, 99) normalised states by Euler integration from noise (t = 1) to data:
+        the scene is encoded once, its cross-attention keys/values computed once, and the
+        ``samples`` flows run as one batch."""
+        scene = self.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
+        prepared = self.flow.prepare(scene)
+        n = scene.shape[0] * samples
+        # The state and the flow time stay float32 whatever the flow's weights are.
+        x = torch.randn(n, sum(GROUPS), generator=generator, device=scene.device)
+        for k in range(steps):
+            t = torch.full((scene.shape[0],), 1.0 - k / steps, device=scene.device)
+            x = x - self.flow(x, t, prepared=prepared) / steps
+        return x.reshape(scene.shape[0], samples, -1)
+
+
+def parameter_counts(model: HugModel) -> dict[str, int]:
+    """Parameters per module, as ``hug model-info`` prints them."""
+    s = model.scene
+
+    def count(m: nn.Module | None) -> int:
+        return 0 if m is None else sum(p.numel() for p in m.parameters())
+
+    return {
+        "image encoder": count(s.image),
+        "PointNeXt": count(s.points),
+        "point painting + token MLP": count(s.token_mlp) + count(s.image_tokens),
+        "Fourier projections + query": count(s.pos) + count(s.query_embed) + count(s.query_attn),
+        "fusion transformer": count(s.fusion),
+        "flow transformer": count(model.flow),
+    }

@@ -1,0 +1,139 @@
+"""A robot hand executing retargeted grasps on one benchmark object in MuJoCo.
+
+The scene follows the benchmark's protocol (docs/formats.md §9, conventions.md §12), read from
+files only: the object's ``object.xml`` alone on a table (a 1.2 × 0.8 m box, top at z = 0,
+friction 0.9), settled under gravity with the hand parked a metre above; then, per grasp, from
+the settled state, the floating robot hand (its MJCF: palm welded to the mocap body ``target``,
+position actuators named after the actuated joints) follows the execution plan
+(``hug_grasp.execution.plan``): pre-grasp, approach, force-close, lift. Success iff at the end the
+object touches the hand and not the table and has risen ``lifted_m``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hug_grasp.execution.plan import Plan
+from hug_grasp.robots.config import RobotHandConfig
+from hug_grasp.sim.hand import AttachedHand, attach_hand, pose
+
+TABLE_HALF = (0.6, 0.4, 0.02)
+SUBSTEPS_DT = 0.002
+
+
+@dataclass
+class SimOutcome:
+    success: bool
+    stage: str  # "success", "pregrasp_contact", "closing_collision", "slip", "drop" or "unstable"
+    object_rise_m: float
+    contact_error_m: float  # ½ (|d_thumb| + min_f |d_f|), robot fingertips to the object, at the grasp
+    penetration_depth_m: float  # deepest hand-object penetration at the grasp (0 when none)
+    miss_distance_m: float  # closest hand-object distance at the grasp when not touching (0 otherwise)
+
+
+class RobotGraspSim:
+    def __init__(self, object_xml: Path, config: RobotHandConfig, settle_s: float = 0.5,
+                 lifted_m: float = 0.1) -> None:  # fmt: skip
+        self.config, self.lifted_m = config, lifted_m
+        spec = mujoco.MjSpec.from_file(str(object_xml))
+        hx, hy, hz = TABLE_HALF
+        spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, hz],
+                                pos=[0, 0, -hz], condim=4, friction=[0.9, 0.01, 0.0001],
+                                solref=[0.004, 1])  # fmt: skip
+        attach_hand(spec, config)
+        spec.option.timestep = SUBSTEPS_DT
+        self.model = m = spec.compile()
+        self.hand = AttachedHand(m, config)
+        self.object_body = 1
+        self.table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
+        self.object_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self.object_body]
+        self.data = mujoco.MjData(m)
+        self._park()
+        mujoco.mj_step(m, self.data, round(settle_s / SUBSTEPS_DT))
+        self.rest = self._state()
+
+    def _state(self) -> np.ndarray:
+        state = np.empty(mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+        mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        return state
+
+    def _park(self) -> None:
+        T = np.eye(4)
+        T[2, 3] = 1.0  # a metre above the table: out of the way while the object settles
+        self.hand.place(self.data, T, self.config.open)
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def object_rest_pose(self) -> np.ndarray:
+        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_forward(self.model, self.data)
+        return pose(self.model, self.data, self.object_body)
+
+    def _contacts(self) -> tuple[int, int, int]:
+        """(hand-object, hand-table, object-table) contact counts."""
+        d, hand, obj = self.data, self.hand.geoms, set(self.object_geoms)
+        counts = [0, 0, 0]
+        for c in d.contact[: d.ncon]:
+            pair = {c.geom1, c.geom2}
+            if pair & hand and pair & obj:
+                counts[0] += 1
+            elif pair & hand and self.table in pair:
+                counts[1] += 1
+            elif pair & obj and self.table in pair:
+                counts[2] += 1
+        return counts[0], counts[1], counts[2]
+
+    def _distance(self, geoms) -> float:
+        """Signed distance (m, negative inside) from the nearest of ``geoms`` to the object."""
+        fromto = np.zeros(6)
+        return min(mujoco.mj_geomDistance(self.model, self.data, g, o, 0.2, fromto)
+                   for g in geoms for o in self.object_geoms)  # fmt: skip
+
+    def run(self, plan: Plan, hold_s: float = 0.2) -> SimOutcome:
+        """Execute one plan (poses in this simulation's frame) from the settled scene."""
+        m, d = self.model, self.data
+        mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.hand.place(d, plan.T_robot[0], plan.q[0])
+        d.qvel[:] = 0
+        mujoco.mj_forward(m, d)
+        z0 = d.xpos[self.object_body, 2]
+        xy0 = d.xpos[self.object_body, :2].copy()
+        pre_hand_obj, pre_hand_table, _ = self._contacts()
+        dt = np.diff(plan.t, prepend=0.0)
+        rise_during, shift, metrics = 0.0, 0.0, None
+        for k in range(len(plan.t)):
+            self.hand.drive(d, plan.T_robot[k], plan.q[k])
+            mujoco.mj_step(m, d, max(1, round(dt[k] / SUBSTEPS_DT)))
+            if not np.isfinite(d.qpos).all():
+                return SimOutcome(False, "unstable", 0.0, float("nan"), 0.0, 0.0)
+            t = plan.t[k]
+            if metrics is None and t >= plan.phases["approach"][1]:
+                tips = [self._distance([g]) for g in self.hand.tip_geoms]
+                closest = self._distance(self.hand.geoms)
+                metrics = (0.5 * (abs(tips[0]) + min(abs(x) for x in tips[1:])), max(-closest, 0.0),
+                           max(closest, 0.0))  # fmt: skip
+            if t <= plan.phases["close"][1]:
+                shift = float(np.linalg.norm(d.xpos[self.object_body, :2] - xy0))
+            else:
+                rise_during = max(rise_during, float(d.xpos[self.object_body, 2] - z0))
+        mujoco.mj_step(m, d, round(hold_s / SUBSTEPS_DT))
+        rise = float(d.xpos[self.object_body, 2] - z0)
+        hand_obj, _, obj_table = self._contacts()
+        metrics = metrics or (float("nan"), 0.0, 0.0)
+        if not np.isfinite(d.qpos).all() or np.abs(d.xpos[self.object_body]).max() > 5:
+            stage = "unstable"
+        elif hand_obj > 0 and obj_table == 0 and rise >= self.lifted_m:
+            stage = "success"
+        elif pre_hand_obj or pre_hand_table:
+            stage = "pregrasp_contact"
+        elif rise_during > 0.02:
+            stage = "slip"
+        elif shift > 0.03:
+            stage = "closing_collision"
+        else:
+            stage = "drop"
+        return SimOutcome(stage == "success", stage, rise, *metrics)

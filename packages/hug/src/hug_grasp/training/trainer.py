@@ -1,0 +1,151 @@
+"""One optimisation step at a time, with the paper's settings (the paper's training section) as defaults.
+
+AdamW (learning rate 1e-4, the point encoder 4e-4, weight decay 1e-3), linear warm-up, gradient
+clipping at 1.0, an exponential moving average of the weights from step ``ema_start``, bf16
+autocast where the device supports it. Flow time and noise come from the trainer's own seeded
+generator, and its whole state (model, EMA, optimiser, scheduler, generator, step) round-trips
+through safetensors, so a resumed run continues the same loss curve.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+from safetensors.torch import load_file, save_file
+from torch import nn
+
+from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.io.atomic import atomic_path, write_json
+from hug_grasp.model.hug_model import HugModel
+from hug_grasp.training.loss import LossParts, flow_matching_loss, interpolate
+from hug_grasp.training.normalise import Normaliser
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    steps: int = 100_000
+    batch_size: int = 128
+    lr: float = 1e-4
+    lr_point_encoder: float = 4e-4
+    weight_decay: float = 1e-3
+    clip: float = 1.0
+    warmup: int = 5000
+    ema_decay: float = 0.9999
+    ema_start: int = 50_000
+    landmark_weight: float = 20.0
+    flow_samples: int = 1  # noised copies of each target per step (1: the paper)
+    schedule: str = "constant"  # after warm-up: "constant" (the paper) or "cosine" (decays to 0 at `steps`)
+    precision: str = "bf16"  # autocast on devices with bf16 support; float32 elsewhere
+    seed: int = 0
+
+
+class Trainer:
+    def __init__(self, model: HugModel, kin: HandKinematics | None, normaliser: Normaliser, cfg: TrainConfig,
+                 device: str | torch.device = "cpu") -> None:  # fmt: skip
+        self.model, self.kin, self.normaliser, self.cfg = model.to(device), kin, normaliser, cfg
+        self.forward: nn.Module = self.model  # what the step calls: the model, or its DDP wrapper
+        self.device = torch.device(device)
+        points = model.scene.points  # absent in the "RGB only" ablation
+        point = [p for p in points.parameters() if p.requires_grad] if points is not None else []
+        ids = {id(p) for p in point}
+        rest = [p for p in model.parameters() if p.requires_grad and id(p) not in ids]
+        self.optimizer = torch.optim.AdamW(
+            [{"params": rest, "lr": cfg.lr}, {"params": point, "lr": cfg.lr_point_encoder}],
+            weight_decay=cfg.weight_decay,
+        )
+        self.scheduler = torch.optim.lr_scheduler.LambdaLR(self.optimizer, self._lr_factor)
+        self.ema = {k: v.detach().clone() for k, v in self._trainable().items()}
+        self.generator = torch.Generator(device="cpu").manual_seed(cfg.seed)
+        self.step_count = 0
+        self.autocast = (
+            cfg.precision == "bf16" and self.device.type == "cuda" and torch.cuda.is_bf16_supported()
+        )
+
+    def _lr_factor(self, step: int) -> float:
+        warm = min(1.0, (step + 1) / max(self.cfg.warmup, 1))
+        if self.cfg.schedule == "cosine":
+            return warm * 0.5 * (1 + math.cos(math.pi * min(step / self.cfg.steps, 1.0)))
+        return warm
+
+    def _trainable(self) -> dict[str, torch.Tensor]:
+        names = {id(p): n for n, p in self.model.named_parameters() if p.requires_grad}
+        return {names[id(p)]: p for group in self.optimizer.param_groups for p in group["params"]}
+
+    def step(self, batch: dict) -> LossParts:
+        self.model.train()
+        batch = {k: v.to(self.device) if torch.is_tensor(v) else v for k, v in batch.items()}
+        # Each scene is encoded once and its target noised flow_samples times (the model's flow
+        # shares the scene's keys across its samples): more flow-time coverage per encoder pass.
+        x0 = self.normaliser.normalise(batch["target"]).repeat_interleave(self.cfg.flow_samples, 0)
+        b = len(x0)
+        noise = torch.randn(b, x0.shape[1], generator=self.generator).to(self.device)
+        t = torch.rand(b, generator=self.generator).to(self.device)
+        with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.autocast):
+            v = self.forward(batch, interpolate(x0, noise, t), t)
+        parts = flow_matching_loss(
+            v.float(), x0, noise, t, self.kin, self.normaliser, self.cfg.landmark_weight
+        )
+        self.optimizer.zero_grad(set_to_none=True)
+        parts.total.backward()
+        nn.utils.clip_grad_norm_(self.model.parameters(), self.cfg.clip)
+        self.optimizer.step()
+        self.scheduler.step()
+        self.step_count += 1
+        self._update_ema()
+        return parts
+
+    @torch.no_grad()
+    def _update_ema(self) -> None:
+        params = self._trainable()
+        if self.step_count < self.cfg.ema_start:
+            for k, p in params.items():  # before the EMA starts it tracks the weights
+                self.ema[k].copy_(p)
+            return
+        for k, p in params.items():
+            self.ema[k].lerp_(p, 1 - self.cfg.ema_decay)
+
+    def ema_state_dict(self) -> dict[str, torch.Tensor]:
+        """The model's state dict with the EMA weights in place of the trained ones."""
+        return {k: self.ema.get(k, v) for k, v in self.model.state_dict().items()}
+
+    # --- exact resume ---------------------------------------------------------------------
+
+    def save_state(self, folder: Path) -> None:
+        """``trainer_state.safetensors`` (+ ``.json``): raw weights, EMA, optimiser, generator."""
+        tensors = {f"model/{k}": v for k, v in self.model.state_dict().items()}
+        tensors |= {f"ema/{k}": v for k, v in self.ema.items()}
+        opt = self.optimizer.state_dict()
+        for pid, state in opt["state"].items():
+            for name, value in state.items():
+                tensors[f"optim/{pid}/{name}"] = value if torch.is_tensor(value) else torch.tensor(value)
+        tensors["rng"] = self.generator.get_state()
+        tensors = {k: v.detach().contiguous().cpu() for k, v in tensors.items()}
+        folder.mkdir(parents=True, exist_ok=True)
+        with atomic_path(folder / "trainer_state.safetensors") as tmp:
+            save_file(
+                tensors, tmp, metadata={"format": "hug.checkpoint", "version": "1", "part": "trainer_state"}
+            )
+        doc = {"format": "hug.checkpoint", "version": 1, "part": "trainer_state", "step": self.step_count,
+               "scheduler": self.scheduler.state_dict(), "param_groups": opt["param_groups"],
+               "train": asdict(self.cfg)}  # fmt: skip
+        write_json(folder / "trainer_state.json", doc)
+
+    def load_state(self, folder: Path) -> None:
+        tensors = load_file(folder / "trainer_state.safetensors")
+        doc = json.loads((folder / "trainer_state.json").read_text())
+        self.model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model/")})
+        for k in self.ema:
+            self.ema[k].copy_(tensors[f"ema/{k}"])
+        state: dict[int, dict] = {}
+        for key, value in tensors.items():
+            if key.startswith("optim/"):
+                _, pid, name = key.split("/", 2)
+                state.setdefault(int(pid), {})[name] = value
+        self.optimizer.load_state_dict({"state": state, "param_groups": doc["param_groups"]})
+        self.scheduler.load_state_dict(doc["scheduler"])
+        self.generator.set_state(tensors["rng"])
+        self.step_count = int(doc["step"])
