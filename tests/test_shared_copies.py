@@ -26,3 +26,26 @@ def test_copies_are_identical(relative: str) -> None:
     reference = texts["aria2mano"]
     differing = [package for package, text in texts.items() if text != reference]
     assert not differing, f"{relative} differs from aria2mano's copy in {differing}"
+
+
+@pytest.mark.parametrize("package", list(SOURCES))
+def test_atomic_writes_follow_the_umask_and_restore(package: str, tmp_path: Path) -> None:
+    import importlib
+    import os
+
+    atomic = importlib.import_module(f"{package}.io.atomic")
+    old = os.umask(0o022)
+    try:
+        path = atomic.write_json(tmp_path / "a.json", {"b": 1, "a": 2})
+        assert path.read_text() == '{\n  "b": 1,\n  "a": 2\n}\n'
+        assert (path.stat().st_mode & 0o777) == 0o644
+        with atomic.atomic_dir(tmp_path / "folder") as tmp:
+            (tmp / "x").write_text("1")
+        assert ((tmp_path / "folder").stat().st_mode & 0o777) == 0o755
+        with pytest.raises(RuntimeError), atomic.atomic_dir(tmp_path / "folder") as tmp:
+            (tmp / "y").write_text("2")
+            raise RuntimeError("interrupted")
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "folder"]  # nothing left over
+        assert [p.name for p in (tmp_path / "folder").iterdir()] == ["x"]  # the old content kept
+    finally:
+        os.umask(old)

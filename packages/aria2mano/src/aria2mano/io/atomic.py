@@ -1,6 +1,6 @@
 """Atomic writes: write to a temporary name in the target folder, then rename into place.
 
-The same module ships in aria2mano, aria2mesh and hug (the packages share no code); a test keeps
+The same module ships in each of the three packages (they share no code); a test keeps
 the three copies identical. Results get the permissions a plain ``open()`` or ``mkdir()`` would
 give them under the user's umask, not the 0600/0700 of ``tempfile``.
 """

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- ability hand (right), written by hug from hug.robots.tables; frame: conventions.md section 7 -->
+<!-- ability hand (right), written by hug from hug_grasp.robots.tables; frame: conventions.md section 7 -->
 <robot name="ability_right">
   <link name="palm">
     <inertial><mass value="0.3"/><origin xyz="0 0 0"/><inertia ixx="3e-05" iyy="3e-05" izz="3e-05" ixy="0" ixz="0" iyz="0"/></inertial>
