@@ -75,3 +75,19 @@ def test_resume_continues_the_same_loss_curve(tmp_path: Path, write_hand, tiny_c
     assert b.step_count == 3
     assert [b.step(batch).total.item() for _ in range(3)] == expected
     assert all(torch.equal(x, y) for x, y in zip(a.ema.values(), b.ema.values(), strict=True))
+
+
+def test_configs_carry_the_training_budget_they_are_meant_for() -> None:
+    """``small`` (and any config built on it) trains with CPU-sized batches, and a warm-up and EMA
+    that start within the run; ``default`` keeps the paper's settings."""
+    from hug_grasp.training.configs import load_config, shipped_configs
+
+    _, paper, _ = load_config("default")
+    assert (paper.batch_size, paper.warmup, paper.ema_start, paper.steps) == (128, 5000, 50_000, 100_000)
+    for name in shipped_configs():
+        model, train, _ = load_config(name)
+        if model.image_encoder != "small":
+            continue
+        assert train.batch_size <= 16 and train.warmup < train.steps / 10 and train.ema_start < train.steps / 5
+    _, ablation, _ = load_config("no_3d_loss")  # based on the paper's model: the paper's budget
+    assert ablation.landmark_weight == 0.0 and ablation.batch_size == paper.batch_size

@@ -59,7 +59,8 @@ def batches(data: Path, params: StreamParams, batch: int, rank: int, world: int,
         if count == 0:
             raise InputError(
                 f"{data}: rank {rank} got no full batch of {batch}: {len(stream.shards)} shards for"
-                f" {world} ranks x {max(workers, 1)} workers (export with a smaller --shard-size)"
+                f" {world} ranks x {max(workers, 1)} workers (pass a smaller --batch, fewer --workers,"
+                " or export with a smaller --shard-size)"
             )
         epoch += 1
 
@@ -242,10 +243,14 @@ def _append_bench(path: Path, step: int, sr: float, grasps: int) -> None:
 @click.option(
     "--dinov2", type=click.Path(path_type=Path), default=None, help="DINOv2-B/14-reg4 weights ($HUG_DINOV2)."
 )
-@click.option("--steps", type=click.IntRange(1), default=None, help="Default: the paper's 100000.")
-@click.option("--batch", type=click.IntRange(1), default=None, help="Per rank. Default: the paper's 128.")
-@click.option("--lr", type=float, default=None, help="Default: the paper's 1e-4 (point encoder 4x).")
-@click.option("--warmup", type=click.IntRange(0), default=None)
+@click.option("--steps", type=click.IntRange(1), default=None,
+              help="Default: the config's (default: the paper's 100000; small: 2000).")  # fmt: skip
+@click.option("--batch", type=click.IntRange(1), default=None,
+              help="Per rank. Default: the config's (default: the paper's 128; small: 8).")  # fmt: skip
+@click.option("--lr", type=click.FloatRange(0, min_open=True), default=None,
+              help="Default: the paper's 1e-4 (point encoder 4x).")  # fmt: skip
+@click.option("--warmup", type=click.IntRange(0), default=None,
+              help="Warm-up steps. Default: the config's (default: 5000; small: 100).")  # fmt: skip
 @click.option(
     "--workers", type=click.IntRange(0), default=2, show_default=True, help="Loader workers per rank."
 )

@@ -21,7 +21,9 @@ from hug_grasp.errors import InputError
 from hug_grasp.model.hug_model import HugConfig
 from hug_grasp.training.trainer import TrainConfig
 
+# Each base: its model and the training settings it is meant for (the paper's; a CPU budget).
 BASES = {"default": HugConfig, "small": HugConfig.small}
+TRAIN_BASES = {"default": TrainConfig, "small": TrainConfig.small}
 
 
 def shipped_configs() -> list[str]:
@@ -34,7 +36,7 @@ def shipped_configs() -> list[str]:
 def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
     """(model config, training config, a short description) of a name or a JSON file."""
     if name_or_path in BASES:
-        return BASES[name_or_path](), TrainConfig(), name_or_path
+        return BASES[name_or_path](), TRAIN_BASES[name_or_path](), name_or_path
     shipped = resources.files("hug_grasp.configs") / f"{name_or_path}.json"
     path = Path(str(shipped)) if shipped.is_file() else Path(name_or_path)
     try:
@@ -54,7 +56,8 @@ def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
     for key, value in doc.get("model", {}).items():  # nested sections (pointnext) merge key by key
         model[key] = model[key] | value if isinstance(value, dict) and isinstance(model[key], dict) else value
     try:
-        return (HugConfig.from_json(model), replace(TrainConfig(), **doc.get("train", {})),
+        train = TRAIN_BASES[doc.get("base", "default")]()
+        return (HugConfig.from_json(model), replace(train, **doc.get("train", {})),
                 doc.get("description", path.stem))  # fmt: skip
     except (TypeError, KeyError) as exc:
         raise InputError(f"{path}: {exc}") from None

@@ -42,6 +42,12 @@ class TrainConfig:
     precision: str = "bf16"  # autocast on devices with bf16 support; float32 elsewhere
     seed: int = 0
 
+    @classmethod
+    def small(cls) -> TrainConfig:
+        """For the small model on a CPU: a few thousand steps of small batches, so the warm-up and
+        the EMA (half-life about 700 steps) start early enough to matter in such a run."""
+        return cls(steps=2000, batch_size=8, warmup=100, ema_decay=0.999, ema_start=200)
+
 
 class Trainer:
     def __init__(self, model: HugModel, kin: HandKinematics | None, normaliser: Normaliser, cfg: TrainConfig,
