@@ -88,6 +88,7 @@ def test_configs_carry_the_training_budget_they_are_meant_for() -> None:
         model, train, _ = load_config(name)
         if model.image_encoder != "small":
             continue
-        assert train.batch_size <= 16 and train.warmup < train.steps / 10 and train.ema_start < train.steps / 5
+        assert train.batch_size <= 16
+        assert train.warmup < train.steps / 10 and train.ema_start < train.steps / 5
     _, ablation, _ = load_config("no_3d_loss")  # based on the paper's model: the paper's budget
     assert ablation.landmark_weight == 0.0 and ablation.batch_size == paper.batch_size
