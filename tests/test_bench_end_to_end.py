@@ -79,6 +79,10 @@ def test_oracle_replay(bench: Path, tmp_path: Path) -> None:
     a = results(tmp_path / "a")
     agg = a["aggregates"]["all"]
     assert agg["success_rate_pct"]["mean"] >= 85.0
+    assert agg["strict_success_rate_pct"]["mean"] <= agg["success_rate_pct"]["mean"]
+    for r in a["grasps"]:  # strict successes are paper successes without deep penetration
+        deep = (r["penetration_depth_m"] or 0.0) > a["protocol"].get("max_penetration_m", 0.01)
+        assert r["strict_success"] == (r["success"] and not deep)
     assert (tmp_path / "a" / "report.md").is_file() and (tmp_path / "a" / "sr_by_category_size.png").is_file()
     # Serial and parallel runs are identical.
     cli("aria2mesh", "bench", "oracle", "--bench", str(bench), "-o", str(tmp_path / "b"), "--workers", "1")

@@ -46,3 +46,32 @@ def test_aggregate_counts() -> None:
     )
     assert agg["intersection_pct"]["mean"] == 50.0
     assert agg["penetration_depth_m"]["n"] == 2 and agg["miss_distance_m"]["n"] == 2
+
+
+def test_strict_success_fails_deep_penetration() -> None:
+    """A paper-protocol success whose hand sits deeper in the object than the protocol allows is
+    a strict failure with its own stage; shallow contact and paper failures are unchanged."""
+    from aria2mesh.bench.evaluate import strict_outcome
+    from aria2mesh.bench.protocol import ProtocolParams
+
+    params = ProtocolParams()
+    deep, shallow = params.max_penetration_m + 0.005, params.max_penetration_m / 2
+    assert strict_outcome(True, "success", deep, params) == {
+        "strict_success": False,
+        "strict_stage": "deep_penetration",
+    }
+    assert strict_outcome(True, "success", shallow, params) == {
+        "strict_success": True,
+        "strict_stage": "success",
+    }
+    assert strict_outcome(True, "success", None, params)["strict_success"]  # not intersecting
+    assert strict_outcome(False, "drop", deep, params) == {"strict_success": False, "strict_stage": "drop"}
+    base = {"object": "a", "success": True, "contact_error_m": 0.0}
+    records = [
+        {**base, "strict_success": False, "intersecting": True, "penetration_depth_m": deep,
+         "miss_distance_m": None, "penetration_volume_pct": 30.0},
+        {**base, "strict_success": True, "intersecting": False, "penetration_depth_m": None,
+         "miss_distance_m": 0.001, "penetration_volume_pct": 0.0},
+    ]  # fmt: skip
+    agg = aggregate(records)
+    assert agg["success_rate_pct"]["mean"] == 100.0 and agg["strict_success_rate_pct"]["mean"] == 50.0

@@ -64,11 +64,22 @@ def evaluate_object(job: ObjectJob) -> list[dict]:
             "object": job.name,
             "success": o.success,
             "stage": o.stage,
+            **strict_outcome(o.success, o.stage, mt.penetration_depth_m, job.params),
             "object_rise_m": o.object_rise_m,
             **dataclasses.asdict(mt),
         }
         for o, mt in zip(outcomes, metrics, strict=True)
     ]
+
+
+def strict_outcome(
+    success: bool, stage: str, penetration_depth_m: float | None, params: ProtocolParams
+) -> dict:
+    """The strict test (protocol module docstring): the paper's, and no deep penetration."""
+    deep = penetration_depth_m is not None and penetration_depth_m > params.max_penetration_m
+    if success and deep:
+        return {"strict_success": False, "strict_stage": "deep_penetration"}
+    return {"strict_success": success, "strict_stage": stage}
 
 
 def run_jobs(jobs: list[ObjectJob], workers: int = 1, progress: bool = True) -> list[list[dict]]:
@@ -124,6 +135,7 @@ def aggregate(records: list[dict]) -> dict:
         "grasps": len(records),
         "objects": len(by_object),
         "success_rate_pct": mean_se([100.0 * r["success"] for r in records]),
+        "strict_success_rate_pct": mean_se([100.0 * r.get("strict_success", r["success"]) for r in records]),
         "objects_with_success": sum(any(r["success"] for r in rs) for rs in by_object.values()),
         "contact_error_m": mean_se([r["contact_error_m"] for r in records]),
         "intersection_pct": mean_se([100.0 * r["intersecting"] for r in records]),

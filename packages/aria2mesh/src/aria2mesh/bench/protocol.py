@@ -13,6 +13,11 @@ same inputs give the same outcomes, in any batch order, serial or parallel.
 Failure stages: ``pregrasp_contact`` (the hand touches the object or table at the pre-grasp),
 ``closing_collision`` (the object is pushed or knocked over while closing), ``slip`` (it rose but
 was lost during the lift), ``drop`` (never lifted), ``unstable`` (the simulation diverged).
+
+**Strict success.** The paper's test does not look inside the object: a hand that starts deep in
+it can still lift it. The strict test (``bench.evaluate``) also fails a grasp whose hand, at the
+grasp pose, penetrates the object deeper than ``max_penetration_m`` (stage ``deep_penetration``).
+Results report both rates side by side; the paper's is the one its tables compare with.
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ class ProtocolParams:
     final_hold_s: float = 0.2
     settle_s: float = 0.5  # object alone, before the trials
     lifted_m: float = 0.1  # the object must have risen this much with the hand
+    max_penetration_m: float = 0.01  # strict success: the grasp pose may not penetrate deeper
 
     @property
     def total_s(self) -> float:

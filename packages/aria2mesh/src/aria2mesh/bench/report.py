@@ -23,7 +23,8 @@ def _fmt(stat: dict, scale: float = 1.0, digits: int = 1) -> str:
 
 def _row(label: str, agg: dict) -> str:
     return (
-        f"| {label} | {agg['grasps']} | {_fmt(agg['success_rate_pct'])} | {agg['objects_with_success']}/"
+        f"| {label} | {agg['grasps']} | {_fmt(agg['success_rate_pct'])} | "
+        f"{_fmt(agg.get('strict_success_rate_pct', {'mean': None}))} | {agg['objects_with_success']}/"
         f"{agg['objects']} | {_fmt(agg['contact_error_m'], 1000)} | {_fmt(agg['intersection_pct'])} | "
         f"{_fmt(agg['penetration_depth_m'], 1000)} | {_fmt(agg['miss_distance_m'], 1000)} | "
         f"{_fmt(agg['penetration_volume_pct'], 1.0, 2)} |"
@@ -32,13 +33,15 @@ def _row(label: str, agg: dict) -> str:
 
 def markdown(title: str, groups: dict, stages: dict[str, int]) -> str:
     head = (
-        "| group | grasps | SR % | objects ≥ 1 success | contact err mm | intersection % | "
-        "pen. depth mm | miss dist mm | pen. volume % |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "| group | grasps | SR % | strict SR % | objects ≥ 1 success | contact err mm | intersection % | "
+        "pen. depth mm | miss dist mm | pen. volume % |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     )
     lines = [
         f"# {title}",
         "",
-        "Mean ± standard error over grasps. Lengths in mm.",
+        "Mean ± standard error over grasps. Lengths in mm. SR: the paper's protocol (what its tables "
+        "compare with); strict SR also fails a grasp whose hand penetrates the object deeper than "
+        "the protocol's `max_penetration_m` at the grasp pose (stage `deep_penetration`).",
         "",
         head,
         _row("**all**", groups["all"]),
