@@ -3,9 +3,13 @@ skin-coloured canonical hand as a deformable mesh.
 
 Everything is static (rendering only, no physics): the objects sit at their bench poses
 ``T_world_object`` on a 1.2 x 0.8 m table whose top is z = 0, above a floor. Surfaces get
-random-dot textures with about 3 mm dots (a pixel at 0.5 m is about 2.5 mm here), so that
-stereo matching has something to lock on to, as on real objects; meshes get cylindrical texture
-coordinates in units of 4 cm for that.
+random-dot textures, so that stereo matching has something to lock on to, as on real objects;
+meshes get cylindrical texture coordinates in units of 4 cm for that. Stereo runs on the SLAM
+cameras, whose pixel is about 3.5 mm at 0.5 m (the RGB camera's about 2.5 mm): object texels are
+``4 cm / OBJECT_TEXELS`` (about 6 mm), coarse enough for them to resolve. (Finer dots, 2.5 mm,
+averaged away in the SLAM images: a small dark object read as one flat patch, and stereo on it
+gave the table's disparity to half of it, depending on chance.) The table's and floor's 3 mm
+random dots read as a fine speckle, which matches well.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from scipy.spatial.transform import Rotation
 HAND_GROUP = 1  # geom group of the hand (drawn by default), hidden while the hand is away
 HAND_GEOM = "hand_skin"
 SKIN_RGBA = (0.86, 0.66, 0.55, 1.0)
+OBJECT_TEXELS = 7  # random-dot texels per 4 cm of an object's surface
 
 
 def _fmt(values) -> str:
@@ -94,7 +99,7 @@ def write_scene(
         src = scene_json.parent / obj["asset"] / "visual.obj"
         _uv_mesh(src, work / "meshes" / f"{name}.obj")
         c = _colour(name)
-        _dot_texture(asset, name, c, c * 0.55, np.clip(c * 1.3, 0, 1), 0.45, 16)
+        _dot_texture(asset, name, c, c * 0.55, np.clip(c * 1.3, 0, 1), 0.45, OBJECT_TEXELS)
         ET.SubElement(asset, "material", {"name": f"{name}_mat", "texture": f"{name}_tex", "specular": "0.2"})
         ET.SubElement(asset, "mesh", {"name": f"{name}_mesh", "file": f"{name}.obj"})
         T = np.array(obj["T_world_object"])

@@ -9,16 +9,8 @@ import click
 import numpy as np
 
 from hug_grasp import __version__
+from hug_grasp.cli_errors import reports_input_errors
 from hug_grasp.errors import InputError
-
-
-class CliError(click.ClickException):
-    """Printed as one line, ``error: <file or field>: <what was expected>``, exit code 2."""
-
-    exit_code = 2
-
-    def show(self, file=None) -> None:
-        click.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
 class _LazyGroup(click.Group):
@@ -89,14 +81,12 @@ def checkpoint_options(f):
 
 @main.command("hand-info")
 @click.argument("hand_file", type=click.Path(path_type=Path))
+@reports_input_errors
 def hand_info(hand_file: Path) -> None:
     """Check a canonical-hand file (format, version, shapes, checksum) and describe it."""
     from hug_grasp.io.canonical_hand import describe, load_canonical_hand
 
-    try:
-        click.echo(describe(load_canonical_hand(hand_file)))
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    click.echo(describe(load_canonical_hand(hand_file)))
 
 
 # Per-module counts the paper reports (its model section); None where it gives none.
@@ -118,6 +108,7 @@ COUNT_NOTES = {
 @click.option(
     "--config", "config", type=click.Choice(["default", "small"]), default="default", show_default=True
 )
+@reports_input_errors
 def model_info(config: str) -> None:
     """Parameter counts per module (DINOv2 built without weights), and the paper's where known."""
     from hug_grasp.model.hug_model import HugConfig, HugModel, parameter_counts
@@ -174,6 +165,7 @@ def model_info(config: str) -> None:
     default=None,
     help="Output folder [default: hug_predict/<frame name>].",
 )
+@reports_input_errors
 def predict(
     rgbd: Path,
     click_uv: tuple[int, int] | None,
@@ -197,25 +189,20 @@ def predict(
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.inference.predictor import Predictor, predict_frame
 
-    try:
-        frame = read_rgbd_frame(rgbd)
-        if click_uv is None:
-            if object_name is None:
-                raise InputError(
-                    "--click: expected U,V (or --object NAME with a click in the frame's header)"
-                )
-            if object_name not in frame.clicks:
-                raise InputError(
-                    f"--object {object_name}: not among the clicks of {rgbd} "
-                    f"({', '.join(frame.clicks) or 'none'})"
-                )
-            click_uv = frame.clicks[object_name]
-        predictor = Predictor.from_checkpoint(
-            checkpoint, None if dinov2 is None else str(dinov2), device, precision
-        )
-        result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    frame = read_rgbd_frame(rgbd)
+    if click_uv is None:
+        if object_name is None:
+            raise InputError("--click: expected U,V (or --object NAME with a click in the frame's header)")
+        if object_name not in frame.clicks:
+            raise InputError(
+                f"--object {object_name}: not among the clicks of {rgbd} "
+                f"({', '.join(frame.clicks) or 'none'})"
+            )
+        click_uv = frame.clicks[object_name]
+    predictor = Predictor.from_checkpoint(
+        checkpoint, None if dinov2 is None else str(dinov2), device, precision
+    )
+    result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
     out = output or Path("hug_predict") / rgbd.stem
     meta = {"checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
     summary = save_prediction(out, result, frame, meta)
@@ -250,6 +237,7 @@ def predict(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
 )
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+@reports_input_errors
 def bench(
     bench: Path,
     checkpoint: Path | None,
@@ -271,13 +259,10 @@ def bench(
     from hug_grasp.inference.bench import run_bench
     from hug_grasp.inference.predictor import Predictor
 
-    try:
-        predictor = Predictor.from_checkpoint(
-            checkpoint, None if dinov2 is None else str(dinov2), device, precision
-        )
-        table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    predictor = Predictor.from_checkpoint(
+        checkpoint, None if dinov2 is None else str(dinov2), device, precision
+    )
+    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
     sr = table.get("success_rate_pct", {})
     click.echo(
         f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps, "
@@ -297,6 +282,7 @@ def bench(
 @click.option("--alpha", type=click.FloatRange(0, 1, min_open=True), default=1.0, show_default=True,
               help="Low-pass factor for --sequence (1: no smoothing).")  # fmt: skip
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
+@reports_input_errors
 def retarget_cmd(grasps_file: Path, robot: str, mano_file: Path, max_error: float, sequence: bool,
                  alpha: float, output: Path) -> None:  # fmt: skip
     """Retarget MANO grasps to a robot hand: joint targets, wrist pose and pre-grasp per grasp.
@@ -311,12 +297,9 @@ def retarget_cmd(grasps_file: Path, robot: str, mano_file: Path, max_error: floa
     from hug_grasp.retarget.solver import RobotHand
     from hug_grasp.robots.config import load_robot_hand
 
-    try:
-        hand = RobotHand(load_robot_hand(robot))
-        result = retarget_grasps(read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error,
-                                 sequence, alpha)  # fmt: skip
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    hand = RobotHand(load_robot_hand(robot))
+    result = retarget_grasps(read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error,
+                             sequence, alpha)  # fmt: skip
     write_robot_grasps(output, result, source=str(grasps_file), max_error_m=max_error)
     worst = result.tip_error_m.max(1)
     bad = int((~result.reachable).sum())
@@ -329,15 +312,13 @@ def retarget_cmd(grasps_file: Path, robot: str, mano_file: Path, max_error: floa
 
 @main.command("robot-info")
 @click.argument("robot")
+@reports_input_errors
 def robot_info(robot: str) -> None:
     """Describe a robot hand: a shipped name (ability, wuji) or a hug.robot_hand config."""
     from hug_grasp.retarget.solver import RobotHand
     from hug_grasp.robots.config import load_robot_hand
 
-    try:
-        hand = RobotHand(load_robot_hand(robot))
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    hand = RobotHand(load_robot_hand(robot))
     c = hand.config
     click.echo(f"{c.name} ({c.side}): {c.urdf}")
     for name, lo, hi, op in zip(c.joints, c.lower, c.upper, c.open, strict=True):
@@ -370,6 +351,7 @@ def robot_info(robot: str) -> None:
 )
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+@reports_input_errors
 def sim_cmd(bench: Path, robot: str, grasps_file: Path | None, robot_file: Path | None, split: str,
             output: Path) -> None:  # fmt: skip
     """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
@@ -385,20 +367,15 @@ def sim_cmd(bench: Path, robot: str, grasps_file: Path | None, robot_file: Path 
     from hug_grasp.robots.config import load_robot_hand
     from hug_grasp.sim.bench_sim import simulate_bench
 
-    try:
-        hand = RobotHand(load_robot_hand(robot))
-        if robot_file is not None:
-            source, retargeted = robot_file, read_robot_grasps(robot_file)
-        else:
-            source = grasps_file or bench / "oracle.grasps.npz"
-            mano = load_canonical_hand(bench / "hand.npz")
-            retargeted = retarget_grasps(read_grasps(source), mano, hand)
-            write_robot_grasps(
-                output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source)
-            )
-        table = simulate_bench(bench, retargeted, hand.config, output, split, str(source))
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    hand = RobotHand(load_robot_hand(robot))
+    if robot_file is not None:
+        source, retargeted = robot_file, read_robot_grasps(robot_file)
+    else:
+        source = grasps_file or bench / "oracle.grasps.npz"
+        mano = load_canonical_hand(bench / "hand.npz")
+        retargeted = retarget_grasps(read_grasps(source), mano, hand)
+        write_robot_grasps(output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source))
+    table = simulate_bench(bench, retargeted, hand.config, output, split, str(source))
     sr = table.get("success_rate_pct", {})
     wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
     click.echo(
@@ -447,6 +424,7 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @click.option("--ip", default=None, help="xArm controller address.")
 @click.option("--channel", default="can0", show_default=True, help="NERO CAN channel.")
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output folder.")
+@reports_input_errors
 def execute_cmd(
     robot: str,
     sim_hand: str,
@@ -484,58 +462,55 @@ def execute_cmd(
     from hug_grasp.retarget.solver import RobotHand
     from hug_grasp.robots.config import load_robot_hand
 
-    try:
-        T_base_camera = _load_transform(T_file)
-        if send and robot != "sim" and T_base_camera is None:
-            raise InputError(
-                "--T-base-camera: required with --send (where the camera sits in the arm's base frame)"
-            )
-        frame = read_rgbd_frame(rgbd)
-        predictor = Predictor.from_checkpoint(
-            checkpoint, None if dinov2 is None else str(dinov2), device, precision
+    T_base_camera = _load_transform(T_file)
+    if send and robot != "sim" and T_base_camera is None:
+        raise InputError(
+            "--T-base-camera: required with --send (where the camera sits in the arm's base frame)"
         )
-        prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
-        hand = RobotHand(load_robot_hand(ROBOTS[robot] or sim_hand))
-        config = hand.config
-        retargeted = retarget_grasps(prediction.grasps, predictor.hand, hand)
-        limits = PlanLimits()
-        plan = plan_grasp(retargeted, 0, config, limits)
-        if robot == "sim":
-            from hug_grasp.drivers.mujoco_sim import MujocoRobot
+    frame = read_rgbd_frame(rgbd)
+    predictor = Predictor.from_checkpoint(
+        checkpoint, None if dinov2 is None else str(dinov2), device, precision
+    )
+    prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
+    hand = RobotHand(load_robot_hand(ROBOTS[robot] or sim_hand))
+    config = hand.config
+    retargeted = retarget_grasps(prediction.grasps, predictor.hand, hand)
+    limits = PlanLimits()
+    plan = plan_grasp(retargeted, 0, config, limits)
+    if robot == "sim":
+        from hug_grasp.drivers.mujoco_sim import MujocoRobot
 
-            arm = hand_device = MujocoRobot(config, limits.dt)
-            T_base_frame = frame.T_world_camera if frame.T_world_camera is not None else np.eye(4)
-        elif robot == "xarm-ability":
-            from hug_grasp.drivers.ability import AbilitySerialHand
-            from hug_grasp.drivers.xarm import XArm
+        arm = hand_device = MujocoRobot(config, limits.dt)
+        T_base_frame = frame.T_world_camera if frame.T_world_camera is not None else np.eye(4)
+    elif robot == "xarm-ability":
+        from hug_grasp.drivers.ability import AbilitySerialHand
+        from hug_grasp.drivers.xarm import XArm
 
-            arm, hand_device = (
-                XArm(ip, dry_run=not send),
-                AbilitySerialHand(config.joints, port=port, dry_run=not send),
-            )
-            T_base_frame = T_base_camera if T_base_camera is not None else np.eye(4)
-        else:
-            from hug_grasp.drivers.nero import NeroArm
-            from hug_grasp.drivers.wuji import WujiHand
-
-            arm, hand_device = NeroArm(channel, dry_run=not send), WujiHand(config.joints, dry_run=not send)
-            T_base_frame = T_base_camera if T_base_camera is not None else np.eye(4)
-        safety = Safety(
-            Limits(
-                config.lower,
-                config.upper,
-                max_joint_step=2 * limits.joint_rad_s * limits.dt,
-                workspace_min=np.array([-1.5, -1.5, -1.5]),
-                workspace_max=np.array([1.5, 1.5, 1.5]),
-                max_linear_step=2 * max(limits.linear_m_s, limits.lift_m_s) * limits.dt,
-            ),
-            [arm, hand_device],
+        arm, hand_device = (
+            XArm(ip, dry_run=not send),
+            AbilitySerialHand(config.joints, port=port, dry_run=not send),
         )
-        for dev in {id(arm): arm, id(hand_device): hand_device}.values():
-            dev.connect()
-        report = execute(plan, hand_device, arm, safety, T_base_frame, realtime=send and robot != "sim")
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+        T_base_frame = T_base_camera if T_base_camera is not None else np.eye(4)
+    else:
+        from hug_grasp.drivers.nero import NeroArm
+        from hug_grasp.drivers.wuji import WujiHand
+
+        arm, hand_device = NeroArm(channel, dry_run=not send), WujiHand(config.joints, dry_run=not send)
+        T_base_frame = T_base_camera if T_base_camera is not None else np.eye(4)
+    safety = Safety(
+        Limits(
+            config.lower,
+            config.upper,
+            max_joint_step=2 * limits.joint_rad_s * limits.dt,
+            workspace_min=np.array([-1.5, -1.5, -1.5]),
+            workspace_max=np.array([1.5, 1.5, 1.5]),
+            max_linear_step=2 * max(limits.linear_m_s, limits.lift_m_s) * limits.dt,
+        ),
+        [arm, hand_device],
+    )
+    for dev in {id(arm): arm, id(hand_device): hand_device}.values():
+        dev.connect()
+    report = execute(plan, hand_device, arm, safety, T_base_frame, realtime=send and robot != "sim")
     output.mkdir(parents=True, exist_ok=True)
     save_prediction(
         output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}

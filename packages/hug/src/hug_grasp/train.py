@@ -24,6 +24,7 @@ import torch
 import torch.distributed as dist
 from torch.utils.data import DataLoader
 
+from hug_grasp.cli_errors import reports_input_errors
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.data.stream import GraspStream, StreamParams, collate, read_dataset
 from hug_grasp.errors import InputError
@@ -278,6 +279,7 @@ def _append_bench(path: Path, step: int, sr: float, grasps: int) -> None:
     help="Grasps per object and view when validating.",
 )
 @click.option("--tensorboard", is_flag=True, help="Also log to RUN/tensorboard (needs tensorboard).")
+@reports_input_errors
 def main(
     data: Path,
     output: Path,
@@ -300,8 +302,6 @@ def main(
     Writes RUN/log.csv, RUN/last/ (checkpoint + trainer state for --resume) and, with --bench,
     RUN/bench.csv, RUN/bench/step_*/ (aria2mesh results) and RUN/best/ (the best val SR).
     """
-    from hug_grasp.cli import CliError
-
     changes = {
         k: v
         for k, v in {"steps": steps, "batch_size": batch, "warmup": warmup, "seed": seed}.items()
@@ -309,23 +309,20 @@ def main(
     }
     if lr is not None:
         changes |= {"lr": lr, "lr_point_encoder": 4 * lr}
-    try:
-        cfg, train_cfg, _ = load_config(config)
-        weights = None if dinov2 is None else str(dinov2)
-        val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
-        result = train(
-            data,
-            output,
-            cfg,
-            replace(train_cfg, **changes),
-            weights,
-            workers=workers,
-            resume=resume,
-            bench=val,
-            tensorboard=tensorboard,
-        )
-    except InputError as exc:
-        raise CliError(str(exc)) from None
+    cfg, train_cfg, _ = load_config(config)
+    weights = None if dinov2 is None else str(dinov2)
+    val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
+    result = train(
+        data,
+        output,
+        cfg,
+        replace(train_cfg, **changes),
+        weights,
+        workers=workers,
+        resume=resume,
+        bench=val,
+        tensorboard=tensorboard,
+    )
     if int(os.environ.get("RANK", "0")) == 0:
         click.echo(f"trained: loss {result.get('loss', float('nan')):.4f} -> {output / 'last'}")
 
