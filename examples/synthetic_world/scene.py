@@ -99,7 +99,7 @@ def write_scene(
         src = scene_json.parent / obj["asset"] / "visual.obj"
         _uv_mesh(src, work / "meshes" / f"{name}.obj")
         c = _colour(name)
-        _dot_texture(asset, name, c, c * 0.55, np.clip(c * 1.3, 0, 1), 0.45, OBJECT_TEXELS)
+        _dot_texture(asset, name, c, c * 0.55, c * 0.5, 0.45, OBJECT_TEXELS)  # dark dots, as on the table
         ET.SubElement(asset, "material", {"name": f"{name}_mat", "texture": f"{name}_tex", "specular": "0.2"})
         ET.SubElement(asset, "mesh", {"name": f"{name}_mesh", "file": f"{name}.obj"})
         T = np.array(obj["T_world_object"])
