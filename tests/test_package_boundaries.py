@@ -56,3 +56,16 @@ def test_package_has_its_own_metadata(package: str) -> None:
     for name in ("pyproject.toml", "README.md", "CHANGELOG.md"):
         assert (base / name).is_file(), f"{package} lacks {name}"
     assert (base / "src" / PACKAGES[package] / "cli.py").is_file()
+
+
+def test_nothing_points_outside_the_repository() -> None:
+    """Docstrings, help texts and docs cite docs/ sections or the paper, never design notes that
+    live outside the repository (only tests read ../shared, and skip without it)."""
+    outside = ("DESIGN.md", "notes/", "../shared")
+    offenders = []
+    for path in sorted(ROOT.glob("packages/*/src/**/*.py")) + sorted(ROOT.glob("**/*.md")):
+        if ".nox" in path.parts or "node_modules" in path.parts:
+            continue
+        text = path.read_text(errors="replace")
+        offenders += [f"{path.relative_to(ROOT)}: {word}" for word in outside if word in text]
+    assert not offenders, offenders

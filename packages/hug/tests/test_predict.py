@@ -116,6 +116,7 @@ def test_ranking_prefers_contact_and_penalises_penetration() -> None:
         ({"depth": (scene_depth() * 1000).astype(np.uint16)}, "160,120", "millimetres"),
         ({"depth": scene_depth() * 1000}, "160,120", "millimetres"),
         ({}, "400,120", "outside the 320x240 image"),
+        ({}, "abc", "error: --click: expected U,V integer pixels, got 'abc'"),
         ({"depth": np.where(np.arange(W) < 100, scene_depth(), 0).astype(np.float32)}, "160,120",
          "no valid depth"),
         ({"depth": np.pad(np.full((3, 3), 0.6, np.float32), ((119, H - 122), (159, W - 162)))}, "160,120",
@@ -128,6 +129,7 @@ def test_bad_frames_fail_in_one_line(tmp_path: Path, checkpoint: Path, changes, 
                  "-o", str(tmp_path / "out"))  # fmt: skip
     assert result.exit_code == 2 and expected in result.output, result.output
     assert "Traceback" not in result.output and not (tmp_path / "out").exists()
+    assert "Usage:" not in result.output  # one line, not click's usage block
 
 
 def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> None:

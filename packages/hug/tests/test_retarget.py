@@ -140,6 +140,8 @@ def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
     result = run(main, [*base, "--hand", str(tmp_path / "broken.json"), "-o", str(tmp_path / "x.npz")])
     assert result.exit_code == 2 and "no link 'index_fingernail'" in result.output
     assert "Traceback" not in result.output and not (tmp_path / "x.npz").exists()
+    result = run(main, [*base, "--hand", "ability", "--max-error", "-1", "-o", str(tmp_path / "x.npz")])
+    assert result.exit_code == 2 and "--max-error" in result.output and not (tmp_path / "x.npz").exists()
 
 
 def vendor_ability(tmp_path: Path) -> RobotHand:

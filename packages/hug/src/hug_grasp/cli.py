@@ -9,7 +9,7 @@ import click
 import numpy as np
 
 from hug_grasp import __version__
-from hug_grasp.cli_errors import reports_input_errors
+from hug_grasp.cli_errors import CliError, reports_input_errors
 from hug_grasp.errors import InputError
 
 
@@ -55,7 +55,7 @@ def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -
     try:
         u, v = (int(x) for x in value.split(","))
     except ValueError:
-        raise click.BadParameter(f"expected U,V integer pixels, got {value!r}") from None
+        raise CliError(f"--click: expected U,V integer pixels, got {value!r}") from None
     return u, v
 
 
@@ -276,7 +276,7 @@ def bench(
 @click.option("--hand", "robot", required=True, help="ability, wuji, or a hug.robot_hand JSON config.")
 @click.option("--mano", "mano_file", type=click.Path(path_type=Path), required=True,
               help="The canonical hand (hand.npz) the grasps were made with.")  # fmt: skip
-@click.option("--max-error", type=float, default=0.02, show_default=True,
+@click.option("--max-error", type=click.FloatRange(0, min_open=True), default=0.02, show_default=True,
               help="Fingertip distance (m) above which a grasp is flagged unreachable.")  # fmt: skip
 @click.option("--sequence", is_flag=True, help="Rows are a time series: warm-start each from the last.")
 @click.option("--alpha", type=click.FloatRange(0, 1, min_open=True), default=1.0, show_default=True,
