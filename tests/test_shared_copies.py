@@ -13,7 +13,7 @@ SOURCES = {
     "aria2mesh": ROOT / "packages/aria2mesh/src/aria2mesh",
     "hug_grasp": ROOT / "packages/hug/src/hug_grasp",
 }
-COPIES = ["io/atomic.py"]
+COPIES = ["io/atomic.py", "cli_errors.py"]
 
 
 def normalised(package: str, relative: str) -> str:

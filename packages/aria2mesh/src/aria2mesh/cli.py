@@ -2,35 +2,13 @@
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import click
 
 from aria2mesh import __version__
+from aria2mesh.cli_errors import reports_input_errors
 from aria2mesh.errors import InputError
-
-
-class CliError(click.ClickException):
-    """Printed as one line, ``error: <file or field>: <what was expected>``, exit code 2."""
-
-    exit_code = 2
-
-    def show(self, file=None) -> None:
-        click.echo(f"error: {self.format_message()}", err=True, file=file)
-
-
-def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
-    @functools.wraps(fn)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return fn(*args, **kwargs)
-        except InputError as exc:
-            raise CliError(str(exc)) from None
-
-    return wrapper
 
 
 @click.group(

@@ -1,4 +1,4 @@
-"""The one error boundary of the ``hug`` commands: an anticipated failure (``InputError``) is printed
+"""The one error boundary of the package's commands: an anticipated failure (``InputError``) is printed
 as one line, ``error: <file or field>: <what was expected>``, with exit code 2."""
 
 from __future__ import annotations
