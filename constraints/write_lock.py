@@ -3,7 +3,7 @@
 ``nox -s lock`` runs it in a fresh environment where the packages were just installed at the
 newest versions their ranges allow (torch held at the CPU build); ``nox -s tests`` (CI) installs
 from the result, so a green run means the same on every machine. The packages themselves
-(editable installs) are left out.
+(editable installs, or stale metadata of them) are left out.
 """
 
 from __future__ import annotations
@@ -20,7 +20,10 @@ def main(out: str) -> None:
         [sys.executable, "-m", "pip", "freeze", "--exclude-editable"],
         check=True, capture_output=True, text=True,
     ).stdout.splitlines()  # fmt: skip
-    pins = sorted((line for line in frozen if "==" in line and not line.startswith("-e")), key=str.lower)
+    ours = ("aria2mano==", "aria2mesh==", "hug-grasp==", "hug_grasp==", "hug==")  # stale metadata, if any
+    pins = sorted(
+        (line for line in frozen if "==" in line and not line.startswith(("-e", *ours))), key=str.lower
+    )
     header = [
         "# The test environment's exact versions, written by `nox -s lock` (constraints/write_lock.py).",
         f"# Resolved {time.strftime('%Y-%m-%d', time.gmtime())} on Python {platform.python_version()}, "
