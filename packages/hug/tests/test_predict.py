@@ -171,3 +171,40 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     result = run(*base, "--robot", "xarm-ability", "--send", "--T-base-camera", str(tmp_path / "T.npy"),
                  "-o", str(tmp_path / "live"))  # fmt: skip
     assert result.exit_code == 2 and "--ip is required" in result.output and "Traceback" not in result.output
+
+
+def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -> None:
+    """``--method heuristic`` on the box scene: the palm faces the box along the view ray just in
+    front of it, a power grasp (the box is 12 cm wide), fingers closed until they touch it, K
+    rolls about the ray; a click on the table is refused in one line."""
+    from hug_grasp.inference.heuristic import HeuristicPredictor
+
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    frame = write_frame(tmp_path / "f.npz")
+    result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--method", "heuristic",
+                 "--mano", str(tmp_path / "hand.npz"), "-k", "8", "-o", str(tmp_path / "out"))  # fmt: skip
+    assert result.exit_code == 0, result.output
+    g = read_grasps(tmp_path / "out" / "grasps.grasps.npz")
+    hand = load_canonical_hand(tmp_path / "hand.npz")
+    query = np.array([0.5 / 300 * 0.6, 0.5 / 300 * 0.6, 0.6])  # pixel (160, 120) at 0.6 m
+    ray = query / np.linalg.norm(query)
+    palm_normal = g.wrist_rotation @ hand["palm_axes"][:, 0]  # out of the palmar surface
+    assert np.all(palm_normal @ ray > 0.999)  # the palm faces the box along the view ray
+    palm = g.wrist_position + np.einsum(
+        "kij,j->ki", g.wrist_rotation, hand["palm_origin"] - hand["rest_joints"][0]
+    )
+    assert np.allclose(palm[:, 2], 0.6 - 0.015 * ray[2], atol=2e-3)  # just in front of the box face
+    fingers = g.wrist_rotation @ hand["palm_axes"][:, 2]
+    assert np.ptp(np.arctan2(fingers[:, 1], fingers[:, 0])) > np.deg2rad(45)  # K distinct rolls
+    assert len({tuple(np.round(w, 4)) for w in g.wrist_rotation.reshape(8, -1)}) == 8
+    predictor = HeuristicPredictor(hand)
+    batch = predictor.inputs(model_view(read_rgbd_frame(frame), (160, 120)))
+    obj = predictor.object_points(batch["query"][0].double().numpy(), batch["points"][0].double().numpy(), 0)
+    assert np.all(np.abs(obj[:, 2] - 0.6) < 0.01)  # the box face, not the table
+    table = run("predict", "--rgbd", str(frame), "--click", "40,40", "--method", "heuristic",
+                "--mano", str(tmp_path / "hand.npz"), "-o", str(tmp_path / "t"))  # fmt: skip
+    assert table.exit_code == 2 and "on the support surface" in table.output and not (tmp_path / "t").exists()
+    bad = run(
+        "predict", "--rgbd", str(frame), "--click", "160,120", "--method", "oracle", "-o", str(tmp_path / "b")
+    )
+    assert bad.exit_code == 2 and "--method" in bad.output

@@ -59,6 +59,32 @@ def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -
     return u, v
 
 
+def method_option(f):
+    """``--method``: the trained model, or the geometric baseline on the same inputs."""
+    return click.option(
+        "--method",
+        type=click.Choice(["model", "heuristic"]),
+        default="model",
+        show_default=True,
+        help="model: the trained flow model (--checkpoint); heuristic: the geometric baseline "
+        "(palm along the view ray, power or precision grasp by size, fingers closed to contact).",
+    )(f)
+
+
+def load_method(method: str, checkpoint, dinov2, device: str, precision: str, mano_file: Path | None):
+    """The predictor of ``method``: a checkpoint's model, or the heuristic for ``mano_file``'s hand."""
+    if method == "heuristic":
+        from hug_grasp.inference.heuristic import HeuristicPredictor
+        from hug_grasp.io.canonical_hand import load_canonical_hand
+
+        if mano_file is None:
+            raise InputError("--mano: --method heuristic needs the canonical hand (hand.npz) to grasp with")
+        return HeuristicPredictor(load_canonical_hand(mano_file))
+    from hug_grasp.inference.predictor import Predictor
+
+    return Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device, precision)
+
+
 def checkpoint_options(f):
     """--checkpoint, --dinov2, --device and --precision, shared by predict and bench."""
     f = click.option("--precision", type=click.Choice(["auto", "fp32", "bf16"]), default="auto",
@@ -144,6 +170,9 @@ def model_info(config: str) -> None:
     help="Pixel on the object to grasp (column,row).",
 )
 @click.option("--object", "object_name", default=None, help="Use the frame header's click for this object.")
+@method_option
+@click.option("--mano", "mano_file", type=click.Path(path_type=Path), default=None,
+              help="With --method heuristic: the canonical hand (hand.npz) to grasp with.")  # fmt: skip
 @checkpoint_options
 @click.option(
     "--samples",
@@ -170,6 +199,8 @@ def predict(
     rgbd: Path,
     click_uv: tuple[int, int] | None,
     object_name: str | None,
+    method: str,
+    mano_file: Path | None,
     checkpoint: Path | None,
     dinov2: Path | None,
     device: str,
@@ -187,7 +218,7 @@ def predict(
     """
     from hug_grasp.inference.frame import read_rgbd_frame
     from hug_grasp.inference.outputs import save_prediction
-    from hug_grasp.inference.predictor import Predictor, predict_frame
+    from hug_grasp.inference.predictor import predict_frame
 
     frame = read_rgbd_frame(rgbd)
     if click_uv is None:
@@ -199,12 +230,10 @@ def predict(
                 f"({', '.join(frame.clicks) or 'none'})"
             )
         click_uv = frame.clicks[object_name]
-    predictor = Predictor.from_checkpoint(
-        checkpoint, None if dinov2 is None else str(dinov2), device, precision
-    )
+    predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file)
     result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
     out = output or Path("hug_predict") / rgbd.stem
-    meta = {"checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
+    meta = {"method": method, "checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
     summary = save_prediction(out, result, frame, meta)
     best = summary["grasps"][0]
     click.echo(
@@ -221,6 +250,7 @@ def predict(
     required=True,
     help="A HUG-Bench folder from 'aria2mesh bench build'.",
 )
+@method_option
 @checkpoint_options
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="val", show_default=True)
 @click.option(
@@ -240,6 +270,7 @@ def predict(
 @reports_input_errors
 def bench(
     bench: Path,
+    method: str,
     checkpoint: Path | None,
     dinov2: Path | None,
     device: str,
@@ -257,11 +288,8 @@ def bench(
     and plot.
     """
     from hug_grasp.inference.bench import run_bench
-    from hug_grasp.inference.predictor import Predictor
 
-    predictor = Predictor.from_checkpoint(
-        checkpoint, None if dinov2 is None else str(dinov2), device, precision
-    )
+    predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz")
     table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
     sr = table.get("success_rate_pct", {})
     click.echo(
@@ -454,7 +482,7 @@ def execute_cmd(
     from hug_grasp.execution.run import execute
     from hug_grasp.inference.frame import read_rgbd_frame
     from hug_grasp.inference.outputs import save_prediction
-    from hug_grasp.inference.predictor import Predictor, predict_frame
+    from hug_grasp.inference.predictor import predict_frame
     from hug_grasp.io.atomic import write_json
     from hug_grasp.io.npz import write_npz
     from hug_grasp.io.robot_grasps import write_robot_grasps
@@ -468,9 +496,7 @@ def execute_cmd(
             "--T-base-camera: required with --send (where the camera sits in the arm's base frame)"
         )
     frame = read_rgbd_frame(rgbd)
-    predictor = Predictor.from_checkpoint(
-        checkpoint, None if dinov2 is None else str(dinov2), device, precision
-    )
+    predictor = load_method("model", checkpoint, dinov2, device, precision, None)
     prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
     hand = RobotHand(load_robot_hand(ROBOTS[robot] or sim_hand))
     config = hand.config

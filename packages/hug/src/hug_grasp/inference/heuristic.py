@@ -1,0 +1,190 @@
+"""The geometric baseline: the grasp a roboticist writes in an afternoon, on the model's own inputs.
+
+From the clicked point q and the observed points around it (the model's 0.3 m crop, camera frame):
+
+1. **Object points.** The support plane is the plane most crop points farther than
+   ``object_radius_m`` from q lie on (RANSAC over the crop's outer ring, where the table is); the
+   object is what stands more than ``above_support_m`` off it within ``object_radius_m`` of q. A
+   click on the support itself is refused. (An object wider than the ring fails this.)
+2. **Approach.** The palm faces the object along the view ray a (camera -> q): the palm frame's x
+   axis (out of the palmar surface, docs/formats.md §2) is a, and the palm centre sits
+   ``standoff_m`` in front of the object's nearest observed point along the ray.
+3. **Grasp type by size.** The object's extent across the ray, along its principal axes: wider
+   than ``power_min_width_m`` on its narrow side gets a power grasp (all five fingers wrap),
+   narrower a precision grasp (thumb, index and middle close on it; ring and little curl away).
+   The fingers point across the narrow side (palm z axis), the thumb along the long side.
+4. **Fingers closed to contact.** Each finger bends (MCP, PIP, DIP together, in the anatomical
+   bend axes of the canonical hand, conventions.md §9) from flat until its tip comes within
+   ``contact_m`` of an observed object point, or to its full bend.
+5. **K grasps.** The finger direction turns about a over ± ``roll_deg`` (and both ways round), so
+   the K grasps differ in how the hand is rolled about the view ray.
+
+Its interface is the model predictor's (``inputs``, ``sample_grasps``), so ``hug predict`` and
+``hug bench`` run it on the same views, clicks and protocol (``--method heuristic``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from scipy.spatial import cKDTree
+
+from hug_grasp.data.samples import SampleParams, make_inputs
+from hug_grasp.errors import InputError
+from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.inference.frame import ModelView
+from hug_grasp.io.canonical_hand import CanonicalHand
+
+FINGERS = {
+    "index": (1, 2, 3),
+    "middle": (4, 5, 6),
+    "little": (7, 8, 9),
+    "ring": (10, 11, 12),
+    "thumb": (13, 14, 15),
+}
+TIP = {"thumb": 4, "index": 8, "middle": 12, "ring": 16, "little": 20}  # OpenPose landmark rows
+# Full bend (radians) of each finger's three joints; the thumb's CMC bends less.
+FULL_BEND = {"thumb": (0.5, 0.9, 0.9), **{f: (1.4, 1.5, 1.1) for f in ("index", "middle", "ring", "little")}}
+PRECISION = ("thumb", "index", "middle")
+
+
+@dataclass(frozen=True)
+class HeuristicParams:
+    above_support_m: float = 0.01
+    object_radius_m: float = 0.15
+    standoff_m: float = 0.015
+    power_min_width_m: float = 0.06
+    contact_m: float = 0.006
+    roll_deg: float = 45.0
+    closing_steps: int = 24
+
+
+def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 200, tol_m: float = 0.005):
+    """(unit normal, offset) of the plane with the most points within ``tol_m`` (n·p = d)."""
+    best, best_count = None, -1
+    for _ in range(trials):
+        a, b, c = points[rng.choice(len(points), 3, replace=False)]
+        n = np.cross(b - a, c - a)
+        if np.linalg.norm(n) < 1e-9:
+            continue
+        n /= np.linalg.norm(n)
+        count = int((np.abs(points @ n - n @ a) < tol_m).sum())
+        if count > best_count:
+            best, best_count = (n, float(n @ a)), count
+    if best is None:
+        raise InputError("--click: the observed points around it are degenerate (no support plane)")
+    return best
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
+
+
+class HeuristicPredictor:
+    """Geometric grasps of the canonical hand ``hand`` for a clicked object (module docstring)."""
+
+    def __init__(self, hand: CanonicalHand, params: HeuristicParams | None = None) -> None:
+        self.hand, self.params = hand, params or HeuristicParams()
+        self.kin = HandKinematics(hand, dtype=torch.float64)
+        self.hand_checksum, self.side = hand.checksum, hand.side
+        self.device = torch.device("cpu")
+        frames = np.asarray(hand["anatomy_frames"], np.float64)  # (15, 3, 3), columns b, u, l
+        self.bend_axes = frames[:, :, 2] / np.linalg.norm(frames[:, :, 2], axis=1, keepdims=True)
+
+    @property
+    def sample_params(self) -> SampleParams:
+        return SampleParams(random_query=False)
+
+    def inputs(self, view: ModelView, seed: int = 0) -> dict:
+        sample = make_inputs(view.image, view.depth, view.K, view.click, self.sample_params,
+                             np.random.default_rng(seed), "--click")  # fmt: skip
+        return {k: v[None] for k, v in sample.items()}
+
+    def object_points(self, query: np.ndarray, points: np.ndarray, seed: int) -> np.ndarray:
+        p = self.params
+        near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
+        if (~near).sum() < 3:
+            raise InputError("--click: no observed surface around the object to stand on")
+        n, d = support_plane(points[~near], np.random.default_rng(seed))
+        if d > 0:  # orient the normal toward the camera (the origin): n·0 - d > 0
+            n, d = -n, -d
+        height = points @ n - d  # above the support, toward the camera
+        obj = points[near & (height > p.above_support_m)]
+        if query @ n - d <= p.above_support_m or len(obj) < 10:
+            raise InputError("--click: the clicked point lies on the support surface, not on an object")
+        return obj
+
+    @torch.no_grad()
+    def sample_grasps(
+        self, batch: dict, samples: int, steps: int = 50, seed: int = 0
+    ) -> dict[str, torch.Tensor]:
+        p = self.params
+        query = batch["query"][0].double().numpy()
+        obj = self.object_points(query, batch["points"][0].double().numpy(), seed)
+        a = query / np.linalg.norm(query)  # the view ray: the palm's outward normal
+        across = obj - np.outer(obj @ a, a)
+        centred = across - across.mean(0)
+        narrow_axis = np.linalg.svd(centred, full_matrices=False)[2][1]  # the long axis is row 0
+        narrow_width = float(np.ptp(centred @ narrow_axis))
+        power = narrow_width > p.power_min_width_m
+        front = obj[np.argmin(obj @ a)]
+        centre = query + a * (front @ a - query @ a - p.standoff_m)
+        rolls = np.deg2rad(np.linspace(-p.roll_deg, p.roll_deg, samples) if samples > 1 else np.zeros(1))
+        flips = np.where(np.arange(samples) % 2 == 0, 1.0, -1.0)
+        palm_axes = np.asarray(self.hand["palm_axes"], np.float64)
+        offset = np.asarray(self.hand["palm_origin"]) - np.asarray(self.hand["rest_joints"])[0]
+        rotations, wrists = [], []
+        for roll, flip in zip(rolls, flips, strict=True):
+            z = _axis_rotation(a, roll) @ (flip * narrow_axis)  # fingers across the narrow side
+            z -= a * (z @ a)
+            z /= np.linalg.norm(z)
+            target = np.stack([a, np.cross(z, a), z], axis=1)  # palm x, y = z × x, z as columns
+            R = target @ palm_axes.T  # MANO frame -> camera, with R @ palm_axes = target
+            rotations.append(R)
+            wrists.append(centre - R @ offset)
+        R = np.stack(rotations)
+        wrist = np.stack(wrists)
+        bends = self._close_to_contact(wrist, R, obj, power)
+        fingers = self._finger_rotations(bends)
+        to = lambda x: torch.from_numpy(np.ascontiguousarray(x))
+        landmarks = self.kin(to(wrist), to(R), to(fingers))
+        return {"wrist_position": to(wrist), "wrist_rotation": to(R), "finger_rotations": to(fingers),
+                "landmarks": landmarks}  # fmt: skip
+
+    def _finger_rotations(self, bends: np.ndarray) -> np.ndarray:
+        """(K, 15) bend angles -> (K, 15, 3, 3) local rotations about the anatomical bend axes."""
+        k = len(bends)
+        out = np.empty((k, 15, 3, 3))
+        for j in range(15):
+            for i in range(k):
+                out[i, j] = _axis_rotation(self.bend_axes[j], bends[i, j])
+        return out
+
+    def _close_to_contact(self, wrist: np.ndarray, R: np.ndarray, obj: np.ndarray, power: bool) -> np.ndarray:
+        """(K, 15) bends: each finger's first closing step whose tip reaches the object."""
+        p = self.params
+        k, steps = len(wrist), p.closing_steps
+        fractions = np.linspace(0.0, 1.0, steps + 1)
+        full = np.zeros(15)
+        for name, joints in FINGERS.items():
+            full[[j - 1 for j in joints]] = FULL_BEND[name]
+        trial = fractions[:, None] * full[None, :]  # (S, 15): all fingers at the same fraction
+        bends = np.repeat(trial[None], k, 0).reshape(-1, 15)
+        to = lambda x: torch.from_numpy(np.ascontiguousarray(x))
+        lm = self.kin(to(np.repeat(wrist, steps + 1, 0)), to(np.repeat(R, steps + 1, 0)),
+                      to(self._finger_rotations(bends))).numpy().reshape(k, steps + 1, 21, 3)  # fmt: skip
+        tree = cKDTree(obj)
+        out = np.zeros((k, 15))
+        for name, joints in FINGERS.items():
+            cols = [j - 1 for j in joints]
+            if not power and name not in PRECISION:  # curled out of the way
+                out[:, cols] = full[cols]
+                continue
+            dist, _ = tree.query(lm[:, :, TIP[name]].reshape(-1, 3))
+            touching = dist.reshape(k, steps + 1) <= p.contact_m
+            first = np.where(touching.any(1), touching.argmax(1), steps)
+            out[:, cols] = fractions[first][:, None] * full[cols][None, :]
+        return out
