@@ -5,7 +5,9 @@ From the clicked point q and the observed points around it (the model's 0.3 m cr
 1. **Object points.** The support plane is the plane most crop points farther than
    ``object_radius_m`` from q lie on (RANSAC over the crop's outer ring, where the table is); the
    object is what stands more than ``above_support_m`` off it within ``object_radius_m`` of q. A
-   click on the support itself is refused. (An object wider than the ring fails this.)
+   click with no point raised ``click_above_m`` within ``click_radius_m`` is on the support
+   itself, and refused.
+   (An object wider than the ring fails this.)
 2. **Approach.** The palm faces the object along the view ray a (camera -> q): the palm frame's x
    axis (out of the palmar surface, docs/formats.md §2) is a, and the palm centre sits
    ``standoff_m`` in front of the object's nearest observed point along the ray.
@@ -54,6 +56,8 @@ PRECISION = ("thumb", "index", "middle")
 class HeuristicParams:
     above_support_m: float = 0.01
     object_radius_m: float = 0.15
+    click_radius_m: float = 0.03  # the click is on an object when points this near it are raised
+    click_above_m: float = 0.002  # ... by this much (thin parts: a pan's bottom) off the support
     standoff_m: float = 0.015
     power_min_width_m: float = 0.06
     contact_m: float = 0.006
@@ -113,7 +117,8 @@ class HeuristicPredictor:
             n, d = -n, -d
         height = points @ n - d  # above the support, toward the camera
         obj = points[near & (height > p.above_support_m)]
-        if query @ n - d <= p.above_support_m or len(obj) < 10:
+        raised = (np.linalg.norm(points - query, axis=1) < p.click_radius_m) & (height > p.click_above_m)
+        if len(obj) < 10 or not raised.any():
             raise InputError("--click: the clicked point lies on the support surface, not on an object")
         return obj
 
