@@ -16,8 +16,8 @@ From the clicked point q and the observed points around it (the model's 0.3 m cr
    narrower a precision grasp (thumb, index and middle close on it; ring and little curl away).
    The fingers point across the narrow side (palm z axis), the thumb along the long side.
 4. **Fingers closed to contact.** Each finger bends (MCP, PIP, DIP together, in the anatomical
-   bend axes of the canonical hand, conventions.md §9) from flat until its tip comes within
-   ``contact_m`` of an observed object point, or to its full bend.
+   bend axes of the canonical hand, conventions.md §9) from flat until one of its joints or its
+   tip comes within ``contact_m`` of an observed object point, or to its full bend.
 5. **K grasps.** The finger direction turns about a over ± ``roll_deg`` (and both ways round), so
    the K grasps differ in how the hand is rolled about the view ray.
 
@@ -46,7 +46,14 @@ FINGERS = {
     "ring": (10, 11, 12),
     "thumb": (13, 14, 15),
 }
-TIP = {"thumb": 4, "index": 8, "middle": 12, "ring": 16, "little": 20}  # OpenPose landmark rows
+# OpenPose landmark rows of each finger's joints and tip (the contact test uses all four).
+LANDMARKS = {
+    "thumb": (2, 3, 4),
+    "index": (6, 7, 8),
+    "middle": (10, 11, 12),
+    "ring": (14, 15, 16),
+    "little": (18, 19, 20),
+}
 # Full bend (radians) of each finger's three joints; the thumb's CMC bends less.
 FULL_BEND = {"thumb": (0.5, 0.9, 0.9), **{f: (1.4, 1.5, 1.1) for f in ("index", "middle", "ring", "little")}}
 PRECISION = ("thumb", "index", "middle")
@@ -188,8 +195,9 @@ class HeuristicPredictor:
             if not power and name not in PRECISION:  # curled out of the way
                 out[:, cols] = full[cols]
                 continue
-            dist, _ = tree.query(lm[:, :, TIP[name]].reshape(-1, 3))
-            touching = dist.reshape(k, steps + 1) <= p.contact_m
+            rows = list(LANDMARKS[name])
+            dist, _ = tree.query(lm[:, :, rows].reshape(-1, 3))
+            touching = (dist.reshape(k, steps + 1, len(rows)) <= p.contact_m).any(-1)
             first = np.where(touching.any(1), touching.argmax(1), steps)
             out[:, cols] = fractions[first][:, None] * full[cols][None, :]
         return out
