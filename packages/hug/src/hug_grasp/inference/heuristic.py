@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
@@ -87,11 +88,6 @@ def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 20
     if best is None:
         raise InputError("--click: the observed points around it are degenerate (no support plane)")
     return best
-
-
-def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
 
 
 class HeuristicPredictor:
@@ -150,7 +146,7 @@ class HeuristicPredictor:
         offset = np.asarray(self.hand["palm_origin"]) - np.asarray(self.hand["rest_joints"])[0]
         rotations, wrists = [], []
         for roll, flip in zip(rolls, flips, strict=True):
-            z = _axis_rotation(a, roll) @ (flip * narrow_axis)  # fingers across the narrow side
+            z = Rotation.from_rotvec(a * roll).as_matrix() @ (flip * narrow_axis)  # across the narrow side
             z -= a * (z @ a)
             z /= np.linalg.norm(z)
             target = np.stack([a, np.cross(z, a), z], axis=1)  # palm x, y = z × x, z as columns
@@ -168,12 +164,8 @@ class HeuristicPredictor:
 
     def _finger_rotations(self, bends: np.ndarray) -> np.ndarray:
         """(K, 15) bend angles -> (K, 15, 3, 3) local rotations about the anatomical bend axes."""
-        k = len(bends)
-        out = np.empty((k, 15, 3, 3))
-        for j in range(15):
-            for i in range(k):
-                out[i, j] = _axis_rotation(self.bend_axes[j], bends[i, j])
-        return out
+        rotvecs = bends[:, :, None] * self.bend_axes[None]  # (K, 15, 3)
+        return Rotation.from_rotvec(rotvecs.reshape(-1, 3)).as_matrix().reshape(len(bends), 15, 3, 3)
 
     def _close_to_contact(self, wrist: np.ndarray, R: np.ndarray, obj: np.ndarray, power: bool) -> np.ndarray:
         """(K, 15) bends: each finger's first closing step whose tip reaches the object."""
