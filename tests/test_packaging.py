@@ -58,10 +58,10 @@ def test_artefacts_are_complete(artefacts: Path, package: str) -> None:
     wheel = next(artefacts.glob(f"{DIST[package]}-*.whl"))
     with zipfile.ZipFile(wheel) as whl:
         names = set(whl.namelist())
+        metadata = next(whl.read(n).decode() for n in names if n.endswith(".dist-info/METADATA"))
     imp = IMPORT[package]
     assert {f"{imp}/py.typed", f"{imp}/__main__.py", f"{imp}/cli.py"} <= names
     assert any(n.endswith("/licenses/LICENSE") for n in names)
-    metadata = next(whl.read(n).decode() for n in names if n.endswith(".dist-info/METADATA"))
     assert "License-Expression: Apache-2.0" in metadata and "Project-URL: Source" in metadata
 
 
