@@ -59,7 +59,7 @@ def install_packages(session: nox.Session, *packages: str, constraints: str = LO
     args: list[str] = []
     for package in packages:
         args += _editable(package)
-    pins = [*_torch_index(), "-c", constraints, "-c", CPU]
+    pins = [*_torch_index(), "-c", CPU] + ([] if constraints == CPU else ["-c", constraints])
     session.install(*pins, *args, *TOOLS)
     if "hug" in packages:
         try:

@@ -24,7 +24,7 @@ def _fmt(stat: dict, scale: float = 1.0, digits: int = 1) -> str:
 def _row(label: str, agg: dict) -> str:
     return (
         f"| {label} | {agg['grasps']} | {_fmt(agg['success_rate_pct'])} | "
-        f"{_fmt(agg.get('strict_success_rate_pct', {'mean': None}))} | {agg['objects_with_success']}/"
+        f"{_fmt(agg['strict_success_rate_pct'])} | {agg['objects_with_success']}/"
         f"{agg['objects']} | {_fmt(agg['contact_error_m'], 1000)} | {_fmt(agg['intersection_pct'])} | "
         f"{_fmt(agg['penetration_depth_m'], 1000)} | {_fmt(agg['miss_distance_m'], 1000)} | "
         f"{_fmt(agg['penetration_volume_pct'], 1.0, 2)} |"

@@ -34,10 +34,11 @@ import torch
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from hug_grasp.data.samples import SampleParams, make_inputs
+from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.frame import ModelView
+from hug_grasp.inference.predictor import view_inputs
 from hug_grasp.io.canonical_hand import CanonicalHand
 
 FINGERS = {
@@ -73,6 +74,10 @@ class HeuristicParams:
     closing_steps: int = 24
 
 
+def _tensor(x: np.ndarray) -> torch.Tensor:
+    return torch.from_numpy(np.ascontiguousarray(x))
+
+
 def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 200, tol_m: float = 0.005):
     """(unit normal, offset) of the plane with the most points within ``tol_m`` (n·p = d)."""
     best, best_count = None, -1
@@ -106,9 +111,7 @@ class HeuristicPredictor:
         return SampleParams(random_query=False)
 
     def inputs(self, view: ModelView, seed: int = 0) -> dict:
-        sample = make_inputs(view.image, view.depth, view.K, view.click, self.sample_params,
-                             np.random.default_rng(seed), "--click")  # fmt: skip
-        return {k: v[None] for k, v in sample.items()}
+        return view_inputs(view, self.sample_params, seed, self.device)
 
     def object_points(self, query: np.ndarray, points: np.ndarray, seed: int) -> np.ndarray:
         p = self.params
@@ -157,10 +160,9 @@ class HeuristicPredictor:
         wrist = np.stack(wrists)
         bends = self._close_to_contact(wrist, R, obj, power)
         fingers = self._finger_rotations(bends)
-        to = lambda x: torch.from_numpy(np.ascontiguousarray(x))
-        landmarks = self.kin(to(wrist), to(R), to(fingers))
-        return {"wrist_position": to(wrist), "wrist_rotation": to(R), "finger_rotations": to(fingers),
-                "landmarks": landmarks}  # fmt: skip
+        landmarks = self.kin(_tensor(wrist), _tensor(R), _tensor(fingers))
+        return {"wrist_position": _tensor(wrist), "wrist_rotation": _tensor(R),
+                "finger_rotations": _tensor(fingers), "landmarks": landmarks}  # fmt: skip
 
     def _finger_rotations(self, bends: np.ndarray) -> np.ndarray:
         """(K, 15) bend angles -> (K, 15, 3, 3) local rotations about the anatomical bend axes."""
@@ -177,9 +179,9 @@ class HeuristicPredictor:
             full[[j - 1 for j in joints]] = FULL_BEND[name]
         trial = fractions[:, None] * full[None, :]  # (S, 15): all fingers at the same fraction
         bends = np.repeat(trial[None], k, 0).reshape(-1, 15)
-        to = lambda x: torch.from_numpy(np.ascontiguousarray(x))
-        lm = self.kin(to(np.repeat(wrist, steps + 1, 0)), to(np.repeat(R, steps + 1, 0)),
-                      to(self._finger_rotations(bends))).numpy().reshape(k, steps + 1, 21, 3)  # fmt: skip
+        posed = self.kin(_tensor(np.repeat(wrist, steps + 1, 0)), _tensor(np.repeat(R, steps + 1, 0)),
+                         _tensor(self._finger_rotations(bends)))  # fmt: skip
+        lm = posed.numpy().reshape(k, steps + 1, 21, 3)
         tree = cKDTree(obj)
         out = np.zeros((k, 15))
         for name, joints in FINGERS.items():

@@ -41,6 +41,14 @@ def native_bf16(device: torch.device) -> bool:
     )
 
 
+def view_inputs(view: ModelView, params: SampleParams, seed: int, device: torch.device) -> dict:
+    """A batch of one: the model inputs of ``view`` (the query at its click, the point crop)."""
+    sample = make_inputs(
+        view.image, view.depth, view.K, view.click, params, np.random.default_rng(seed), "--click"
+    )
+    return {k: v[None].to(device) for k, v in sample.items()}
+
+
 @dataclass
 class Predictor:
     model: HugModel
@@ -99,16 +107,7 @@ class Predictor:
         return SampleParams(n_points=cfg.num_points, radius_m=cfg.crop_radius_m, random_query=False)
 
     def inputs(self, view: ModelView, seed: int = 0) -> dict:
-        sample = make_inputs(
-            view.image,
-            view.depth,
-            view.K,
-            view.click,
-            self.sample_params,
-            np.random.default_rng(seed),
-            "--click",
-        )
-        return {k: v[None].to(self.device) for k, v in sample.items()}
+        return view_inputs(view, self.sample_params, seed, self.device)
 
     @torch.no_grad()
     def sample_grasps(

@@ -70,7 +70,7 @@ class Dinov2Encoder(nn.Module):
             if not str(weights or os.environ.get(DINOV2_ENV, "")) or not path.is_file():
                 raise InputError(f"--dinov2: expected the DINOv2-B/14-reg4 weights file (or ${DINOV2_ENV}); "
                                  f"got {str(path) if str(path) != '.' else 'nothing'}")  # fmt: skip
-            self.vit.load_state_dict(read_dinov2_weights(path))
+            self.vit.load_state_dict(read_dinov2_weights(path, set(self.vit.state_dict())))
         self.vit.requires_grad_(False)
         self.vit.eval()
 
@@ -87,8 +87,9 @@ class Dinov2Encoder(nn.Module):
         return tokens.transpose(1, 2).reshape(b, c, side, side)
 
 
-def read_dinov2_weights(path: Path) -> dict[str, torch.Tensor]:
-    """The backbone's state dict from an official (or already converted) DINOv2-B/14-reg4 file."""
+def read_dinov2_weights(path: Path, expected: set[str]) -> dict[str, torch.Tensor]:
+    """The backbone's state dict (keys ``expected``) from an official (or already converted)
+    DINOv2-B/14-reg4 file."""
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError:  # objects other than tensors: never unpickled
@@ -98,7 +99,6 @@ def read_dinov2_weights(path: Path) -> dict[str, torch.Tensor]:
     except Exception as exc:  # a truncated or foreign file
         raise InputError(f"{path}: not a readable torch weights file ({type(exc).__name__})") from None
     state = state.get("model", state) if isinstance(state, dict) else state
-    expected = set(Dinov2ViT().state_dict())
     try:
         converted = from_official(state)
     except (KeyError, ValueError, RuntimeError) as exc:
