@@ -166,3 +166,36 @@ def test_recordings_are_reproducible(
     assert (again / "cameras" / "camera-rgb" / first).read_bytes() == (
         rec_dir / "cameras" / "camera-rgb" / first
     ).read_bytes()
+
+
+def _object_pixels(rgb: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The object's pixels away from its outline (edges mix in the background), as floats."""
+    inner = cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    return rgb[inner].astype(float)
+
+
+def test_bench_views_and_recordings_draw_objects_alike(world: Path, world_recordings: list) -> None:
+    """A model trained on recordings is scored on benchmark views: the same object must look the
+    same in both (its colour and dot texture, under lights from the same ranges), and neither
+    may show it on black."""
+    bench = json.loads((world / "bench" / "bench.json").read_text())
+    for _rec_dir, gt, doc in world_recordings:
+        target = doc["target"]
+        scene_objects = [o["name"] for o in bench["objects"] if o["scene"] == doc["scene"]]
+        label = scene_objects.index(target) + 1
+        in_bench = []
+        for view in (v for v in bench["views"] if v["scene"] == doc["scene"]):
+            with np.load(world / "bench" / view["file"]) as z:
+                in_bench.append(_object_pixels(z["rgb"], z["labels"] == label))
+                assert (z["rgb"].sum(-1) < 30).mean() < 0.01  # no black background
+        in_recording = []
+        for png in sorted((gt / "labels" / "camera-rgb").glob("*.png"))[: doc["hand_present_frames"][0]]:
+            mask = cv2.imread(str(png), cv2.IMREAD_UNCHANGED) == 1
+            if mask.sum() >= 100:
+                frame = world / "recordings" / doc["recording"] / "cameras" / "camera-rgb" / f"{png.stem}.jpg"
+                in_recording.append(_object_pixels(cv2.imread(str(frame))[..., ::-1], mask))
+        a, b = np.concatenate(in_bench), np.concatenate(in_recording)
+        assert len(a) >= 100 and len(b) >= 100, target
+        # Mean colour within 12 % of full scale per channel; contrast (dots) alike.
+        assert np.abs(a.mean(0) - b.mean(0)).max() < 30, (target, a.mean(0), b.mean(0))
+        assert 0.6 < a.std(0).mean() / b.std(0).mean() < 1.6, (target, a.std(0), b.std(0))

@@ -13,9 +13,9 @@ depth and labels are resampled by nearest neighbour, so they stay exact per pixe
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import cv2
+import mujoco
 import numpy as np
 from scene import HAND_GEOM, HAND_GROUP
 from scipy.spatial.transform import Rotation
@@ -95,7 +95,7 @@ class RigRenderer:
 
     One MuJoCo renderer per image size; ``object_bodies`` fixes the label order."""
 
-    def __init__(self, xml: Path, object_bodies: list[str], cameras: dict[str, Camera]) -> None:
+    def __init__(self, model: mujoco.MjSpec, object_bodies: list[str], cameras: dict[str, Camera]) -> None:
         self.cameras = cameras
         self._maps: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._size: dict[str, tuple[int, int]] = {}
@@ -107,7 +107,8 @@ class RigRenderer:
             else:
                 self._size[label] = (cam.width, cam.height)
         self.renderers = {
-            size: SceneRenderer(xml, *size, object_bodies=object_bodies) for size in set(self._size.values())
+            size: SceneRenderer(model.copy(), *size, object_bodies=object_bodies)
+            for size in set(self._size.values())
         }
 
     def set_hand(self, vertices: np.ndarray) -> None:

@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 import trimesh
 from capture import RigRenderer, rig
-from scene import write_scene
+from scene import scene_model
 from scipy import ndimage
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation, Slerp
@@ -52,6 +52,9 @@ class RecordingConfig:
     landmark_noise_m: float = 0.003  # per landmark, per frame
     drift_noise_m: float = 0.002  # slowly varying offset of the whole hand, at most this per axis
     dropout_rate: float = 0.03  # chance per frame that a 1-3 frame dropout starts
+    head_distance_m: float = 0.38 * 2**0.5  # from the target, on average over the look-around
+    head_elevation_deg: float = 45.0  # above the table, seen from the target
+    head_azimuth_deg: float = 0.0  # from the side the hand comes from
     seed: int = 0
 
     @classmethod
@@ -68,8 +71,8 @@ def _smooth(s: np.ndarray) -> np.ndarray:
 
 
 class HeadPath:
-    """Device poses T_world_device(t): a head ~0.54 m from the target, looking around it, then
-    settling while the hand works."""
+    """Device poses T_world_device(t): a head ``cfg.head_distance_m`` from the target (0.54 m by
+    default) at ``cfg.head_elevation_deg``, looking around it, then settling while the hand works."""
 
     def __init__(
         self,
@@ -90,9 +93,11 @@ class HeadPath:
     def __call__(self, t: np.ndarray) -> np.ndarray:
         t = np.atleast_1d(t)
         a, ph = self.amplitude(t), self.phase
+        el = np.deg2rad(self.cfg.head_elevation_deg)
+        radius, up = self.cfg.head_distance_m * np.cos(el), self.cfg.head_distance_m * np.sin(el)
         phi = self.azimuth + a * 0.35 * np.sin(2 * np.pi * t / 9.0 + ph[0])
-        dist = 0.38 + a * 0.04 * np.sin(2 * np.pi * t / 5.0 + ph[1])
-        height = 0.38 + a * 0.05 * np.sin(2 * np.pi * t / 7.0 + ph[2])
+        dist = radius + a * 0.04 * np.sin(2 * np.pi * t / 5.0 + ph[1])
+        height = up + a * 0.05 * np.sin(2 * np.pi * t / 7.0 + ph[2])
         eye = self.target + np.stack([dist * np.cos(phi), dist * np.sin(phi), height], -1)
         gaze = self.target + a[:, None] * np.stack(
             [
@@ -111,19 +116,20 @@ class HeadPath:
         return out
 
 
-def choose_grasp(hand, oracle: Grasps, target: str, distractors: list[trimesh.Trimesh]) -> int:
-    """Index of the target's oracle grasp whose hand keeps the largest clearance from the
-    other objects (the grasp is verified alone on the table; here it must not touch them)."""
+def choose_grasp(hand, oracle: Grasps, target: str, distractors: list[trimesh.Trimesh], rank: int = 0) -> int:
+    """Index of the target's oracle grasp whose hand keeps the ``rank``-th largest clearance
+    from the other objects (the grasp is verified alone on the table; here it must not touch
+    them), ``rank`` taken modulo the target's grasp count."""
     rows = np.flatnonzero(oracle.object_id == target)
     if len(rows) == 0:
         raise ValueError(f"no oracle grasp for {target}")
+    if not distractors:
+        return int(rows[rank % len(rows)])
     g = oracle.subset(rows)
     posed = pose_hand(hand, g.wrist_rotation, g.finger_rotations, g.wrist_position)
-    if not distractors:
-        return int(rows[0])
     tree = cKDTree(np.concatenate([m.sample(4000, seed=0) for m in distractors]))
-    clearance = [tree.query(v)[0].min() for v in posed.vertices]
-    return int(rows[int(np.argmax(clearance))])
+    clearance = np.array([tree.query(v)[0].min() for v in posed.vertices])
+    return int(rows[np.argsort(-clearance, kind="stable")[rank % len(rows)]])
 
 
 def _hand_motion(grasp: Grasps, k: int, start: np.ndarray, obj_centre: np.ndarray, s: np.ndarray):
@@ -180,15 +186,19 @@ def make_recording(
     gt_out: Path,
     cfg: RecordingConfig,
     prompts_out: Path | None = None,
+    grasp_rank: int = 0,
+    rec_id: str | None = None,
 ) -> dict:
     """Render and write one recording and its annotator prompt (``prompts_out``, default a
-    ``prompts`` folder next to ``out``); returns its ground-truth summary."""
+    ``prompts`` folder next to ``out``); returns its ground-truth summary. The hand takes the
+    target's ``grasp_rank``-th grasp (:func:`choose_grasp`); ``rec_id`` defaults to
+    ``syn_<scene>_<target>``."""
     prompts_out = prompts_out or out.parent / "prompts"
     t_start = time.perf_counter()
     rng = np.random.default_rng([cfg.seed, int.from_bytes(f"{scene}/{target}".encode()[:8], "little")])
     doc = json.loads((bench / "bench.json").read_text())
     objs = [o for o in doc["objects"] if o["scene"] == scene]
-    scene_json = Path(objs[0]["asset"]).parent.parent / "scene.json"
+    scene_dir = Path(objs[0]["asset"]).parent.parent
     hand = load_canonical_hand(bench / "hand.npz")
     oracle = read_grasps(bench / "oracle.grasps.npz")
     meshes = {}
@@ -196,14 +206,13 @@ def make_recording(
         mesh = trimesh.load(Path(o["asset"]) / "visual.obj", force="mesh")
         mesh.apply_transform(np.array(o["T_world_object"]))
         meshes[o["name"]] = mesh
-    k = choose_grasp(hand, oracle, target, [m for n, m in meshes.items() if n != target])
+    k = choose_grasp(hand, oracle, target, [m for n, m in meshes.items() if n != target], grasp_rank)
     target_mesh = meshes[target]
     centre = target_mesh.bounds.mean(0)
 
-    rec_id = f"syn_{scene}_{target}".replace(".", "-")
+    rec_id = rec_id or f"syn_{scene}_{target}".replace(".", "-")
     rec_dir, gt_dir = out / rec_id, gt_out / rec_id
-    work = gt_dir / "render_scene"
-    xml, names = write_scene(scene_json, hand["rest_vertices"], hand["faces"], work)
+    model, names, surroundings = scene_model(scene_dir, hand["rest_vertices"], hand["faces"], rec_id)
     body_order = [target, "hand", *[n for n in names if n != target]]
     cams = rig(cfg.camera_model, cfg.rgb_size, cfg.gray_size)
 
@@ -216,6 +225,7 @@ def make_recording(
     azimuth = -np.pi / 2
     if np.linalg.norm(horizontal) > 0.02:
         azimuth = float(np.arctan2(horizontal[1], horizontal[0]))
+    azimuth += np.deg2rad(cfg.head_azimuth_deg)
     head = HeadPath(centre, azimuth, cams["camera-rgb"].T_device_camera, cfg, rng)
     T_world_device = head(t_s)
 
@@ -233,7 +243,7 @@ def make_recording(
     hold_start = int(np.argmax(t_s >= reach0 + cfg.reach_s - 1e-9))
     grasp_index = (hold_start + n - 1) // 2
 
-    renderer = RigRenderer(xml, body_order, cams)
+    renderer = RigRenderer(model, body_order, cams)
     t_render = time.perf_counter()
     counts = {label: 0 for label in cams}
     target_area = np.zeros(n)
@@ -383,6 +393,7 @@ def make_recording(
         "frames": n,
         "annotation_frame_index": k_ann,
         "config": asdict(cfg),
+        "surroundings": surroundings.to_json(),
         "timings_s": {"total": time.perf_counter() - t_start, "render": render_s},
     }
     write_json(gt_dir / "gt.json", summary)

@@ -21,6 +21,7 @@ import numpy as np
 import trimesh
 
 from aria2mesh import __version__
+from aria2mesh.assets.appearance import mesh_appearance
 from aria2mesh.assets.mjcf import RigidObject, object_mjcf, object_urdf, scene_mjcf
 from aria2mesh.assets.simcheck import drop_on_table
 from aria2mesh.errors import InputError
@@ -127,6 +128,7 @@ def build_object(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     mesh = source_mesh(spec, scene, params)
+    appearance = mesh_appearance(mesh, spec.name)
     gravity = scene_gravity(scene, spec)
     if gravity is not None:
         mesh.apply_transform(gravity_alignment(gravity))
@@ -189,6 +191,7 @@ def build_object(
             "com_m": obj.com.tolist(),
             "inertia_kgm2": obj.inertia.tolist(),
             "T_world_object_source": _placement(world_centre, pose).tolist(),
+            "appearance": appearance.to_json(),
             "source": str(spec.mesh) if spec.mesh else f"views of {scene.path.name}, mask {spec.mask_id}",
             "parameters": params.as_dict(),
             "timings_s": timings,

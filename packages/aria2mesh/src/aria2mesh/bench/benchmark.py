@@ -97,13 +97,21 @@ def click_pixel(mask: np.ndarray) -> tuple[int, int] | None:
 def render_bench_views(
     bench: Path, scenes: dict[str, Path], views_per_scene: int, size: tuple[int, int]
 ) -> list[dict]:
-    """views/<scene>/view_XXX.npz (rgb, depth m, labels, K, T_world_camera) + clicks per object."""
+    """views/<scene>/view_XXX.npz (rgb, depth m, labels, K, T_world_camera) + clicks per object.
+
+    Scenes are rendered dressed (``sim/dress.py``): objects in their own colours, on the
+    textured table, with surroundings drawn per scene from the stated ranges."""
+    import mujoco
+
+    from aria2mesh.sim.dress import Surroundings, dress
     from aria2mesh.sim.render import SceneRenderer
 
     width, height = size
     records = []
     for scene_name, scene_dir in scenes.items():
-        renderer = SceneRenderer(scene_dir / "scene.xml", width, height)
+        spec = mujoco.MjSpec.from_file(str(scene_dir / "scene.xml"))
+        dress(spec, scene_dir, Surroundings.sample(scene_name))
+        renderer = SceneRenderer(spec, width, height)
         try:
             cams = ring_cameras(
                 views_per_scene,

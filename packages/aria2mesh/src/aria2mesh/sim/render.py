@@ -49,16 +49,16 @@ def intrinsics(width: int, height: int, fovy_deg: float) -> np.ndarray:
 
 
 class SceneRenderer:
-    """Offscreen renderer of one model with a movable pinhole camera.
+    """Offscreen renderer of one model (an MJCF file or an MjSpec) with a movable pinhole camera.
 
     ``object_bodies`` names the bodies whose pixels get labels 1, 2, ... (default: every body
     with a free joint, in model order).
     """
 
     def __init__(
-        self, xml_path: Path, width: int, height: int, object_bodies: list[str] | None = None
+        self, model: Path | mujoco.MjSpec, width: int, height: int, object_bodies: list[str] | None = None
     ) -> None:
-        spec = mujoco.MjSpec.from_file(str(xml_path))
+        spec = model if isinstance(model, mujoco.MjSpec) else mujoco.MjSpec.from_file(str(model))
         spec.visual.global_.offwidth = max(width, spec.visual.global_.offwidth)
         spec.visual.global_.offheight = max(height, spec.visual.global_.offheight)
         spec.worldbody.add_camera(name="_render", sensor_size=[width, height], resolution=[width, height],
