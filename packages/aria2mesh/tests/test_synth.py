@@ -30,3 +30,38 @@ def test_deterministic_in_seed() -> None:
     a, b, c = (make_object("amorphous", "medium", 0, s) for s in (3, 3, 4))
     np.testing.assert_array_equal(a.mesh.vertices, b.mesh.vertices)
     assert a.mesh.vertices.shape != c.mesh.vertices.shape or not np.allclose(a.mesh.vertices, c.mesh.vertices)
+
+
+def test_chamfer_known_answers() -> None:
+    """A shape against itself (turned and moved) measures the sampling floor; two spheres whose
+    radii differ by 3 mm, bases on the table, measure about 3 mm; unlike kinds centimetres."""
+    import trimesh
+
+    from aria2mesh.mesh.compare import chamfer_m, surface
+
+    can = make_object("cylindrical", "small", 0, 0).mesh
+    moved = can.copy()
+    moved.apply_transform(trimesh.transformations.rotation_matrix(1.1, [0, 0, 1]))
+    moved.apply_translation([0.3, -0.2, 0.0])
+    assert chamfer_m(surface(can), surface(moved, seed=7)) < 0.0007
+    small, large = trimesh.creation.icosphere(5, 0.040), trimesh.creation.icosphere(5, 0.043)
+    assert 0.0025 < chamfer_m(surface(small), surface(large)) < 0.0040
+    box = make_object("prismatic", "small", 0, 0).mesh
+    assert chamfer_m(surface(can), surface(box)) > 0.005
+
+
+def test_a_library_can_avoid_another() -> None:
+    """The same seed would repeat the avoided library exactly; with --avoid every object is drawn
+    again until it is at least min_chamfer_m from all of them, which a fresh measurement (other
+    samples) confirms."""
+    from aria2mesh.mesh.compare import chamfer_m, surface
+
+    bench = library(per_cell=1, seed=0, limit=5)
+    avoided = [surface(o.mesh) for o in bench]
+    repeat = library(per_cell=1, seed=0, limit=5)
+    assert min(chamfer_m(a, surface(o.mesh, seed=3)) for a, o in zip(avoided, repeat, strict=True)) < 0.0007
+    train = library(1, 0, 5, avoid=avoided, min_chamfer_m=0.002, prefix="train_", stretch=0.2)
+    assert [o.category for o in train] == [o.category for o in bench]
+    for o in train:
+        assert o.name.startswith("train_") and o.nearest_avoided_m >= 0.002
+        assert min(chamfer_m(a, surface(o.mesh, seed=11)) for a in avoided) >= 0.0017, o.name

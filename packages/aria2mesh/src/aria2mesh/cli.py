@@ -50,16 +50,56 @@ def objects() -> None:
     default=None,
     help="At most this many objects, spread over the categories first (for small test libraries).",
 )
+@click.option(
+    "--avoid",
+    multiple=True,
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    help="Scene directories (or folders of them) whose objects this library must not repeat, "
+    "e.g. a benchmark's objects when making training objects. Repeatable.",
+)
+@click.option(
+    "--min-chamfer-mm",
+    type=click.FloatRange(0),
+    default=2.0,
+    show_default=True,
+    help="With --avoid: an object closer than this (symmetric Chamfer, best heading) to an avoided "
+    "one is drawn again. The same shape measures about 0.3 mm.",
+)
+@click.option(
+    "--stretch",
+    type=click.FloatRange(0, 0.5),
+    default=0.0,
+    show_default=True,
+    help="Scale each shape by random factors in [1 - s, 1 + s] per axis: other proportions than "
+    "the default library's.",
+)
+@click.option("--prefix", default="", help="Start every object name with this (e.g. train_).")
 @reports_input_errors
-def objects_synth(output: Path, seed: int, per_cell: int, per_scene: int, limit: int | None) -> None:
+def objects_synth(
+    output: Path,
+    seed: int,
+    per_cell: int,
+    per_scene: int,
+    limit: int | None,
+    avoid: tuple[Path, ...],
+    min_chamfer_mm: float,
+    stretch: float,
+    prefix: str,
+) -> None:
     """A procedural library of everyday-like objects in 5 categories x 3 sizes."""
-    from aria2mesh.objects.synth import library
+    from aria2mesh.objects.synth import library, scene_surfaces
     from aria2mesh.objects.write import write_scenes
 
-    objs = library(per_cell, seed, limit)
+    if prefix and not prefix.replace("_", "").replace("-", "").isalnum():
+        raise InputError(f"--prefix: expected letters, digits, '_' or '-', got {prefix!r}")
+    avoided = list(scene_surfaces(list(avoid)).values()) if avoid else []
+    objs = library(per_cell, seed, limit, avoided, min_chamfer_mm / 1000, prefix, stretch)
     rows = [(o.name, o.category, o.size, o.mass_g, o.mesh) for o in objs]
     dirs = write_scenes(rows, output, per_scene)
     click.echo(f"wrote {len(objs)} objects in {len(dirs)} scene directories under {output}")
+    if avoided:
+        nearest = min(o.nearest_avoided_m for o in objs)
+        click.echo(f"nearest avoided object (of {len(avoided)}): {nearest * 1000:.2f} mm Chamfer")
 
 
 @objects.command("import")

@@ -9,13 +9,21 @@ graspable 20 g - 1.5 kg.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import manifold3d as m3d
 import numpy as np
 import trimesh
+
+from aria2mesh.errors import InputError
+
+if TYPE_CHECKING:
+    from aria2mesh.mesh.compare import Surface
 
 CATEGORIES = ("cylindrical", "spheroidal", "prismatic", "appendaged", "amorphous")
 SIZES = ("small", "medium", "large")
@@ -33,6 +41,7 @@ class SynthObject:
     size: str
     mass_g: float
     mesh: trimesh.Trimesh
+    nearest_avoided_m: float | None = None  # Chamfer distance to the closest avoided object
 
 
 def size_bin(extent_m: float) -> str:
@@ -230,26 +239,89 @@ KINDS: dict[str, tuple[Callable[[np.random.Generator, str], tuple[m3d.Manifold, 
 }
 
 
-def make_object(category: str, size: str, index: int, seed: int) -> SynthObject:
-    """The ``index``-th object of one category x size cell, deterministic in ``seed``."""
-    rng = np.random.default_rng([seed, CATEGORIES.index(category), SIZES.index(size), index])
+def make_object(
+    category: str, size: str, index: int, seed: int, attempt: int = 0, prefix: str = "", stretch: float = 0.0
+) -> SynthObject:
+    """The ``index``-th object of one category x size cell, deterministic in ``seed``; a later
+    ``attempt`` draws other shape parameters for the same kind; ``prefix`` starts its name.
+
+    ``stretch`` > 0 scales the shape by factors drawn in [1 - stretch, 1 + stretch] along x, y
+    and z (before the size bin is enforced): the same kinds in proportions the default
+    library never has, for a training library that must differ from a benchmark's."""
+    stream = [seed, CATEGORIES.index(category), SIZES.index(size), index] + ([attempt] if attempt else [])
+    rng = np.random.default_rng(stream)
     kinds = KINDS[category]
     # Rotate through the kinds so that even one or two objects per cell vary across sizes.
     shape, kind, density = kinds[(index + SIZES.index(size)) % len(kinds)](rng, size)
     mesh = _mesh(shape)
+    if stretch > 0:
+        mesh.apply_scale(rng.uniform(1 - stretch, 1 + stretch, 3))
     if size_bin(float(mesh.extents.max())) != size:  # keep the label honest: rescale into the bin
         lo, hi = SIZE_LIMITS_M[size]
         target = np.clip(mesh.extents.max(), lo + 0.005, hi - 0.005)
         mesh.apply_scale(target / mesh.extents.max())
     mass_g = float(np.clip(density * mesh.volume * 1000.0, 20.0, 1500.0))
-    return SynthObject(f"{kind}_{size}_{index:02d}", kind, category, size, round(mass_g, 1), mesh)
+    name = f"{prefix}{kind}_{size}_{index:02d}"
+    return SynthObject(name, kind, category, size, round(mass_g, 1), mesh)
 
 
-def library(per_cell: int, seed: int, limit: int | None = None) -> list[SynthObject]:
+def library(
+    per_cell: int,
+    seed: int,
+    limit: int | None = None,
+    avoid: Sequence[Surface] = (),
+    min_chamfer_m: float = 0.0,
+    prefix: str = "",
+    stretch: float = 0.0,
+    max_attempts: int = 50,
+) -> list[SynthObject]:
     """``per_cell`` objects for every category x size cell, at most ``limit`` of them.
 
     A limit keeps the first objects in (index, size, category) order, so that a small library
-    still spans every category before it repeats a cell."""
+    still spans every category before it repeats a cell. ``avoid`` holds surfaces
+    (``mesh.compare.surface``) of objects the library must not repeat: an object whose
+    Chamfer distance to any of them is under ``min_chamfer_m`` is drawn again with other shape
+    parameters (same kind), up to ``max_attempts`` times; its ``nearest_avoided_m`` records
+    the distance to the avoided object that a quick estimate puts closest. ``prefix`` and
+    ``stretch`` go to :func:`make_object`."""
+    from aria2mesh.mesh.compare import chamfer_m, is_closer_than, surface
+
     cells = [(i, s, c) for i in range(per_cell) for s in SIZES for c in CATEGORIES][:limit]
     order = sorted(cells, key=lambda k: (CATEGORIES.index(k[2]), SIZES.index(k[1]), k[0]))
-    return [make_object(c, s, i, seed) for i, s, c in order]
+    out = []
+    for i, s, c in order:
+        for attempt in range(max_attempts):
+            obj = make_object(c, s, i, seed, attempt, prefix, stretch)
+            if not avoid:
+                break
+            points = surface(obj.mesh)
+            if not any(is_closer_than(a, points, min_chamfer_m) for a in avoid):
+                closest = min(avoid, key=lambda a: chamfer_m(a, points, queries=100))
+                obj = dataclasses.replace(obj, nearest_avoided_m=chamfer_m(closest, points))
+                break
+        else:
+            raise InputError(
+                f"{c} {s} #{i}: no shape {min_chamfer_m * 1000:.1f} mm from every avoided "
+                f"object in {max_attempts} draws; lower --min-chamfer-mm"
+            )
+        out.append(obj)
+    return out
+
+
+def scene_surfaces(folders: Sequence[Path]) -> dict[str, Surface]:
+    """Surfaces of every mesh-backed object in the scene directories under ``folders`` (the
+    source meshes of e.g. a benchmark's library, in the frame :func:`make_object` uses)."""
+    from aria2mesh.io.scene_source import read_scene_source
+    from aria2mesh.mesh.compare import surface
+    from aria2mesh.mesh.load import load_mesh
+
+    out = {}
+    for folder in folders:
+        scenes = [folder] if (folder / "scene.json").is_file() else sorted(folder.glob("*/scene.json"))
+        if not scenes:
+            raise InputError(f"{folder}: no scene directories (scene.json) to avoid")
+        for scene_dir in (p if p.is_dir() else p.parent for p in scenes):
+            for spec in read_scene_source(scene_dir).objects:
+                if spec.mesh is not None:
+                    out[spec.name] = surface(load_mesh(spec.mesh))
+    return out
