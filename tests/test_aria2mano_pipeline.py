@@ -102,6 +102,53 @@ def test_exported_grasps_match_the_truth(processed, world: Path) -> None:
         assert ((uv >= 0) & (uv < 224)).all(1).sum() >= 5
 
 
+def test_recovered_grasps_replay_on_the_bench(processed, world: Path, cli, tmp_path: Path) -> None:
+    """``aria2mano grasps`` collects each approved recording's grasp (world frame, the target's
+    object id), and ``aria2mesh bench eval`` replays it beside the true grasps of the same
+    recordings: the pipeline oracle. The true grasps are verified oracle grasps and all hold."""
+    work, _ = processed
+    cli("aria2mano", "grasps", str(work), "-o", str(tmp_path / "recovered.grasps.npz"))
+    with np.load(tmp_path / "recovered.grasps.npz") as z:
+        recovered = {k: z[k] for k in z.files if k != "header"}
+        assert json.loads(str(z["header"]))["frame"] == "world"
+    truth = {}
+    for k, rec_id in enumerate(recovered["view_id"]):
+        with np.load(world / "_gt" / rec_id / "grasp.grasps.npz") as z:
+            truth[rec_id] = {k: z[k] for k in z.files if k != "header"}
+            shutil.copy(world / "_gt" / rec_id / "grasp.grasps.npz", tmp_path / f"true_{k}.grasps.npz")
+        gt = json.loads((world / "_gt" / rec_id / "gt.json").read_text())
+        assert recovered["object_id"][k] == gt["target"]
+        error = np.linalg.norm(recovered["landmarks"][k] - truth[rec_id]["landmarks"][0], axis=-1)
+        assert error.mean() <= 0.006, (rec_id, error)
+    cli(
+        "aria2mesh",
+        "bench",
+        "eval",
+        "--bench",
+        str(world / "bench"),
+        "--grasps",
+        str(tmp_path / "recovered.grasps.npz"),
+        "-o",
+        str(tmp_path / "recovered"),
+    )
+    results = json.loads((tmp_path / "recovered" / "results.json").read_text())
+    assert len(results["grasps"]) == len(recovered["view_id"])
+    for k in range(len(truth)):
+        cli(
+            "aria2mesh",
+            "bench",
+            "eval",
+            "--bench",
+            str(world / "bench"),
+            "--grasps",
+            str(tmp_path / f"true_{k}.grasps.npz"),
+            "-o",
+            str(tmp_path / f"true_{k}"),
+        )
+        true = json.loads((tmp_path / f"true_{k}" / "results.json").read_text())
+        assert true["aggregates"]["all"]["success_rate_pct"]["mean"] == 100.0
+
+
 def test_dataset_layout(processed) -> None:
     _, dataset = processed
     doc = json.loads((dataset / "dataset.json").read_text())
@@ -229,12 +276,20 @@ def test_a_processed_frame_is_what_hug_predict_reads(
     check_click(frame, click)  # on the image and on valid depth
     view = pinhole_view(read_recording(rec_dir).cameras["camera-rgb"])
     t = json.loads(str(np.load(out)["header"]))["timestamp_ns"]
-    true = view.remap(cv2.imread(str(gt / "depth" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED).astype(
-        np.float32), nearest=True) / 1000.0  # fmt: skip
+    true = (
+        view.remap(
+            cv2.imread(str(gt / "depth" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED).astype(
+                np.float32
+            ),
+            nearest=True,
+        )
+        / 1000.0
+    )
     valid = (frame.depth > 0) & (true > 0)
     assert np.median(np.abs(frame.depth[valid] - true[valid])) < 0.01 and np.allclose(frame.K, view.K)
-    labels = view.remap(cv2.imread(str(gt / "labels" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED),
-                        nearest=True)  # fmt: skip
+    labels = view.remap(
+        cv2.imread(str(gt / "labels" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED), nearest=True
+    )
     assert (
         frame.rgb.shape == (view.height, view.width, 3) and labels[click[1], click[0]] == 1
     )  # on the object

@@ -43,6 +43,7 @@ def main() -> None:
     review    a local web page to check, correct and approve processed recordings
     approve   record the review decision of a processed recording
     export    processed recordings -> sharded dataset
+    grasps    processed recordings -> their recovered grasps (hug.grasps), e.g. for the oracle
     frame     one processed frame -> an RGB-D frame npz for 'hug predict --rgbd'
     hand      the MANO hand model: export the canonical hand file, draw posed hands
     """
@@ -333,6 +334,43 @@ def export(
         doc = merge(output, hand, params, sizes, name)
         counts = doc["counts"]
         click.echo(f"dataset {output}: {counts['entries']} entries from {counts['recordings']} recordings")
+
+
+@main.command("grasps")
+@click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="A .grasps.npz file.")
+@click.option("--include-pending", is_flag=True, help="Also recordings not reviewed yet.")
+@_mano_dir
+@click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
+@reports_input_errors
+def grasps(
+    works: tuple[Path, ...], output: Path, include_pending: bool, mano_dir: Path | None, beta: str | None
+) -> None:
+    """The grasp recovered from each approved recording -> one hug.grasps file (world frame).
+
+    One row per recording, object_id from its prompts. Replayed with 'aria2mesh bench eval'
+    on a benchmark whose scenes the recordings show (in the benchmark's world frame, as in the
+    synthetic world), it is the paper's human-grasp oracle.
+    """
+    from aria2mano.hand.canonical import make_canonical_hand
+    from aria2mano.hand.model_file import load_mano
+    from aria2mano.pipeline.recovered import write_recovered_grasps
+
+    betas = parse_beta(beta)
+    hand = make_canonical_hand(load_mano("right", mano_dir), np.zeros(10) if betas is None else betas)
+    found = sorted(
+        {
+            p.parent
+            for w in works
+            for p in ([w / "source.json"] if (w / "source.json").exists() else w.glob("*/source.json"))
+        }
+    )
+    if not found:
+        raise CliError(f"{works[0]}: no processed recordings (WORK/<id>/source.json) found")
+    count, skipped = write_recovered_grasps(found, hand, output, include_pending)
+    for rec, why in skipped.items():
+        click.echo(f"skipped  {rec}: {why}")
+    click.echo(f"wrote {count} grasps to {output}")
 
 
 @main.group()

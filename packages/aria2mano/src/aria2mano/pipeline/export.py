@@ -38,7 +38,8 @@ from aria2mano.io.recording import read_recording
 from aria2mano.pipeline.fit import load_fit
 from aria2mano.pipeline.hands import hands_at
 from aria2mano.pipeline.images import read_depth, read_png
-from aria2mano.pipeline.status import STAGES, read_status, write_json
+from aria2mano.pipeline.recovered import not_exportable
+from aria2mano.pipeline.status import write_json
 from aria2mano.pipeline.views import VIEW_LABELS, PinholeView, pinhole_view
 
 INDEX_COLUMNS = (
@@ -100,19 +101,9 @@ def _grasp_in_camera(grasp: dict, T_camera_world: np.ndarray) -> dict:
 
 def recording_entries(work: Path, hand: CanonicalHand, p: ExportParams) -> tuple[list[Entry], str]:
     """The entries of one processed recording, or ([], reason) when it is not exported."""
-    for stage in STAGES[:-1]:
-        status = read_status(work / stage)
-        if status is None or status["state"] != "done":
-            state = (
-                "not run"
-                if status is None
-                else f"{status['state']} ({status.get('reason') or status.get('error')})"
-            )
-            return [], f"stage {stage}: {state}"
-    review = work / "review" / "review.json"
-    decision = json.loads(review.read_text())["decision"] if review.exists() else "pending"
-    if decision != "accept" and not (decision == "pending" and p.include_pending):
-        return [], f"review decision {decision!r}"
+    why = not_exportable(work, p.include_pending)
+    if why:
+        return [], why
     source = json.loads((work / "source.json").read_text())
     rec = read_recording(source["recording"])
     fit_doc, fit = load_fit(work / "mano_fit")
