@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The value chain end to end, resumable at every step (each tool skips what it finished):
+#
+#   benchmark world -> training world (disjoint objects) -> aria2mano process/approve/export
+#   -> hug train --config small (validated on the bench's val split, best kept)
+#   -> hug bench on val and test (model and heuristic) -> the pipeline oracle
+#
+#   examples/value_chain/run.sh [OUT] [SIZE]     OUT defaults to runs/value_chain,
+#                                                SIZE to experiment (tiny: the smallest run)
+#
+# Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
+set -euo pipefail
+OUT=${1:-runs/value_chain}
+SIZE=${2:-experiment}
+HERE=$(cd "$(dirname "$0")" && pwd)
+GEN="$HERE/../synthetic_world/generate.py"
+WORKERS=${WORKERS:-2}
+STEPS=${STEPS:-}           # training steps (default: the small config's)
+mkdir -p "$OUT/logs"
+OUT=$(cd "$OUT" && pwd)
+
+step() {  # step NAME COMMAND...: run, log, time
+    local name=$1; shift
+    echo "[$(date +%H:%M:%S)] $name"
+    local t0=$SECONDS
+    "$@" > "$OUT/logs/$name.log" 2>&1 || { echo "step $name failed, see $OUT/logs/$name.log" >&2; tail -3 "$OUT/logs/$name.log" >&2; exit 1; }
+    printf '%s\t%s\n' "$name" $((SECONDS - t0)) >> "$OUT/timings.tsv"
+}
+
+step world python "$GEN" -o "$OUT/world" --preset "$SIZE" --workers "$WORKERS"
+step train_world python "$GEN" -o "$OUT/train_world" --preset "$SIZE" --train-for "$OUT/world" --workers "$WORKERS"
+
+# Training data: the training world's recordings through the real pipeline only.
+step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OUT/train_work" \
+    --prompts "$OUT/train_world/prompts" --workers "$WORKERS"
+step approve_train bash -c "aria2mano approve $OUT/train_work/*"
+step export_train aria2mano export "$OUT/train_work" -o "$OUT/dataset" --workers "$WORKERS"
+
+# The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
+step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
+    --prompts "$OUT/world/prompts" --workers "$WORKERS"
+step approve_bench bash -c "aria2mano approve $OUT/bench_work/*"
+step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
+step oracle_recovered aria2mesh bench eval --bench "$OUT/world/bench" --split all \
+    --grasps "$OUT/oracle/recovered.grasps.npz" -o "$OUT/oracle/recovered" --workers "$WORKERS"
+step oracle_true python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
+step oracle_true_eval aria2mesh bench eval --bench "$OUT/world/bench" --split all \
+    --grasps "$OUT/oracle/true.grasps.npz" -o "$OUT/oracle/true" --workers "$WORKERS"
+
+# Training, validated on the benchmark's val split; resumes from RUN/last.
+RESUME=(); [ -d "$OUT/run/last" ] && RESUME=(--resume)
+step train hug train --data "$OUT/dataset" -o "$OUT/run" --config small ${STEPS:+--steps "$STEPS"} \
+    --bench "$OUT/world/bench" "${RESUME[@]}"
+
+# Scoring: the best checkpoint and the heuristic, same views, clicks and protocol.
+for split in val test; do
+    [ -f "$OUT/results/model_$split/results.json" ] || step "bench_model_$split" hug bench \
+        --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split "$split" -k 4 -o "$OUT/results/model_$split"
+    [ -f "$OUT/results/heuristic_$split/results.json" ] || step "bench_heuristic_$split" hug bench \
+        --bench "$OUT/world/bench" --method heuristic --split "$split" -k 4 -o "$OUT/results/heuristic_$split"
+done
+echo "done: $OUT"

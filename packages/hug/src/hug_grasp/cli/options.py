@@ -1,0 +1,71 @@
+"""Options and loaders shared by several ``hug`` commands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from hug_grasp.cli_errors import CliError
+from hug_grasp.errors import InputError
+
+
+def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[int, int] | None:
+    if value is None:
+        return None
+    try:
+        u, v = (int(x) for x in value.split(","))
+    except ValueError:
+        raise CliError(f"--click: expected U,V integer pixels, got {value!r}") from None
+    return u, v
+
+
+def method_option(f):
+    """``--method``: the trained model, or the geometric baseline on the same inputs."""
+    return click.option(
+        "--method",
+        type=click.Choice(["model", "heuristic"]),
+        default="model",
+        show_default=True,
+        help="model: the trained flow model (--checkpoint); heuristic: the geometric baseline "
+        "(palm along the view ray, power or precision grasp by size, fingers closed to contact).",
+    )(f)
+
+
+def load_method(method: str, checkpoint, dinov2, device: str, precision: str, mano_file: Path | None):
+    """The predictor of ``method``: a checkpoint's model, or the heuristic for ``mano_file``'s hand."""
+    if method == "heuristic":
+        from hug_grasp.inference.heuristic import HeuristicPredictor
+        from hug_grasp.io.canonical_hand import load_canonical_hand
+
+        if mano_file is None:
+            raise InputError("--mano: --method heuristic needs the canonical hand (hand.npz) to grasp with")
+        return HeuristicPredictor(load_canonical_hand(mano_file))
+    from hug_grasp.inference.predictor import Predictor
+
+    return Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device, precision)
+
+
+def checkpoint_options(f):
+    """--checkpoint, --dinov2, --device and --precision, shared by predict and bench."""
+    f = click.option(
+        "--precision",
+        type=click.Choice(["auto", "fp32", "bf16"]),
+        default="auto",
+        show_default=True,
+        help="The flow transformer's weights; auto: bf16 where the device "
+        "computes it natively (CUDA, AVX512-BF16/AMX CPUs), else fp32.",
+    )(f)
+    f = click.option("--device", default="cpu", show_default=True, help="torch device, e.g. cuda:0.")(f)
+    f = click.option(
+        "--dinov2",
+        type=click.Path(path_type=Path),
+        default=None,
+        help="DINOv2-B/14-reg4 weights for default-config checkpoints ($HUG_DINOV2).",
+    )(f)
+    return click.option(
+        "--checkpoint",
+        type=click.Path(path_type=Path),
+        default=None,
+        help="A checkpoint folder from hug train, e.g. RUN/last ($HUG_CHECKPOINT).",
+    )(f)

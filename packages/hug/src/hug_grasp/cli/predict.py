@@ -1,0 +1,161 @@
+"""``hug predict`` and ``hug bench``: grasps from RGB-D frames, and scored on a benchmark."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from hug_grasp.cli.options import checkpoint_options, load_method, method_option, parse_click
+from hug_grasp.cli_errors import reports_input_errors
+from hug_grasp.errors import InputError
+
+
+@click.command("predict")
+@click.option(
+    "--rgbd",
+    "rgbd",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="RGB-D frame npz: rgb (H,W,3) uint8, depth (H,W) float metres, K (3,3).",
+)
+@click.option(
+    "--click",
+    "click_uv",
+    callback=parse_click,
+    default=None,
+    metavar="U,V",
+    help="Pixel on the object to grasp (column,row).",
+)
+@click.option("--object", "object_name", default=None, help="Use the frame header's click for this object.")
+@method_option
+@click.option(
+    "--mano",
+    "mano_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="With --method heuristic: the canonical hand (hand.npz) to grasp with.",
+)
+@checkpoint_options
+@click.option(
+    "--samples",
+    "-k",
+    type=click.IntRange(1, 1024),
+    default=16,
+    show_default=True,
+    help="Grasps to sample (one batch).",
+)
+@click.option(
+    "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
+)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--rank", is_flag=True, help="Order grasps by a contact/penetration score against the depth.")
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Output folder [default: hug_predict/<frame name>].",
+)
+@reports_input_errors
+def predict(
+    rgbd: Path,
+    click_uv: tuple[int, int] | None,
+    object_name: str | None,
+    method: str,
+    mano_file: Path | None,
+    checkpoint: Path | None,
+    dinov2: Path | None,
+    device: str,
+    precision: str,
+    samples: int,
+    steps: int,
+    seed: int,
+    rank: bool,
+    output: Path | None,
+) -> None:
+    """Predict K grasps for the object under --click in an RGB-D frame.
+
+    Writes OUT/grasps.grasps.npz (hug.grasps, camera frame), OUT/prediction.json (scores,
+    distances, timings) and OUT/overlay.png (the hands drawn on the image).
+    """
+    from hug_grasp.inference.frame import read_rgbd_frame
+    from hug_grasp.inference.outputs import save_prediction
+    from hug_grasp.inference.predictor import predict_frame
+
+    frame = read_rgbd_frame(rgbd)
+    if click_uv is None:
+        if object_name is None:
+            raise InputError("--click: expected U,V (or --object NAME with a click in the frame's header)")
+        if object_name not in frame.clicks:
+            raise InputError(
+                f"--object {object_name}: not among the clicks of {rgbd} "
+                f"({', '.join(frame.clicks) or 'none'})"
+            )
+        click_uv = frame.clicks[object_name]
+    predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file)
+    result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
+    out = output or Path("hug_predict") / rgbd.stem
+    meta = {"method": method, "checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
+    summary = save_prediction(out, result, frame, meta)
+    best = summary["grasps"][0]
+    click.echo(
+        f"{samples} grasps in {summary['timing_s']['total']:.2f} s, first wrist "
+        f"{best['wrist_to_query_m'] * 100:.1f} cm from the query point -> {out}"
+    )
+
+
+@click.command("bench")
+@click.option(
+    "--bench",
+    "bench",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A HUG-Bench folder from 'aria2mesh bench build'.",
+)
+@method_option
+@checkpoint_options
+@click.option("--split", type=click.Choice(["val", "test", "all"]), default="val", show_default=True)
+@click.option(
+    "--samples",
+    "-k",
+    type=click.IntRange(1, 1024),
+    default=4,
+    show_default=True,
+    help="Grasps per object and view.",
+)
+@click.option("--steps", type=click.IntRange(1), default=50, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+@reports_input_errors
+def bench(
+    bench: Path,
+    method: str,
+    checkpoint: Path | None,
+    dinov2: Path | None,
+    device: str,
+    precision: str,
+    split: str,
+    samples: int,
+    steps: int,
+    seed: int,
+    workers: int,
+    output: Path,
+) -> None:
+    """Predict grasps on every view of a benchmark and evaluate them with 'aria2mesh bench eval'.
+
+    Writes OUT/predicted.grasps.npz (world frame) and aria2mesh's OUT/results.json, report.md
+    and plot.
+    """
+    from hug_grasp.inference.bench import run_bench
+
+    predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz")
+    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
+    sr = table.get("success_rate_pct", {})
+    click.echo(
+        f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps, "
+        f"{table.get('objects_with_success', 0)}/{table.get('objects', 0)} objects with a success -> {output}"
+    )

@@ -1,0 +1,225 @@
+"""``hug retarget``, ``hug sim`` and ``hug execute``: from MANO grasps to robot hands."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from hug_grasp.cli.options import checkpoint_options, load_method, parse_click
+from hug_grasp.cli_errors import reports_input_errors
+from hug_grasp.errors import InputError
+
+
+@click.command("retarget")
+@click.option(
+    "--grasps",
+    "grasps_file",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A hug.grasps file (hug predict, hug bench, aria2mano, aria2mesh).",
+)
+@click.option("--hand", "robot", required=True, help="ability, wuji, or a hug.robot_hand JSON config.")
+@click.option(
+    "--mano",
+    "mano_file",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="The canonical hand (hand.npz) the grasps were made with.",
+)
+@click.option(
+    "--max-error",
+    type=click.FloatRange(0, min_open=True),
+    default=0.02,
+    show_default=True,
+    help="Fingertip distance (m) above which a grasp is flagged unreachable.",
+)
+@click.option("--sequence", is_flag=True, help="Rows are a time series: warm-start each from the last.")
+@click.option(
+    "--alpha",
+    type=click.FloatRange(0, 1, min_open=True),
+    default=1.0,
+    show_default=True,
+    help="Low-pass factor for --sequence (1: no smoothing).",
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
+@reports_input_errors
+def retarget_cmd(
+    grasps_file: Path,
+    robot: str,
+    mano_file: Path,
+    max_error: float,
+    sequence: bool,
+    alpha: float,
+    output: Path,
+) -> None:
+    """Retarget MANO grasps to a robot hand: joint targets, wrist pose and pre-grasp per grasp.
+
+    Writes a hug.robot_grasps npz (docs/formats.md §11a). Grasps whose fingertips cannot be
+    reached within --max-error are kept but flagged (reachable = false) and reported.
+    """
+    from hug_grasp.io.canonical_hand import load_canonical_hand
+    from hug_grasp.io.grasps import read_grasps
+    from hug_grasp.io.robot_grasps import write_robot_grasps
+    from hug_grasp.retarget.grasps import retarget_grasps
+    from hug_grasp.retarget.solver import RobotHand
+    from hug_grasp.robots.config import load_robot_hand
+
+    hand = RobotHand(load_robot_hand(robot))
+    result = retarget_grasps(
+        read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error, sequence, alpha
+    )
+    write_robot_grasps(output, result, source=str(grasps_file), max_error_m=max_error)
+    worst = result.tip_error_m.max(1)
+    bad = int((~result.reachable).sum())
+    click.echo(
+        f"{len(worst)} grasps -> {hand.config.name}: fingertip error median "
+        f"{np.median(worst) * 1000:.1f} mm, max {worst.max() * 1000:.1f} mm -> {output}"
+    )
+    if bad:
+        click.echo(
+            f"warning: {bad} grasps unreachable (fingertip error > {max_error * 1000:.0f} mm; "
+            f"worst {worst.max() * 1000:.1f} mm): flagged reachable = false",
+            err=True,
+        )
+
+
+@click.command("sim")
+@click.option("--bench", "bench", type=click.Path(path_type=Path), required=True, help="A HUG-Bench folder.")
+@click.option(
+    "--hand", "robot", required=True, help="ability, wuji, or a hug.robot_hand config with an MJCF."
+)
+@click.option(
+    "--grasps",
+    "grasps_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="MANO grasps in the bench world frame [default: BENCH/oracle.grasps.npz]; retargeted first.",
+)
+@click.option(
+    "--robot-grasps",
+    "robot_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Already retargeted grasps (hug retarget output) instead of --grasps.",
+)
+@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+@reports_input_errors
+def sim_cmd(
+    bench: Path, robot: str, grasps_file: Path | None, robot_file: Path | None, split: str, output: Path
+) -> None:
+    """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
+
+    Writes OUT/results.json (hug.bench_results, with "robot") and OUT/report.md, like
+    'aria2mesh bench eval' for MANO grasps, so robot and human grasps compare on one table.
+    """
+    from hug_grasp.io.canonical_hand import load_canonical_hand
+    from hug_grasp.io.grasps import read_grasps
+    from hug_grasp.io.robot_grasps import read_robot_grasps, write_robot_grasps
+    from hug_grasp.retarget.grasps import retarget_grasps
+    from hug_grasp.retarget.solver import RobotHand
+    from hug_grasp.robots.config import load_robot_hand
+    from hug_grasp.sim.bench_sim import simulate_bench
+
+    hand = RobotHand(load_robot_hand(robot))
+    if robot_file is not None:
+        source, retargeted = robot_file, read_robot_grasps(robot_file)
+    else:
+        source = grasps_file or bench / "oracle.grasps.npz"
+        mano = load_canonical_hand(bench / "hand.npz")
+        retargeted = retarget_grasps(read_grasps(source), mano, hand)
+        write_robot_grasps(output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source))
+    table = simulate_bench(bench, retargeted, hand.config, output, split, str(source))
+    sr = table.get("success_rate_pct", {})
+    wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
+    click.echo(
+        f"{hand.config.name}: SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over "
+        f"{table.get('grasps', 0)} grasps, {wins}/{objects} objects with a success -> {output}"
+    )
+
+
+def _load_transform(path: Path | None) -> np.ndarray | None:
+    if path is None:
+        return None
+    try:
+        T = np.load(path) if path.suffix == ".npy" else np.asarray(json.loads(path.read_text()), np.float64)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--T-base-camera {path}: expected a 4x4 matrix (.npy or JSON) ({exc})") from None
+    if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
+        raise InputError(f"--T-base-camera {path}: expected a 4x4 rigid transform")
+    return T
+
+
+@click.command("execute")
+@click.option(
+    "--robot",
+    type=click.Choice(["sim", "xarm-ability", "nero-wuji"]),
+    default="sim",
+    show_default=True,
+    help="sim: the hand floating in MuJoCo; xarm-ability / nero-wuji: real arms and hands.",
+)
+@click.option("--hand", "sim_hand", default="ability", show_default=True, help="The hand for --robot sim.")
+@click.option("--rgbd", "rgbd", type=click.Path(path_type=Path), required=True, help="RGB-D frame npz.")
+@click.option("--click", "click_uv", callback=parse_click, required=True, metavar="U,V")
+@checkpoint_options
+@click.option("--samples", "-k", type=click.IntRange(1, 1024), default=16, show_default=True)
+@click.option(
+    "--T-base-camera",
+    "T_file",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="The camera in the arm's base frame (4x4, .npy or JSON); needed with --send.",
+)
+@click.option("--send", is_flag=True, help="Really command the hardware (default: dry-run, nothing is sent).")
+@click.option("--port", default=None, help="Ability hand serial port, e.g. /dev/ttyUSB0.")
+@click.option("--ip", default=None, help="xArm controller address.")
+@click.option("--channel", default="can0", show_default=True, help="NERO CAN channel.")
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output folder.")
+@reports_input_errors
+def execute_cmd(
+    robot: str,
+    sim_hand: str,
+    rgbd: Path,
+    click_uv: tuple[int, int],
+    checkpoint: Path | None,
+    dinov2: Path | None,
+    device: str,
+    precision: str,
+    samples: int,
+    T_file: Path | None,
+    send: bool,
+    port: str | None,
+    ip: str | None,
+    channel: str,
+    output: Path,
+) -> None:
+    """Predict a grasp in a frame, retarget it, plan it and execute it.
+
+    The best-ranked of K predictions is retargeted to the robot's hand, planned (pre-grasp,
+    approach, force-close, lift) and sent through the safety layer (joint, velocity and
+    workspace limits, heartbeat watchdog, stop on any error). Real robots stay in dry-run
+    unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz, execution.json).
+    """
+    from hug_grasp.execution.session import RobotSetup, execute_prediction
+    from hug_grasp.inference.frame import read_rgbd_frame
+    from hug_grasp.inference.outputs import save_prediction
+    from hug_grasp.inference.predictor import predict_frame
+
+    setup = RobotSetup(robot, sim_hand, send, port, ip, channel, _load_transform(T_file))
+    setup.check()
+    frame = read_rgbd_frame(rgbd)
+    predictor = load_method("model", checkpoint, dinov2, device, precision, None)
+    prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
+    record = execute_prediction(prediction, frame, predictor.hand, setup, output)
+    save_prediction(
+        output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}
+    )
+    mode = "dry-run" if setup.dry_run else robot
+    stopped = "" if record["completed"] else ", stopped: " + str(record["stopped_reason"])
+    click.echo(
+        f"{record['hand']} via {mode}: {record['commands']} commands over {record['duration_s']:.1f} s"
+        f"{stopped} -> {output}"
+    )

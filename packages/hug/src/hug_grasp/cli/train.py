@@ -1,0 +1,133 @@
+"""``hug train``: a thin command over ``training.loop.train`` (torch is imported only when it runs).
+
+Under torchrun, ``python -m hug_grasp.train`` runs this same command on every rank."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import click
+
+from hug_grasp.cli_errors import reports_input_errors
+
+
+@click.command("train", context_settings={"help_option_names": ["-h", "--help"]})
+@click.option(
+    "--data",
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    required=True,
+    help="An aria2mano dataset folder (dataset.json).",
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Run folder.")
+@click.option(
+    "--config",
+    default="default",
+    show_default=True,
+    help="default (the paper's model, needs --dinov2), small (CPU-sized), an ablation (no_crop, no_painting, "
+    "no_3d_loss, points_only, rgb_only) or a hug.train_config JSON file.",
+)
+@click.option(
+    "--dinov2", type=click.Path(path_type=Path), default=None, help="DINOv2-B/14-reg4 weights ($HUG_DINOV2)."
+)
+@click.option(
+    "--steps",
+    type=click.IntRange(1),
+    default=None,
+    help="Default: the config's (default: the paper's 100000; small: 2000).",
+)
+@click.option(
+    "--batch",
+    type=click.IntRange(1),
+    default=None,
+    help="Per rank. Default: the config's (default: the paper's 128; small: 8).",
+)
+@click.option(
+    "--lr",
+    type=click.FloatRange(0, min_open=True),
+    default=None,
+    help="Default: the paper's 1e-4 (point encoder 4x).",
+)
+@click.option(
+    "--warmup",
+    type=click.IntRange(0),
+    default=None,
+    help="Warm-up steps. Default: the config's (default: 5000; small: 100).",
+)
+@click.option(
+    "--workers", type=click.IntRange(0), default=2, show_default=True, help="Loader workers per rank."
+)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--resume", is_flag=True, help="Continue from RUN/last/trainer_state.*.")
+@click.option(
+    "--bench",
+    "bench",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="A HUG-Bench folder: validate on its val split and keep the best checkpoint in RUN/best.",
+)
+@click.option(
+    "--bench-every",
+    type=click.IntRange(1),
+    default=1000,
+    show_default=True,
+    help="Steps between validations.",
+)
+@click.option(
+    "--bench-samples",
+    type=click.IntRange(1),
+    default=2,
+    show_default=True,
+    help="Grasps per object and view when validating.",
+)
+@click.option("--tensorboard", is_flag=True, help="Also log to RUN/tensorboard (needs tensorboard).")
+@reports_input_errors
+def main(
+    data: Path,
+    output: Path,
+    config: str,
+    dinov2: Path | None,
+    steps: int | None,
+    batch: int | None,
+    lr: float | None,
+    warmup: int | None,
+    workers: int,
+    seed: int,
+    resume: bool,
+    bench: Path | None,
+    bench_every: int,
+    bench_samples: int,
+    tensorboard: bool,
+) -> None:
+    """Train the grasp model with flow matching (the paper's settings by default).
+
+    Writes RUN/log.csv, RUN/last/ (checkpoint + trainer state for --resume) and, with --bench,
+    RUN/bench.csv, RUN/bench/step_*/ (aria2mesh results) and RUN/best/ (the best val SR).
+    """
+    from hug_grasp.training.configs import load_config
+    from hug_grasp.training.loop import BenchValidation, train
+
+    changes = {
+        k: v
+        for k, v in {"steps": steps, "batch_size": batch, "warmup": warmup, "seed": seed}.items()
+        if v is not None
+    }
+    if lr is not None:
+        changes |= {"lr": lr, "lr_point_encoder": 4 * lr}
+    cfg, train_cfg, _ = load_config(config)
+    weights = None if dinov2 is None else str(dinov2)
+    val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
+    result = train(
+        data,
+        output,
+        cfg,
+        replace(train_cfg, **changes),
+        weights,
+        workers=workers,
+        resume=resume,
+        bench=val,
+        tensorboard=tensorboard,
+    )
+    if int(os.environ.get("RANK", "0")) == 0:
+        click.echo(f"trained: loss {result.get('loss', float('nan')):.4f} -> {output / 'last'}")

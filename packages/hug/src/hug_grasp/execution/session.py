@@ -1,0 +1,142 @@
+"""Executing one predicted grasp on a robot, as a library: the devices of a robot setup, the
+grasp retargeted and planned, the plan run through the safety layer, the records written.
+
+    setup = RobotSetup("xarm-ability", send=False, ip="192.168.1.10", T_base_camera=T)
+    record = execute_prediction(prediction, frame, mano_hand, setup, Path("out"))
+
+``RobotSetup`` is the configuration, :func:`connect_devices` the factory (LeRobot-style: one
+place knows which driver a robot name means), :func:`execute_prediction` the session. Real
+robots stay in dry-run unless ``send``; the safety layer clamps joints, joint steps, wrist steps
+and the workspace, and stops on any exception or a missed heartbeat (``drivers/safety.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hug_grasp.drivers.safety import Limits, Safety
+from hug_grasp.errors import InputError
+from hug_grasp.execution.plan import PlanLimits, plan_grasp
+from hug_grasp.execution.run import execute
+from hug_grasp.io.execution import write_execution, write_plan
+from hug_grasp.io.robot_grasps import write_robot_grasps
+from hug_grasp.retarget.grasps import retarget_grasps
+from hug_grasp.retarget.solver import RobotHand
+from hug_grasp.robots.config import RobotHandConfig, load_robot_hand
+
+# Robot name -> its hand (None: the floating hand in MuJoCo, any hand).
+ROBOTS = {"sim": None, "xarm-ability": "ability", "nero-wuji": "wuji"}
+
+
+@dataclass(frozen=True)
+class RobotSetup:
+    """Which robot, how to reach it, and where the camera sits in its base frame."""
+
+    robot: str = "sim"  # a ROBOTS name
+    sim_hand: str = "ability"  # the hand of robot "sim": a shipped name or a config
+    send: bool = False  # really command real hardware (else dry-run)
+    port: str | None = None  # Ability hand serial port
+    ip: str | None = None  # xArm controller address
+    channel: str = "can0"  # NERO CAN channel
+    T_base_camera: np.ndarray | None = None  # 4x4; required to send to a real arm
+    workspace_m: float = 1.5  # the wrist stays inside this cube (half side) around the base
+
+    @property
+    def hand_name(self) -> str:
+        return ROBOTS[self.robot] or self.sim_hand
+
+    @property
+    def dry_run(self) -> bool:
+        return self.robot != "sim" and not self.send
+
+    def check(self) -> None:
+        if self.robot not in ROBOTS:
+            raise InputError(f"--robot: expected one of {', '.join(ROBOTS)}, got {self.robot!r}")
+        if self.send and self.robot != "sim" and self.T_base_camera is None:
+            raise InputError(
+                "--T-base-camera: required with --send (where the camera sits in the arm's base frame)"
+            )
+
+
+def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float):
+    """(arm, hand) devices of the setup, connected (the same object for the simulated robot)."""
+    if setup.robot == "sim":
+        from hug_grasp.drivers.mujoco_sim import MujocoRobot
+
+        arm = hand = MujocoRobot(config, dt)
+    elif setup.robot == "xarm-ability":
+        from hug_grasp.drivers.ability import AbilitySerialHand
+        from hug_grasp.drivers.xarm import XArm
+
+        arm, hand = (
+            XArm(setup.ip, dry_run=not setup.send),
+            AbilitySerialHand(config.joints, port=setup.port, dry_run=not setup.send),
+        )
+    else:
+        from hug_grasp.drivers.nero import NeroArm
+        from hug_grasp.drivers.wuji import WujiHand
+
+        arm, hand = (
+            NeroArm(setup.channel, dry_run=not setup.send),
+            WujiHand(config.joints, dry_run=not setup.send),
+        )
+    for device in {id(arm): arm, id(hand): hand}.values():
+        device.connect()
+    return arm, hand
+
+
+def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: Path) -> dict:
+    """Retarget the best-ranked grasp of ``prediction`` to the setup's hand, plan it (pre-grasp,
+    approach, force-close, lift), run it through the safety layer and write OUT/robot_grasps.npz,
+    OUT/plan.npz and OUT/execution.json; returns the execution record."""
+    setup.check()
+    hand = RobotHand(load_robot_hand(setup.hand_name))
+    config = hand.config
+    retargeted = retarget_grasps(prediction.grasps, mano_hand, hand)
+    limits = PlanLimits()
+    plan = plan_grasp(retargeted, 0, config, limits)
+    arm, hand_device = connect_devices(setup, config, limits.dt)
+    if setup.robot == "sim":
+        T_base_frame = frame.T_world_camera if frame.T_world_camera is not None else np.eye(4)
+    else:
+        T_base_frame = setup.T_base_camera if setup.T_base_camera is not None else np.eye(4)
+    w = setup.workspace_m
+    safety = Safety(
+        Limits(
+            config.lower,
+            config.upper,
+            max_joint_step=2 * limits.joint_rad_s * limits.dt,
+            workspace_min=np.full(3, -w),
+            workspace_max=np.full(3, w),
+            max_linear_step=2 * max(limits.linear_m_s, limits.lift_m_s) * limits.dt,
+        ),
+        [arm, hand_device],
+    )
+    report = execute(
+        plan, hand_device, arm, safety, T_base_frame, realtime=setup.send and setup.robot != "sim"
+    )
+    output.mkdir(parents=True, exist_ok=True)
+    write_robot_grasps(output / "robot_grasps.npz", retargeted, source=str(frame.path))
+    write_plan(output / "plan.npz", plan, setup.robot, config.name, config.joints)
+    record = {
+        "robot": setup.robot,
+        "hand": config.name,
+        "dry_run": setup.dry_run,
+        "commands": report.commands,
+        "completed": report.completed,
+        "stopped_reason": report.stopped_reason,
+        "duration_s": plan.duration,
+        "phases": plan.phases,
+        "reachable": bool(retargeted.reachable[0]),
+        "tip_error_m": retargeted.tip_error_m[0].tolist(),
+        "max_joint_clamp_rad": report.max_joint_clamp_rad,
+        "max_position_clamp_m": report.max_position_clamp_m,
+    }
+    if setup.robot == "sim":
+        palm = arm.palm_pose()[:3, 3]
+        record["final_palm_error_m"] = float(np.linalg.norm(palm - (T_base_frame @ plan.T_robot[-1])[:3, 3]))
+    write_execution(output / "execution.json", record)
+    return record

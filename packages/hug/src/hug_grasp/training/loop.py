@@ -1,0 +1,223 @@
+"""The training loop: ``hug train`` on one process, ``torchrun -m hug_grasp.train`` for DDP.
+
+    hug train --data DATASET --hand-check -o RUN [--config small] [--steps N] [--batch B]
+    torchrun --nproc-per-node 2 -m hug_grasp.train --data DATASET -o RUN --config small
+
+Under torchrun every rank reads its own share of the shards (``GraspStream`` splits by rank and
+worker), gradients are averaged by DistributedDataParallel (gloo on CPU, NCCL on GPU), and rank 0
+writes the logs and checkpoints: ``RUN/log.csv`` (step, losses, learning rate), ``RUN/last/``
+(the checkpoint, EMA weights, with ``trainer_state.*`` for ``--resume``) and
+``RUN/weights_rank<r>.sha256`` (a digest of each rank's weights: equal across ranks).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import hashlib
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import torch
+import torch.distributed as dist
+from torch.utils.data import DataLoader
+
+from hug_grasp.data.samples import SampleParams
+from hug_grasp.data.stream import GraspStream, StreamParams, collate, read_dataset
+from hug_grasp.errors import InputError
+from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.io.canonical_hand import load_canonical_hand
+from hug_grasp.io.checkpoint import save_checkpoint
+from hug_grasp.model.hug_model import HugConfig, HugModel
+from hug_grasp.training.normalise import Normaliser
+from hug_grasp.training.trainer import TrainConfig, Trainer
+
+
+def _digest(model: torch.nn.Module) -> str:
+    """sha256 of the parameters (not buffers: BatchNorm statistics are per rank, as in DDP)."""
+    h = hashlib.sha256()
+    for name, tensor in sorted(model.named_parameters()):
+        h.update(name.encode())
+        h.update(tensor.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def batches(data: Path, params: StreamParams, batch: int, rank: int, world: int, workers: int):
+    """Endless batches: epoch after epoch of this rank's shards. A rank without data would spin
+    while the others wait for it in all-reduce, so an empty epoch is an error."""
+    epoch = 0
+    while True:
+        stream = GraspStream(data, params, rank=rank, world_size=world, epoch=epoch)
+        loader = DataLoader(stream, batch_size=batch, num_workers=workers, collate_fn=collate, drop_last=True)
+        count = 0
+        for item in loader:
+            count += 1
+            yield item
+        if count == 0:
+            raise InputError(
+                f"{data}: rank {rank} got no full batch of {batch}: {len(stream.shards)} shards for"
+                f" {world} ranks x {max(workers, 1)} workers (pass a smaller --batch, fewer --workers,"
+                " or export with a smaller --shard-size)"
+            )
+        epoch += 1
+
+
+@dataclass(frozen=True)
+class BenchValidation:
+    """``--bench``: every ``every`` steps the EMA weights predict the benchmark's val views,
+    ``aria2mesh bench eval`` scores them, and the best success rate's checkpoint is kept."""
+
+    bench: Path
+    every: int = 1000
+    samples: int = 2
+    steps: int = 50
+
+
+def validate(trainer: Trainer, kin: HandKinematics, hand, val: BenchValidation, out: Path) -> dict:
+    """The ``all`` metric table of the current EMA weights on the val split."""
+    from hug_grasp.inference.bench import run_bench
+    from hug_grasp.inference.predictor import Predictor
+
+    model = copy.deepcopy(trainer.model)
+    model.load_state_dict(trainer.ema_state_dict())
+    predictor = Predictor(model.eval(), trainer.normaliser, kin, hand.checksum, hand.side, trainer.device)
+    return run_bench(predictor, val.bench, out, "val", val.samples, val.steps, progress=False)
+
+
+def train(
+    data: Path,
+    out: Path,
+    model_cfg: HugConfig,
+    train_cfg: TrainConfig,
+    dinov2: str | None = None,
+    workers: int = 0,
+    resume: bool = False,
+    log_every: int = 1,
+    progress: bool = True,
+    bench: BenchValidation | None = None,
+    tensorboard: bool = False,
+) -> dict:
+    """Train; returns the last losses. Runs under torchrun when WORLD_SIZE is set."""
+    from tqdm import tqdm
+
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    rank = int(os.environ.get("RANK", "0"))
+    if world > 1 and not dist.is_initialized():
+        dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+    device = torch.device(
+        f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if torch.cuda.is_available() else "cpu"
+    )
+    torch.manual_seed(train_cfg.seed)  # the same initial weights on every rank
+    doc = read_dataset(data)
+    hand = load_canonical_hand(data / doc["hand"])
+    params = StreamParams(
+        SampleParams(n_points=model_cfg.num_points, radius_m=model_cfg.crop_radius_m), seed=train_cfg.seed
+    )
+    normaliser = Normaliser.fit(GraspStream(data, replace(params, shuffle_buffer=0)), limit=2000)
+    model = HugModel(model_cfg, dinov2).to(device)
+    kin = HandKinematics(hand).to(device)
+    trainer = Trainer(model, kin, normaliser, train_cfg, device)
+    if resume and (out / "last" / "trainer_state.safetensors").exists():
+        trainer.load_state(out / "last")
+    if world > 1:  # the step goes through DDP (gradient averaging); naming and saving use the model
+        ids = [device.index] if device.type == "cuda" else None
+        trainer.forward = torch.nn.parallel.DistributedDataParallel(model, device_ids=ids)
+    out.mkdir(parents=True, exist_ok=True)
+    log_path = out / "log.csv"
+    if rank == 0 and trainer.step_count == 0:
+        with open(log_path, "w", newline="") as f:
+            csv.writer(f).writerow(["step", "loss", "velocity", "landmarks_m", "lr"])
+    writer = None
+    if tensorboard and rank == 0:
+        try:
+            from torch.utils.tensorboard import SummaryWriter
+        except ImportError:
+            raise InputError(
+                "--tensorboard: needs the tensorboard package (pip install 'hug-grasp[tensorboard]')"
+            ) from None
+        writer = SummaryWriter(str(out / "tensorboard"), purge_step=trainer.step_count + 1)
+
+    def save(folder: Path, extra: dict | None = None) -> None:
+        save_checkpoint(
+            folder,
+            trainer.ema_state_dict(),
+            model_cfg,
+            normaliser,
+            hand.checksum,
+            hand.side,
+            step=trainer.step_count,
+            train=vars(train_cfg),
+            ema=True,
+            seed=train_cfg.seed,
+            hand_file=data / doc["hand"],
+            extra=extra,
+        )
+
+    best = _best_so_far(out / "bench.csv")
+    source = batches(data, params, train_cfg.batch_size, rank, world, workers)
+    bar = tqdm(
+        total=train_cfg.steps, initial=trainer.step_count, desc="train", disable=not progress or rank != 0
+    )
+    last = {}
+    while trainer.step_count < train_cfg.steps:
+        parts = trainer.step(next(source))
+        last = {
+            "loss": parts.total.item(),
+            "velocity": parts.velocity.item(),
+            "landmarks_m": parts.landmarks.item(),
+        }
+        if rank == 0 and trainer.step_count % log_every == 0:
+            with open(log_path, "a", newline="") as f:
+                csv.writer(f).writerow(
+                    [trainer.step_count, *last.values(), trainer.scheduler.get_last_lr()[0]]
+                )
+            if writer is not None:
+                for name, value in last.items():
+                    writer.add_scalar(f"train/{name}", value, trainer.step_count)
+        done = trainer.step_count == train_cfg.steps
+        if bench is not None and (trainer.step_count % bench.every == 0 or done):
+            if rank == 0:
+                table = validate(trainer, kin, hand, bench, out / "bench" / f"step_{trainer.step_count:07d}")
+                sr = table.get("success_rate_pct", {}).get("mean") or 0.0
+                _append_bench(out / "bench.csv", trainer.step_count, sr, table.get("grasps", 0))
+                if writer is not None:
+                    writer.add_scalar("val/success_rate_pct", sr, trainer.step_count)
+                if best is None or sr > best:
+                    best = sr
+                    save(
+                        out / "best",
+                        {"bench": {"path": str(bench.bench), "split": "val", "success_rate_pct": sr}},
+                    )
+                bar.set_postfix(val_sr=f"{sr:.1f}%", best=f"{best:.1f}%")
+            if world > 1:
+                dist.barrier()  # the other ranks wait while rank 0 evaluates
+        bar.update()
+    bar.close()
+    if writer is not None:
+        writer.close()
+    (out / f"weights_rank{rank}.sha256").write_text(_digest(model) + "\n")
+    if rank == 0:
+        save(out / "last")
+        trainer.save_state(out / "last")
+    if world > 1:
+        dist.barrier()
+        dist.destroy_process_group()
+    return last
+
+
+def _best_so_far(path: Path) -> float | None:
+    """The best val SR in ``RUN/bench.csv`` (a resumed run keeps its best checkpoint)."""
+    if not path.exists():
+        return None
+    with open(path, newline="") as f:
+        rates = [float(r["success_rate_pct"]) for r in csv.DictReader(f)]
+    return max(rates) if rates else None
+
+
+def _append_bench(path: Path, step: int, sr: float, grasps: int) -> None:
+    new = not path.exists()
+    with open(path, "a", newline="") as f:
+        if new:
+            csv.writer(f).writerow(["step", "success_rate_pct", "grasps"])
+        csv.writer(f).writerow([step, sr, grasps])
