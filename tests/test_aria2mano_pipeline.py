@@ -265,7 +265,7 @@ def test_a_processed_frame_is_what_hug_predict_reads(
 ) -> None:
     """aria2mano frame: the prompted RGB frame as hug.rgbd_frame; read back through hug's own
     reader (the packages share the file, not code), depth in metres against the truth."""
-    from hug_grasp.inference.frame import check_click, read_rgbd_frame
+    from hug_grasp.io.rgbd_frame import check_click, read_rgbd_frame
 
     work, _ = processed
     rec_dir, gt, doc = world_recordings[0]

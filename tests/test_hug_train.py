@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import torch
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.data.stream import GraspStream, StreamParams, collate
 from hug_grasp.hand.kinematics import HandKinematics
@@ -23,7 +24,6 @@ from hug_grasp.io.grasps import read_grasps
 from hug_grasp.model.hug_model import HugConfig, HugModel
 from hug_grasp.model.pointnext import PointNeXtConfig
 from hug_grasp.training.loss import state_landmarks
-from hug_grasp.training.normalise import Normaliser
 from hug_grasp.training.trainer import TrainConfig, Trainer
 
 pytestmark = pytest.mark.slow

@@ -1,4 +1,6 @@
-"""The three packages meet only through files and CLIs: none imports another."""
+"""The three packages meet only through files and CLIs: none imports another; inside each,
+imports run one way, down the layers (docs/architecture.md), and no module imports itself
+back through others."""
 
 from __future__ import annotations
 
@@ -55,7 +57,8 @@ def test_package_has_its_own_metadata(package: str) -> None:
     base = ROOT / "packages" / package
     for name in ("pyproject.toml", "README.md", "CHANGELOG.md"):
         assert (base / name).is_file(), f"{package} lacks {name}"
-    assert (base / "src" / PACKAGES[package] / "cli.py").is_file()
+    src = base / "src" / PACKAGES[package]
+    assert (src / "cli.py").is_file() or (src / "cli" / "__init__.py").is_file()
 
 
 def test_nothing_points_outside_the_repository() -> None:
@@ -69,3 +72,133 @@ def test_nothing_points_outside_the_repository() -> None:
         text = path.read_text(errors="replace")
         offenders += [f"{path.relative_to(ROOT)}: {word}" for word in outside if word in text]
     assert not offenders, offenders
+
+
+# Each package's subpackages (and top-level modules) from the bottom layer up: a module may
+# import its own subpackage or a lower layer, never a higher one or one beside it.
+LAYERS = {
+    "aria2mano": [
+        {"errors", "__init__"},
+        {"cli_errors", "geometry"},
+        {"io"},
+        {"hand"},
+        {"depth", "fitting"},
+        {"pipeline"},
+        {"review"},
+        {"cli"},
+        {"__main__"},
+    ],
+    "aria2mesh": [
+        {"errors", "__init__"},
+        {"cli_errors", "io"},
+        {"mesh"},
+        {"objects", "assets"},
+        {"sim"},
+        {"bench"},
+        {"cli"},
+        {"__main__"},
+    ],
+    "hug": [
+        {"errors", "__init__"},
+        {"cli_errors", "geometry"},
+        {"data", "model", "robots"},
+        {"io"},
+        {"hand"},
+        {"retarget"},
+        {"inference"},
+        {"training"},
+        {"drivers"},
+        {"execution"},
+        {"sim"},
+        {"cli"},
+        {"__main__", "train"},  # entry points: python -m hug_grasp, torchrun -m hug_grasp.train
+    ],
+}
+
+
+def _module_imports(src: Path, package: str) -> dict[str, set[str]]:
+    """Dotted module (relative to the package) -> package modules it imports, anywhere in it
+    (function-level imports count: they are dependencies too)."""
+    graph: dict[str, set[str]] = {}
+    for f in sorted(src.rglob("*.py")):
+        rel = f.relative_to(src).with_suffix("")
+        name = ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts) or "__init__"
+        found = set()
+        for node in ast.walk(ast.parse(f.read_text(), filename=str(f))):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                if node.module == package:  # from pkg import __version__ / a submodule
+                    found |= {alias.name for alias in node.names}
+                elif node.module.startswith(package + "."):
+                    base = node.module[len(package) + 1 :]
+                    found.add(base)
+                    found |= {f"{base}.{a.name}" for a in node.names}  # from pkg.sub import module
+            elif isinstance(node, ast.Import):
+                found |= {a.name[len(package) + 1 :] for a in node.names if a.name.startswith(package + ".")}
+        graph[name] = found
+    return {m: {t for t in ts if t in graph or t.split(".")[0] in {"__version__"}} for m, ts in graph.items()}
+
+
+def _layer(layers: list[set[str]], module: str) -> int:
+    top = module.split(".")[0]
+    top = "__init__" if top == "__version__" else top
+    for k, members in enumerate(layers):
+        if top in members:
+            return k
+    raise AssertionError(f"{module}: its subpackage {top!r} is in no layer of the test")
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_imports_run_down_the_layers(package: str) -> None:
+    name = PACKAGES[package]
+    graph = _module_imports(ROOT / "packages" / package / "src" / name, name)
+    layers = LAYERS[package]
+    upward = []
+    for module, targets in graph.items():
+        for target in targets:
+            same = module.split(".")[0] == target.split(".")[0]
+            if not same and _layer(layers, target) >= _layer(layers, module):
+                upward.append(f"{module} -> {target}")
+    assert not upward, f"{name}: imports against the layers: {sorted(upward)}"
+
+
+def _find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of the module graph, as a path that returns to its start, or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+
+    def visit(module: str, path: list[str]) -> list[str] | None:
+        state[module] = 1
+        for target in sorted(graph.get(module, ())):
+            if target == module or target not in graph:
+                continue
+            if state.get(target) == 1:
+                return [*path[path.index(target) :], target]
+            if target not in state and (cycle := visit(target, [*path, target])):
+                return cycle
+        state[module] = 2
+        return None
+
+    for module in sorted(graph):
+        if module not in state and (cycle := visit(module, [module])):
+            return cycle
+    return None
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_no_import_cycles(package: str) -> None:
+    name = PACKAGES[package]
+    cycle = _find_cycle(_module_imports(ROOT / "packages" / package / "src" / name, name))
+    assert cycle is None, f"{name}: import cycle {' -> '.join(cycle)}"
+
+
+def test_layer_check_catches_an_upward_import(tmp_path: Path) -> None:
+    src = tmp_path / "pkg"
+    (src / "io").mkdir(parents=True)
+    (src / "cli.py").write_text("from pkg.io import files\n")
+    (src / "io" / "__init__.py").write_text("")
+    (src / "io" / "files.py").write_text("def f():\n    from pkg.cli import main\n")
+    graph = _module_imports(src, "pkg")
+    assert graph["io.files"] == {"cli"} and graph["cli"] >= {"io.files"}
+    layers = [{"io"}, {"cli"}]
+    assert _layer(layers, "cli") > _layer(layers, "io.files")
+    assert _find_cycle(graph) == ["cli", "io.files", "cli"]
+    assert _find_cycle({"a": {"b"}, "b": set()}) is None

@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 import torch
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.errors import InputError
 from hug_grasp.io.checkpoint import load_checkpoint, save_checkpoint
 from hug_grasp.model.hug_model import FlowTransformer, HugConfig
-from hug_grasp.training.normalise import Normaliser
 
 
 def test_round_trip_is_bit_exact(tmp_path: Path) -> None:

@@ -166,7 +166,7 @@ def test_missed_heartbeat_and_exceptions_stop_the_devices() -> None:
 
 def test_cameras_write_frames_that_predict_reads(tmp_path) -> None:
     from hug_grasp.drivers.cameras import FrameFileCamera, save_frame
-    from hug_grasp.inference.frame import read_rgbd_frame
+    from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     rng = np.random.default_rng(0)
     frame = {

@@ -11,13 +11,13 @@ import torch
 from click.testing import CliRunner
 
 from hug_grasp.cli import main
-from hug_grasp.inference.frame import model_view, read_rgbd_frame
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.inference.ranking import geometric_scores
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
 from hug_grasp.io.grasps import read_grasps
+from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
 from hug_grasp.model.hug_model import HugModel
-from hug_grasp.training.normalise import Normaliser
 
 H, W = 240, 320
 K = np.array([[300.0, 0, 159.5], [0, 300.0, 119.5], [0, 0, 1]])

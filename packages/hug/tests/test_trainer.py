@@ -6,12 +6,12 @@ from pathlib import Path
 
 import torch
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.geometry.rotations import matrix_to_6d
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.model.hug_model import HugModel
 from hug_grasp.training.loss import flow_matching_loss, interpolate
-from hug_grasp.training.normalise import Normaliser
 from hug_grasp.training.trainer import TrainConfig, Trainer
 
 

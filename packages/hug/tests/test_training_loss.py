@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 import torch
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.geometry.rotations import matrix_to_6d, rotation_6d_to_matrix
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.training.loss import flow_matching_loss, interpolate, state_landmarks
-from hug_grasp.training.normalise import Normaliser
 
 
 def random_rotations(n: int, generator: torch.Generator) -> torch.Tensor:

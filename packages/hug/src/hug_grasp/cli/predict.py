@@ -79,9 +79,9 @@ def predict(
     Writes OUT/grasps.grasps.npz (hug.grasps, camera frame), OUT/prediction.json (scores,
     distances, timings) and OUT/overlay.png (the hands drawn on the image).
     """
-    from hug_grasp.inference.frame import read_rgbd_frame
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.inference.predictor import predict_frame
+    from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     frame = read_rgbd_frame(rgbd)
     if click_uv is None:

@@ -204,9 +204,9 @@ def execute_cmd(
     unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz, execution.json).
     """
     from hug_grasp.execution.session import RobotSetup, execute_prediction
-    from hug_grasp.inference.frame import read_rgbd_frame
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.inference.predictor import predict_frame
+    from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     setup = RobotSetup(robot, sim_hand, send, port, ip, channel, _load_transform(T_file))
     setup.check()

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from hug_grasp.errors import InputError
-from hug_grasp.inference.frame import read_rgbd_frame
 from hug_grasp.io.npz import write_npz
+from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
 
 def save_frame(path: str | os.PathLike[str], frame: dict, scene: str = "capture") -> Path:

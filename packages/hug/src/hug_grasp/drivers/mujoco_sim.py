@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 
 from hug_grasp.robots.config import RobotHandConfig
-from hug_grasp.sim.hand import AttachedHand, attach_hand
+from hug_grasp.robots.sim_hand import AttachedHand, attach_hand
 
 
 class MujocoRobot:

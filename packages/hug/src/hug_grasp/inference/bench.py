@@ -19,24 +19,12 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
-from hug_grasp.inference.frame import read_rgbd_frame
 from hug_grasp.inference.predictor import Predictor, predict_frame
+from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
+from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
 ARIA2MESH_ENV = "HUG_ARIA2MESH"  # the aria2mesh executable, when it is not on PATH
-
-
-def read_bench(bench: Path) -> dict:
-    path = Path(bench) / "bench.json"
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{path}: not found (build the benchmark with 'aria2mesh bench build')") from None
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: expected hug.bench version 1 ({exc})") from None
-    if doc.get("format") != "hug.bench" or doc.get("version") != 1:
-        raise InputError(f"{path}: expected hug.bench version 1")
-    return doc
 
 
 def to_world(grasps: Grasps) -> Grasps:

@@ -37,9 +37,9 @@ from scipy.spatial.transform import Rotation
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.inference.frame import ModelView
 from hug_grasp.inference.predictor import view_inputs
 from hug_grasp.io.canonical_hand import CanonicalHand
+from hug_grasp.io.rgbd_frame import ModelView
 
 FINGERS = {
     "index": (1, 2, 3),

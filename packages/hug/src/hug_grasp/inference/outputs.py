@@ -13,11 +13,11 @@ import cv2
 import numpy as np
 
 from hug_grasp import __version__
-from hug_grasp.inference.frame import RgbdFrame
 from hug_grasp.inference.overlay import draw_overlay
 from hug_grasp.inference.predictor import Prediction
 from hug_grasp.io.atomic import atomic_path, write_json
 from hug_grasp.io.grasps import write_grasps
+from hug_grasp.io.rgbd_frame import RgbdFrame
 
 
 def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: dict) -> dict:

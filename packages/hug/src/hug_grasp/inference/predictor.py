@@ -15,17 +15,17 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
 from hug_grasp.geometry.rotations import rotation_6d_to_matrix
 from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.inference.frame import ModelView, RgbdFrame, model_view
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
 from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
 from hug_grasp.io.grasps import Grasps
+from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
 from hug_grasp.model.hug_model import HugModel
-from hug_grasp.training.normalise import Normaliser
 
 CHECKPOINT_ENV = "HUG_CHECKPOINT"
 

@@ -22,10 +22,10 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from hug_grasp import __version__
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.errors import InputError
 from hug_grasp.io.atomic import atomic_dir
 from hug_grasp.model.hug_model import HugConfig
-from hug_grasp.training.normalise import Normaliser
 
 FORMAT, VERSION = "hug.checkpoint", 1
 BACKBONE_PREFIX = "scene.image.vit."  # frozen DINOv2 weights: not stored

@@ -19,7 +19,7 @@ import numpy as np
 
 from hug_grasp.execution.plan import Plan
 from hug_grasp.robots.config import RobotHandConfig
-from hug_grasp.sim.hand import AttachedHand, attach_hand, pose
+from hug_grasp.robots.sim_hand import AttachedHand, attach_hand, pose
 
 TABLE_HALF = (0.6, 0.4, 0.02)
 SUBSTEPS_DT = 0.002

@@ -23,6 +23,7 @@ import torch
 import torch.distributed as dist
 from torch.utils.data import DataLoader
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.data.stream import GraspStream, StreamParams, collate, read_dataset
 from hug_grasp.errors import InputError
@@ -30,7 +31,6 @@ from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
 from hug_grasp.model.hug_model import HugConfig, HugModel
-from hug_grasp.training.normalise import Normaliser
 from hug_grasp.training.trainer import TrainConfig, Trainer
 
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import torch
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.geometry.rotations import rotation_6d_to_matrix
 from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.training.normalise import Normaliser
 
 
 def state_landmarks(state: torch.Tensor, kin: HandKinematics) -> torch.Tensor:

@@ -18,11 +18,11 @@ import torch
 from safetensors.torch import load_file, save_file
 from torch import nn
 
+from hug_grasp.data.normalise import Normaliser
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.atomic import atomic_path, write_json
 from hug_grasp.model.hug_model import HugModel
 from hug_grasp.training.loss import LossParts, flow_matching_loss, interpolate
-from hug_grasp.training.normalise import Normaliser
 
 
 @dataclass(frozen=True)

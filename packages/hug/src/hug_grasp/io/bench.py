@@ -1,0 +1,22 @@
+"""Reading a benchmark folder's ``bench.json`` (``hug.bench`` v1, docs/formats.md §9, written by
+``aria2mesh bench build``)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from hug_grasp.errors import InputError
+
+
+def read_bench(bench: Path) -> dict:
+    path = Path(bench) / "bench.json"
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: not found (build the benchmark with 'aria2mesh bench build')") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: expected hug.bench version 1 ({exc})") from None
+    if doc.get("format") != "hug.bench" or doc.get("version") != 1:
+        raise InputError(f"{path}: expected hug.bench version 1")
+    return doc
