@@ -101,7 +101,8 @@ LAYERS = {
     "hug": [
         {"errors", "__init__"},
         {"cli_errors", "geometry"},
-        {"data", "model", "robots"},
+        {"data", "robots"},
+        {"model"},
         {"io"},
         {"hand"},
         {"retarget"},

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import torch
 
-from hug_grasp.data.samples import TARGET_DIM
+from hug_grasp.data.grasp_state import STATE_DIM
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class Normaliser:
         if not targets:
             raise ValueError("no samples to compute normalisation statistics from")
         x = torch.stack(targets)
-        std = x.std(0, unbiased=False) if len(x) > 1 else torch.ones(TARGET_DIM, dtype=x.dtype)
+        std = x.std(0, unbiased=False) if len(x) > 1 else torch.ones(STATE_DIM, dtype=x.dtype)
         return cls(x.mean(0).float(), std.clamp_min(floor).float())
 
     def normalise(self, x: torch.Tensor) -> torch.Tensor:

@@ -6,8 +6,8 @@ Per sample, in the camera frame of the 224 x 224 entry (metres):
   depth of a pixel on the object mask (the entry's click, or a random mask pixel when training);
 - the points within ``radius_m`` (0.3) of the query, ``n_points`` (4096) of them sampled (with
   replacement when fewer), with their colours;
-- ``target`` (99,): wrist position relative to the query point (3), wrist rotation in 6D (6),
-  15 finger rotations in 6D (90): the grasp state of conventions §8, before normalisation.
+- ``target`` (99,): the grasp state (``data/grasp_state.py``, conventions §8) relative to the
+  query point, before normalisation.
 """
 
 from __future__ import annotations
@@ -19,10 +19,8 @@ import cv2
 import numpy as np
 import torch
 
+from hug_grasp.data.grasp_state import encode
 from hug_grasp.errors import InputError
-from hug_grasp.geometry.rotations import matrix_to_6d
-
-TARGET_DIM = 99
 
 
 @dataclass(frozen=True)
@@ -53,11 +51,8 @@ def decode_entry(members: dict[str, bytes]) -> dict:
 
 
 def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
-    """The 99-d grasp state of a camera-frame grasp relative to the query point."""
-    wrist_r = torch.as_tensor(np.asarray(grasp["wrist_rotation"], np.float64))
-    fingers = torch.as_tensor(np.asarray(grasp["finger_rotations"], np.float64))
-    t = np.asarray(grasp["wrist_position"], np.float64) - query
-    return np.concatenate([t, matrix_to_6d(wrist_r).numpy(), matrix_to_6d(fingers).reshape(90).numpy()])
+    """The grasp state (``grasp_state.encode``) of an entry's camera-frame grasp."""
+    return encode(grasp["wrist_position"], grasp["wrist_rotation"], grasp["finger_rotations"], query)
 
 
 def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

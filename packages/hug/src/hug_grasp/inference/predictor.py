@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from hug_grasp.data.grasp_state import decode
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
-from hug_grasp.geometry.rotations import rotation_6d_to_matrix
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
 from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
@@ -117,9 +117,8 @@ class Predictor:
         gen = torch.Generator(device=self.device).manual_seed(seed)
         z = self.model.sample(batch, samples=samples, steps=steps, generator=gen)[0]
         state = self.normaliser.denormalise(z.float())
-        wrist = state[:, :3] + batch["query"]
-        rot = rotation_6d_to_matrix(state[:, 3:9])
-        fingers = rotation_6d_to_matrix(state[:, 9:].reshape(-1, 15, 6))
+        translation, rot, fingers = decode(state)
+        wrist = translation + batch["query"]
         return {
             "wrist_position": wrist,
             "wrist_rotation": rot,

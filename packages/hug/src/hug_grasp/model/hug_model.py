@@ -20,13 +20,12 @@ from dataclasses import asdict, dataclass, field
 import torch
 from torch import nn
 
+from hug_grasp.data.grasp_state import GROUPS
 from hug_grasp.model.dit import DiTBlock, FinalLayer, zero_init
 from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
 from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
 from hug_grasp.model.painting import paint
 from hug_grasp.model.pointnext import PointNeXt, PointNeXtConfig
-
-GROUPS = (3, 6, 90)  # wrist translation, wrist rotation (6D), 15 finger rotations (6D)
 
 
 @dataclass(frozen=True)

@@ -17,17 +17,14 @@ from dataclasses import dataclass
 
 import torch
 
+from hug_grasp.data.grasp_state import decode
 from hug_grasp.data.normalise import Normaliser
-from hug_grasp.geometry.rotations import rotation_6d_to_matrix
 from hug_grasp.hand.kinematics import HandKinematics
 
 
 def state_landmarks(state: torch.Tensor, kin: HandKinematics) -> torch.Tensor:
     """Denormalised (B, 99) states -> (B, 21, 3) landmarks relative to the query point."""
-    wrist = state[:, :3]
-    rot = rotation_6d_to_matrix(state[:, 3:9])
-    fingers = rotation_6d_to_matrix(state[:, 9:].reshape(-1, 15, 6))
-    return kin(wrist, rot, fingers)
+    return kin(*decode(state))
 
 
 def interpolate(x0: torch.Tensor, noise: torch.Tensor, t: torch.Tensor) -> torch.Tensor:

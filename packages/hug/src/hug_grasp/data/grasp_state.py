@@ -1,0 +1,40 @@
+"""The grasp state the model learns and samples, defined once (docs/conventions.md §8).
+
+A grasp of the canonical hand seen from a camera, relative to the query point q (camera frame,
+metres), is the 99-vector
+
+    state = [ t (3) | r_wrist (6) | r_1 ... r_15 (15 x 6) ],   t = wrist position - q,
+
+with each rotation in the continuous 6D form (its matrix's first two columns, Zhou et al. 2019):
+the wrist's in the camera frame, the fingers' local to their parents. ``GROUPS`` splits it into
+the three tokens the flow transformer embeds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from hug_grasp.geometry.rotations import matrix_to_6d, rotation_6d_to_matrix
+
+GROUPS = (3, 6, 90)  # wrist translation, wrist rotation (6D), 15 finger rotations (6D)
+STATE_DIM = sum(GROUPS)
+
+
+def encode(wrist_position, wrist_rotation, finger_rotations, query: np.ndarray) -> np.ndarray:
+    """(99,) float64 state of one camera-frame grasp: wrist position (3,), wrist rotation (3, 3),
+    finger rotations (15, 3, 3), relative to ``query`` (3,)."""
+    t = np.asarray(wrist_position, np.float64) - query
+    wrist = matrix_to_6d(torch.as_tensor(np.asarray(wrist_rotation, np.float64))).numpy()
+    fingers = matrix_to_6d(torch.as_tensor(np.asarray(finger_rotations, np.float64))).reshape(90).numpy()
+    return np.concatenate([t, wrist, fingers])
+
+
+def decode(state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(B, 99) states -> wrist translation from the query point (B, 3), wrist rotation
+    (B, 3, 3) and finger rotations (B, 15, 3, 3)."""
+    return (
+        state[:, :3],
+        rotation_6d_to_matrix(state[:, 3:9]),
+        rotation_6d_to_matrix(state[:, 9:].reshape(-1, 15, 6)),
+    )
