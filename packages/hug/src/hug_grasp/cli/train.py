@@ -81,6 +81,13 @@ from hug_grasp.cli_errors import reports_input_errors
     show_default=True,
     help="Grasps per object and view when validating.",
 )
+@click.option(
+    "--save-every",
+    type=click.IntRange(1),
+    default=500,
+    show_default=True,
+    help="Steps between saves of RUN/last (what --resume continues from).",
+)
 @click.option("--tensorboard", is_flag=True, help="Also log to RUN/tensorboard (needs tensorboard).")
 @reports_input_errors
 def main(
@@ -98,6 +105,7 @@ def main(
     bench: Path | None,
     bench_every: int,
     bench_samples: int,
+    save_every: int,
     tensorboard: bool,
 ) -> None:
     """Train the grasp model with flow matching (the paper's settings by default).
@@ -128,6 +136,7 @@ def main(
         resume=resume,
         bench=val,
         tensorboard=tensorboard,
+        save_every=save_every,
     )
     if int(os.environ.get("RANK", "0")) == 0:
         click.echo(f"trained: loss {result.get('loss', float('nan')):.4f} -> {output / 'last'}")

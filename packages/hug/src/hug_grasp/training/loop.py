@@ -97,8 +97,12 @@ def train(
     progress: bool = True,
     bench: BenchValidation | None = None,
     tensorboard: bool = False,
+    save_every: int | None = 500,
 ) -> dict:
-    """Train; returns the last losses. Runs under torchrun when WORLD_SIZE is set."""
+    """Train; returns the last losses. Runs under torchrun when WORLD_SIZE is set.
+
+    Every ``save_every`` steps (and at the end) RUN/last/ gets the checkpoint and the trainer
+    state, so an interrupted run loses at most that many steps to ``resume``."""
     from tqdm import tqdm
 
     world = int(os.environ.get("WORLD_SIZE", "1"))
@@ -176,6 +180,9 @@ def train(
                 for name, value in last.items():
                     writer.add_scalar(f"train/{name}", value, trainer.step_count)
         done = trainer.step_count == train_cfg.steps
+        if rank == 0 and save_every and trainer.step_count % save_every == 0 and not done:
+            save(out / "last")
+            trainer.save_state(out / "last")
         if bench is not None and (trainer.step_count % bench.every == 0 or done):
             if rank == 0:
                 table = validate(trainer, kin, hand, bench, out / "bench" / f"step_{trainer.step_count:07d}")
