@@ -58,8 +58,8 @@ PRESETS = {
 TRAIN_PRESETS = {
     # 60 objects (4 per cell), 2 recordings each.
     "experiment": Preset(4, None, 2, 4.0, (448, 336), (320, 320)),
-    # 10 objects, 1 recording each: the smallest training world (tests).
-    "tiny": Preset(1, 10, 1, 4.0, (448, 336), (320, 320)),
+    # 5 objects (one per category), 1 recording each: the smallest training world (tests).
+    "tiny": Preset(1, 5, 1, 4.0, (448, 336), (320, 320)),
 }
 TRAIN_SEED_OFFSET = 1000  # training objects come from other seeds than any benchmark's
 TRAIN_STRETCH = 0.2  # and other proportions (aria2mesh objects synth --stretch)

@@ -3,10 +3,14 @@
 #
 #   benchmark world -> training world (disjoint objects) -> aria2mano process/approve/export
 #   -> hug train --config small (validated on the bench's val split, best kept)
-#   -> hug bench on val and test (model and heuristic) -> the pipeline oracle
+#   -> hug bench on val and test (model and heuristic)
+#   -> the pipeline oracle (grasps recovered from recordings of the benchmark's objects)
+#   -> OUT/results.md and OUT/plots/ (report.py)
 #
 #   examples/value_chain/run.sh [OUT] [SIZE]     OUT defaults to runs/value_chain,
 #                                                SIZE to experiment (tiny: the smallest run)
+#   environment: WORKERS (2), STEPS (the small config's 2000), BENCH_EVERY (500), WORLD (reuse
+#   an existing benchmark world of the same SIZE)
 #
 # Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
 set -euo pipefail
@@ -16,8 +20,11 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 GEN="$HERE/../synthetic_world/generate.py"
 WORKERS=${WORKERS:-2}
 STEPS=${STEPS:-}           # training steps (default: the small config's)
-mkdir -p "$OUT/logs"
+BENCH_EVERY=${BENCH_EVERY:-500}  # steps between validations on the bench's val split
+mkdir -p "$OUT/logs" "$OUT/oracle"
 OUT=$(cd "$OUT" && pwd)
+# WORLD=<folder>: use an existing benchmark world (made with the same SIZE) instead of making one.
+if [ -n "${WORLD:-}" ] && [ ! -e "$OUT/world" ]; then ln -s "$(cd "$WORLD" && pwd)" "$OUT/world"; fi
 
 step() {  # step NAME COMMAND...: run, log, time
     local name=$1; shift
@@ -36,21 +43,10 @@ step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OU
 step approve_train bash -c "aria2mano approve $OUT/train_work/*"
 step export_train aria2mano export "$OUT/train_work" -o "$OUT/dataset" --workers "$WORKERS"
 
-# The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
-step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
-    --prompts "$OUT/world/prompts" --workers "$WORKERS"
-step approve_bench bash -c "aria2mano approve $OUT/bench_work/*"
-step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
-step oracle_recovered aria2mesh bench eval --bench "$OUT/world/bench" --split all \
-    --grasps "$OUT/oracle/recovered.grasps.npz" -o "$OUT/oracle/recovered" --workers "$WORKERS"
-step oracle_true python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
-step oracle_true_eval aria2mesh bench eval --bench "$OUT/world/bench" --split all \
-    --grasps "$OUT/oracle/true.grasps.npz" -o "$OUT/oracle/true" --workers "$WORKERS"
-
 # Training, validated on the benchmark's val split; resumes from RUN/last.
 RESUME=(); [ -d "$OUT/run/last" ] && RESUME=(--resume)
 step train hug train --data "$OUT/dataset" -o "$OUT/run" --config small ${STEPS:+--steps "$STEPS"} \
-    --bench "$OUT/world/bench" "${RESUME[@]}"
+    --bench "$OUT/world/bench" --bench-every "$BENCH_EVERY" "${RESUME[@]}"
 
 # Scoring: the best checkpoint and the heuristic, same views, clicks and protocol.
 for split in val test; do
@@ -59,4 +55,19 @@ for split in val test; do
     [ -f "$OUT/results/heuristic_$split/results.json" ] || step "bench_heuristic_$split" hug bench \
         --bench "$OUT/world/bench" --method heuristic --split "$split" -k 4 -o "$OUT/results/heuristic_$split"
 done
-echo "done: $OUT"
+# The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
+step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
+    --prompts "$OUT/world/prompts" --workers "$WORKERS"
+step approve_bench bash -c "aria2mano approve $OUT/bench_work/*"
+step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
+step true_grasps python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
+for kind in recovered true; do
+    for split in val test; do
+        [ -f "$OUT/results/oracle_${kind}_$split/results.json" ] || step "oracle_${kind}_$split" aria2mesh bench eval \
+            --bench "$OUT/world/bench" --split "$split" --grasps "$OUT/oracle/$kind.grasps.npz" \
+            -o "$OUT/results/oracle_${kind}_$split" --workers "$WORKERS"
+    done
+done
+
+step report python "$HERE/report.py" "$OUT"
+echo "done: $OUT (results.md, plots/)"
