@@ -13,7 +13,12 @@ SOURCES = {
     "aria2mesh": ROOT / "packages/aria2mesh/src/aria2mesh",
     "hug_grasp": ROOT / "packages/hug/src/hug_grasp",
 }
-COPIES = ["io/atomic.py", "cli_errors.py"]
+# Copy -> the packages that hold it (aria2mano writes the canonical hand; the others read it).
+COPIES = {
+    "io/atomic.py": list(SOURCES),
+    "cli_errors.py": list(SOURCES),
+    "io/canonical_hand.py": ["aria2mesh", "hug_grasp"],
+}
 
 
 def normalised(package: str, relative: str) -> str:
@@ -22,10 +27,10 @@ def normalised(package: str, relative: str) -> str:
 
 @pytest.mark.parametrize("relative", COPIES)
 def test_copies_are_identical(relative: str) -> None:
-    texts = {package: normalised(package, relative) for package in SOURCES}
-    reference = texts["aria2mano"]
+    texts = {package: normalised(package, relative) for package in COPIES[relative]}
+    first, reference = next(iter(texts.items()))
     differing = [package for package, text in texts.items() if text != reference]
-    assert not differing, f"{relative} differs from aria2mano's copy in {differing}"
+    assert not differing, f"{relative} differs from {first}'s copy in {differing}"
 
 
 @pytest.mark.parametrize("package", list(SOURCES))

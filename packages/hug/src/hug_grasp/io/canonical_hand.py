@@ -76,7 +76,7 @@ def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
     if header.get("format") != FORMAT:
         raise InputError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
     if header.get("version") != VERSION:
-        raise InputError(f"{path}: {FORMAT} version {header.get('version')}, this reader knows {VERSION}")
+        raise InputError(f"{path}: {FORMAT} version {header.get('version')!r}, this reader knows {VERSION}")
     for name, shape in REQUIRED.items():
         if name not in arrays:
             raise InputError(f"{path}: missing array {name!r}")
@@ -91,10 +91,12 @@ def describe(hand: CanonicalHand) -> str:
     """A few human-readable lines about a canonical hand."""
     v, j = hand["rest_vertices"], hand["rest_joints"]
     length = np.linalg.norm(v[hand["tip_vertex_ids"][2]] - j[0])
-    return "\n".join([
-        f"{hand.path}: {FORMAT} v{VERSION}, {hand.side} hand from {hand.header['source']} "
-        f"({hand.header['model_file']})",
-        f"  vertices {len(v)}, faces {len(hand['faces'])}, joints {len(j)}, "
-        f"pose blend shapes {'yes' if 'posedirs' in hand.arrays else 'no'}",
-        f"  wrist to middle tip {length * 100:.1f} cm, checksum {hand.checksum[:16]}",
-    ])  # fmt: skip
+    return "\n".join(
+        [
+            f"{hand.path}: {FORMAT} v{VERSION}, {hand.side} hand from {hand.header['source']} "
+            f"({hand.header['model_file']})",
+            f"  vertices {len(v)}, faces {len(hand['faces'])}, joints {len(j)}, "
+            f"pose blend shapes {'yes' if 'posedirs' in hand.arrays else 'no'}",
+            f"  wrist to middle tip {length * 100:.1f} cm, checksum {hand.checksum[:16]}",
+        ]
+    )
