@@ -32,8 +32,12 @@ def scene_depth() -> np.ndarray:
 
 def write_frame(path: Path, **changes) -> Path:
     rng = np.random.default_rng(0)
-    arrays = {"rgb": rng.integers(0, 255, (H, W, 3), dtype=np.uint8), "depth": scene_depth(), "K": K,
-              "T_world_camera": np.eye(4)}  # fmt: skip
+    arrays = {
+        "rgb": rng.integers(0, 255, (H, W, 3), dtype=np.uint8),
+        "depth": scene_depth(),
+        "K": K,
+        "T_world_camera": np.eye(4),
+    }
     arrays.update(changes)
     arrays = {k: v for k, v in arrays.items() if v is not None}
     header = {"format": "hug.rgbd_frame", "version": 1, "scene": "s", "clicks": {"box": [160, 120]}}
@@ -53,8 +57,15 @@ def checkpoint_fixture(tmp_path: Path, write_hand, tiny_config) -> Path:
     mean[3:9] = torch.tensor([1.0, 0, 0, 0, 1, 0])
     mean[9:] = torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(15)
     norm = Normaliser(mean, torch.full((99,), 0.01))
-    return save_checkpoint(tmp_path / "ckpt", model.state_dict(), model.cfg, norm, hand.checksum, hand.side,
-                           hand_file=tmp_path / "hand.npz")  # fmt: skip
+    return save_checkpoint(
+        tmp_path / "ckpt",
+        model.state_dict(),
+        model.cfg,
+        norm,
+        hand.checksum,
+        hand.side,
+        hand_file=tmp_path / "hand.npz",
+    )
 
 
 def run(*args: str):
@@ -78,8 +89,22 @@ def test_model_view_keeps_the_click_and_intrinsics(tmp_path: Path) -> None:
 def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpoint: Path) -> None:
     frame = write_frame(tmp_path / "f.npz")
     out = tmp_path / "pred"
-    result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint),
-                 "-k", "6", "--steps", "4", "--rank", "-o", str(out))  # fmt: skip
+    result = run(
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        "160,120",
+        "--checkpoint",
+        str(checkpoint),
+        "-k",
+        "6",
+        "--steps",
+        "4",
+        "--rank",
+        "-o",
+        str(out),
+    )
     assert result.exit_code == 0, result.output
     grasps = read_grasps(out / "grasps.grasps.npz")  # the format's own checks: rotations, shapes
     assert len(grasps) == 6 and grasps.frame == "camera"
@@ -117,16 +142,31 @@ def test_ranking_prefers_contact_and_penalises_penetration() -> None:
         ({"depth": scene_depth() * 1000}, "160,120", "millimetres"),
         ({}, "400,120", "outside the 320x240 image"),
         ({}, "abc", "error: --click: expected U,V integer pixels, got 'abc'"),
-        ({"depth": np.where(np.arange(W) < 100, scene_depth(), 0).astype(np.float32)}, "160,120",
-         "no valid depth"),
-        ({"depth": np.pad(np.full((3, 3), 0.6, np.float32), ((119, H - 122), (159, W - 162)))}, "160,120",
-         "points within"),
+        (
+            {"depth": np.where(np.arange(W) < 100, scene_depth(), 0).astype(np.float32)},
+            "160,120",
+            "no valid depth",
+        ),
+        (
+            {"depth": np.pad(np.full((3, 3), 0.6, np.float32), ((119, H - 122), (159, W - 162)))},
+            "160,120",
+            "points within",
+        ),
     ],
-)  # fmt: skip
+)
 def test_bad_frames_fail_in_one_line(tmp_path: Path, checkpoint: Path, changes, click, expected) -> None:
     frame = write_frame(tmp_path / "f.npz", **changes)
-    result = run("predict", "--rgbd", str(frame), "--click", click, "--checkpoint", str(checkpoint),
-                 "-o", str(tmp_path / "out"))  # fmt: skip
+    result = run(
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        click,
+        "--checkpoint",
+        str(checkpoint),
+        "-o",
+        str(tmp_path / "out"),
+    )
     assert result.exit_code == 2 and expected in result.output, result.output
     assert "Traceback" not in result.output and not (tmp_path / "out").exists()
     assert "Usage:" not in result.output  # one line, not click's usage block
@@ -168,8 +208,16 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     result = run(*base, "--robot", "xarm-ability", "--send", "-o", str(tmp_path / "live"))
     assert result.exit_code == 2 and "--T-base-camera: required with --send" in result.output
     np.save(tmp_path / "T.npy", np.eye(4))
-    result = run(*base, "--robot", "xarm-ability", "--send", "--T-base-camera", str(tmp_path / "T.npy"),
-                 "-o", str(tmp_path / "live"))  # fmt: skip
+    result = run(
+        *base,
+        "--robot",
+        "xarm-ability",
+        "--send",
+        "--T-base-camera",
+        str(tmp_path / "T.npy"),
+        "-o",
+        str(tmp_path / "live"),
+    )
     assert result.exit_code == 2 and "--ip is required" in result.output and "Traceback" not in result.output
 
 
@@ -178,11 +226,25 @@ def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -
     front of it, a power grasp (the box is 12 cm wide), fingers closed until they touch it, K
     rolls about the ray; a click on the table is refused in one line."""
     from hug_grasp.inference.heuristic import HeuristicPredictor
+    from hug_grasp.inference.support import object_points
 
     write_hand(tmp_path / "hand.npz", kinematic=True)
     frame = write_frame(tmp_path / "f.npz")
-    result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--method", "heuristic",
-                 "--mano", str(tmp_path / "hand.npz"), "-k", "8", "-o", str(tmp_path / "out"))  # fmt: skip
+    result = run(
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        "160,120",
+        "--method",
+        "heuristic",
+        "--mano",
+        str(tmp_path / "hand.npz"),
+        "-k",
+        "8",
+        "-o",
+        str(tmp_path / "out"),
+    )
     assert result.exit_code == 0, result.output
     g = read_grasps(tmp_path / "out" / "grasps.grasps.npz")
     hand = load_canonical_hand(tmp_path / "hand.npz")
@@ -199,12 +261,56 @@ def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -
     assert len({tuple(np.round(w, 4)) for w in g.wrist_rotation.reshape(8, -1)}) == 8
     predictor = HeuristicPredictor(hand)
     batch = predictor.inputs(model_view(read_rgbd_frame(frame), (160, 120)))
-    obj = predictor.object_points(batch["query"][0].double().numpy(), batch["points"][0].double().numpy(), 0)
+    obj = object_points(batch["query"][0].double().numpy(), batch["points"][0].double().numpy(), 0)
     assert np.all(np.abs(obj[:, 2] - 0.6) < 0.01)  # the box face, not the table
-    table = run("predict", "--rgbd", str(frame), "--click", "40,40", "--method", "heuristic",
-                "--mano", str(tmp_path / "hand.npz"), "-o", str(tmp_path / "t"))  # fmt: skip
+    table = run(
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        "40,40",
+        "--method",
+        "heuristic",
+        "--mano",
+        str(tmp_path / "hand.npz"),
+        "-o",
+        str(tmp_path / "t"),
+    )
     assert table.exit_code == 2 and "on the support surface" in table.output and not (tmp_path / "t").exists()
     bad = run(
         "predict", "--rgbd", str(frame), "--click", "160,120", "--method", "oracle", "-o", str(tmp_path / "b")
     )
     assert bad.exit_code == 2 and "--method" in bad.output
+
+
+def test_a_click_on_the_table_is_refused_for_the_model(tmp_path: Path, checkpoint: Path) -> None:
+    """The model would grasp whatever is clicked; a click on the support surface is bad input."""
+    frame = write_frame(tmp_path / "f.npz")
+    out = run(
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        "40,40",
+        "--checkpoint",
+        str(checkpoint),
+        "-k",
+        "2",
+        "-o",
+        str(tmp_path / "t"),
+    )
+    assert out.exit_code == 2 and "on the support surface" in out.output and not (tmp_path / "t").exists()
+    ok = run(
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        "160,120",
+        "--checkpoint",
+        str(checkpoint),
+        "-k",
+        "2",
+        "-o",
+        str(tmp_path / "o"),
+    )
+    assert ok.exit_code == 0, ok.output

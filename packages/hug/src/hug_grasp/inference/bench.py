@@ -80,7 +80,7 @@ def predict_bench(
     parts = []
     for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
         frame = read_rgbd_frame(Path(bench) / file)
-        pred = predict_frame(predictor, frame, click, samples, steps, seed + k)
+        pred = predict_frame(predictor, frame, click, samples, steps, seed + k, check_support=False)
         g = to_world(pred.grasps)
         g.object_id = np.array([name] * len(g))
         g.view_id = np.array([file] * len(g))

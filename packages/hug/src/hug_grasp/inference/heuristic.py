@@ -2,12 +2,8 @@
 
 From the clicked point q and the observed points around it (the model's 0.3 m crop, camera frame):
 
-1. **Object points.** The support plane is the plane most crop points farther than
-   ``object_radius_m`` from q lie on (RANSAC over the crop's outer ring, where the table is); the
-   object is what stands more than ``above_support_m`` off it within ``object_radius_m`` of q. A
-   click with no point raised ``click_above_m`` within ``click_radius_m`` is on the support
-   itself, and refused.
-   (An object wider than the ring fails this.)
+1. **Object points.** The crop's points raised off the support surface near q
+   (``inference/support.py``); a click on the support itself is refused.
 2. **Approach.** The palm faces the object along the view ray a (camera -> q): the palm frame's x
    axis (out of the palmar surface, docs/formats.md §2) is a, and the palm centre sits
    ``standoff_m`` in front of the object's nearest observed point along the ray.
@@ -27,7 +23,7 @@ Its interface is the model predictor's (``inputs``, ``sample_grasps``), so ``hug
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -35,9 +31,9 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.data.samples import SampleParams
-from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.predictor import view_inputs
+from hug_grasp.inference.support import SupportParams, object_points
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.rgbd_frame import ModelView
 
@@ -63,10 +59,7 @@ PRECISION = ("thumb", "index", "middle")
 
 @dataclass(frozen=True)
 class HeuristicParams:
-    above_support_m: float = 0.01
-    object_radius_m: float = 0.15
-    click_radius_m: float = 0.03  # the click is on an object when points this near it are raised
-    click_above_m: float = 0.002  # ... by this much (thin parts: a pan's bottom) off the support
+    support: SupportParams = field(default_factory=SupportParams)
     standoff_m: float = 0.015
     power_min_width_m: float = 0.06
     contact_m: float = 0.006
@@ -76,23 +69,6 @@ class HeuristicParams:
 
 def _tensor(x: np.ndarray) -> torch.Tensor:
     return torch.from_numpy(np.ascontiguousarray(x))
-
-
-def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 200, tol_m: float = 0.005):
-    """(unit normal, offset) of the plane with the most points within ``tol_m`` (n·p = d)."""
-    best, best_count = None, -1
-    for _ in range(trials):
-        a, b, c = points[rng.choice(len(points), 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        if np.linalg.norm(n) < 1e-9:
-            continue
-        n /= np.linalg.norm(n)
-        count = int((np.abs(points @ n - n @ a) < tol_m).sum())
-        if count > best_count:
-            best, best_count = (n, float(n @ a)), count
-    if best is None:
-        raise InputError("--click: the observed points around it are degenerate (no support plane)")
-    return best
 
 
 class HeuristicPredictor:
@@ -113,28 +89,13 @@ class HeuristicPredictor:
     def inputs(self, view: ModelView, seed: int = 0) -> dict:
         return view_inputs(view, self.sample_params, seed, self.device)
 
-    def object_points(self, query: np.ndarray, points: np.ndarray, seed: int) -> np.ndarray:
-        p = self.params
-        near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
-        if (~near).sum() < 3:
-            raise InputError("--click: no observed surface around the object to stand on")
-        n, d = support_plane(points[~near], np.random.default_rng(seed))
-        if d > 0:  # orient the normal toward the camera (the origin): n·0 - d > 0
-            n, d = -n, -d
-        height = points @ n - d  # above the support, toward the camera
-        obj = points[near & (height > p.above_support_m)]
-        raised = (np.linalg.norm(points - query, axis=1) < p.click_radius_m) & (height > p.click_above_m)
-        if len(obj) < 10 or not raised.any():
-            raise InputError("--click: the clicked point lies on the support surface, not on an object")
-        return obj
-
     @torch.no_grad()
     def sample_grasps(
         self, batch: dict, samples: int, steps: int = 50, seed: int = 0
     ) -> dict[str, torch.Tensor]:
         p = self.params
         query = batch["query"][0].double().numpy()
-        obj = self.object_points(query, batch["points"][0].double().numpy(), seed)
+        obj = object_points(query, batch["points"][0].double().numpy(), seed, self.params.support)
         a = query / np.linalg.norm(query)  # the view ray: the palm's outward normal
         across = obj - np.outer(obj @ a, a)
         centred = across - across.mean(0)

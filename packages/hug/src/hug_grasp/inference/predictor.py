@@ -21,6 +21,7 @@ from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
+from hug_grasp.inference.support import object_points
 from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
 from hug_grasp.io.grasps import Grasps
@@ -144,12 +145,19 @@ def predict_frame(
     steps: int = 50,
     seed: int = 0,
     rank: bool = False,
+    check_support: bool = True,
 ) -> Prediction:
     """K grasps of the object under ``click`` in ``frame``; ``rank`` sorts them by the geometric
-    score against the observed depth (best first) instead of sampling order."""
+    score against the observed depth (best first) instead of sampling order. A click on the
+    support surface is an ``InputError`` (``inference/support.py``), whatever the method, unless
+    ``check_support`` is off (benchmark clicks come from object masks)."""
     start = time.perf_counter()
     view = model_view(frame, click)
     batch = predictor.inputs(view, seed)
+    if check_support:
+        object_points(
+            batch["query"][0].double().cpu().numpy(), batch["points"][0].double().cpu().numpy(), seed
+        )
     prepared = time.perf_counter()
     out = {
         k: v.cpu().numpy().astype(np.float64)

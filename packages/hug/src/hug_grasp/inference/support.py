@@ -1,0 +1,61 @@
+"""Is the click on an object? The support surface (table) and the points raised off it.
+
+The support plane is the plane most crop points farther than ``object_radius_m`` from the query
+point q lie on (RANSAC over the crop's outer ring, where the table is); the object is what
+stands more than ``above_support_m`` off it within ``object_radius_m`` of q. A click with no
+point raised ``click_above_m`` within ``click_radius_m`` is on the support itself: ``hug predict``
+refuses it for every method (a model would happily grasp the table), and the heuristic grasps
+the raised points. An object wider than the ring fails this.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hug_grasp.errors import InputError
+
+
+@dataclass(frozen=True)
+class SupportParams:
+    above_support_m: float = 0.01
+    object_radius_m: float = 0.15
+    click_radius_m: float = 0.03  # the click is on an object when points this near it are raised
+    click_above_m: float = 0.002  # ... by this much (thin parts: a pan's bottom) off the support
+
+
+def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 200, tol_m: float = 0.005):
+    """(unit normal, offset) of the plane with the most points within ``tol_m`` (n·p = d)."""
+    best, best_count = None, -1
+    for _ in range(trials):
+        a, b, c = points[rng.choice(len(points), 3, replace=False)]
+        n = np.cross(b - a, c - a)
+        if np.linalg.norm(n) < 1e-9:
+            continue
+        n /= np.linalg.norm(n)
+        count = int((np.abs(points @ n - n @ a) < tol_m).sum())
+        if count > best_count:
+            best, best_count = (n, float(n @ a)), count
+    if best is None:
+        raise InputError("--click: the observed points around it are degenerate (no support plane)")
+    return best
+
+
+def object_points(
+    query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
+) -> np.ndarray:
+    """The crop's points on the clicked object (camera frame); an ``InputError`` when the click
+    is on the support surface or there is no surface around it to tell."""
+    near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
+    if (~near).sum() < 3:
+        raise InputError("--click: no observed surface around the object to stand on")
+    n, d = support_plane(points[~near], np.random.default_rng(seed))
+    if d > 0:  # orient the normal toward the camera (the origin): n·0 - d > 0
+        n, d = -n, -d
+    height = points @ n - d  # above the support, toward the camera
+    obj = points[near & (height > p.above_support_m)]
+    raised = (np.linalg.norm(points - query, axis=1) < p.click_radius_m) & (height > p.click_above_m)
+    if len(obj) < 10 or not raised.any():
+        raise InputError("--click: the clicked point lies on the support surface, not on an object")
+    return obj
