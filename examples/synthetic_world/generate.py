@@ -174,9 +174,9 @@ def _parse_shard(shard: str | None) -> tuple[int, int]:
 @click.option(
     "--camera-model",
     type=click.Choice(["fisheye624", "pinhole", "both"]),
-    default="both",
-    show_default=True,
-    help="Calibration model of the recordings; 'both' alternates.",
+    default=None,
+    help="Calibration model of the recordings; 'both' alternates [default: both; a training world: "
+    "pinhole, as Fisheye624 frames cost 1.6x to render and the pipeline undistorts both alike].",
 )
 @click.option("--fps", type=float, default=10.0, show_default=True)
 @click.option("--workers", type=click.IntRange(1), default=2, show_default=True)
@@ -188,7 +188,7 @@ def main(
     train_for: Path | None,
     seed: int,
     recordings: int | None,
-    camera_model: str,
+    camera_model: str | None,
     fps: float,
     workers: int,
     shard: str | None,
@@ -203,6 +203,7 @@ def main(
 
     name = "tiny" if tiny else preset
     train = train_for is not None
+    camera_model = camera_model or ("pinhole" if train else "both")
     values = (TRAIN_PRESETS if train else PRESETS).get(name)
     if values is None:
         raise click.BadParameter(
