@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 import torch
@@ -117,6 +118,34 @@ def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpo
     scores = [g["score"] for g in summary["grasps"]]
     assert summary["ranked"] and scores == sorted(scores, reverse=True)
     assert (out / "overlay.png").stat().st_size > 1000
+    view = cv2.imread(str(out / "view3d.png"))
+    assert view.shape == (420, 840, 3)
+
+
+def test_3d_view_orbits_about_up() -> None:
+    """Up points up in both views, the query point sits in each view's centre, the first ranked
+    hand is drawn green, and the points keep their colours."""
+    from hug_grasp.inference.view3d import _turn, draw_3d_view
+
+    up = np.array([0.0, -0.8, -0.6])  # a camera looking down at 37 degrees
+    for azimuth in (60.0, -60.0):
+        turn = _turn(up, azimuth, 25.0)
+        np.testing.assert_allclose(turn @ turn.T, np.eye(3), atol=1e-12)
+        assert (turn @ up)[1] < -0.85  # "down" is the image's second axis: up is drawn up
+    depth, K = scene_depth(), np.array([[300.0, 0, 159.5], [0, 300.0, 119.5], [0, 0, 1]])
+    rgb = np.zeros((240, 320, 3), np.uint8)
+    rgb[..., 2] = 200  # blue points
+    query = np.array([(160 - K[0, 2]) / K[0, 0] * 0.6, (120 - K[1, 2]) / K[1, 1] * 0.6, 0.6])
+    hands = np.tile(query + np.array([0.0, 0.0, -0.05]), (2, 21, 1)) + np.linspace(0, 0.04, 21)[None, :, None]
+    picture = draw_3d_view(depth, rgb, K, hands, query, best_first=True, up=np.array([0.0, -1.0, 0.0]))
+    assert picture.shape == (420, 840, 3)
+    assert ((picture[..., 2] > 150) & (picture[..., 0] < 60)).sum() > 2000  # the blue cloud
+    assert (
+        (picture[..., 1] > 180) & (picture[..., 0] < 100) & (picture[..., 2] < 100)
+    ).sum() > 20  # green hand
+    for centre in ((210, 210), (210, 630)):
+        patch = picture[centre[0] - 3 : centre[0] + 4, centre[1] - 3 : centre[1] + 4]
+        assert ((patch[..., 0] > 200) & (patch[..., 1] < 80)).any()  # the red cross at the query
 
 
 def test_ranking_prefers_contact_and_penalises_penetration() -> None:

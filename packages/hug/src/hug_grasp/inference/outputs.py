@@ -3,6 +3,7 @@
 OUT/grasps.grasps.npz   hug.grasps (camera frame, T_world_camera from the frame)
 OUT/prediction.json     hug.prediction: inputs, per-grasp scores and distances, timings
 OUT/overlay.png         the hands drawn on the image (best first when ranked)
+OUT/view3d.png          the hands with the observed point cloud, from two viewpoints
 """
 
 from __future__ import annotations
@@ -15,13 +16,14 @@ import numpy as np
 from hug_grasp import __version__
 from hug_grasp.inference.overlay import draw_overlay
 from hug_grasp.inference.predictor import Prediction
+from hug_grasp.inference.view3d import draw_3d_view
 from hug_grasp.io.atomic import atomic_path, write_json
 from hug_grasp.io.grasps import write_grasps
 from hug_grasp.io.rgbd_frame import RgbdFrame
 
 
 def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: dict) -> dict:
-    """Write the three files atomically; returns the summary."""
+    """Write the four files atomically; returns the summary."""
     out.mkdir(parents=True, exist_ok=True)
     g = prediction.grasps
     write_grasps(out / "grasps.grasps.npz", g, seed=meta.get("seed"), source="hug predict")
@@ -53,7 +55,15 @@ def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: d
     picture = draw_overlay(
         frame.rgb, frame.K, g.landmarks, prediction.click, best_first=prediction.scores is not None
     )
-    with atomic_path(out / "overlay.png") as tmp:
-        if not cv2.imwrite(str(tmp), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR)):
-            raise OSError(f"{out / 'overlay.png'}: could not write")
+    _write_png(out / "overlay.png", picture)
+    best_first = prediction.scores is not None
+    up = None if frame.T_world_camera is None else frame.T_world_camera[2, :3]  # world z, camera frame
+    view = draw_3d_view(frame.depth, frame.rgb, frame.K, g.landmarks, prediction.query_point, best_first, up)
+    _write_png(out / "view3d.png", view)
     return summary
+
+
+def _write_png(path: Path, rgb: np.ndarray) -> None:
+    with atomic_path(path) as tmp:
+        if not cv2.imwrite(str(tmp), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+            raise OSError(f"{path}: could not write")

@@ -39,6 +39,13 @@ def project(points: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return uv, front
 
 
+def grasp_colours(n: int) -> np.ndarray:
+    """(n, 3) BGR colours, one hue per grasp."""
+    hues = np.linspace(0, 160, max(n, 1), endpoint=False).astype(np.uint8)[:n]
+    hsv = np.stack([hues, np.full(n, 220, np.uint8), np.full(n, 255, np.uint8)], 1)[None]
+    return cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0]
+
+
 def draw_overlay(
     rgb: np.ndarray, K: np.ndarray, landmarks: np.ndarray, click: tuple[int, int], best_first: bool = False
 ) -> np.ndarray:
@@ -47,10 +54,7 @@ def draw_overlay(
     image = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
     faded = (image * 0.7).astype(np.uint8)  # the hands stand out on a dimmed frame
     n = len(landmarks)
-    hues = np.linspace(0, 160, max(n, 1), endpoint=False).astype(np.uint8)
-    colours = cv2.cvtColor(
-        np.stack([hues, np.full(n, 220, np.uint8), np.full(n, 255, np.uint8)], 1)[None], cv2.COLOR_HSV2BGR
-    )[0]
+    colours = grasp_colours(n)
     scale = 16  # sub-pixel drawing: cv2 shifts coordinates by 4 bits
     for k in reversed(range(n)):  # the first grasp ends on top
         uv, front = project(landmarks[k], K)

@@ -1,0 +1,103 @@
+"""A 3-D picture of a prediction: the observed point cloud around the click and the predicted
+hands, seen from two viewpoints beside each other (``hug predict`` writes it as view3d.png).
+
+Each view orbits the query point q about "up" (the world's z axis when the frame has a pose,
+else the normal of the support plane under the object) to an azimuth from the camera's own
+heading and an elevation, and projects orthographically, 0.32 m across. Points are drawn far to
+near in their own colours, then the first ``MAX_HANDS`` hands' skeletons, one colour per grasp
+(the first thick and green when the grasps are ranked), then q as a red cross.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from hug_grasp.inference.overlay import BONES, grasp_colours
+from hug_grasp.inference.support import support_plane
+
+VIEWS_DEG = ((60.0, 25.0), (-60.0, 25.0))  # (azimuth from the camera's heading, elevation)
+SPAN_M = 0.32
+MAX_HANDS = 4
+
+
+def _turn(up: np.ndarray, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
+    """Rows: the view's right, down and forward axes in the camera frame."""
+    heading = np.array([0.0, 0.0, 1.0]) - up[2] * up  # the camera's forward, made horizontal
+    if np.linalg.norm(heading) < 0.1:  # looking straight down: the image's top is "forward"
+        heading = np.array([0.0, -1.0, 0.0]) - up[1] * up
+    heading /= np.linalg.norm(heading)
+    side = np.cross(up, heading)
+    az, el = np.deg2rad(azimuth_deg), np.deg2rad(elevation_deg)
+    forward = np.cos(el) * (np.cos(az) * heading + np.sin(az) * side) - np.sin(el) * up
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    return np.stack([right, np.cross(forward, right), forward])
+
+
+def _view(points, colours, landmarks, query, turn, size: int, best_first: bool) -> np.ndarray:
+    image = np.full((size, size, 3), 245, np.uint8)
+    scale = size / SPAN_M
+
+    def pixels(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = (p - query) @ turn.T
+        return q[..., :2] * scale + size / 2, q[..., 2]
+
+    uv, depth = pixels(points)
+    order = np.argsort(-depth)  # far first
+    ij = np.round(uv[order]).astype(int)
+    ok = ((ij >= 1) & (ij < size - 1)).all(1)
+    ij, rgb = ij[ok], colours[order][ok]
+    for du in (-1, 0, 1):  # 3 x 3 splats
+        for dv in (-1, 0, 1):
+            image[ij[:, 1] + dv, ij[:, 0] + du] = rgb[:, ::-1]  # BGR for cv2
+    palette = grasp_colours(len(landmarks))
+    for k in reversed(range(len(landmarks))):
+        best = best_first and k == 0
+        colour = (60, 200, 60) if best else tuple(int(c) for c in palette[k])
+        hand_uv, _ = pixels(landmarks[k])
+        for a, b in BONES:
+            ends = hand_uv[[a, b]]
+            if np.isfinite(ends).all() and np.abs(ends).max() < 1e5:  # an untrained model strays
+                pa, pb = (tuple(int(c) for c in np.round(e * 16)) for e in ends)
+                cv2.line(image, pa, pb, colour, 3 if best else 1, cv2.LINE_AA, shift=4)
+    centre = tuple(int(c) for c in np.round(pixels(query[None])[0][0]))
+    cv2.drawMarker(image, centre, (0, 0, 255), cv2.MARKER_CROSS, 14, 2, cv2.LINE_AA)
+    return image
+
+
+def draw_3d_view(
+    depth: np.ndarray,
+    rgb: np.ndarray,
+    K: np.ndarray,
+    landmarks: np.ndarray,
+    query: np.ndarray,
+    best_first: bool = False,
+    up: np.ndarray | None = None,
+    size: int = 420,
+    max_points: int = 20000,
+) -> np.ndarray:
+    """(size, 2 size, 3) RGB picture: the frame's points within SPAN_M / 2 of ``query`` and the
+    first MAX_HANDS of the (N, 21, 3) camera-frame hand landmarks, from the two ``VIEWS_DEG``.
+    ``up`` (camera frame) defaults to the support plane's normal, toward the camera."""
+    v, u = np.nonzero(depth > 0)
+    z = depth[v, u]
+    points = np.stack([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z], 1)
+    near = np.linalg.norm(points - query, axis=1) < SPAN_M / 2
+    points, colours = points[near], rgb[v[near], u[near]]
+    if len(points) > max_points:
+        keep = np.random.default_rng(0).choice(len(points), max_points, replace=False)
+        points, colours = points[keep], colours[keep]
+    if up is None:
+        normal, offset = support_plane(points, np.random.default_rng(0))
+        up = normal if offset < 0 else -normal  # toward the camera at the origin
+    up = np.asarray(up, float) / np.linalg.norm(up)
+    hands = landmarks[:MAX_HANDS]
+    views = [_view(points, colours, hands, query, _turn(up, *view), size, best_first) for view in VIEWS_DEG]
+    picture = np.concatenate(views, 1)
+    for k, (azimuth, elevation) in enumerate(VIEWS_DEG):
+        label = f"{azimuth:+.0f} deg from the camera, {elevation:.0f} deg up"
+        cv2.putText(
+            picture, label, (k * size + 8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (60, 60, 60), 1, cv2.LINE_AA
+        )
+    return cv2.cvtColor(picture, cv2.COLOR_BGR2RGB)
