@@ -99,7 +99,7 @@ LAYERS = {
         {"__main__"},
     ],
     "hug": [
-        {"errors", "__init__"},
+        {"errors", "__init__", "weights"},
         {"cli_errors", "geometry"},
         {"data", "robots"},
         {"model"},

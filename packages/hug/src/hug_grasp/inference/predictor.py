@@ -27,6 +27,7 @@ from hug_grasp.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
 from hug_grasp.model.hug_model import HugModel
+from hug_grasp.weights import shipped_checkpoint
 
 CHECKPOINT_ENV = "HUG_CHECKPOINT"
 
@@ -68,12 +69,16 @@ class Predictor:
         device: str | torch.device = "cpu",
         precision: str = "auto",
     ) -> Predictor:
-        """Load ``folder`` (or ``$HUG_CHECKPOINT``); the DINOv2 backbone comes from ``dinov2``.
+        """Load ``folder`` (else ``$HUG_CHECKPOINT``, else the shipped model, ``hug_grasp.weights``);
+        the DINOv2 backbone comes from ``dinov2``.
         ``precision`` "bf16" runs the flow transformer's weights in bfloat16 (the state stays
         float32); "auto" picks it where the device computes bf16 natively."""
-        folder = folder or os.environ.get(CHECKPOINT_ENV)
+        folder = folder or os.environ.get(CHECKPOINT_ENV) or shipped_checkpoint()
         if not folder:
-            raise InputError(f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV})")
+            raise InputError(
+                f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV}); "
+                "this build ships no trained model"
+            )
         ckpt = load_checkpoint(folder)
         if ckpt.hand_file is None:
             raise InputError(f"{Path(folder) / 'hand.npz'}: missing (the checkpoint must carry its hand)")
