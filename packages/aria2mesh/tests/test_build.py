@@ -184,6 +184,35 @@ def test_scene_file_errors_name_the_field(tmp_path: Path, patch: dict, match: st
     assert result.exit_code == 2 and match in result.output and result.output.startswith("error: ")
 
 
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("scene", "../../escaped"),
+        ("scene", "/tmp/absolute"),
+        ("object", "."),
+        ("object", ".."),
+        ("object", "a/b"),
+        ("object", ""),
+        ("object", 7),
+    ],
+)
+def test_hostile_names_are_refused_before_any_write(tmp_path: Path, field: str, value: object) -> None:
+    """Names from scene.json become folders: anything but a plain name is an error naming the
+    field, and nothing is written, inside or outside the output folder."""
+    scene = synth_scene(tmp_path / "src", [("prismatic", "small", 0)])
+    doc = json.loads((scene / "scene.json").read_text())
+    if field == "scene":
+        doc["name"] = value
+    else:
+        doc["objects"][0]["name"] = value
+    (scene / "scene.json").write_text(json.dumps(doc))
+    before = sorted(p for p in tmp_path.rglob("*"))
+    result = CliRunner().invoke(main, ["build", str(scene), "-o", str(tmp_path / "run" / "out")])
+    assert result.exit_code == 2 and "expected a plain name" in result.output, result.output
+    assert result.output.startswith("error: ") and len(result.output.strip().splitlines()) == 1
+    assert sorted(p for p in tmp_path.rglob("*")) == before and not Path("/tmp/absolute").exists()
+
+
 def test_shards_partition_the_objects(tmp_path: Path) -> None:
     scene = synth_scene(
         tmp_path, [("prismatic", "small", 0), ("prismatic", "small", 1), ("spheroidal", "small", 0)]

@@ -8,6 +8,7 @@ See docs/formats.md for the full schema.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,6 +65,20 @@ def _matrix(value: object, shape: tuple[int, int], where: str) -> np.ndarray:
     return arr
 
 
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}")
+
+
+def plain_name(value: object, where: str) -> str:
+    """A scene or object name that is safe as one path component: letters, digits, '.', '_' and
+    '-', starting with a letter or digit, at most 128 characters (never '..', '/' or absolute)."""
+    if not isinstance(value, str) or not NAME.fullmatch(value):
+        raise InputError(
+            f"{where}: expected a plain name (letters, digits, '.', '_', '-'; "
+            f"starting with a letter or digit), got {value!r}"
+        )
+    return value
+
+
 def read_scene_source(scene_dir: Path) -> SceneSource:
     """Parse and validate ``scene.json``; errors name the file and the field."""
     path = scene_dir / "scene.json"
@@ -87,9 +102,9 @@ def read_scene_source(scene_dir: Path) -> SceneSource:
     objects, names = [], set()
     for i, o in enumerate(data.get("objects", [])):
         where = f"{path}: objects[{i}]"
-        name = o.get("name")
-        if not isinstance(name, str) or not name or "/" in name or name in names:
-            raise InputError(f"{where}.name: expected a unique non-empty name without '/', got {name!r}")
+        name = plain_name(o.get("name"), f"{where}.name")
+        if name in names:
+            raise InputError(f"{where}.name: {name!r} is not unique in the scene")
         names.add(name)
         if o.get("category") not in CATEGORIES:
             raise InputError(
@@ -122,7 +137,8 @@ def read_scene_source(scene_dir: Path) -> SceneSource:
     if not objects:
         raise InputError(f"{path}: no objects listed")
     gravity = np.asarray(data["gravity"], float) if "gravity" in data else None
-    return SceneSource(scene_dir, str(data.get("name", scene_dir.name)), objects, views, gravity)
+    name = plain_name(data.get("name", scene_dir.name), f"{path}: name")
+    return SceneSource(scene_dir, name, objects, views, gravity)
 
 
 def write_scene_source(

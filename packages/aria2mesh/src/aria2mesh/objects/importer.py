@@ -153,10 +153,25 @@ def find_objects(root: Path) -> list[tuple[str, list[Path]]]:
     return found
 
 
+def _plain(name: str) -> str:
+    """A folder or file name as a plain object name (``io.scene_source.plain_name``)."""
+    plain = re.sub(r"[^A-Za-z0-9._-]+", "_", name).lstrip("._-")[:120]
+    return plain or "object"
+
+
+def _unique(name: str, taken: set[str]) -> str:
+    candidate, k = name, 1
+    while candidate in taken:
+        candidate, k = f"{name}_{k}", k + 1
+    taken.add(candidate)
+    return candidate
+
+
 def import_objects(root: Path, work_dir: Path) -> list[ImportedObject]:
     """Measure every object; merged multi-part meshes are written under ``work_dir``."""
-    objects = []
-    for name, files in find_objects(root):
+    objects, taken = [], set()
+    for found_name, files in find_objects(root):
+        name = _unique(_plain(found_name), taken)
         parts = [load_mesh(f) for f in files]
         if len(parts) == 1:
             mesh, path = parts[0], files[0]
