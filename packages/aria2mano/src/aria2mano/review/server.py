@@ -14,12 +14,20 @@ API (JSON unless noted):
   POST /api/rec/<id>/decision             {decision: accept|reject|pending, notes, reviewer}
 Edits rerun the affected stages in the server process and leave the review pending; approval
 writes the ``review.json`` that ``aria2mano export`` requires.
+
+Other web pages open in the reviewer's browser must not reach the API. Every request must name
+the served address in ``Host`` (a DNS-rebinding page names its own), and a POST must also send
+``Content-Type: application/json`` (a cross-site form cannot), an ``Origin`` of the served
+address when it sends one, and ``X-Review-Token``: a random token made when the server starts
+and written into the page it serves. Refusals are JSON errors (400, 403, 415), never a dropped
+connection.
 """
 
 from __future__ import annotations
 
 import json
 import re
+import secrets
 import threading
 from dataclasses import replace
 from functools import cached_property
@@ -84,14 +92,21 @@ class ReviewApp:
             uv = ray[:2] / ray[2] * np.diag(view.K)[:2] + view.K[:2, 2]
             p["u"], p["v"] = float(uv[0]), float(uv[1])
         statuses = {s: read_status(work / s) or {} for s in STAGES}
-        problems = {s: st.get("reason") or st.get("error") for s, st in statuses.items()
-                    if st.get("state") not in ("done", None)}  # fmt: skip
+        problems = {
+            s: st.get("reason") or st.get("error")
+            for s, st in statuses.items()
+            if st.get("state") not in ("done", None)
+        }
         return {
-            "id": rec_id, "frames": [int(t) for t in view.stream.timestamps_ns], "width": view.width,
-            "height": view.height, "points": points, "decision": self._decision(rec_id),
+            "id": rec_id,
+            "frames": [int(t) for t in view.stream.timestamps_ns],
+            "width": view.width,
+            "height": view.height,
+            "points": points,
+            "decision": self._decision(rec_id),
             "grasp_frame": json.loads(grasp.read_text())["timestamp_ns"] if grasp.exists() else None,
             "problems": problems,
-        }  # fmt: skip
+        }
 
     def frame_jpeg(self, rec_id: str, t_ns: int) -> bytes:
         _, view = self._recording(rec_id)
@@ -120,8 +135,15 @@ class ReviewApp:
         for p in body["points"]:  # view pixels -> raw pixels of the recorded frame
             ray = np.linalg.inv(view.K) @ np.array([float(p["u"]), float(p["v"]), 1.0])
             uv, _ = rec.rgb.camera.project(ray)
-            raw.append({"camera": rec.rgb.label, "timestamp_ns": t_ns, "u": float(uv[0]), "v": float(uv[1]),
-                        "positive": bool(p.get("positive", True))})  # fmt: skip
+            raw.append(
+                {
+                    "camera": rec.rgb.label,
+                    "timestamp_ns": t_ns,
+                    "u": float(uv[0]),
+                    "v": float(uv[1]),
+                    "positive": bool(p.get("positive", True)),
+                }
+            )
         if not any(p["positive"] for p in raw):
             raise InputError("points: expected at least one positive point on the object")
         doc = {
@@ -164,6 +186,8 @@ class ReviewApp:
 
 class _Handler(BaseHTTPRequestHandler):
     app: ReviewApp
+    token: str  # written into the page; required on every POST
+    hosts: frozenset[str]  # accepted Host headers: the served address and its loopback names
 
     def log_message(self, *args) -> None:  # quiet; the CLI prints the address
         pass
@@ -181,9 +205,33 @@ class _Handler(BaseHTTPRequestHandler):
 
     @cached_property
     def _page(self) -> bytes:
-        return files("aria2mano.review").joinpath("page.html").read_bytes()
+        page = files("aria2mano.review").joinpath("page.html").read_text()
+        return page.replace("__REVIEW_TOKEN__", self.token).encode()
+
+    def _refused(self, post: bool) -> bool:
+        """Answer and return True when the request does not come from the served page."""
+        if self.headers.get("Host", "") not in self.hosts:
+            self._json(HTTPStatus.FORBIDDEN, {"error": "unexpected Host header"})
+            return True
+        if not post:
+            return False
+        origin = self.headers.get("Origin")
+        if origin is not None and urlsplit(origin).netloc not in self.hosts:
+            self._json(HTTPStatus.FORBIDDEN, {"error": "cross-origin request refused"})
+            return True
+        if self.headers.get("Content-Type", "").split(";")[0].strip() != "application/json":
+            self._json(
+                HTTPStatus.UNSUPPORTED_MEDIA_TYPE, {"error": "expected Content-Type: application/json"}
+            )
+            return True
+        if not secrets.compare_digest(self.headers.get("X-Review-Token", ""), self.token):
+            self._json(HTTPStatus.FORBIDDEN, {"error": "missing or wrong X-Review-Token"})
+            return True
+        return False
 
     def do_GET(self) -> None:
+        if self._refused(post=False):
+            return
         path = urlsplit(self.path).path  # the page adds a query to frame URLs against caching
         try:
             if path in ("/", "/index.html"):
@@ -202,14 +250,21 @@ class _Handler(BaseHTTPRequestHandler):
         self._json(HTTPStatus.NOT_FOUND, {"error": "not found"})
 
     def do_POST(self) -> None:
+        if self._refused(post=True):
+            return
         m = _ROUTE.match(urlsplit(self.path).path)
         if not m or m.group(2) not in ("prompts", "grasp_frame", "decision"):
             return self._json(HTTPStatus.NOT_FOUND, {"error": "not found"})
         try:
             length = min(int(self.headers.get("Content-Length", 0)), 1 << 20)
             body = json.loads(self.rfile.read(length) or b"{}")
-            action = {"prompts": self.app.set_prompts, "grasp_frame": self.app.set_grasp_frame,
-                      "decision": self.app.set_decision}[m.group(2)]  # fmt: skip
+            if not isinstance(body, dict):
+                raise ValueError(f"expected a JSON object, got {type(body).__name__}")
+            action = {
+                "prompts": self.app.set_prompts,
+                "grasp_frame": self.app.set_grasp_frame,
+                "decision": self.app.set_decision,
+            }[m.group(2)]
             self._json(HTTPStatus.OK, action(m.group(1), body))
         except KeyError:
             self._json(HTTPStatus.NOT_FOUND, {"error": "no such recording or frame"})
@@ -218,5 +273,15 @@ class _Handler(BaseHTTPRequestHandler):
 
 
 def make_server(app: ReviewApp, host: str = "127.0.0.1", port: int = 8765) -> ThreadingHTTPServer:
-    handler = type("Handler", (_Handler,), {"app": app})
-    return ThreadingHTTPServer((host, port), handler)
+    """The server on ``host:port`` (port 0: any free one); a port in use is an ``InputError``."""
+    handler = type(
+        "Handler", (_Handler,), {"app": app, "token": secrets.token_urlsafe(24), "hosts": frozenset()}
+    )
+    try:
+        server = ThreadingHTTPServer((host, port), handler)
+    except OSError as exc:
+        raise InputError(f"--port {port}: cannot serve on {host} ({exc.strerror or exc})") from None
+    bound = server.server_address[1]
+    names = {host, "127.0.0.1", "localhost"} if host in ("127.0.0.1", "localhost") else {host}
+    handler.hosts = frozenset(f"{name}:{bound}" for name in names)
+    return server
