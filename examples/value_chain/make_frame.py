@@ -30,6 +30,7 @@ def main(world: Path, output: Path) -> None:
     import mujoco
     import trimesh
 
+    from aria2mesh.io.rgbd_frame import write_rgbd_frame
     from aria2mesh.sim.dress import Surroundings, dress
     from aria2mesh.sim.render import SceneRenderer, look_at
 
@@ -53,23 +54,16 @@ def main(world: Path, output: Path) -> None:
         label = names.index(obj["name"]) + 1
         if frame.labels[CLICK[1], CLICK[0]] != label:
             continue
-        header = {
-            "format": "hug.rgbd_frame",
-            "version": 1,
-            "clicks": {obj["name"]: list(CLICK)},
-            "scene": scene_dir.name,
-            "split": "test",
-            "source": "examples/value_chain/make_frame.py",
-        }
-        output.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(
+        write_rgbd_frame(
             output,
-            header=np.array(json.dumps(header)),
-            rgb=frame.rgb,
-            depth=frame.depth,
-            labels=frame.labels.astype(np.uint8),
-            K=K,
-            T_world_camera=T,
+            frame,
+            K,
+            T,
+            {obj["name"]: list(CLICK)},
+            compressed=True,
+            scene=scene_dir.name,
+            split="test",
+            source="examples/value_chain/make_frame.py",
         )
         click.echo(f"{output}: {obj['name']} (test split) under pixel {CLICK}, {output.stat().st_size} bytes")
         return

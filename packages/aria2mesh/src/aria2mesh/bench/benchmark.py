@@ -29,6 +29,7 @@ from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps, write_grasps
 from aria2mesh.io.headers import read_json
+from aria2mesh.io.rgbd_frame import write_rgbd_frame
 from aria2mesh.sim.hand import bake_hand
 from aria2mesh.sim.lbs import pose_hand
 from aria2mesh.sim.views import ring_cameras
@@ -129,19 +130,7 @@ def render_bench_views(
                     if uv is not None and (frame.labels == label).sum() >= 50:
                         clicks[name] = list(uv)
                 rel = f"views/{scene_name}/view_{k:03d}.npz"
-                path = bench / rel
-                path.parent.mkdir(parents=True, exist_ok=True)
-                header = {"format": "hug.rgbd_frame", "version": 1, "clicks": clicks, "scene": scene_name}
-                with atomic_path(path) as tmp, open(tmp, "wb") as f:
-                    np.savez(
-                        f,
-                        header=np.array(json.dumps(header)),
-                        rgb=frame.rgb,
-                        depth=frame.depth,
-                        labels=frame.labels.astype(np.int32),
-                        K=K,
-                        T_world_camera=T,
-                    )
+                write_rgbd_frame(bench / rel, frame, K, T, clicks, scene=scene_name)
                 records.append({"file": rel, "scene": scene_name, "clicks": clicks})
         finally:
             renderer.close()
