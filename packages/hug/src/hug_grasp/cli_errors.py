@@ -1,15 +1,27 @@
-"""The one error boundary of the package's commands: an anticipated failure (``InputError``) is printed
-as one line, ``error: <file or field>: <what was expected>``, with exit code 2."""
+"""The one error boundary of the package's commands: an anticipated failure is printed as one
+line, ``error: <file or field>: <what was expected>``, with exit code 2.
+
+Anticipated: ``InputError`` (bad input, named by its file or field), an ``OSError`` on a file
+(an output path that is a folder, a read-only folder, a missing file), a truncated or foreign
+archive (``BadZipFile``, ``EOFError``) and malformed JSON. Anything else is a bug: its traceback
+is printed with a last line that says so, exit code 1.
+"""
 
 from __future__ import annotations
 
 import functools
+import json
+import traceback
+import zipfile
 from collections.abc import Callable
 from typing import Any
 
 import click
 
+from hug_grasp import __version__
 from hug_grasp.errors import InputError
+
+PACKAGE = __name__.split(".")[0]
 
 
 class CliError(click.ClickException):
@@ -21,14 +33,39 @@ class CliError(click.ClickException):
         click.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
+def describe(exc: BaseException) -> str | None:
+    """The one-line message of an anticipated failure, or None for a bug."""
+    if isinstance(exc, InputError):
+        return str(exc)
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    if isinstance(exc, zipfile.BadZipFile | EOFError):
+        return f"not a readable archive, truncated or not an npz/zip file ({exc})"
+    if isinstance(exc, json.JSONDecodeError):
+        return f"malformed JSON ({exc})"
+    return None
+
+
 def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """Decorate a command: its ``InputError`` becomes a one-line ``CliError``."""
+    """Decorate a command: an anticipated failure becomes a one-line ``CliError`` (exit 2), a bug
+    a traceback that says it is one (exit 1)."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
-        except InputError as exc:
-            raise CliError(str(exc)) from None
+        except (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort):
+            raise
+        except Exception as exc:
+            message = describe(exc)
+            if message is not None:
+                raise CliError(message) from None
+            traceback.print_exc()
+            click.echo(
+                f"error: an unexpected failure, a bug in {PACKAGE} {__version__}: please report it with "
+                "the traceback above and the command line",
+                err=True,
+            )
+            raise SystemExit(1) from None
 
     return wrapper

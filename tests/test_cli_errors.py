@@ -1,0 +1,74 @@
+"""Every CLI's error boundary (cli_errors.py): bad output paths, truncated archives and malformed
+JSON end in one ``error:`` line and exit code 2, never a traceback, and write nothing."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
+    root = tmp_path_factory.mktemp("bad")
+    cli("aria2mano", "hand", "export", "-o", str(root / "hand.npz"))
+    (root / "a_file").write_text("not a folder")
+    (root / "a_folder").mkdir()
+    good = (root / "hand.npz").read_bytes()
+    (root / "truncated.npz").write_bytes(good[: len(good) // 2])
+    (root / "empty.npz").write_bytes(b"")
+    (root / "scene").mkdir()
+    (root / "scene" / "scene.json").write_text('{"format": "hug.scene", "version": 1, "objects": [')
+    (root / "bench").mkdir()
+    (root / "bench" / "bench.json").write_text("{not json")
+    return root
+
+
+CASES = {
+    "output under a file": ("aria2mano", "hand", "export", "-o", "{root}/a_file/hand.npz"),
+    "output is a folder": ("aria2mano", "hand", "export", "-o", "{root}/a_folder"),
+    "truncated npz (hug)": ("hug", "hand-info", "{root}/truncated.npz"),
+    "empty npz (hug)": ("hug", "hand-info", "{root}/empty.npz"),
+    "truncated npz (aria2mesh)": ("aria2mesh", "hand", "info", "{root}/truncated.npz"),
+    "malformed scene.json": ("aria2mesh", "build", "{root}/scene", "-o", "{root}/out_build"),
+    "malformed bench.json": ("aria2mesh", "bench", "oracle", "--bench", "{root}/bench", "-o", "{root}/out_o"),
+    "retarget output under a file": (
+        "hug",
+        "retarget",
+        "--grasps",
+        "{root}/truncated.npz",
+        "--hand",
+        "ability",
+        "--mano",
+        "{root}/hand.npz",
+        "-o",
+        "{root}/a_file/x.npz",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_paths_and_archives_fail_in_one_line(case: str, inputs: Path, cli) -> None:
+    before = sorted(p.relative_to(inputs) for p in inputs.rglob("*"))
+    out = cli(*(a.format(root=inputs) for a in CASES[case]), check=False)
+    lines = out.stderr.strip().splitlines()
+    assert out.returncode == 2, (case, out.stderr[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in out.stderr, out.stderr
+    assert sorted(p.relative_to(inputs) for p in inputs.rglob("*")) == before  # nothing written
+
+
+def test_a_bug_says_it_is_one(tmp_path: Path) -> None:
+    """Anything unanticipated keeps its traceback and a last line that calls it a bug (exit 1)."""
+    import click
+    from click.testing import CliRunner
+
+    from aria2mesh.cli_errors import reports_input_errors
+
+    @click.command()
+    @reports_input_errors
+    def broken() -> None:
+        json.dumps(object())  # TypeError: a bug, not bad input
+
+    result = CliRunner().invoke(broken, [])
+    assert result.exit_code == 1 and "a bug in aria2mesh" in result.output
