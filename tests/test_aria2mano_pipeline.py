@@ -219,6 +219,24 @@ def test_bad_recordings_fail_alone(world: Path, cli, tmp_path: Path) -> None:
     assert (work / "no_prompt" / "depth" / "status.json").exists()  # the stages before it finished
 
 
+def test_all_rejected_is_not_success(world: Path, cli, tmp_path: Path) -> None:
+    """A batch in which nothing could be used says so and exits 1 (rejected, none failed)."""
+    rec = sorted((world / "recordings").iterdir())[0]
+    (tmp_path / "prompts").mkdir()
+    out = cli(
+        "aria2mano",
+        "process",
+        str(rec),
+        "--work",
+        str(tmp_path / "work"),
+        "--prompts",
+        str(tmp_path / "prompts"),
+        check=False,
+    )
+    assert out.returncode == 1 and "Traceback" not in out.stderr
+    assert "warning: 0 of 1 recordings done, 1 rejected" in out.stderr
+
+
 def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> None:
     """A pointing service over HTTP stands in for the prompts file (here a fake that answers
     with the annotator's click)."""

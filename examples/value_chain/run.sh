@@ -26,11 +26,16 @@ OUT=$(cd "$OUT" && pwd)
 # WORLD=<folder>: use an existing benchmark world (made with the same SIZE) instead of making one.
 if [ -n "${WORLD:-}" ] && [ ! -e "$OUT/world" ]; then ln -s "$(cd "$WORLD" && pwd)" "$OUT/world"; fi
 
-step() {  # step NAME COMMAND...: run, log, time
+step() {  # step NAME COMMAND...: run, log, time; exit code 1 of aria2mano process (some
+          # recordings rejected, none failed) lets the chain go on with the rest
     local name=$1; shift
     echo "[$(date +%H:%M:%S)] $name"
-    local t0=$SECONDS
-    "$@" > "$OUT/logs/$name.log" 2>&1 || { echo "step $name failed, see $OUT/logs/$name.log" >&2; tail -3 "$OUT/logs/$name.log" >&2; exit 1; }
+    local t0=$SECONDS code=0
+    "$@" > "$OUT/logs/$name.log" 2>&1 || code=$?
+    if [ "$code" -ne 0 ] && ! { [ "$code" -eq 1 ] && [[ $name == process_* ]]; }; then
+        echo "step $name failed (exit $code), see $OUT/logs/$name.log" >&2; tail -3 "$OUT/logs/$name.log" >&2; exit 1
+    fi
+    [ "$code" -eq 0 ] || grep -h "^warning" "$OUT/logs/$name.log" >&2 || true
     printf '%s\t%s\n' "$name" $((SECONDS - t0)) >> "$OUT/timings.tsv"
 }
 

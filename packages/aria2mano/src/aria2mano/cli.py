@@ -163,7 +163,10 @@ def process(
 ) -> None:
     """Run the stages depth -> prompts -> masks -> grasp_frame -> mano_fit -> review on each
     recording. Finished stages are skipped; a recording that fails or is rejected stops with its
-    reason in WORK/<id>/<stage>/status.json and the others go on. Exit code 2 if any failed."""
+    reason in WORK/<id>/<stage>/status.json and the others go on.
+
+    Exit code 0 when every recording is done, 1 when some were rejected (their data does not
+    allow a grasp, e.g. no stable hold) and none failed, 2 when any failed (bad input)."""
     from aria2mano.pipeline.process import ProcessConfig, process_all
 
     betas = parse_beta(beta)
@@ -176,16 +179,21 @@ def process(
         force=force,
     )
     results = process_all(list(recordings), cfg, workers=workers, shard=_shard(shard))
-    failed = 0
+    failed = rejected = 0
     for r in results:
         if r["state"] == "done":
             click.echo(f"done     {r['recording']}")
         else:
             failed += r["state"] == "failed"
+            rejected += r["state"] != "failed"
             why = r.get("reason") or r.get("error")
             click.echo(f"{r['state']:<8} {r['recording']}: {r.get('stage', 'read')}: {why}")
+    counts = f"{len(results) - failed - rejected} of {len(results)} recordings done, {rejected} rejected"
     if failed:
-        raise CliError(f"{failed} of {len(results)} recordings failed (see their status.json)")
+        raise CliError(f"{counts}, {failed} failed (see their status.json)")
+    if rejected:
+        click.echo(f"warning: {counts} (see their status.json)", err=True)
+        raise SystemExit(1)
 
 
 @main.command("review")
