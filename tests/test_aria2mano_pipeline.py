@@ -237,6 +237,33 @@ def test_all_rejected_is_not_success(world: Path, cli, tmp_path: Path) -> None:
     assert "warning: 0 of 1 recordings done, 1 rejected" in out.stderr
 
 
+def test_recordings_with_one_id_do_not_share_a_work_folder(world: Path, cli, tmp_path: Path) -> None:
+    """Two recordings that declare the same id (public datasets call every file video.vrs): the
+    second fails with both paths named, in one batch or in a later run, and nothing is reused."""
+    rec = sorted((world / "recordings").iterdir())[0]
+    a, b = tmp_path / "a" / rec.name, tmp_path / "b" / rec.name
+    shutil.copytree(rec, a)
+    shutil.copytree(rec, b)
+    work = tmp_path / "work"
+    out = cli(
+        "aria2mano",
+        "process",
+        str(a),
+        str(b),
+        "--work",
+        str(work),
+        "--prompts",
+        str(world / "prompts"),
+        check=False,
+    )
+    assert out.returncode == 2 and f"is also the id of {a}" in out.stdout
+    assert json.loads((work / rec.name / "source.json").read_text())["recording"] == str(a.resolve())
+    again = cli(
+        "aria2mano", "process", str(b), "--work", str(work), "--prompts", str(world / "prompts"), check=False
+    )
+    assert again.returncode == 2 and "is already used in" in again.stdout
+
+
 def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> None:
     """A pointing service over HTTP stands in for the prompts file (here a fake that answers
     with the annotator's click)."""

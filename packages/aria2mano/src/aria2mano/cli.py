@@ -102,13 +102,20 @@ def _shard(text: str | None) -> tuple[int, int]:
 )
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Recording folder.")
 @click.option("--location", default="", help="Location tag (used for dataset splits).")
+@click.option(
+    "--id",
+    "rec_id",
+    default=None,
+    help="The recording's id (WORK/<id>, dataset keys) [default: <parent folder>-<file stem>, as "
+    "public datasets name every file video.vrs or recording.vrs].",
+)
 @reports_input_errors
-def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str) -> None:
+def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str, rec_id: str | None) -> None:
     """An Aria VRS file (+ MPS) -> an extracted recording folder (needs aria2mano[aria])."""
     from aria2mano.io.recording import read_recording
     from aria2mano.io.vrs import extract
 
-    extract(vrs, output, mps, location)
+    extract(vrs, output, mps, location, rec_id=rec_id)
     rec = read_recording(output)
     frames = ", ".join(f"{s.label} {len(s.files)}" for s in rec.cameras.values())
     click.echo(f"wrote {output}: {rec.id} ({frames})")

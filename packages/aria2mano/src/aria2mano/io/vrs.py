@@ -149,13 +149,32 @@ def _hand_tracking(provider, mps: Path | None, out: Path) -> str:
     return "on-device handtracking"
 
 
-def extract(vrs: Path, out: Path, mps: Path | None = None, location: str = "", progress: bool = True) -> Path:
-    """Write the extracted recording of ``vrs`` into ``out``; returns ``out``."""
+def default_id(vrs: Path) -> str:
+    """``<parent folder>-<file stem>``, sanitised: public datasets call every file video.vrs."""
+    folder = vrs.resolve().parent.name
+    return (
+        re.sub(r"[^A-Za-z0-9_-]", "-", f"{folder}-{vrs.stem}" if folder else vrs.stem).strip("-")
+        or "recording"
+    )
+
+
+def extract(
+    vrs: Path,
+    out: Path,
+    mps: Path | None = None,
+    location: str = "",
+    progress: bool = True,
+    rec_id: str | None = None,
+) -> Path:
+    """Write the extracted recording of ``vrs`` into ``out``; returns ``out``. ``rec_id``
+    defaults to :func:`default_id`."""
     from tqdm import tqdm
 
     provider = _provider(vrs)
     device = provider.get_device_calibration()
-    rec_id = re.sub(r"[^A-Za-z0-9_-]", "-", vrs.stem)
+    rec_id = rec_id or default_id(vrs)
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", rec_id):
+        raise InputError(f"--id: expected letters, digits, '_' or '-', got {rec_id!r}")
     cameras = []
     online = None
     for rel in ("slam/online_calibration.jsonl", "trajectory/online_calibration.jsonl"):

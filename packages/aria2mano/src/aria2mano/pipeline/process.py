@@ -63,7 +63,16 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
     except InputError as exc:
         return {"recording": str(path), "state": "failed", "error": str(exc), "stages": {}}
     work = cfg.work / rec.id
-    write_json(work / "source.json", {"recording": str(Path(path).resolve()), "id": rec.id}, sort_keys=True)
+    source = str(Path(path).resolve())
+    if (work / "source.json").exists():  # the id is taken by another recording?
+        other = json.loads((work / "source.json").read_text()).get("recording")
+        if other != source:
+            error = (
+                f"{path}: id {rec.id!r} is already used in {work} by {other}; give one of them "
+                "another id (recording.json 'id', or aria2mano extract --id)"
+            )
+            return {"recording": str(path), "state": "failed", "error": error, "stages": {}}
+    write_json(work / "source.json", {"recording": source, "id": rec.id}, sort_keys=True)
     model = load_mano("right", cfg.mano_dir)
     hand = make_canonical_hand(model, list(cfg.betas))
     fitter = ManoFitter(ManoLayer(model, dtype=torch.float64, validate=False), cfg.fit)
@@ -152,6 +161,14 @@ def set_review(work: Path, decision: str, reviewer: str | None = None, notes: st
     return write_json(path, doc, sort_keys=True)
 
 
+def _declared_id(path: Path) -> str | None:
+    """The id in a recording's recording.json, or None when it cannot be read (reported later)."""
+    try:
+        return str(json.loads((Path(path) / "recording.json").read_text())["id"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
 def process_all(
     paths: list[Path],
     cfg: ProcessConfig,
@@ -164,6 +181,21 @@ def process_all(
     index, count = shard
     chosen = [p for k, p in enumerate(sorted(paths)) if k % count == index]
     results = []
+    seen: dict[str, Path] = {}  # two recordings of one batch with the same id: the later ones fail
+    for p in list(chosen):
+        rec_id = _declared_id(p)
+        if rec_id is not None and rec_id in seen:
+            chosen.remove(p)
+            results.append(
+                {
+                    "recording": str(p),
+                    "state": "failed",
+                    "stages": {},
+                    "error": f"{p}: id {rec_id!r} is also the id of {seen[rec_id]} in this batch",
+                }
+            )
+        elif rec_id is not None:
+            seen[rec_id] = p
     bar = tqdm(total=len(chosen), desc="recordings", unit="rec", disable=not progress)
     if workers > 1 and len(chosen) > 1:
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
