@@ -264,6 +264,69 @@ def test_recordings_with_one_id_do_not_share_a_work_folder(world: Path, cli, tmp
     assert again.returncode == 2 and "is already used in" in again.stdout
 
 
+def _turn_world(csv_path: Path, Q: np.ndarray) -> None:
+    """Re-express a trajectory CSV in another world frame: poses Q T, gravity Q g."""
+    from scipy.spatial.transform import Rotation
+
+    with open(csv_path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    col = {name: header.index(name) for name in header}
+    for row in body:
+        t = np.array([float(row[col[f"t{a}_world_device"]]) for a in "xyz"])
+        q = [float(row[col[f"q{a}_world_device"]]) for a in "xyzw"]
+        g = np.array([float(row[col[f"gravity_{a}_world"]]) for a in "xyz"])
+        R = Q @ Rotation.from_quat(q).as_matrix()
+        for a, v in zip("xyz", Q @ t, strict=True):
+            row[col[f"t{a}_world_device"]] = repr(float(v))
+        for a, v in zip("xyzw", Rotation.from_matrix(R).as_quat(), strict=True):
+            row[col[f"q{a}_world_device"]] = repr(float(v))
+        for a, v in zip("xyz", Q @ g, strict=True):
+            row[col[f"gravity_{a}_world"]] = repr(float(v))
+    with open(csv_path, "w", newline="") as f:
+        csv.writer(f).writerows([header, *body])
+
+
+def test_a_world_that_is_not_z_up_works_alike(processed, world: Path, cli, tmp_path: Path) -> None:
+    """The same recording with its trajectory in a y-up world (gravity (0, -9.81, 0)) and in an
+    arbitrarily turned one: the same masks and the same exported grasps as the z-up original."""
+    from scipy.spatial.transform import Rotation
+
+    work0, _ = processed
+    rec = sorted((world / "recordings").iterdir())[0]
+    turns = {
+        "y_up": Rotation.from_euler("x", -90, degrees=True).as_matrix(),
+        "turned": Rotation.from_rotvec([0.4, -1.1, 0.7]).as_matrix(),
+    }
+    for name, Q in turns.items():
+        copy = tmp_path / name / rec.name
+        shutil.copytree(rec, copy)
+        _turn_world(copy / "slam" / "closed_loop_trajectory.csv", Q)
+        work = tmp_path / f"work_{name}"
+        cli("aria2mano", "process", str(copy), "--work", str(work), "--prompts", str(world / "prompts"))
+        cli("aria2mano", "approve", str(work / rec.name))
+        cli("aria2mano", "export", str(work), "-o", str(tmp_path / f"ds_{name}"))
+        for mask in sorted((work0 / rec.name / "masks").rglob("*.png"))[::7]:
+            a = cv2.imread(str(mask), cv2.IMREAD_UNCHANGED) > 0
+            b = (
+                cv2.imread(
+                    str(work / rec.name / "masks" / mask.relative_to(work0 / rec.name / "masks")),
+                    cv2.IMREAD_UNCHANGED,
+                )
+                > 0
+            )
+            if a.any():
+                assert (a & b).sum() / (a | b).sum() >= 0.95, (name, mask.name)
+        original = {e["key"]: e for e in entries(processed[1]) if e["recording"] == rec.name}
+        turned = {e["key"]: e for e in entries(tmp_path / f"ds_{name}")}
+        assert turned and set(turned) <= set(original)
+        for key, e in turned.items():
+            o = original[key]["grasp"]
+            assert np.abs(np.array(e["grasp"]["wrist_position"]) - o["wrist_position"]).max() <= 0.001
+            dR = np.array(e["grasp"]["wrist_rotation"]) @ np.array(o["wrist_rotation"]).T
+            assert np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1))) <= 0.5
+
+
 def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> None:
     """A pointing service over HTTP stands in for the prompts file (here a fake that answers
     with the annotator's click)."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -21,13 +21,15 @@ from aria2mano.io.atomic import atomic_path
 SIDES = ("left", "right")
 
 TRAJECTORY_COLUMNS: tuple[str, ...] = (
-    "graph_uid", "tracking_timestamp_us", "utc_timestamp_ns",
+    "graph_uid",
+    "tracking_timestamp_us",
+    "utc_timestamp_ns",
     *(f"{a}_world_device" for a in ("tx", "ty", "tz", "qx", "qy", "qz", "qw")),
     *(f"device_linear_velocity_{a}_device" for a in "xyz"),
     *(f"angular_velocity_{a}_device" for a in "xyz"),
     *(f"gravity_{a}_world" for a in "xyz"),
     "quality_score",
-)  # fmt: skip
+)
 _POSE = tuple(f"{a}_world_device" for a in ("tx", "ty", "tz", "qx", "qy", "qz", "qw"))
 
 
@@ -48,10 +50,14 @@ def hand_tracking_columns(version: int) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """T_world_device (N, 4, 4) at times ``t_ns`` (N,), increasing; world z up, metres."""
+    """T_world_device (N, 4, 4) at times ``t_ns`` (N,), increasing; world z up, metres.
+
+    ``R_up_source`` is the rotation :func:`read_trajectory` applied to make the file's world
+    z-up (identity when the file's gravity already points down z, as MPS writes it)."""
 
     t_ns: np.ndarray
     T_world_device: np.ndarray
+    R_up_source: np.ndarray = field(default_factory=lambda: np.eye(3))
 
     def at(self, t_ns: np.ndarray | int) -> np.ndarray:
         """Poses at the given times: linear in translation, slerp in rotation; times outside the
@@ -131,7 +137,24 @@ def _rotations(path: Path, q_xyzw: np.ndarray, what: str) -> np.ndarray:
     return Rotation.from_quat(q_xyzw).as_matrix()  # scipy takes x, y, z, w like Aria
 
 
+GRAVITY = tuple(f"gravity_{a}_world" for a in "xyz")
+GRAVITY_M_S2 = 9.81
+
+
+def up_rotation(gravity_world: np.ndarray) -> np.ndarray:
+    """The rotation (3, 3) that turns ``gravity_world`` to point down z (the smallest such turn)."""
+    g = np.asarray(gravity_world, float) / np.linalg.norm(gravity_world)
+    down = np.array([0.0, 0.0, -1.0])
+    axis, c = np.cross(g, down), float(g @ down)
+    if np.linalg.norm(axis) < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])  # already down, or straight up
+    return Rotation.from_rotvec(axis / np.linalg.norm(axis) * np.arccos(np.clip(c, -1, 1))).as_matrix()
+
+
 def read_trajectory(path: str | os.PathLike[str]) -> Trajectory:
+    """The trajectory, re-expressed in a z-up world when its ``gravity_*_world`` columns say the
+    file's world is another way up (e.g. y-up): every stage that asks "what is up" (the table,
+    the object's height) then works alike. Gravity far from 9.81 m/s² is an error."""
     path = Path(path)
     header, rows = _rows(path, ("tracking_timestamp_us", *_POSE))
     data = _table(path, header, rows, ("tracking_timestamp_us", *_POSE))
@@ -141,7 +164,18 @@ def read_trajectory(path: str | os.PathLike[str]) -> Trajectory:
     T = np.tile(np.eye(4), (len(data), 1, 1))
     T[:, :3, :3] = _rotations(path, data[:, 4:8], "q*_world_device")
     T[:, :3, 3] = data[:, 1:4]
-    return Trajectory(t_ns, T)
+    R = np.eye(3)
+    if set(GRAVITY) <= set(header):
+        gravity = np.nanmean(_table(path, header, rows, GRAVITY), axis=0)
+        magnitude = float(np.linalg.norm(gravity))
+        if not 0.8 * GRAVITY_M_S2 <= magnitude <= 1.2 * GRAVITY_M_S2:
+            raise InputError(
+                f"{path}: gravity_*_world: expected about {GRAVITY_M_S2} m/s², got "
+                f"{magnitude:.3g} ({gravity.round(3).tolist()})"
+            )
+        R = up_rotation(gravity)
+        T[:, :3, :] = np.einsum("ij,njk->nik", R, T[:, :3, :])
+    return Trajectory(t_ns, T, R)
 
 
 def read_hand_tracking(path: str | os.PathLike[str]) -> HandTracking:
