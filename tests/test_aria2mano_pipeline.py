@@ -372,36 +372,41 @@ def test_a_processed_frame_is_what_hug_predict_reads(
     processed, world_recordings, cli, tmp_path: Path
 ) -> None:
     """aria2mano frame: the prompted RGB frame as hug.rgbd_frame; read back through hug's own
-    reader (the packages share the file, not code), depth in metres against the truth."""
+    reader (the packages share the file, not code), depth in metres against the truth, and the
+    prompt's click on the object in the undistorted view (pinhole and Fisheye624 recordings)."""
     from hug_grasp.io.rgbd_frame import check_click, read_rgbd_frame
 
     work, _ = processed
-    rec_dir, gt, doc = world_recordings[0]
-    out = tmp_path / "frame.npz"
-    cli("aria2mano", "frame", str(work / doc["recording"]), "-o", str(out))
-    frame = read_rgbd_frame(out)
-    ((_name, click),) = frame.clicks.items()
-    check_click(frame, click)  # on the image and on valid depth
-    view = pinhole_view(read_recording(rec_dir).cameras["camera-rgb"])
-    t = json.loads(str(np.load(out)["header"]))["timestamp_ns"]
-    true = (
-        view.remap(
-            cv2.imread(str(gt / "depth" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED).astype(
-                np.float32
-            ),
-            nearest=True,
+    models = set()
+    for rec_dir, gt, doc in world_recordings:
+        out = tmp_path / f"{doc['recording']}.npz"
+        cli("aria2mano", "frame", str(work / doc["recording"]), "-o", str(out))
+        frame = read_rgbd_frame(out)
+        ((name, click),) = frame.clicks.items()
+        assert name == doc["target"]
+        check_click(frame, click)  # on the image and on valid depth
+        recording = read_recording(rec_dir)
+        models.add(recording.cameras["camera-rgb"].camera.model)
+        view = pinhole_view(recording.cameras["camera-rgb"])
+        t = json.loads(str(np.load(out)["header"]))["timestamp_ns"]
+        raw_depth = cv2.imread(str(gt / "depth" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED)
+        true = view.remap(raw_depth.astype(np.float32), nearest=True) / 1000.0
+        valid = (frame.depth > 0) & (true > 0)
+        assert np.median(np.abs(frame.depth[valid] - true[valid])) < 0.01 and np.allclose(frame.K, view.K)
+        labels = view.remap(
+            cv2.imread(str(gt / "labels" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED), nearest=True
         )
-        / 1000.0
-    )
-    valid = (frame.depth > 0) & (true > 0)
-    assert np.median(np.abs(frame.depth[valid] - true[valid])) < 0.01 and np.allclose(frame.K, view.K)
-    labels = view.remap(
-        cv2.imread(str(gt / "labels" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED), nearest=True
-    )
-    assert (
-        frame.rgb.shape == (view.height, view.width, 3) and labels[click[1], click[0]] == 1
-    )  # on the object
+        assert frame.rgb.shape == (view.height, view.width, 3)
+        assert labels[click[1], click[0]] == 1, (doc["recording"], click)  # on the object
+    assert models == {"pinhole", "fisheye624"}
     bad = cli(
-        "aria2mano", "frame", str(work / doc["recording"]), "--index", "100000", "-o", str(out), check=False
+        "aria2mano",
+        "frame",
+        str(work / world_recordings[0][2]["recording"]),
+        "--index",
+        "100000",
+        "-o",
+        str(out),
+        check=False,
     )
     assert bad.returncode == 2 and "--index 100000" in bad.stderr

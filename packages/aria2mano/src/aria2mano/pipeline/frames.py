@@ -2,9 +2,10 @@
 
 The frame is the undistorted pinhole view of a camera (RGB, or gray repeated to three
 channels), its stereo depth from the depth stage (metres, 0 where unconfident), the view's K and
-the camera pose in the recording's world frame at that time. The recording's prompt clicks on
-that frame become the header's ``clicks`` (named after the recording's object), so
-``hug predict --object`` can take them.
+the camera pose in the recording's world frame at that time. The recording's prompt click on
+that frame, mapped from raw pixels through the camera model into the view, becomes the header's
+``clicks`` entry named after the recording's object ("object" when it has no id), so
+``hug predict --object`` can take it.
 """
 
 from __future__ import annotations
@@ -49,9 +50,12 @@ def export_frame(work: Path, out: Path, camera: str = "camera-rgb", index: int |
     image = view.image(index)
     rgb = image if image.ndim == 3 else np.repeat(image[..., None], 3, -1)
     T_world_camera = rec.trajectory().at(np.array([t]))[0] @ view.T_device_camera
-    name = json.loads(prompts_file.read_text()).get("object_id", "object") if prompts else "object"
+    name = (json.loads(prompts_file.read_text()).get("object_id") if prompts else None) or "object"
     here = [p for p in prompts if p["timestamp_ns"] == t]  # one object per recording: its first click
-    clicks = {name: [round(here[0]["u"]), round(here[0]["v"])]} if here else {}
+    # Prompts are raw (distorted) pixels; the frame is the undistorted view.
+    clicks = (
+        {name: [round(float(c)) for c in view.from_raw([[here[0]["u"], here[0]["v"]]])[0]]} if here else {}
+    )
     header = {"format": "hug.rgbd_frame", "version": 1, "scene": rec.id, "clicks": clicks,
               "camera": camera, "timestamp_ns": t}  # fmt: skip
     arrays = {

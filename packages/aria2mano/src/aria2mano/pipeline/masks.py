@@ -149,11 +149,7 @@ def propagate(
 
 
 def _to_view(view: PinholeView, prompts: list[Prompt]) -> np.ndarray:
-    cam = view.stream.camera
-    if not prompts:
-        return np.zeros((0, 2))
-    ray = cam.unproject(np.array([[p.u, p.v] for p in prompts]))
-    return ray[:, :2] / ray[:, 2:] * np.diag(view.K)[:2] + view.K[:2, 2]
+    return view.from_raw(np.array([[p.u, p.v] for p in prompts]))
 
 
 def run_masks(

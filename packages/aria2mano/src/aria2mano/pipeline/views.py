@@ -50,6 +50,14 @@ class PinholeView:
         out[~valid] = 0
         return out
 
+    def from_raw(self, uv_raw: np.ndarray) -> np.ndarray:
+        """Raw (distorted) image pixels (N, 2) -> this view's pixels, through the camera model."""
+        uv_raw = np.asarray(uv_raw, np.float64).reshape(-1, 2)
+        if not len(uv_raw):
+            return np.zeros((0, 2))
+        ray = self.stream.camera.unproject(uv_raw)
+        return ray[:, :2] / ray[:, 2:] * np.diag(self.K)[:2] + self.K[:2, 2]
+
     def project(self, points_device: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Device-frame points (..., 3) -> pixels (..., 2) and camera-frame depth (...)."""
         T = self.T_device_camera
