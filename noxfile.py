@@ -139,7 +139,7 @@ def bench(session: nox.Session) -> None:
     session.run("aria2mesh", "build", f"{work}/src/scene_000", "-o", f"{work}/assets", env=env)
     bench = f"{work}/bench"
     session.run(
-        "aria2mesh", "bench", "build", f"{work}/assets", "--hand", f"{work}/hand.npz", "-o", bench, env=env
+        "aria2mesh", "bench", "build", f"{work}/assets", "--mano", f"{work}/hand.npz", "-o", bench, env=env
     )
     session.run(
         "python",

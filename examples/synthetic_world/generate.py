@@ -258,7 +258,7 @@ def main(
             "bench",
             "build",
             str(output / "assets"),
-            "--hand",
+            "--mano",
             str(hand),
             "-o",
             str(bench),

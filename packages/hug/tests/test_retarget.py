@@ -124,7 +124,7 @@ def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
     write_grasps(tmp_path / "g.grasps.npz", grasps)
     run = CliRunner().invoke
     base = ["retarget", "--grasps", str(tmp_path / "g.grasps.npz"), "--mano", str(tmp_path / "hand.npz")]
-    result = run(main, [*base, "--hand", "ability", "-o", str(tmp_path / "out.npz")])
+    result = run(main, [*base, "--robot-hand", "ability", "-o", str(tmp_path / "out.npz")])
     assert result.exit_code == 0, result.output
     out = read_robot_grasps(tmp_path / "out.npz")
     assert out.reachable.tolist() == [False, True, True, True] and "1 grasps unreachable" in result.output
@@ -197,3 +197,10 @@ def test_sequences_warm_start_and_smooth(tmp_path: Path, write_hand) -> None:
     assert tracked.tip_error_m.max() <= 0.003
     smoothed = retarget_grasps(grasps, mano, hand, sequence=True, alpha=0.5)
     assert np.abs(np.diff(smoothed.q, axis=0)).max() < np.abs(np.diff(tracked.q, axis=0)).max()
+
+
+def test_hand_words_say_which_hand() -> None:
+    """--robot-hand names the robot hand, --mano the MANO hand file; --hand, the old spelling of
+    --robot-hand, is still accepted for one release but no longer shown."""
+    help_text = CliRunner().invoke(main, ["retarget", "--help"]).output
+    assert "--robot-hand" in help_text and "--mano" in help_text and "--hand " not in help_text

@@ -11,6 +11,18 @@ from aria2mesh.cli_errors import reports_input_errors
 from aria2mesh.errors import InputError
 
 
+class RenamedOption(click.Option):
+    """An option whose last name is its old spelling: accepted, but left out of ``--help``
+    (kept for one release; the CHANGELOG says so)."""
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        shown, self.opts = self.opts, self.opts[:-1]
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.opts = shown
+
+
 @click.group(
     context_settings={"help_option_names": ["-h", "--help"]},
     epilog="Run 'aria2mesh COMMAND --help' for the options of each command.",
@@ -191,11 +203,13 @@ def bench() -> None:
 @bench.command("build")
 @click.argument("assets", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option(
+    "--mano",
     "--hand",
     "hand_file",
+    cls=RenamedOption,
     type=click.Path(path_type=Path),
     required=True,
-    help="Canonical hand (hand.npz from 'aria2mano hand export').",
+    help="The canonical MANO hand (hand.npz from 'aria2mano hand export').",
 )
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Benchmark folder.")
 @click.option("--split-seed", type=int, default=0, show_default=True)

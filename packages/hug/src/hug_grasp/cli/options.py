@@ -69,3 +69,15 @@ def checkpoint_options(f):
         default=None,
         help="A checkpoint folder from hug train, e.g. RUN/last ($HUG_CHECKPOINT).",
     )(f)
+
+
+class RenamedOption(click.Option):
+    """An option whose last name is its old spelling: accepted, but left out of ``--help``
+    (kept for one release; the CHANGELOG says so)."""
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        shown, self.opts = self.opts, self.opts[:-1]
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.opts = shown
