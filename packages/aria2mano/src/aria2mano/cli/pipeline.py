@@ -1,4 +1,4 @@
-"""The ``aria2mano`` command line: a thin layer over the library functions."""
+"""``aria2mano process``, ``review``, ``approve``, ``export`` and ``grasps``: the pipeline."""
 
 from __future__ import annotations
 
@@ -7,121 +7,11 @@ from pathlib import Path
 import click
 import numpy as np
 
-from aria2mano import __version__
+from aria2mano.cli.options import mano_dir_option, parse_beta, parse_shard
 from aria2mano.cli_errors import CliError, reports_input_errors
-from aria2mano.errors import InputError
 
 
-def parse_beta(text: str | None) -> np.ndarray | None:
-    """'0.1,0,-0.5,...' (10 numbers) -> (10,) array; None keeps the model's default."""
-    if text is None:
-        return None
-    try:
-        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
-    except ValueError:
-        raise InputError(f"--beta: expected 10 comma-separated numbers, got {text!r}") from None
-    if len(values) != 10:
-        raise InputError(f"--beta: expected 10 values, got {len(values)}")
-    beta = np.array(values)
-    if not np.all(np.isfinite(beta)):
-        raise InputError("--beta: contains NaN or infinite values")
-    return beta
-
-
-@click.group(
-    context_settings={"help_option_names": ["-h", "--help"]},
-    epilog="Run 'aria2mano COMMAND --help' for the options of each command.",
-)
-@click.version_option(__version__, prog_name="aria2mano")
-def main() -> None:
-    """Egocentric Aria recordings -> a dataset of MANO hand grasps.
-
-    \b
-    extract   an Aria VRS file (+ MPS folder) -> an extracted recording
-    validate  check extracted recordings against the recording format
-    process   recordings -> depth, masks, grasp frame, MANO fit (resumable stages)
-    review    a local web page to check, correct and approve processed recordings
-    approve   record the review decision of a processed recording
-    export    processed recordings -> sharded dataset
-    grasps    processed recordings -> their recovered grasps (hug.grasps), e.g. for the oracle
-    frame     one processed frame -> an RGB-D frame npz for 'hug predict --rgbd'
-    hand      the MANO hand model: export the canonical hand file, draw posed hands
-    """
-
-
-@main.command("validate")
-@click.argument("recordings", nargs=-1, required=True, type=click.Path(path_type=Path))
-def validate(recordings: tuple[Path, ...]) -> None:
-    """Check extracted recording folders (docs/formats.md §4): layout, calibrations, frames,
-    trajectory and hand-tracking CSVs. Prints one line per recording; exit code 2 if any fails."""
-    from aria2mano.io.recording import read_recording
-
-    failed = 0
-    for path in recordings:
-        try:
-            rec = read_recording(path)
-        except InputError as exc:
-            click.echo(f"FAIL {path}: {exc}", err=True)
-            failed += 1
-            continue
-        frames = ", ".join(f"{s.label} {len(s.files)}" for s in rec.cameras.values())
-        click.echo(f"ok   {path}: {rec.id} ({rec.device}; {frames})")
-    if failed:
-        raise CliError(f"{failed} of {len(recordings)} recordings failed validation")
-
-
-_mano_dir = click.option(
-    "--mano-dir",
-    type=click.Path(path_type=Path),
-    default=None,
-    help="Folder with the licensed MANO_RIGHT.pkl / MANO_LEFT.pkl (default: $MANO_DIR, "
-    "else the open surrogate hand shipped with aria2mano).",
-)
-
-
-def _shard(text: str | None) -> tuple[int, int]:
-    if text is None:
-        return 0, 1
-    try:
-        i, n = (int(x) for x in text.split("/"))
-    except ValueError:
-        raise CliError(f"--shard: expected i/n, got {text!r}") from None
-    if not 0 <= i < n:
-        raise CliError(f"--shard: expected 0 <= i < n, got {text!r}")
-    return i, n
-
-
-@main.command("extract")
-@click.argument("vrs", type=click.Path(path_type=Path))
-@click.option(
-    "--mps",
-    type=click.Path(exists=True, file_okay=False, path_type=Path),
-    default=None,
-    help="MPS output folder (slam/, hand_tracking/); without it the on-device VIO and hand "
-    "tracking streams are used.",
-)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Recording folder.")
-@click.option("--location", default="", help="Location tag (used for dataset splits).")
-@click.option(
-    "--id",
-    "rec_id",
-    default=None,
-    help="The recording's id (WORK/<id>, dataset keys) [default: <parent folder>-<file stem>, as "
-    "public datasets name every file video.vrs or recording.vrs].",
-)
-@reports_input_errors
-def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str, rec_id: str | None) -> None:
-    """An Aria VRS file (+ MPS) -> an extracted recording folder (needs aria2mano[aria])."""
-    from aria2mano.io.recording import read_recording
-    from aria2mano.io.vrs import extract
-
-    extract(vrs, output, mps, location, rec_id=rec_id)
-    rec = read_recording(output)
-    frames = ", ".join(f"{s.label} {len(s.files)}" for s in rec.cameras.values())
-    click.echo(f"wrote {output}: {rec.id} ({frames})")
-
-
-@main.command("process")
+@click.command("process")
 @click.argument("recordings", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option(
     "--work",
@@ -152,7 +42,7 @@ def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str, rec_id
     default=None,
     help="Rerun from this stage on, even if finished.",
 )
-@_mano_dir
+@mano_dir_option
 @click.option(
     "--beta", default=None, help="The canonical hand's 10 shape values, comma-separated (default 0)."
 )
@@ -185,7 +75,7 @@ def process(
         betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
         force=force,
     )
-    results = process_all(list(recordings), cfg, workers=workers, shard=_shard(shard))
+    results = process_all(list(recordings), cfg, workers=workers, shard=parse_shard(shard))
     failed = rejected = 0
     for r in results:
         if r["state"] == "done":
@@ -203,7 +93,7 @@ def process(
         raise SystemExit(1)
 
 
-@main.command("review")
+@click.command("review")
 @click.argument("work", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind (keep it local).")
 @click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True)
@@ -213,7 +103,7 @@ def process(
     default=None,
     help="The prompts process used (stages rerun with them unless the review changed them).",
 )
-@_mano_dir
+@mano_dir_option
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
 @reports_input_errors
 def review(
@@ -244,7 +134,7 @@ def review(
         server.server_close()
 
 
-@main.command("approve")
+@click.command("approve")
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
 @click.option(
     "--decision", type=click.Choice(["accept", "reject", "pending"]), default="accept", show_default=True
@@ -262,23 +152,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
         click.echo(f"{decision:<8} {w}")
 
 
-@main.command("frame")
-@click.argument("work", type=click.Path(exists=True, file_okay=False, path_type=Path))
-@click.option("--camera", default="camera-rgb", show_default=True, help="camera-rgb or a gray camera label.")
-@click.option(
-    "--index", type=click.IntRange(0), default=None, help="Frame index [default: the prompted frame]."
-)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
-@reports_input_errors
-def frame(work: Path, camera: str, index: int | None, output: Path) -> None:
-    """Write one processed frame (undistorted image, stereo depth, K, pose, prompt clicks) as a
-    hug.rgbd_frame npz, the input of 'hug predict --rgbd'."""
-    from aria2mano.pipeline.frames import export_frame
-
-    click.echo(f"frame -> {export_frame(work, output, camera, index)}")
-
-
-@main.command("export")
+@click.command("export")
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Dataset folder.")
 @click.option(
@@ -300,7 +174,7 @@ def frame(work: Path, camera: str, index: int | None, output: Path) -> None:
 @click.option("--no-gray", is_flag=True, help="RGB entries only.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the ranking.")
 @click.option("--name", default="hugs", show_default=True)
-@_mano_dir
+@mano_dir_option
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
 @reports_input_errors
 def export(
@@ -330,7 +204,7 @@ def export(
         include_pending=include_pending, include_gray=not no_gray, seed=seed, shard_entries=shard_size
     )
     sizes = parse_subsets(subsets)
-    index, count = _shard(shard)
+    index, count = parse_shard(shard)
     if not merge_only:
         found = sorted(
             {p for w in works for p in ([w] if (w / "source.json").exists() else w.glob("*/source.json"))}
@@ -351,11 +225,11 @@ def export(
         click.echo(f"dataset {output}: {counts['entries']} entries from {counts['recordings']} recordings")
 
 
-@main.command("grasps")
+@click.command("grasps")
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="A .grasps.npz file.")
 @click.option("--include-pending", is_flag=True, help="Also recordings not reviewed yet.")
-@_mano_dir
+@mano_dir_option
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
 @reports_input_errors
 def grasps(
@@ -386,72 +260,3 @@ def grasps(
     for rec, why in skipped.items():
         click.echo(f"skipped  {rec}: {why}")
     click.echo(f"wrote {count} grasps to {output}")
-
-
-@main.group()
-def hand() -> None:
-    """The MANO hand model (official pickle via --mano-dir/$MANO_DIR, or the open surrogate)."""
-
-
-_side = click.option("--side", type=click.Choice(["right", "left"]), default="right", show_default=True)
-_beta = click.option(
-    "--beta",
-    default=None,
-    metavar="B0,...,B9",
-    help="The 10 shape coefficients (default: zeros; the paper's subject beta is not published).",
-)
-
-
-@hand.command("export")
-@_mano_dir
-@_side
-@_beta
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="hand.npz to write.")
-@reports_input_errors
-def hand_export(mano_dir: Path | None, side: str, beta: str | None, output: Path) -> None:
-    """Write the canonical-hand file (format hug.canonical_hand) for one fixed shape."""
-    from aria2mano.hand.canonical import make_canonical_hand, save_canonical_hand
-    from aria2mano.hand.model_file import load_mano
-
-    model = load_mano(side, mano_dir)  # type: ignore[arg-type]
-    betas = parse_beta(beta)
-    canonical = make_canonical_hand(model, np.zeros(10) if betas is None else betas)
-    save_canonical_hand(canonical, output)
-    click.echo(f"wrote {output} ({model.source} {side} hand, checksum {canonical.checksum[:12]})")
-
-
-@hand.command("show")
-@_mano_dir
-@_side
-@_beta
-@click.option(
-    "--pose",
-    "poses",
-    multiple=True,
-    type=click.Choice(["flat", "fist", "pinch"]),
-    help="Named pose; repeat for several panels (default: flat, fist and pinch).",
-)
-@click.option(
-    "--pose-file",
-    type=click.Path(path_type=Path),
-    default=None,
-    help=".npy with 15x3 finger axis-angles or 15x3x3 rotations (MANO joints 1..15).",
-)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="PNG to write.")
-@reports_input_errors
-def hand_show(
-    mano_dir: Path | None,
-    side: str,
-    beta: str | None,
-    poses: tuple[str, ...],
-    pose_file: Path | None,
-    output: Path,
-) -> None:
-    """Draw the posed hand mesh with its skeleton and 21 landmarks to a PNG."""
-    from aria2mano.hand.show import render_poses
-
-    betas = parse_beta(beta)
-    named = list(poses) if poses or pose_file else ["flat", "fist", "pinch"]
-    render_poses(load_side=side, mano_dir=mano_dir, betas=betas, names=named, pose_file=pose_file,
-                 output=output)  # fmt: skip
-    click.echo(f"wrote {output}")
