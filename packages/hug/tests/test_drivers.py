@@ -198,3 +198,30 @@ def test_sdks_that_are_absent_fail_in_one_line() -> None:
         with pytest.raises(InputError, match="needs pyAgxArm"):
             NeroArm(dry_run=False).connect()
     NeroArm().connect()  # dry-run needs no SDK
+
+
+def test_every_driver_is_a_device_that_never_calls_its_sdk_in_dry_run() -> None:
+    """One dry-run path for all (``Device.send``): with an SDK object given but dry-run on,
+    connecting, commanding and stopping record calls and make none; ``with`` stops on exit."""
+    from hug_grasp.drivers.interfaces import Device
+    from hug_grasp.drivers.nero import NeroArm
+
+    wuji = load_robot_hand("wuji").joints
+    ability = load_robot_hand("ability").joints
+    T = np.eye(4)
+    for make, act in (
+        (lambda sdk: AbilitySerialHand(ability, transport=sdk), lambda d: d.command(np.zeros(len(ability)))),
+        (lambda sdk: WujiHand(wuji, device=sdk), lambda d: d.command(np.zeros(20))),
+        (lambda sdk: XArm(api=sdk), lambda d: d.move_to(T)),
+        (lambda sdk: NeroArm(robot=sdk), lambda d: d.move_to(T)),
+    ):
+        sdk = FakeXArmAPI()
+        device = make(sdk)
+        assert isinstance(device, Device) and device.dry_run
+        with device as d:
+            act(d)
+        assert sdk.calls == [] and len(device.log.sent) >= 1, type(device).__name__
+    live = XArm(api=FakeXArmAPI(), dry_run=False)
+    with live:
+        live.move_to(T)
+    assert [c[0] for c in live.sdk.calls][-2:] == ["set_servo_cartesian", "set_state"]  # stopped on exit

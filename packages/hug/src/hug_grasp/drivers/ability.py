@@ -14,7 +14,7 @@ import struct
 
 import numpy as np
 
-from hug_grasp.drivers.interfaces import DryRunLog
+from hug_grasp.drivers.interfaces import Device
 from hug_grasp.errors import InputError
 
 ADDRESS = 0x50
@@ -48,28 +48,35 @@ def unstuff(data: bytes) -> bytes:
 
 def position_frame(degrees: np.ndarray, reply_mode: int = 0) -> bytes:
     """The unstuffed frame of six angles (degrees, FRAME_ORDER), clamped to the hand's ranges."""
-    values = [int(np.clip(round(float(d) * SCALE), -32767, 32767)) for d in
-              (np.clip(d, lo, hi) for d, (lo, hi) in zip(degrees, RANGE_DEG, strict=True))]  # fmt: skip
+    values = [
+        int(np.clip(round(float(d) * SCALE), -32767, 32767))
+        for d in (np.clip(d, lo, hi) for d, (lo, hi) in zip(degrees, RANGE_DEG, strict=True))
+    ]
     body = bytes([ADDRESS, POSITION + reply_mode]) + struct.pack("<6h", *values)
     return body + bytes([(-sum(body)) & 0xFF])
 
 
-class AbilitySerialHand:
-    """The Ability hand as a ``Hand``: radians in the config's actuated order, dry-run by default."""
+class AbilitySerialHand(Device):
+    """The Ability hand as a ``Hand``: radians in the config's actuated order, dry-run by default.
+    The SDK object is the serial transport (anything with ``write(bytes)``)."""
 
-    def __init__(self, joint_names: list[str], transport=None, port: str | None = None, baud: int = 460800,
-                 dry_run: bool = True) -> None:  # fmt: skip
+    def __init__(
+        self,
+        joint_names: list[str],
+        transport=None,
+        port: str | None = None,
+        baud: int = 460800,
+        dry_run: bool = True,
+    ) -> None:
         missing = [j for j in FRAME_ORDER if j not in joint_names]
         if missing:
             raise InputError(f"ability_serial: the config lacks joint {missing[0]!r}")
+        super().__init__(transport, dry_run)
         self.joint_names = joint_names
         self.order = [joint_names.index(j) for j in FRAME_ORDER]
-        self.transport, self.port, self.baud, self.dry_run = transport, port, baud, dry_run
-        self.log = DryRunLog()
+        self.port, self.baud = port, baud
 
-    def connect(self) -> None:
-        if self.dry_run or self.transport is not None:
-            return
+    def open_sdk(self):
         if not self.port:
             raise InputError("ability_serial: --port is required to talk to the hand (e.g. /dev/ttyUSB0)")
         try:
@@ -77,16 +84,12 @@ class AbilitySerialHand:
         except ImportError:
             raise InputError("ability_serial: needs pyserial (pip install 'hug-grasp[ability]')") from None
         try:
-            self.transport = serial.Serial(self.port, self.baud, timeout=0.05)
+            return serial.Serial(self.port, self.baud, timeout=0.05)
         except (serial.SerialException, ValueError) as exc:
             raise InputError(f"ability_serial: cannot open {self.port!r} ({exc})") from None
 
     def command(self, q: np.ndarray) -> None:
-        frame = stuff(position_frame(np.degrees(np.asarray(q)[self.order])))
-        if self.dry_run:
-            self.log.record("write", frame)
-        else:
-            self.transport.write(frame)
+        self.send("write", stuff(position_frame(np.degrees(np.asarray(q)[self.order]))))
 
     def read(self) -> np.ndarray | None:
         return None  # replies are not parsed: the position loop is open

@@ -21,9 +21,12 @@ from hug_grasp.io.rgbd_frame import read_rgbd_frame
 def save_frame(path: str | os.PathLike[str], frame: dict, scene: str = "capture") -> Path:
     """Write a captured frame as ``hug.rgbd_frame`` v1 (atomically)."""
     header = {"format": "hug.rgbd_frame", "version": 1, "scene": scene, "clicks": {}}
-    arrays = {"rgb": np.asarray(frame["rgb"], np.uint8), "depth": np.asarray(frame["depth"], np.float32),
-              "K": np.asarray(frame["K"], np.float64),
-              "T_world_camera": np.asarray(frame.get("T_world_camera", np.eye(4)), np.float64)}  # fmt: skip
+    arrays = {
+        "rgb": np.asarray(frame["rgb"], np.uint8),
+        "depth": np.asarray(frame["depth"], np.float32),
+        "K": np.asarray(frame["K"], np.float64),
+        "T_world_camera": np.asarray(frame.get("T_world_camera", np.eye(4)), np.float64),
+    }
     return write_npz(path, header, arrays)
 
 
@@ -73,8 +76,12 @@ class RealSenseCamera:
         color, depth = frames.get_color_frame(), frames.get_depth_frame()
         i = color.profile.as_video_stream_profile().intrinsics
         K = np.array([[i.fx, 0, i.ppx], [0, i.fy, i.ppy], [0, 0, 1]])
-        return {"rgb": np.asanyarray(color.get_data()).copy(), "K": K, "T_world_camera": np.eye(4),
-                "depth": np.asanyarray(depth.get_data()).astype(np.float32) * self.depth_scale}  # fmt: skip
+        return {
+            "rgb": np.asanyarray(color.get_data()).copy(),
+            "K": K,
+            "T_world_camera": np.eye(4),
+            "depth": np.asanyarray(depth.get_data()).astype(np.float32) * self.depth_scale,
+        }
 
     def stop(self) -> None:
         if self.pipeline is not None:

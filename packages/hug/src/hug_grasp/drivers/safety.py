@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hug_grasp.drivers.interfaces import Arm, Hand
+
 
 @dataclass(frozen=True)
 class Limits:
@@ -24,7 +26,7 @@ class Limits:
 class Safety:
     """Clamp commands, watch the heartbeat, stop the devices on anything unexpected."""
 
-    def __init__(self, limits: Limits, devices: list, heartbeat_s: float = 0.5) -> None:
+    def __init__(self, limits: Limits, devices: list[Hand | Arm], heartbeat_s: float = 0.5) -> None:
         self.limits, self.devices, self.heartbeat_s = limits, devices, heartbeat_s
         self._last_q: np.ndarray | None = None
         self._last_p: np.ndarray | None = None

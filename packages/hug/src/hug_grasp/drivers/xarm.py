@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from hug_grasp.drivers.interfaces import DryRunLog
+from hug_grasp.drivers.interfaces import Device
 from hug_grasp.errors import InputError
 
 
@@ -20,23 +20,24 @@ def pose_to_xarm(T: np.ndarray) -> list[float]:
     return [*(np.asarray(T[:3, 3]) * 1000.0).tolist(), *rpy.tolist()]
 
 
-class XArm:
-    def __init__(self, ip: str | None = None, api=None, dry_run: bool = True) -> None:
-        self.ip, self.api, self.dry_run = ip, api, dry_run
-        self.log = DryRunLog()
+class XArm(Device):
+    """The xArm as an ``Arm``; the SDK object is an ``XArmAPI``."""
 
-    def connect(self) -> None:
-        if self.dry_run:
-            return
-        if self.api is None:
-            if not self.ip:
-                raise InputError("xarm: --ip is required to talk to the controller")
-            try:
-                from xarm.wrapper import XArmAPI
-            except ImportError:
-                raise InputError("xarm: needs xarm-python-sdk (pip install 'hug-grasp[xarm]')") from None
-            self.api = XArmAPI(self.ip, is_radian=True)
-        if not getattr(self.api, "connected", True):
+    def __init__(self, ip: str | None = None, api=None, dry_run: bool = True) -> None:
+        super().__init__(api, dry_run)
+        self.ip = ip
+
+    def open_sdk(self):
+        if not self.ip:
+            raise InputError("xarm: --ip is required to talk to the controller")
+        try:
+            from xarm.wrapper import XArmAPI
+        except ImportError:
+            raise InputError("xarm: needs xarm-python-sdk (pip install 'hug-grasp[xarm]')") from None
+        return XArmAPI(self.ip, is_radian=True)
+
+    def on_connect(self) -> None:
+        if not getattr(self.sdk, "connected", True):
             raise InputError(f"xarm {self.ip}: cannot connect (check the address and the network)")
         for call, args in (
             ("clean_error", ()),
@@ -44,19 +45,15 @@ class XArm:
             ("set_mode", (1,)),
             ("set_state", (0,)),
         ):
-            code = getattr(self.api, call)(*args)
+            code = self.send(call, *args)
             if code not in (0, None):
                 raise InputError(f"xarm {self.ip}: {call} failed with code {code}")
 
     def move_to(self, T_base_tool: np.ndarray) -> None:
-        pose = pose_to_xarm(T_base_tool)
-        if self.dry_run:
-            self.log.record("set_servo_cartesian", pose)
-            return
-        code = self.api.set_servo_cartesian(pose, is_radian=True)
+        code = self.send("set_servo_cartesian", pose_to_xarm(T_base_tool), is_radian=True)
         if code not in (0, None):
             raise RuntimeError(f"xarm: set_servo_cartesian returned {code}")
 
     def stop(self) -> None:
-        if not self.dry_run and self.api is not None:
-            self.api.set_state(4)
+        if self.sdk is not None or self.dry_run:
+            self.send("set_state", 4)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hug_grasp.drivers.interfaces import Arm, Hand
 from hug_grasp.drivers.safety import Safety
 from hug_grasp.execution.plan import Plan
 
@@ -21,7 +22,7 @@ class ExecutionReport:
 
 
 def execute(
-    plan: Plan, hand, arm, safety: Safety, T_base_frame: np.ndarray, realtime: bool = True
+    plan: Plan, hand: Hand, arm: Arm | None, safety: Safety, T_base_frame: np.ndarray, realtime: bool = True
 ) -> ExecutionReport:
     """Send every sample of ``plan`` (poses in the plan's frame, mapped to the arm base by
     ``T_base_frame``): wrist first, then fingers, a heartbeat per sample; at the plan's pace

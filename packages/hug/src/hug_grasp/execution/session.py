@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hug_grasp.drivers.interfaces import Arm, Hand
 from hug_grasp.drivers.safety import Limits, Safety
 from hug_grasp.errors import InputError
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
@@ -61,7 +62,7 @@ class RobotSetup:
             )
 
 
-def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float):
+def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float) -> tuple[Arm, Hand]:
     """(arm, hand) devices of the setup, connected (the same object for the simulated robot)."""
     if setup.robot == "sim":
         from hug_grasp.drivers.mujoco_sim import MujocoRobot
