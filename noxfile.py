@@ -176,7 +176,16 @@ def demo(session: nox.Session) -> None:
     session.run("aria2mano", "hand", "export", "-o", "out/demo/hand.npz")
     session.run("hug", "hand-info", "out/demo/hand.npz")
     session.run(
-        "aria2mano", "hand", "show", "--pose", "flat", "--pose", "fist", "--pose", "pinch",
-        "-o", "out/demo/hand.png",
-    )  # fmt: skip
+        "aria2mano",
+        "hand",
+        "show",
+        "--pose",
+        "flat",
+        "--pose",
+        "fist",
+        "--pose",
+        "pinch",
+        "-o",
+        "out/demo/hand.png",
+    )
     session.log("open out/demo/hand.png")

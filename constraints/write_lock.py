@@ -18,8 +18,10 @@ from pathlib import Path
 def main(out: str) -> None:
     frozen = subprocess.run(
         [sys.executable, "-m", "pip", "freeze", "--exclude-editable"],
-        check=True, capture_output=True, text=True,
-    ).stdout.splitlines()  # fmt: skip
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.splitlines()
     ours = ("aria2mano==", "aria2mesh==", "hug-grasp==", "hug_grasp==", "hug==")  # stale metadata, if any
     pins = sorted(
         (line for line in frozen if "==" in line and not line.startswith(("-e", *ours))), key=str.lower

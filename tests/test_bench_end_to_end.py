@@ -187,8 +187,22 @@ def test_bad_grasps_fail_cleanly(bench: Path, tmp_path: Path, problem: str) -> N
         g.wrist_rotation[1] *= 2.0
     path = write_grasps(g, tmp_path / "bad.grasps.npz")
     exe = Path(sys.executable).parent / "aria2mesh"
-    out = subprocess.run([str(exe), "bench", "eval", "--bench", str(bench), "--grasps", str(path), "-o",
-                          str(tmp_path / "out")], capture_output=True, text=True, timeout=600)  # fmt: skip
+    out = subprocess.run(
+        [
+            str(exe),
+            "bench",
+            "eval",
+            "--bench",
+            str(bench),
+            "--grasps",
+            str(path),
+            "-o",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert out.returncode == 2 and out.stderr.startswith("error: ") and out.stderr.count("\n") == 1, (
         out.stderr
     )

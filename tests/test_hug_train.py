@@ -53,8 +53,20 @@ def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
     assert len(json.loads((dataset / "dataset.json").read_text())["shards"]) >= 2  # one per rank at least
     run = tmp_path / "ddp"
     torchrun = str(Path(sys.executable).parent / "torchrun")
-    cli(torchrun, "--nproc-per-node", "2", "-m", "hug_grasp.train", "--data", str(dataset), "-o", str(run),
-        "--steps", "12", *SMALL)  # fmt: skip
+    cli(
+        torchrun,
+        "--nproc-per-node",
+        "2",
+        "-m",
+        "hug_grasp.train",
+        "--data",
+        str(dataset),
+        "-o",
+        str(run),
+        "--steps",
+        "12",
+        *SMALL,
+    )
     digests = {p.read_text() for p in run.glob("weights_rank*.sha256")}
     assert len(list(run.glob("weights_rank*.sha256"))) == 2 and len(digests) == 1  # identical weights
     curve = losses(run)
@@ -66,8 +78,23 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     rendered bench view and hug bench, both through aria2mesh's files."""
     _, dataset = processed
     run = tmp_path / "run"
-    cli("hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "3", *SMALL,
-        "--bench", str(world / "bench"), "--bench-every", "3", "--bench-samples", "1")  # fmt: skip
+    cli(
+        "hug",
+        "train",
+        "--data",
+        str(dataset),
+        "-o",
+        str(run),
+        "--steps",
+        "3",
+        *SMALL,
+        "--bench",
+        str(world / "bench"),
+        "--bench-every",
+        "3",
+        "--bench-samples",
+        "1",
+    )
     with open(run / "bench.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert [r["step"] for r in rows] == ["3"] and int(rows[0]["grasps"]) > 0
@@ -79,8 +106,21 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     name, (u, v) = sorted(view["clicks"].items())[0]
     frame = world / "bench" / view["file"]
     out = tmp_path / "pred"
-    cli("hug", "predict", "--rgbd", str(frame), "--click", f"{u},{v}", "--checkpoint", str(run / "last"),
-        "-k", "4", "--rank", "-o", str(out))  # fmt: skip
+    cli(
+        "hug",
+        "predict",
+        "--rgbd",
+        str(frame),
+        "--click",
+        f"{u},{v}",
+        "--checkpoint",
+        str(run / "last"),
+        "-k",
+        "4",
+        "--rank",
+        "-o",
+        str(out),
+    )
     with np.load(frame) as z:
         depth, K = z["depth"], z["K"]
     clicked = depth[v, u] * np.array([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], 1.0])
@@ -91,8 +131,20 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     assert list(grasps.object_id) == [name] * 4 and (out / "overlay.png").stat().st_size > 10_000
 
     results = tmp_path / "bench"
-    done = cli("hug", "bench", "--bench", str(world / "bench"), "--checkpoint", str(run / "last"),
-               "-k", "1", "--split", "all", "-o", str(results))  # fmt: skip
+    done = cli(
+        "hug",
+        "bench",
+        "--bench",
+        str(world / "bench"),
+        "--checkpoint",
+        str(run / "last"),
+        "-k",
+        "1",
+        "--split",
+        "all",
+        "-o",
+        str(results),
+    )
     doc = json.loads((results / "results.json").read_text())
     assert doc["split"] == "all" and len(doc["grasps"]) == len(read_grasps(results / "predicted.grasps.npz"))
     assert done.stdout.startswith("SR ")
@@ -108,11 +160,22 @@ def test_overfitting_eight_samples(processed) -> None:
     assert len(samples) == 8
     batch = collate(samples)
     kin = HandKinematics(load_canonical_hand(dataset / "hand.npz"))
-    cfg = replace(HugConfig.small(), small_image_dim=32, num_points=1024,
-                  pointnext=PointNeXtConfig(width=8, nsample=16, decode_to=2))  # fmt: skip
+    cfg = replace(
+        HugConfig.small(),
+        small_image_dim=32,
+        num_points=1024,
+        pointnext=PointNeXtConfig(width=8, nsample=16, decode_to=2),
+    )
     steps = 600
-    train_cfg = TrainConfig(lr=2e-3, lr_point_encoder=2e-3, warmup=30, schedule="cosine", steps=steps,
-                            ema_start=steps + 1, flow_samples=8)  # fmt: skip
+    train_cfg = TrainConfig(
+        lr=2e-3,
+        lr_point_encoder=2e-3,
+        warmup=30,
+        schedule="cosine",
+        steps=steps,
+        ema_start=steps + 1,
+        flow_samples=8,
+    )
     trainer = Trainer(HugModel(cfg), kin, Normaliser.fit(samples), train_cfg)
     for _ in range(steps):
         trainer.step(batch)

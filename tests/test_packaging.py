@@ -95,8 +95,20 @@ def test_aria2mesh_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
     assert "Usage" in sh(bin_dir / "python", "-m", "aria2mesh", "--help", env=env)
     sh(bin_dir / "aria2mesh", "hand", "info", world / "hand.npz", env=env)
     out = tmp_path / "eval"
-    sh(bin_dir / "aria2mesh", "bench", "eval", "--bench", world / "bench",
-       "--grasps", world / "bench" / "oracle.grasps.npz", "--split", "val", "-o", out, env=env)  # fmt: skip
+    sh(
+        bin_dir / "aria2mesh",
+        "bench",
+        "eval",
+        "--bench",
+        world / "bench",
+        "--grasps",
+        world / "bench" / "oracle.grasps.npz",
+        "--split",
+        "val",
+        "-o",
+        out,
+        env=env,
+    )
     assert (out / "results.json").is_file() and (out / "report.md").is_file()
 
 
@@ -110,8 +122,19 @@ def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
     for robot in ("ability", "wuji"):
         assert "tip" in sh(bin_dir / "hug", "robot-info", robot, env=env)
     bench = world / "bench"
-    sh(bin_dir / "hug", "retarget", "--grasps", bench / "oracle.grasps.npz", "--hand", "ability",
-       "--mano", bench / "hand.npz", "-o", tmp_path / "ability.robot_grasps.npz", env=env)  # fmt: skip
+    sh(
+        bin_dir / "hug",
+        "retarget",
+        "--grasps",
+        bench / "oracle.grasps.npz",
+        "--hand",
+        "ability",
+        "--mano",
+        bench / "hand.npz",
+        "-o",
+        tmp_path / "ability.robot_grasps.npz",
+        env=env,
+    )
     sh(
         bin_dir / "hug",
         "sim",

@@ -34,8 +34,14 @@ def baked(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return root
 
 
-def set_pose(model: mujoco.MjModel, data: mujoco.MjData, mapping: dict, wrist_rot: np.ndarray,
-             fingers: np.ndarray, wrist_pos: np.ndarray) -> None:  # fmt: skip
+def set_pose(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    mapping: dict,
+    wrist_rot: np.ndarray,
+    fingers: np.ndarray,
+    wrist_pos: np.ndarray,
+) -> None:
     def adr(joint: str) -> int:
         return model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)]
 

@@ -71,8 +71,10 @@ def test_hand_tracking_matches_the_rendered_hand(world: Path, world_recordings: 
                     ((labels == 1) | (near > 0))[uvi[:, 1], uvi[:, 0]].sum()
                 )  # the object may occlude
                 total += len(uvi)
-            before = [cv2.imread(str(gt / "labels" / label / f"{t}.png"), cv2.IMREAD_UNCHANGED)
-                      for t in stream.timestamps_ns[: first : 7]]  # fmt: skip
+            before = [
+                cv2.imread(str(gt / "labels" / label / f"{t}.png"), cv2.IMREAD_UNCHANGED)
+                for t in stream.timestamps_ns[:first:7]
+            ]
             assert all(not (b == 2).any() for b in before)  # no hand while looking around
         assert total > 100 and on_hand / total > 0.8 and on_any / total > 0.95, (on_hand, on_any, total)
         # Tracking noise is realistic but bounded; dropouts remove some tracked frames.

@@ -338,9 +338,21 @@ def make_recording(
     labels = cv2.imread(str(gt_dir / "labels" / "camera-rgb" / f"{t_ns[k_ann]}.png"), cv2.IMREAD_UNCHANGED)
     inner = ndimage.distance_transform_edt(labels == LABEL_TARGET)
     v, u = np.unravel_index(int(np.argmax(inner)), inner.shape)
-    prompts = {"format": "hug.stage_status", "version": 1, "part": "prompts", "object_id": target,
-               "points": [{"camera": "camera-rgb", "timestamp_ns": int(t_ns[k_ann]), "u": int(u), "v": int(v),
-                           "positive": True}]}  # fmt: skip
+    prompts = {
+        "format": "hug.stage_status",
+        "version": 1,
+        "part": "prompts",
+        "object_id": target,
+        "points": [
+            {
+                "camera": "camera-rgb",
+                "timestamp_ns": int(t_ns[k_ann]),
+                "u": int(u),
+                "v": int(v),
+                "positive": True,
+            }
+        ],
+    }
     write_json(prompts_out / f"{rec_id}.json", prompts)
 
     # Ground truth.

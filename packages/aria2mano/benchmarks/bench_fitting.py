@@ -57,25 +57,41 @@ def main() -> None:
     t_seq = time.perf_counter() - t0
     seq_err = np.array([r.fingertip_error_m[0] for r in per_frame])
     rows = [
-        {"method": "per-frame L-BFGS (paper)", "seconds": t_seq, "frames_per_s": args.frames / t_seq,
-         "fingertip_error_mm": float(seq_err.mean() * 1000)},
-        {"method": "batched, one call", "seconds": t_batched, "frames_per_s": args.frames / t_batched,
-         "fingertip_error_mm": float(batched.fingertip_error_m.mean() * 1000)},
-    ]  # fmt: skip
+        {
+            "method": "per-frame L-BFGS (paper)",
+            "seconds": t_seq,
+            "frames_per_s": args.frames / t_seq,
+            "fingertip_error_mm": float(seq_err.mean() * 1000),
+        },
+        {
+            "method": "batched, one call",
+            "seconds": t_batched,
+            "frames_per_s": args.frames / t_batched,
+            "fingertip_error_mm": float(batched.fingertip_error_m.mean() * 1000),
+        },
+    ]
     machine = f"{platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}"
     lines = [
         f"{args.frames} frames, noise {args.noise_mm} mm, {machine}",
         "",
         "| method | s | frames/s | fingertip error (mm) |",
         "|---|---:|---:|---:|",
-        *(f"| {r['method']} | {r['seconds']:.2f} | {r['frames_per_s']:.0f} | {r['fingertip_error_mm']:.2f} |"
-          for r in rows),
+        *(
+            f"| {r['method']} | {r['seconds']:.2f} | {r['frames_per_s']:.0f} "
+            f"| {r['fingertip_error_mm']:.2f} |"
+            for r in rows
+        ),
         "",
         f"batched / per-frame speed: {t_seq / t_batched:.1f}x",
-    ]  # fmt: skip
+    ]
     args.out.mkdir(parents=True, exist_ok=True)
-    result = {"machine": machine, "frames": args.frames, "noise_mm": args.noise_mm, "rows": rows,
-              "speedup": t_seq / t_batched}  # fmt: skip
+    result = {
+        "machine": machine,
+        "frames": args.frames,
+        "noise_mm": args.noise_mm,
+        "rows": rows,
+        "speedup": t_seq / t_batched,
+    }
     (args.out / "mano_fitting.json").write_text(json.dumps(result, indent=2) + "\n")
     (args.out / "mano_fitting.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -89,5 +89,6 @@ def test_left_hand_reads_like_right(left: ManoModel, frames_right: torch.Tensor)
     frames_left = torch.as_tensor(anatomy_frames(left.rest_joints(), "left"))
     g = torch.Generator().manual_seed(2)
     euler = (torch.rand(32, 15, 3, generator=g, dtype=torch.float64) - 0.5) * 1.2
-    assert math.isclose(loss_of(euler, frames_left, "left").item(), loss_of(euler, frames_right).item(),
-                        rel_tol=1e-9)  # fmt: skip
+    assert math.isclose(
+        loss_of(euler, frames_left, "left").item(), loss_of(euler, frames_right).item(), rel_tol=1e-9
+    )

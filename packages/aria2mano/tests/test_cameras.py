@@ -15,8 +15,23 @@ GEN2_VRS = (
     / "../shared/reference/aria/gen2/aria_gen2_unit_test_sequence_with_bluetooth.vrs"
 )
 # Gen 2 factory slam-front-left at 512 x 512 (rounded), as a fixed example of real distortion.
-SLAM = [245.06, 254.09, 259.13, 0.0333, -0.0328, 0.0416, -0.0509, 0.0156, -0.0008,
-        0.00016, 0.00063, 0.00071, 0.0, -0.00091, -0.00005]  # fmt: skip
+SLAM = [
+    245.06,
+    254.09,
+    259.13,
+    0.0333,
+    -0.0328,
+    0.0416,
+    -0.0509,
+    0.0156,
+    -0.0008,
+    0.00016,
+    0.00063,
+    0.00071,
+    0.0,
+    -0.00091,
+    -0.00005,
+]
 
 
 def fisheye() -> Camera:
@@ -83,8 +98,13 @@ def test_fisheye_matches_projectaria_tools() -> None:
     rng = np.random.default_rng(1)
     for label in ("camera-rgb", "slam-front-left", "slam-front-right"):
         ref = device.get_camera_calib(label)
-        cam = Camera(label, "fisheye624", np.array(ref.get_projection_params()), *ref.get_image_size(),
-                     valid_radius=float(ref.get_valid_radius()))  # fmt: skip
+        cam = Camera(
+            label,
+            "fisheye624",
+            np.array(ref.get_projection_params()),
+            *ref.get_image_size(),
+            valid_radius=float(ref.get_valid_radius()),
+        )
         points = rng.normal(size=(300, 3))
         points[:, 2] = np.abs(points[:, 2]) + 0.7
         ours, _ = cam.project(points)

@@ -13,11 +13,17 @@ def test_orders_have_21_unique_names() -> None:
 def test_openpose_from_mano_is_a_permutation_by_name() -> None:
     assert sorted(lm.OPENPOSE_FROM_MANO16_TIPS) == list(range(21))
     mano_as_openpose = {
-        "wrist": "wrist", "thumb1": "thumb_cmc", "thumb2": "thumb_mcp", "thumb3": "thumb_ip",
-        **{f"{f}{i}": f"{f}_{j}" for f in ("index", "middle", "ring", "pinky")
-           for i, j in zip((1, 2, 3), ("mcp", "pip", "dip"), strict=True)},
+        "wrist": "wrist",
+        "thumb1": "thumb_cmc",
+        "thumb2": "thumb_mcp",
+        "thumb3": "thumb_ip",
+        **{
+            f"{f}{i}": f"{f}_{j}"
+            for f in ("index", "middle", "ring", "pinky")
+            for i, j in zip((1, 2, 3), ("mcp", "pip", "dip"), strict=True)
+        },
         **{t: t for t in lm.TIP_NAMES},
-    }  # fmt: skip
+    }
     for op_row, mano_row in enumerate(lm.OPENPOSE_FROM_MANO16_TIPS):
         assert mano_as_openpose[lm.MANO16_TIPS_NAMES[mano_row]] == lm.OPENPOSE21_NAMES[op_row]
 

@@ -25,8 +25,13 @@ def random_inputs(batch: int, dtype: torch.dtype, seed: int = 0) -> tuple[torch.
 @pytest.mark.parametrize("side", ["right", "left"])
 def test_matches_smplx(side: str) -> None:
     smplx = pytest.importorskip("smplx")
-    ref = smplx.MANO(str(surrogate_path(side)), is_rhand=side == "right", use_pca=False,
-                     flat_hand_mean=True, dtype=torch.float64)  # fmt: skip
+    ref = smplx.MANO(
+        str(surrogate_path(side)),
+        is_rhand=side == "right",
+        use_pca=False,
+        flat_hand_mean=True,
+        dtype=torch.float64,
+    )
     ours = ManoLayer(load_mano(side), dtype=torch.float64)
     betas, orient, pose, transl = random_inputs(16, torch.float64, seed=7)
     with torch.no_grad():
@@ -127,7 +132,11 @@ def test_gradients(right: ManoModel) -> None:
 )
 def test_bad_inputs(right: ManoModel, kwargs: dict, match: str) -> None:
     layer = ManoLayer(right)
-    full = {"betas": torch.zeros(2, 10), "global_orient": torch.zeros(2, 3),
-            "finger_pose": torch.zeros(2, 15, 3), "transl": None} | kwargs  # fmt: skip
+    full = {
+        "betas": torch.zeros(2, 10),
+        "global_orient": torch.zeros(2, 3),
+        "finger_pose": torch.zeros(2, 15, 3),
+        "transl": None,
+    } | kwargs
     with pytest.raises(InputError, match=match):
         layer(**full)

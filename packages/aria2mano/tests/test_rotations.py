@@ -26,8 +26,9 @@ def random_axis_angles(n: int, dtype: torch.dtype, max_angle: float = math.pi - 
 
 def test_axis_angle_matrix_round_trip_float64() -> None:
     aa = random_axis_angles(2000, torch.float64)
-    edge = torch.tensor([[0.0, 0.0, 0.0], [1e-9, 0, 0], [0, math.pi - 1e-7, 0], [0.5, 0.5, 0.5]],
-                        dtype=torch.float64)  # fmt: skip
+    edge = torch.tensor(
+        [[0.0, 0.0, 0.0], [1e-9, 0, 0], [0, math.pi - 1e-7, 0], [0.5, 0.5, 0.5]], dtype=torch.float64
+    )
     aa = torch.cat([aa, edge])
     back = matrix_to_axis_angle(axis_angle_to_matrix(aa))
     assert torch.allclose(axis_angle_to_matrix(back), axis_angle_to_matrix(aa), atol=1e-10)

@@ -95,9 +95,15 @@ def test_shape_space_means_something(right: ManoModel) -> None:
         }
 
     base = measure(0, 0.0)
-    grows = {"overall_size": "length", "palm_width": "palm_width", "finger_length": "finger",
-             "hand_thickness": "thickness", "palm_length": "length", "thumb_length": "thumb",
-             "pinky_length": "pinky"}  # fmt: skip
+    grows = {
+        "overall_size": "length",
+        "palm_width": "palm_width",
+        "finger_length": "finger",
+        "hand_thickness": "thickness",
+        "palm_length": "length",
+        "thumb_length": "thumb",
+        "pinky_length": "pinky",
+    }
     for name, quantity in grows.items():
         after = measure(names.index(name), 1.0)
         assert after[quantity] > base[quantity] * 1.02, name

@@ -68,10 +68,22 @@ def test_strict_success_fails_deep_penetration() -> None:
     assert strict_outcome(False, "drop", deep, params) == {"strict_success": False, "strict_stage": "drop"}
     base = {"object": "a", "success": True, "contact_error_m": 0.0}
     records = [
-        {**base, "strict_success": False, "intersecting": True, "penetration_depth_m": deep,
-         "miss_distance_m": None, "penetration_volume_pct": 30.0},
-        {**base, "strict_success": True, "intersecting": False, "penetration_depth_m": None,
-         "miss_distance_m": 0.001, "penetration_volume_pct": 0.0},
-    ]  # fmt: skip
+        {
+            **base,
+            "strict_success": False,
+            "intersecting": True,
+            "penetration_depth_m": deep,
+            "miss_distance_m": None,
+            "penetration_volume_pct": 30.0,
+        },
+        {
+            **base,
+            "strict_success": True,
+            "intersecting": False,
+            "penetration_depth_m": None,
+            "miss_distance_m": 0.001,
+            "penetration_volume_pct": 0.0,
+        },
+    ]
     agg = aggregate(records)
     assert agg["success_rate_pct"]["mean"] == 100.0 and agg["strict_success_rate_pct"]["mean"] == 50.0

@@ -61,8 +61,14 @@ def identity_normaliser() -> Normaliser:
 def fixed_batch(b: int, device: torch.device) -> dict:
     g = torch.Generator().manual_seed(0)
     rot = torch.linalg.qr(torch.randn(b, 3, 3, generator=g))[0]
-    target = torch.cat([torch.randn(b, 3, generator=g) * 0.05, rot[:, :, :2].transpose(1, 2).reshape(b, 6),
-                        torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(b, 15)], 1)  # fmt: skip
+    target = torch.cat(
+        [
+            torch.randn(b, 3, generator=g) * 0.05,
+            rot[:, :, :2].transpose(1, 2).reshape(b, 6),
+            torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(b, 15),
+        ],
+        1,
+    )
     batch = {
         "image": torch.randint(0, 255, (b, 3, 224, 224), dtype=torch.uint8, generator=g),
         "points": torch.rand(b, 4096, 3, generator=g) * 0.4 + torch.tensor([-0.2, -0.2, 0.4]),
@@ -119,19 +125,32 @@ def main() -> None:
         if device.type == "cuda"
         else f"{platform.machine()}, {os.cpu_count()} cores"
     )
-    lines = [f"model timings on {where} (torch {torch.__version__}, {torch.get_num_threads()} threads)", "",
-             "| measurement | seconds |", "|---|---:|"]  # fmt: skip
+    lines = [
+        f"model timings on {where} (torch {torch.__version__}, {torch.get_num_threads()} threads)",
+        "",
+        "| measurement | seconds |",
+        "|---|---:|",
+    ]
     for precision in ("fp32", "bf16"):
         for k in (1, 16):
             seconds = predict[f"{precision}_k{k}"]
             lines.append(f"| predict, default config, flow in {precision}, K = {k} | {seconds:.2f} |")
     lines += [f"| train step, {name} config, batch {args.train_batch} | {step[name]:.2f} |" for name in step]
     ratios = {p: predict[f"{p}_k16"] / predict[f"{p}_k1"] for p in ("fp32", "bf16")}
-    lines += ["", f"K = 16 / K = 1 (target <= 1.5x): fp32 {ratios['fp32']:.2f}x, bf16 {ratios['bf16']:.2f}x",
-              f"bf16 supported natively: {native_bf16(device)}"]  # fmt: skip
+    lines += [
+        "",
+        f"K = 16 / K = 1 (target <= 1.5x): fp32 {ratios['fp32']:.2f}x, bf16 {ratios['bf16']:.2f}x",
+        f"bf16 supported natively: {native_bf16(device)}",
+    ]
     args.out.mkdir(parents=True, exist_ok=True)
-    doc = {"device": where, "predict_s": predict, "train_step_s": step, "train_batch": args.train_batch,
-           "k16_over_k1": ratios, "native_bf16": native_bf16(device)}  # fmt: skip
+    doc = {
+        "device": where,
+        "predict_s": predict,
+        "train_step_s": step,
+        "train_batch": args.train_batch,
+        "k16_over_k1": ratios,
+        "native_bf16": native_bf16(device),
+    }
     suffix = "" if device.type == "cpu" else f"_{device.type}"
     (args.out / f"model{suffix}.json").write_text(json.dumps(doc, indent=2) + "\n")
     (args.out / f"model{suffix}.md").write_text("\n".join(lines) + "\n")

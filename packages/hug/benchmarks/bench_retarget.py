@@ -59,13 +59,18 @@ def fingertips_only(name: str, out: Path, urdf: Path | None = None, prefix: str 
 
 
 def summary(seconds: float, errors: np.ndarray) -> dict:
-    return {"ms_per_grasp": 1000 * seconds, "tip_error_median_mm": 1000 * float(np.median(errors)),
-            "tip_error_max_mm": 1000 * float(errors.max())}  # fmt: skip
+    return {
+        "ms_per_grasp": 1000 * seconds,
+        "tip_error_median_mm": 1000 * float(np.median(errors)),
+        "tip_error_max_mm": 1000 * float(errors.max()),
+    }
 
 
 def row(hand: str, solver: str, s: dict) -> str:
-    return (f"| {hand} | {solver} | {s['ms_per_grasp']:.2f} | {s['tip_error_median_mm']:.3f} |"
-            f" {s['tip_error_max_mm']:.3f} |")  # fmt: skip
+    return (
+        f"| {hand} | {solver} | {s['ms_per_grasp']:.2f} | {s['tip_error_median_mm']:.3f} |"
+        f" {s['tip_error_max_mm']:.3f} |"
+    )
 
 
 def tip_errors(hand: RobotHand, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
@@ -113,8 +118,10 @@ def main() -> None:
         t_single = (time.perf_counter() - start) / 64
         e_batch, e_single = tip_errors(hand, batch.q, targets), tip_errors(hand, single, targets)
         entry = {"ours_batch64": summary(t_batch, e_batch), "ours_single": summary(t_single, e_single)}
-        rows += [row(name, "ours, batch of 64", entry["ours_batch64"]),
-                 row(name, "ours, one grasp per call", entry["ours_single"])]  # fmt: skip
+        rows += [
+            row(name, "ours, batch of 64", entry["ours_batch64"]),
+            row(name, "ours, one grasp per call", entry["ours_single"]),
+        ]
         urdf, prefix, palm = VENDOR[name]
         if importlib.util.find_spec("dex_retargeting") is not None and (args.vendor / urdf).is_file():
             vendor = fingertips_only(name, args.out, args.vendor / urdf, prefix, palm)

@@ -134,8 +134,14 @@ class Recorder:
 
 
 def test_safety_clamps_to_joint_velocity_and_workspace_limits() -> None:
-    limits = Limits(np.zeros(2), np.ones(2), max_joint_step=0.1, workspace_min=np.array([-0.5, -0.5, 0.0]),
-                    workspace_max=np.array([0.5, 0.5, 0.8]), max_linear_step=0.05)  # fmt: skip
+    limits = Limits(
+        np.zeros(2),
+        np.ones(2),
+        max_joint_step=0.1,
+        workspace_min=np.array([-0.5, -0.5, 0.0]),
+        workspace_max=np.array([0.5, 0.5, 0.8]),
+        max_linear_step=0.05,
+    )
     safety = Safety(limits, [])
     assert safety.joints([2.0, -1.0]).tolist() == [1.0, 0.0]  # the first command: limits only
     assert safety.joints([0.0, 1.0]).tolist() == pytest.approx([0.9, 0.1])  # then at most 0.1 rad

@@ -19,8 +19,17 @@ def one_grasp(config) -> RobotGrasps:
     pre = T.copy()
     pre[:3, 3] += T[:3, :3] @ config.pregrasp_offset
     q = np.clip(config.open + 0.8, config.lower, config.upper)
-    return RobotGrasps(config.name, config.joints, q[None], config.open[None], T[None], pre[None],
-                       np.zeros((1, 5)), np.ones(1, bool), "world")  # fmt: skip
+    return RobotGrasps(
+        config.name,
+        config.joints,
+        q[None],
+        config.open[None],
+        T[None],
+        pre[None],
+        np.zeros((1, 5)),
+        np.ones(1, bool),
+        "world",
+    )
 
 
 def test_plan_phases_limits_and_lift() -> None:

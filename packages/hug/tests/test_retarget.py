@@ -94,8 +94,15 @@ def grasps_from_robot(hand: RobotHand, mano, q: torch.Tensor, seed: int = 0) -> 
         landmarks[:, c.landmark] = (
             np.einsum("nij,nj->ni", T_robot[:, :3, :3], points[:, k]) + T_robot[:, :3, 3]
         )
-    return Grasps(wrist, W, np.tile(np.eye(3), (n, 15, 1, 1)), landmarks, frame="world",
-                  hand_checksum=mano.checksum, side="right")  # fmt: skip
+    return Grasps(
+        wrist,
+        W,
+        np.tile(np.eye(3), (n, 15, 1, 1)),
+        landmarks,
+        frame="world",
+        hand_checksum=mano.checksum,
+        side="right",
+    )
 
 
 @pytest.mark.parametrize("name", ["ability", "wuji"])
@@ -167,10 +174,13 @@ def test_no_worse_than_dex_retargeting(tmp_path: Path) -> None:
     targets = hand.points(random_q(hand, 24, seed=4)).numpy()  # (24, 5, 3) in base_link
     ours = retarget(hand, targets).error_m
     config = RetargetingConfig(
-        type="position", urdf_path=str(hand.config.urdf), target_joint_names=hand.config.joints,
+        type="position",
+        urdf_path=str(hand.config.urdf),
+        target_joint_names=hand.config.joints,
         target_link_names=list(hand.config.tip_links.values()),
-        target_link_human_indices=np.arange(5), low_pass_alpha=1.0,
-    )  # fmt: skip
+        target_link_human_indices=np.arange(5),
+        low_pass_alpha=1.0,
+    )
     dex = config.build()
     names = dex.joint_names
     theirs = []

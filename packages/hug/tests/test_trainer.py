@@ -19,8 +19,10 @@ def fixed_batch(b: int = 4) -> dict:
     g = torch.Generator().manual_seed(0)
     rot = torch.linalg.qr(torch.randn(b * 16, 3, 3, generator=g))[0]
     rot = rot * torch.sign(torch.linalg.det(rot))[:, None, None]
-    target = torch.cat([torch.randn(b, 3, generator=g) * 0.05, matrix_to_6d(rot[:b]),
-                        matrix_to_6d(rot[b:]).reshape(b, 90)], 1)  # fmt: skip
+    target = torch.cat(
+        [torch.randn(b, 3, generator=g) * 0.05, matrix_to_6d(rot[:b]), matrix_to_6d(rot[b:]).reshape(b, 90)],
+        1,
+    )
     return {
         "image": torch.randint(0, 255, (b, 3, 224, 224), dtype=torch.uint8, generator=g),
         "points": torch.rand(b, 256, 3, generator=g) * 0.2 + torch.tensor([-0.1, -0.1, 0.5]),

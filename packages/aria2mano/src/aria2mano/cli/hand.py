@@ -75,6 +75,7 @@ def hand_show(
 
     betas = parse_beta(beta)
     named = list(poses) if poses or pose_file else ["flat", "fist", "pinch"]
-    render_poses(load_side=side, mano_dir=mano_dir, betas=betas, names=named, pose_file=pose_file,
-                 output=output)  # fmt: skip
+    render_poses(
+        load_side=side, mano_dir=mano_dir, betas=betas, names=named, pose_file=pose_file, output=output
+    )
     click.echo(f"wrote {output}")

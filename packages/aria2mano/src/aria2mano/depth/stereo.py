@@ -37,10 +37,17 @@ class SGBMMatcher:
         n = int(np.ceil(self.max_disparity / 16) * 16)
         b = self.block_size
         sgbm = cv2.StereoSGBM_create(
-            minDisparity=0, numDisparities=n, blockSize=b, P1=8 * b * b, P2=32 * b * b,
-            disp12MaxDiff=-1, uniquenessRatio=self.uniqueness, speckleWindowSize=100, speckleRange=2,
+            minDisparity=0,
+            numDisparities=n,
+            blockSize=b,
+            P1=8 * b * b,
+            P2=32 * b * b,
+            disp12MaxDiff=-1,
+            uniquenessRatio=self.uniqueness,
+            speckleWindowSize=100,
+            speckleRange=2,
             mode=cv2.STEREO_SGBM_MODE_SGBM_3WAY,
-        )  # fmt: skip
+        )
         disp = sgbm.compute(left, right).astype(np.float32) / 16.0  # OpenCV's fixed point
         disp[disp <= 0] = np.nan
         return disp
@@ -64,8 +71,9 @@ class RectifiedPair:
 
     def remap(self, image: np.ndarray, side: str, nearest: bool = False) -> np.ndarray:
         mx, my, valid = self.maps_left if side == "left" else self.maps_right
-        out = cv2.remap(image, mx, my, cv2.INTER_NEAREST if nearest else cv2.INTER_LINEAR,
-                        borderMode=cv2.BORDER_CONSTANT)  # fmt: skip
+        out = cv2.remap(
+            image, mx, my, cv2.INTER_NEAREST if nearest else cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT
+        )
         out[~valid] = 0
         return out
 

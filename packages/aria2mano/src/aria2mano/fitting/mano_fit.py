@@ -179,8 +179,16 @@ class ManoFitter:
                 canon[:] = torch.as_tensor(final_betas, dtype=dtype)
             final = self._pose(canon, root, euler, wrist)
             rot = self.rotations(euler)
-        return FitResult(root.numpy(), rot.numpy(), wrist.numpy(), final.numpy(), tip_err.numpy(),
-                         anatomy.numpy(), betas.numpy().copy(), res.iterations)  # fmt: skip
+        return FitResult(
+            root.numpy(),
+            rot.numpy(),
+            wrist.numpy(),
+            final.numpy(),
+            tip_err.numpy(),
+            anatomy.numpy(),
+            betas.numpy().copy(),
+            res.iterations,
+        )
 
     def fit_sequential(self, landmarks: np.ndarray, final_betas: np.ndarray | None = None) -> list[FitResult]:
         """The paper's per-frame loop: one L-BFGS per frame, warm-started from the previous one.

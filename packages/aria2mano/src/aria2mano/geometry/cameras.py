@@ -116,8 +116,9 @@ def camera_from_json(doc: dict, where: str) -> Camera:
     if not np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-5):
         raise InputError(f"{where}: T_device_camera: rotation is not orthonormal")
     radius = doc.get("valid_radius")
-    return Camera(str(doc.get("label", "")), model, params, width, height, T,
-                  None if radius is None else float(radius))  # fmt: skip
+    return Camera(
+        str(doc.get("label", "")), model, params, width, height, T, None if radius is None else float(radius)
+    )
 
 
 def read_camera(path: Path) -> Camera:

@@ -109,8 +109,14 @@ def matrix_from_euler_xyz(e: torch.Tensor) -> torch.Tensor:
     c0, c1, c2 = c.unbind(-1)
     s0, s1, s2 = s.unbind(-1)
     rows = (
-        c1 * c2, -c1 * s2, s1,
-        c0 * s2 + s0 * s1 * c2, c0 * c2 - s0 * s1 * s2, -s0 * c1,
-        s0 * s2 - c0 * s1 * c2, s0 * c2 + c0 * s1 * s2, c0 * c1,
-    )  # fmt: skip
+        c1 * c2,
+        -c1 * s2,
+        s1,
+        c0 * s2 + s0 * s1 * c2,
+        c0 * c2 - s0 * s1 * s2,
+        -s0 * c1,
+        s0 * s2 - c0 * s1 * c2,
+        s0 * c2 + c0 * s1 * s2,
+        c0 * c1,
+    )
     return torch.stack(rows, -1).reshape(*e.shape[:-1], 3, 3)

@@ -25,14 +25,22 @@ _FINGER_MCP = ((0, 0), (-5, 5), (0, 90))
 _FINGER_PIP = ((0, 0), (0, 0), (0, 90))
 _FINGER_DIP = ((0, 0), (0, 0), (0, 90))
 LIMITS_DEG: dict[int, tuple[tuple[float, float], ...]] = {
-    1: _FINGER_MCP, 2: _FINGER_PIP, 3: _FINGER_DIP,  # index
-    4: _FINGER_MCP, 5: _FINGER_PIP, 6: _FINGER_DIP,  # middle
-    7: _FINGER_MCP, 8: _FINGER_PIP, 9: _FINGER_DIP,  # pinky
-    10: _FINGER_MCP, 11: _FINGER_PIP, 12: _FINGER_DIP,  # ring
+    1: _FINGER_MCP,
+    2: _FINGER_PIP,
+    3: _FINGER_DIP,  # index
+    4: _FINGER_MCP,
+    5: _FINGER_PIP,
+    6: _FINGER_DIP,  # middle
+    7: _FINGER_MCP,
+    8: _FINGER_PIP,
+    9: _FINGER_DIP,  # pinky
+    10: _FINGER_MCP,
+    11: _FINGER_PIP,
+    12: _FINGER_DIP,  # ring
     13: ((-45, 45), (-15, 45), (0, 45)),  # thumb CMC
     14: ((0, 0), (-10, 10), (0, 90)),  # thumb MCP
     15: ((0, 0), (0, 0), (0, 90)),  # thumb IP
-}  # fmt: skip
+}
 
 THUMB_JOINTS = (13, 14, 15)
 

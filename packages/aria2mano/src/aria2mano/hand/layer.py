@@ -157,9 +157,11 @@ class ManoLayer(nn.Module):
         rigid = torch.cat([rot_global.reshape(batch, 16, 9), trans], -1)  # (B, 16, 12)
         weights = self.weights[self.tip_ids] if tips_only else self.weights
         verts = torch.cat(
-            [self._skin(rigid[s : s + _SKIN_CHUNK], v[s : s + _SKIN_CHUNK], weights)
-             for s in range(0, batch, _SKIN_CHUNK)]
-        )  # fmt: skip
+            [
+                self._skin(rigid[s : s + _SKIN_CHUNK], v[s : s + _SKIN_CHUNK], weights)
+                for s in range(0, batch, _SKIN_CHUNK)
+            ]
+        )
 
         if transl is not None:
             verts = verts + transl[:, None]
@@ -202,8 +204,12 @@ class ManoLayer(nn.Module):
             raise InputError(f"betas: shape {tuple(betas.shape)}, expected (B, 10)")
         if transl is not None and tuple(transl.shape) != (batch, 3):
             raise InputError(f"transl: shape {tuple(transl.shape)}, expected ({batch}, 3)")
-        for name, t in (("betas", betas), ("global_orient", global_orient),
-                        ("finger_pose", finger_pose), ("transl", transl)):  # fmt: skip
+        for name, t in (
+            ("betas", betas),
+            ("global_orient", global_orient),
+            ("finger_pose", finger_pose),
+            ("transl", transl),
+        ):
             if t is None:
                 continue
             if t.shape[0] != batch:

@@ -102,10 +102,16 @@ class _ManoUnpickler(pickle.Unpickler):
 
     _NUMPY_NAMES = {"_reconstruct", "ndarray", "dtype", "scalar", "matrix"}
     _ALLOWED_GLOBALS = {
-        ("copy_reg", "_reconstructor"), ("copyreg", "_reconstructor"), ("_codecs", "encode"),
-        ("__builtin__", "object"), ("builtins", "object"), ("__builtin__", "set"),
-        ("builtins", "set"), ("builtins", "frozenset"), ("builtins", "bytearray"),
-    }  # fmt: skip
+        ("copy_reg", "_reconstructor"),
+        ("copyreg", "_reconstructor"),
+        ("_codecs", "encode"),
+        ("__builtin__", "object"),
+        ("builtins", "object"),
+        ("__builtin__", "set"),
+        ("builtins", "set"),
+        ("builtins", "frozenset"),
+        ("builtins", "bytearray"),
+    }
 
     def find_class(self, module: str, name: str) -> Any:
         if module.startswith("chumpy"):

@@ -16,9 +16,10 @@ from aria2mano.io.atomic import atomic_path
 
 # OpenPose-21 bones, for drawing the skeleton.
 _BONES = [(0, 1), (1, 2), (2, 3), (3, 4)] + [
-    (a, b) for f in range(4) for a, b in [(0, 5 + 4 * f), (5 + 4 * f, 6 + 4 * f),
-                                          (6 + 4 * f, 7 + 4 * f), (7 + 4 * f, 8 + 4 * f)]
-]  # fmt: skip
+    (a, b)
+    for f in range(4)
+    for a, b in [(0, 5 + 4 * f), (5 + 4 * f, 6 + 4 * f), (6 + 4 * f, 7 + 4 * f), (7 + 4 * f, 8 + 4 * f)]
+]
 _FINGER_COLOURS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"]
 _SKIN = np.array([0.93, 0.76, 0.64])
 

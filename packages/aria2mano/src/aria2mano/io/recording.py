@@ -156,8 +156,19 @@ def read_recording(root: str | os.PathLike[str], check_tracks: bool = True) -> R
         "trajectory/closed_loop_trajectory.csv",
     )
     hands = _existing(root, doc.get("hand_tracking", "hand_tracking/hand_tracking_results.csv"))
-    rec = Recording(root, rec_id, doc["device"], str(doc.get("location", "")), list(doc.get("tags", [])),
-                    cameras, pairs, traj, hands, doc.get("seed"), doc)  # fmt: skip
+    rec = Recording(
+        root,
+        rec_id,
+        doc["device"],
+        str(doc.get("location", "")),
+        list(doc.get("tags", [])),
+        cameras,
+        pairs,
+        traj,
+        hands,
+        doc.get("seed"),
+        doc,
+    )
     if check_tracks:
         trajectory = rec.trajectory()
         rec.hand_tracking()

@@ -56,8 +56,14 @@ def export_frame(work: Path, out: Path, camera: str = "camera-rgb", index: int |
     clicks = (
         {name: [round(float(c)) for c in view.from_raw([[here[0]["u"], here[0]["v"]]])[0]]} if here else {}
     )
-    header = {"format": "hug.rgbd_frame", "version": 1, "scene": rec.id, "clicks": clicks,
-              "camera": camera, "timestamp_ns": t}  # fmt: skip
+    header = {
+        "format": "hug.rgbd_frame",
+        "version": 1,
+        "scene": rec.id,
+        "clicks": clicks,
+        "camera": camera,
+        "timestamp_ns": t,
+    }
     arrays = {
         "rgb": np.ascontiguousarray(rgb, np.uint8),
         "depth": read_depth(depth_file).astype(np.float32),

@@ -181,8 +181,14 @@ def candidates(
     return out
 
 
-def jittered(hand: CanonicalHand, sdf: MeshSDF, c: Candidate, rng: np.random.Generator,
-             shift_m: float = 0.006, turn_rad: float = 0.12) -> Candidate | None:  # fmt: skip
+def jittered(
+    hand: CanonicalHand,
+    sdf: MeshSDF,
+    c: Candidate,
+    rng: np.random.Generator,
+    shift_m: float = 0.006,
+    turn_rad: float = 0.12,
+) -> Candidate | None:
     """A nearby placement of the same palm: wrist moved and turned a little, fingers re-closed."""
     from scipy.spatial.transform import Rotation
 
@@ -256,8 +262,13 @@ def synthesise(
         variants = [v for v in variants if pregrasp_is_clear(sim, hand, sdf, v)]
         if not variants:
             break
-        more = sim.run(np.array([c.wrist_pos for c in variants]), np.array([c.wrist_rot for c in variants]),
-                       np.array([c.fingers for c in variants]), hand["palm_axes"], threads)  # fmt: skip
+        more = sim.run(
+            np.array([c.wrist_pos for c in variants]),
+            np.array([c.wrist_rot for c in variants]),
+            np.array([c.fingers for c in variants]),
+            hand["palm_axes"],
+            threads,
+        )
         outcomes += more
         passed += [c for c, o in zip(variants, more, strict=True) if o.success]
     chosen = []

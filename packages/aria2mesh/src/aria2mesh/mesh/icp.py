@@ -19,8 +19,14 @@ def umeyama(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.nda
     return s, r, mu_d - s * r @ mu_s
 
 
-def icp_similarity(mesh: trimesh.Trimesh, observed: np.ndarray, iterations: int = 40, samples: int = 4000,
-                   trim: float = 0.9, seed: int = 0) -> tuple[np.ndarray, float]:  # fmt: skip
+def icp_similarity(
+    mesh: trimesh.Trimesh,
+    observed: np.ndarray,
+    iterations: int = 40,
+    samples: int = 4000,
+    trim: float = 0.9,
+    seed: int = 0,
+) -> tuple[np.ndarray, float]:
     """4x4 similarity transform taking the mesh onto the observed (partial) points, and the final
     RMS distance (m). Each observed point pairs with its nearest model point; the worst 10 % of
     pairs are dropped each round, so clutter at the mask border does not pull the fit."""

@@ -66,8 +66,13 @@ def table_plane(
     return n, d
 
 
-def reconstruct_object(view_specs: list[ViewSpec], mask_id: int | None, name: str, voxel: float = 0.002,
-                       truncation_voxels: float = 3.0) -> trimesh.Trimesh:  # fmt: skip
+def reconstruct_object(
+    view_specs: list[ViewSpec],
+    mask_id: int | None,
+    name: str,
+    voxel: float = 0.002,
+    truncation_voxels: float = 3.0,
+) -> trimesh.Trimesh:
     """A closed mesh (world frame, metres) of the pixels labelled ``mask_id`` in the views."""
     views = [load_view(v) for v in view_specs]
     pts = object_points(views, int(mask_id))

@@ -61,16 +61,23 @@ class SceneRenderer:
         spec = model if isinstance(model, mujoco.MjSpec) else mujoco.MjSpec.from_file(str(model))
         spec.visual.global_.offwidth = max(width, spec.visual.global_.offwidth)
         spec.visual.global_.offheight = max(height, spec.visual.global_.offheight)
-        spec.worldbody.add_camera(name="_render", sensor_size=[width, height], resolution=[width, height],
-                                  focal_pixel=[height, height])  # fmt: skip
+        spec.worldbody.add_camera(
+            name="_render",
+            sensor_size=[width, height],
+            resolution=[width, height],
+            focal_pixel=[height, height],
+        )
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         mujoco.mj_forward(self.model, self.data)
         self.width, self.height = width, height
         self.camera = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "_render")
         if object_bodies is None:
-            free = [self.model.jnt_bodyid[j] for j in range(self.model.njnt)
-                    if self.model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]  # fmt: skip
+            free = [
+                self.model.jnt_bodyid[j]
+                for j in range(self.model.njnt)
+                if self.model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
+            ]
             ids = list(dict.fromkeys(free))
         else:
             ids = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, n) for n in object_bodies]

@@ -69,9 +69,16 @@ def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return np.stack([x, y, z]), index
 
 
-def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel: tuple[int, int],
-                params: SampleParams, rng: np.random.Generator, where: str,
-                projected: tuple[np.ndarray, np.ndarray] | None = None) -> dict:  # fmt: skip
+def make_inputs(
+    image: np.ndarray,
+    depth: np.ndarray,
+    K: np.ndarray,
+    query_pixel: tuple[int, int],
+    params: SampleParams,
+    rng: np.random.Generator,
+    where: str,
+    projected: tuple[np.ndarray, np.ndarray] | None = None,
+) -> dict:
     """Model inputs of one 224 x 224 view: the query point lifted from ``query_pixel`` (u, v),
     which must have valid depth, and the crop of the back-projected depth around it
     (``projected``: the view's ``back_project``, when the caller has it already)."""
@@ -85,8 +92,10 @@ def make_inputs(image: np.ndarray, depth: np.ndarray, K: np.ndarray, query_pixel
         q = query.astype(np.float32)[:, None]
         inside = np.flatnonzero(np.square(xyz - q).sum(0) <= np.float32(params.radius_m**2))
     if len(inside) < params.min_points:
-        raise InputError(f"{where}: {len(inside)} points within {params.radius_m} m of the query point, "
-                         f"expected at least {params.min_points}")  # fmt: skip
+        raise InputError(
+            f"{where}: {len(inside)} points within {params.radius_m} m of the query point, "
+            f"expected at least {params.min_points}"
+        )
     if len(inside) >= params.n_points:  # a uniform subset without replacement
         pick = rng.choice(inside, params.n_points, replace=False, shuffle=False)
     else:

@@ -58,8 +58,14 @@ class StreamParams:
 class GraspStream(IterableDataset):
     """Training samples of one dataset, for one DDP rank."""
 
-    def __init__(self, root: Path, params: StreamParams | None = None, rank: int = 0, world_size: int = 1,
-                 epoch: int = 0) -> None:  # fmt: skip
+    def __init__(
+        self,
+        root: Path,
+        params: StreamParams | None = None,
+        rank: int = 0,
+        world_size: int = 1,
+        epoch: int = 0,
+    ) -> None:
         self.root = Path(root)
         self.params = params or StreamParams()
         self.doc = read_dataset(self.root)
@@ -77,8 +83,13 @@ class GraspStream(IterableDataset):
         rng = np.random.default_rng([self.params.seed, self.epoch, self.rank, wid])
         order = np.random.default_rng([self.params.seed, self.epoch]).permutation(len(self.shards))
         urls = [self.shards[i] for i in order]  # the same order on every rank, then split
-        pipeline = wds.WebDataset(urls, shardshuffle=False, nodesplitter=self._by_node,
-                                  workersplitter=wds.split_by_worker, empty_check=False)  # fmt: skip
+        pipeline = wds.WebDataset(
+            urls,
+            shardshuffle=False,
+            nodesplitter=self._by_node,
+            workersplitter=wds.split_by_worker,
+            empty_check=False,
+        )
         if self.params.shuffle_buffer > 1:
             pipeline = pipeline.shuffle(self.params.shuffle_buffer, rng=_PyRandom(rng))
         for raw in pipeline:

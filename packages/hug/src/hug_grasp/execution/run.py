@@ -45,5 +45,6 @@ def execute(
             hand.command(q)
             safety.heartbeat()
             count += 1
-    return ExecutionReport(count, count == len(plan.t) and not safety.stopped, safety.stopped_reason,
-                           joint_clamp, position_clamp)  # fmt: skip
+    return ExecutionReport(
+        count, count == len(plan.t) and not safety.stopped, safety.stopped_reason, joint_clamp, position_clamp
+    )

@@ -34,8 +34,9 @@ class HandKinematics(nn.Module):
                 "tip_posedirs", torch.as_tensor(hand["posedirs"], dtype=dtype)[tips].reshape(15, 135)
             )
 
-    def forward(self, wrist_position: torch.Tensor, wrist_rotation: torch.Tensor,
-                finger_rotations: torch.Tensor) -> torch.Tensor:  # fmt: skip
+    def forward(
+        self, wrist_position: torch.Tensor, wrist_rotation: torch.Tensor, finger_rotations: torch.Tensor
+    ) -> torch.Tensor:
         """(B, 3) metres, (B, 3, 3), (B, 15, 3, 3) -> (B, 21, 3) landmarks, same frame."""
         b = len(wrist_position)
         j = self.rest_joints

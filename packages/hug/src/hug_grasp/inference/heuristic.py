@@ -122,8 +122,12 @@ class HeuristicPredictor:
         bends = self._close_to_contact(wrist, R, obj, power)
         fingers = self._finger_rotations(bends)
         landmarks = self.kin(_tensor(wrist), _tensor(R), _tensor(fingers))
-        return {"wrist_position": _tensor(wrist), "wrist_rotation": _tensor(R),
-                "finger_rotations": _tensor(fingers), "landmarks": landmarks}  # fmt: skip
+        return {
+            "wrist_position": _tensor(wrist),
+            "wrist_rotation": _tensor(R),
+            "finger_rotations": _tensor(fingers),
+            "landmarks": landmarks,
+        }
 
     def _finger_rotations(self, bends: np.ndarray) -> np.ndarray:
         """(K, 15) bend angles -> (K, 15, 3, 3) local rotations about the anatomical bend axes."""
@@ -140,8 +144,11 @@ class HeuristicPredictor:
             full[[j - 1 for j in joints]] = FULL_BEND[name]
         trial = fractions[:, None] * full[None, :]  # (S, 15): all fingers at the same fraction
         bends = np.repeat(trial[None], k, 0).reshape(-1, 15)
-        posed = self.kin(_tensor(np.repeat(wrist, steps + 1, 0)), _tensor(np.repeat(R, steps + 1, 0)),
-                         _tensor(self._finger_rotations(bends)))  # fmt: skip
+        posed = self.kin(
+            _tensor(np.repeat(wrist, steps + 1, 0)),
+            _tensor(np.repeat(R, steps + 1, 0)),
+            _tensor(self._finger_rotations(bends)),
+        )
         lm = posed.numpy().reshape(k, steps + 1, 21, 3)
         tree = cKDTree(obj)
         out = np.zeros((k, 15))

@@ -79,15 +79,28 @@ def save_checkpoint(
         if hand_file is not None:
             shutil.copyfile(hand_file, tmp / "hand.npz")
         header = json.dumps({"format": FORMAT, "version": VERSION, "part": "normalization"})
-        stats = {"state_mean": normaliser.mean.numpy().astype(np.float32),
-                 "state_std": normaliser.std.numpy().astype(np.float32)}  # fmt: skip
+        stats = {
+            "state_mean": normaliser.mean.numpy().astype(np.float32),
+            "state_std": normaliser.std.numpy().astype(np.float32),
+        }
         reference = np.array("query_point")  # the translation is the wrist minus the query point
         np.savez(tmp / "normalization.npz", header=np.array(header), translation_reference=reference, **stats)
-        doc = {"format": FORMAT, "version": VERSION, "model": config.to_json(), "train": train or {},
-               "sampling": {"steps": 50, "solver": "euler"}, "step": step, "ema": ema,
-               "hand_checksum": hand_checksum, "side": side, "seed": seed, "created_by": f"hug {__version__}",
-               "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **(extra or {}),
-               "files": {p.name: _sha256(p) for p in sorted(tmp.iterdir())}}  # fmt: skip
+        doc = {
+            "format": FORMAT,
+            "version": VERSION,
+            "model": config.to_json(),
+            "train": train or {},
+            "sampling": {"steps": 50, "solver": "euler"},
+            "step": step,
+            "ema": ema,
+            "hand_checksum": hand_checksum,
+            "side": side,
+            "seed": seed,
+            "created_by": f"hug {__version__}",
+            "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            **(extra or {}),
+            "files": {p.name: _sha256(p) for p in sorted(tmp.iterdir())},
+        }
         (tmp / "config.json").write_text(json.dumps(doc, indent=2) + "\n")
     return folder
 

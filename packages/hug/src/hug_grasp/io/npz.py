@@ -37,6 +37,8 @@ def check_format(path: str | os.PathLike[str], header: dict | None, name: str, v
     """The header, when it names format ``name`` at ``version``; otherwise a one-line error."""
     header = header or {}
     if header.get("format") != name or header.get("version") != version:
-        raise InputError(f"{path}: expected {name} version {version}, got {header.get('format')!r} "
-                         f"version {header.get('version')!r}")  # fmt: skip
+        raise InputError(
+            f"{path}: expected {name} version {version}, got {header.get('format')!r} "
+            f"version {header.get('version')!r}"
+        )
     return header

@@ -36,12 +36,24 @@ class RobotGrasps:
 
 
 def write_robot_grasps(path: str | os.PathLike[str], g: RobotGrasps, **extra: object) -> Path:
-    header = {"format": FORMAT, "version": VERSION, "robot": g.robot, "joint_names": g.joint_names,
-              "frame": g.frame, "created_by": f"hug {__version__}",
-              "T_world_camera": None if g.T_world_camera is None else np.asarray(g.T_world_camera).tolist(),
-              **extra}  # fmt: skip
-    arrays = {"q": g.q, "q_pregrasp": g.q_pregrasp, "T_robot": g.T_robot, "T_pregrasp": g.T_pregrasp,
-              "tip_error_m": g.tip_error_m, "reachable": g.reachable.astype(bool)}  # fmt: skip
+    header = {
+        "format": FORMAT,
+        "version": VERSION,
+        "robot": g.robot,
+        "joint_names": g.joint_names,
+        "frame": g.frame,
+        "created_by": f"hug {__version__}",
+        "T_world_camera": None if g.T_world_camera is None else np.asarray(g.T_world_camera).tolist(),
+        **extra,
+    }
+    arrays = {
+        "q": g.q,
+        "q_pregrasp": g.q_pregrasp,
+        "T_robot": g.T_robot,
+        "T_pregrasp": g.T_pregrasp,
+        "tip_error_m": g.tip_error_m,
+        "reachable": g.reachable.astype(bool),
+    }
     if g.object_id is not None:
         arrays["object_id"] = np.asarray(g.object_id).astype(str)
     return write_npz(path, header, arrays)
@@ -58,7 +70,16 @@ def read_robot_grasps(path: str | os.PathLike[str]) -> RobotGrasps:
         raise InputError(f"{path}: missing array {missing[0]!r}")
     T = header.get("T_world_camera")
     return RobotGrasps(
-        header["robot"], list(header["joint_names"]), data["q"], data["q_pregrasp"], data["T_robot"],
-        data["T_pregrasp"], data["tip_error_m"], data["reachable"], header["frame"],
-        None if T is None else np.asarray(T), data.get("object_id"), header,
-    )  # fmt: skip
+        header["robot"],
+        list(header["joint_names"]),
+        data["q"],
+        data["q_pregrasp"],
+        data["T_robot"],
+        data["T_pregrasp"],
+        data["tip_error_m"],
+        data["reachable"],
+        header["frame"],
+        None if T is None else np.asarray(T),
+        data.get("object_id"),
+        header,
+    )

@@ -101,12 +101,19 @@ class SceneEncoder(nn.Module):
         self.pos = nn.Linear(self.fourier.out_dim, d)
         self.query_embed = nn.Sequential(nn.Linear(self.fourier.out_dim, d), nn.GELU(), nn.Linear(d, d))
         self.query_attn = nn.MultiheadAttention(d, cfg.fusion_heads, batch_first=True)
-        layer = nn.TransformerEncoderLayer(d, cfg.fusion_heads, 4 * d, dropout=0.0, activation="gelu",
-                                           batch_first=True, norm_first=True)  # fmt: skip
+        layer = nn.TransformerEncoderLayer(
+            d, cfg.fusion_heads, 4 * d, dropout=0.0, activation="gelu", batch_first=True, norm_first=True
+        )
         self.fusion = nn.TransformerEncoder(layer, cfg.fusion_layers, enable_nested_tensor=False)
 
-    def forward(self, image: torch.Tensor, points: torch.Tensor, colours: torch.Tensor, K: torch.Tensor,
-                query: torch.Tensor) -> torch.Tensor:  # fmt: skip
+    def forward(
+        self,
+        image: torch.Tensor,
+        points: torch.Tensor,
+        colours: torch.Tensor,
+        K: torch.Tensor,
+        query: torch.Tensor,
+    ) -> torch.Tensor:
         """Camera-frame inputs (metres) -> (B, 1 + T, fusion_dim) tokens, the query token first."""
         cfg = self.cfg
         patches = self.image(image) if self.image is not None else None
@@ -168,8 +175,13 @@ class FlowTransformer(nn.Module):
         """The weights' dtype: float32, or bfloat16 for fast sampling (``HugModel.sample``)."""
         return self.context.weight.dtype
 
-    def forward(self, x: torch.Tensor, t: torch.Tensor, scene: torch.Tensor | None = None,
-                prepared: tuple[torch.Tensor, list] | None = None) -> torch.Tensor:  # fmt: skip
+    def forward(
+        self,
+        x: torch.Tensor,
+        t: torch.Tensor,
+        scene: torch.Tensor | None = None,
+        prepared: tuple[torch.Tensor, list] | None = None,
+    ) -> torch.Tensor:
         """Velocity of x (b * S, 99) at times t, (b * S,) or one per scene (b,): S samples of each
         of b scenes, given the scene tokens (b, T, fusion_dim) or their ``prepare``d form."""
         cond, kvs = prepared if prepared is not None else self.prepare(scene)
@@ -185,8 +197,9 @@ class FlowTransformer(nn.Module):
 
 
 class HugModel(nn.Module):
-    def __init__(self, cfg: HugConfig | None = None, dinov2_weights: str | None = None,
-                 load_dinov2: bool = True) -> None:  # fmt: skip
+    def __init__(
+        self, cfg: HugConfig | None = None, dinov2_weights: str | None = None, load_dinov2: bool = True
+    ) -> None:
         super().__init__()
         self.cfg = cfg or HugConfig()
         self.scene = SceneEncoder(self.cfg, dinov2_weights, load_dinov2)

@@ -111,8 +111,9 @@ class FeaturePropagation(nn.Module):
         super().__init__()
         self.mlp = nn.Sequential(ConvBN(c_in, c_out), ConvBN(c_out, c_out))
 
-    def forward(self, fine_xyz: torch.Tensor, coarse_xyz: torch.Tensor, fine: torch.Tensor,
-                coarse: torch.Tensor) -> torch.Tensor:  # fmt: skip
+    def forward(
+        self, fine_xyz: torch.Tensor, coarse_xyz: torch.Tensor, fine: torch.Tensor, coarse: torch.Tensor
+    ) -> torch.Tensor:
         d, idx = torch.cdist(fine_xyz, coarse_xyz).topk(3, dim=-1, largest=False)
         w = 1.0 / (d + 1e-8)
         w = w / w.sum(-1, keepdim=True)
@@ -140,8 +141,9 @@ class PointNeXt(nn.Module):
         self.cfg = cfg
         widths = [cfg.width * 2**k for k in range(len(cfg.blocks))]
         self.stem = nn.Conv1d(cfg.in_channels, widths[0], 1, bias=True)
-        self.stem_blocks = nn.ModuleList(InvResMLP(widths[0], cfg.radius, cfg.nsample)
-                                         for _ in range(cfg.blocks[0] - 1))  # fmt: skip
+        self.stem_blocks = nn.ModuleList(
+            InvResMLP(widths[0], cfg.radius, cfg.nsample) for _ in range(cfg.blocks[0] - 1)
+        )
         self.down = nn.ModuleList()
         self.stages = nn.ModuleList()
         r = cfg.radius
@@ -151,8 +153,10 @@ class PointNeXt(nn.Module):
                 nn.ModuleList(InvResMLP(widths[k], 2 * r, cfg.nsample) for _ in range(cfg.blocks[k] - 1))
             )
             r *= 2
-        self.up = nn.ModuleList(FeaturePropagation(widths[k] + widths[k - 1], widths[k - 1])
-                                for k in range(len(widths) - 1, cfg.decode_to, -1))  # fmt: skip
+        self.up = nn.ModuleList(
+            FeaturePropagation(widths[k] + widths[k - 1], widths[k - 1])
+            for k in range(len(widths) - 1, cfg.decode_to, -1)
+        )
         self.widths = widths
 
     def forward(

@@ -24,12 +24,19 @@ def _solve_sequence(robot: RobotHand, targets: np.ndarray, alpha: float) -> Reta
         rows.append(res)
     q = np.concatenate([r.q for r in rows])
     errors = np.linalg.norm(robot.points(q).numpy() - targets, axis=-1)
-    return RetargetResult(q, robot.full(q).numpy(), errors,
-                          np.array([r.cost[0] for r in rows]), max(r.iterations for r in rows))  # fmt: skip
+    return RetargetResult(
+        q, robot.full(q).numpy(), errors, np.array([r.cost[0] for r in rows]), max(r.iterations for r in rows)
+    )
 
 
-def retarget_grasps(grasps: Grasps, hand: CanonicalHand, robot: RobotHand, max_error_m: float = 0.02,
-                    sequence: bool = False, alpha: float = 1.0) -> RobotGrasps:  # fmt: skip
+def retarget_grasps(
+    grasps: Grasps,
+    hand: CanonicalHand,
+    robot: RobotHand,
+    max_error_m: float = 0.02,
+    sequence: bool = False,
+    alpha: float = 1.0,
+) -> RobotGrasps:
     """Retarget every grasp (a batch, or a sequence with warm start and smoothing)."""
     config = robot.config
     if grasps.hand_checksum and grasps.hand_checksum != hand.checksum:
@@ -48,8 +55,15 @@ def retarget_grasps(grasps: Grasps, hand: CanonicalHand, robot: RobotHand, max_e
     tips = [robot.links.index(link) for link in config.tip_links.values()]
     tip_error = result.error_m[:, tips]
     return RobotGrasps(
-        robot=config.name, joint_names=config.joints, q=result.q,
-        q_pregrasp=np.broadcast_to(config.open, result.q.shape).copy(), T_robot=T_robot, T_pregrasp=T_pre,
-        tip_error_m=tip_error, reachable=(tip_error <= max_error_m).all(1), frame=grasps.frame,
-        T_world_camera=grasps.T_world_camera, object_id=grasps.object_id,
-    )  # fmt: skip
+        robot=config.name,
+        joint_names=config.joints,
+        q=result.q,
+        q_pregrasp=np.broadcast_to(config.open, result.q.shape).copy(),
+        T_robot=T_robot,
+        T_pregrasp=T_pre,
+        tip_error_m=tip_error,
+        reachable=(tip_error <= max_error_m).all(1),
+        frame=grasps.frame,
+        T_world_camera=grasps.T_world_camera,
+        object_id=grasps.object_id,
+    )

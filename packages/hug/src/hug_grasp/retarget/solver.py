@@ -76,9 +76,14 @@ class RetargetResult:
     iterations: int
 
 
-def retarget(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray | None = None,
-             max_iters: int | None = None, huber_delta: float | None = None,
-             tolerance: float | None = None) -> RetargetResult:  # fmt: skip
+def retarget(
+    hand: RobotHand,
+    targets: np.ndarray | torch.Tensor,
+    q0: np.ndarray | None = None,
+    max_iters: int | None = None,
+    huber_delta: float | None = None,
+    tolerance: float | None = None,
+) -> RetargetResult:
     """Solve for (B, L, 3) targets in the robot hand frame (the config's correspondence order).
 
     Without a warm start each grasp is solved from the open pose; grasps left more than 1 mm off
@@ -101,8 +106,14 @@ def retarget(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray
     return result
 
 
-def _solve(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray, max_iters: int | None,
-           huber_delta: float | None, tolerance: float | None) -> RetargetResult:  # fmt: skip
+def _solve(
+    hand: RobotHand,
+    targets: np.ndarray | torch.Tensor,
+    q0: np.ndarray,
+    max_iters: int | None,
+    huber_delta: float | None,
+    tolerance: float | None,
+) -> RetargetResult:
     params = hand.config.retarget
     max_iters = max_iters or int(params["max_iters"])
     delta = float(huber_delta or params["huber_delta"])
@@ -146,8 +157,15 @@ def _solve(hand: RobotHand, targets: np.ndarray | torch.Tensor, q0: np.ndarray, 
     )
 
 
-def _lm_step(hand: RobotHand, q: torch.Tensor, J: torch.Tensor, errors: torch.Tensor, damping: torch.Tensor,
-             w: torch.Tensor, delta: float) -> torch.Tensor:  # fmt: skip
+def _lm_step(
+    hand: RobotHand,
+    q: torch.Tensor,
+    J: torch.Tensor,
+    errors: torch.Tensor,
+    damping: torch.Tensor,
+    w: torch.Tensor,
+    delta: float,
+) -> torch.Tensor:
     """One damped Gauss–Newton step of the Huber objective (as IRLS) from q with Jacobian J
     (B, 3L, n), within the limits."""
     b, n = q.shape

@@ -58,11 +58,15 @@ class TreeKinematics:
             origin = (
                 torch.eye(4, dtype=torch.float64) if joint.offset is None else joint.offset.get_matrix()[0]
             )
-            self.frames.append(_Frame(
-                frame.name, parent, origin.to(torch.float64),
-                torch.as_tensor(joint.axis, dtype=torch.float64),
-                self.joint_names.index(joint.name) if movable else -1,
-            ))  # fmt: skip
+            self.frames.append(
+                _Frame(
+                    frame.name,
+                    parent,
+                    origin.to(torch.float64),
+                    torch.as_tensor(joint.axis, dtype=torch.float64),
+                    self.joint_names.index(joint.name) if movable else -1,
+                )
+            )
             index = len(self.frames) - 1
             stack.extend((child, index) for child in reversed(frame.children))
         self.index = {f.name: k for k, f in enumerate(self.frames)}
@@ -74,10 +78,14 @@ class TreeKinematics:
                 self.moves[k] = self.moves[f.parent]
             if f.q_index >= 0:
                 self.moves[k, f.q_index] = True
-        self.joint_frame = [next(k for k, f in enumerate(self.frames) if f.q_index == j)
-                            for j in range(len(self.joint_names))]  # fmt: skip
-        self.joint_axis = torch.stack([self.frames[k].axis for k in self.joint_frame]) if self.joint_frame \
-            else torch.zeros(0, 3, dtype=torch.float64)  # fmt: skip
+        self.joint_frame = [
+            next(k for k, f in enumerate(self.frames) if f.q_index == j) for j in range(len(self.joint_names))
+        ]
+        self.joint_axis = (
+            torch.stack([self.frames[k].axis for k in self.joint_frame])
+            if self.joint_frame
+            else torch.zeros(0, 3, dtype=torch.float64)
+        )
 
     def require(self, links: list[str], source: str) -> None:
         missing = [name for name in links if name not in self.index]
@@ -103,8 +111,9 @@ class TreeKinematics:
             origins.append(t)
         return torch.stack(rots, 1), torch.stack(origins, 1)
 
-    def points_jacobian(self, q: torch.Tensor, links: list[str], frame: str | None = None
-                        ) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+    def points_jacobian(
+        self, q: torch.Tensor, links: list[str], frame: str | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """Link origins (B, L, 3) and their Jacobian (B, L, 3, n_joints) in the frame of a link
         that no joint moves (default: the root). Revolute joint j moves point p by
         axis_j × (p − origin_j) per radian, for the links below it."""

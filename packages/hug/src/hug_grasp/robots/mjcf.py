@@ -54,9 +54,11 @@ def table_to_mjcf(table: HandTable, side: str = "right") -> str:
         for j in kids:
             out += f'{pad}<body name="{prefix}{j.child}" pos="{_fmt(j.xyz)}" quat="{_quat(j.rpy)}">\n'
             if j.axis is not None:
-                out += (f'{pad}  <joint name="{prefix}{j.name}" axis="{_fmt(j.axis)}" '
-                        f'range="{j.lower:.9g} {j.upper:.9g}"'
-                        ' damping="0.05" armature="0.001"/>\n')  # fmt: skip
+                out += (
+                    f'{pad}  <joint name="{prefix}{j.name}" axis="{_fmt(j.axis)}" '
+                    f'range="{j.lower:.9g} {j.upper:.9g}"'
+                    ' damping="0.05" armature="0.001"/>\n'
+                )
             out += body(j.child, depth + 1)
             out += f"{pad}</body>\n"
         return out

@@ -48,8 +48,10 @@ class AttachedHand:
             raise ValueError(f"{config.mjcf}: expected position actuators named {', '.join(config.joints)}")
         self.joint_qpos = [model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in self.actuators]
         self.free_qpos = model.jnt_qposadr[model.body_jntadr[self.palm]]
-        self.tip_geoms = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, PREFIX + link)
-                          for link in config.tip_links.values()]  # fmt: skip
+        self.tip_geoms = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, PREFIX + link)
+            for link in config.tip_links.values()
+        ]
         self.geoms = {g for g in range(model.ngeom) if self._below_palm(model.geom_bodyid[g])}
 
     def _below_palm(self, body: int) -> bool:

@@ -27,8 +27,10 @@ def _segment_rpy(v: np.ndarray) -> tuple[float, float, float]:
 
 def _inertial(mass: float) -> str:
     i = mass * 1e-4
-    return (f'    <inertial><mass value="{mass}"/><origin xyz="0 0 0"/>'
-            f'<inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>\n')  # fmt: skip
+    return (
+        f'    <inertial><mass value="{mass}"/><origin xyz="0 0 0"/>'
+        f'<inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>\n'
+    )
 
 
 def _link(name: str, children: list[Joint], radius: float) -> str:
@@ -38,14 +40,18 @@ def _link(name: str, children: list[Joint], radius: float) -> str:
         pts = np.vstack([np.zeros(3), *ends])
         lo, hi = pts.min(0) - radius, pts.max(0) + radius
         body += _inertial(0.3)
-        body += (f'    <collision><origin xyz="{_fmt((lo + hi) / 2)}"/>'
-                 f'<geometry><box size="{_fmt(hi - lo)}"/></geometry></collision>\n')  # fmt: skip
+        body += (
+            f'    <collision><origin xyz="{_fmt((lo + hi) / 2)}"/>'
+            f'<geometry><box size="{_fmt(hi - lo)}"/></geometry></collision>\n'
+        )
     elif ends:
         v = ends[0]
         body += _inertial(0.02)
-        body += (f'    <collision><origin xyz="{_fmt(v / 2)}" rpy="{_fmt(_segment_rpy(v))}"/>'
-                 f'<geometry><cylinder radius="{radius}" length="{np.linalg.norm(v):.9g}"/></geometry>'
-                 "</collision>\n")  # fmt: skip
+        body += (
+            f'    <collision><origin xyz="{_fmt(v / 2)}" rpy="{_fmt(_segment_rpy(v))}"/>'
+            f'<geometry><cylinder radius="{radius}" length="{np.linalg.norm(v):.9g}"/></geometry>'
+            "</collision>\n"
+        )
     else:  # a tip frame: a small sphere
         body += _inertial(0.005)
         body += f'    <collision><geometry><sphere radius="{radius}"/></geometry></collision>\n'
@@ -54,13 +60,17 @@ def _link(name: str, children: list[Joint], radius: float) -> str:
 
 def _joint(j: Joint) -> str:
     kind = "fixed" if j.axis is None else "revolute"
-    text = (f'  <joint name="{j.name}" type="{kind}">\n    <parent link="{j.parent}"/>\n'
-            f'    <child link="{j.child}"/>\n'
-            f'    <origin xyz="{_fmt(j.xyz)}" rpy="{_fmt(j.rpy)}"/>\n')  # fmt: skip
+    text = (
+        f'  <joint name="{j.name}" type="{kind}">\n    <parent link="{j.parent}"/>\n'
+        f'    <child link="{j.child}"/>\n'
+        f'    <origin xyz="{_fmt(j.xyz)}" rpy="{_fmt(j.rpy)}"/>\n'
+    )
     if j.axis is not None:
         text += f'    <axis xyz="{_fmt(j.axis)}"/>\n'
-        text += (f'    <limit lower="{j.lower:.9g}" upper="{j.upper:.9g}" effort="{j.effort:g}"'
-                 f' velocity="{j.velocity:g}"/>\n')  # fmt: skip
+        text += (
+            f'    <limit lower="{j.lower:.9g}" upper="{j.upper:.9g}" effort="{j.effort:g}"'
+            f' velocity="{j.velocity:g}"/>\n'
+        )
     if j.mimic is not None:
         source, multiplier, offset = j.mimic
         text += f'    <mimic joint="{source}" multiplier="{multiplier:.9g}" offset="{offset:.9g}"/>\n'
@@ -73,9 +83,11 @@ def table_to_urdf(table: HandTable, side: str = "right") -> str:
     for j in table.joints:
         children.setdefault(j.parent, []).append(j)
     links = ["palm", *(j.child for j in table.joints)]
-    text = (f'<?xml version="1.0"?>\n<!-- {table.name} hand ({side}), written by hug from '
-            "hug_grasp.robots.tables; frame: conventions.md section 7 -->\n"
-            f'<robot name="{table.name}_{side}">\n')  # fmt: skip
+    text = (
+        f'<?xml version="1.0"?>\n<!-- {table.name} hand ({side}), written by hug from '
+        "hug_grasp.robots.tables; frame: conventions.md section 7 -->\n"
+        f'<robot name="{table.name}_{side}">\n'
+    )
     text += "".join(_link(name, children.get(name, []), table.radius) for name in links)
     text += "".join(_joint(j) for j in table.joints)
     return text + "</robot>\n"

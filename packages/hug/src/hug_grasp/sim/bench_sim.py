@@ -37,7 +37,8 @@ def _stat(values: list[float]) -> dict:
 def metric_table(records: list[dict]) -> dict:
     objects = {r["object"] for r in records}
     return {
-        "grasps": len(records), "objects": len(objects),
+        "grasps": len(records),
+        "objects": len(objects),
         "objects_with_success": len({r["object"] for r in records if r["success"]}),
         "success_rate_pct": _stat([100.0 * r["success"] for r in records]),
         "contact_error_m": _stat([r["contact_error_m"] for r in records]),
@@ -45,11 +46,18 @@ def metric_table(records: list[dict]) -> dict:
         "penetration_depth_m": _stat([r["penetration_depth_m"] for r in records if r["intersecting"]]),
         "miss_distance_m": _stat([r["miss_distance_m"] for r in records if not r["intersecting"]]),
         "penetration_volume_pct": _stat([]),
-    }  # fmt: skip
+    }
 
 
-def simulate_bench(bench: Path, grasps: RobotGrasps, config: RobotHandConfig, out: Path, split: str = "all",
-                   grasps_file: str = "", progress: bool = True) -> dict:  # fmt: skip
+def simulate_bench(
+    bench: Path,
+    grasps: RobotGrasps,
+    config: RobotHandConfig,
+    out: Path,
+    split: str = "all",
+    grasps_file: str = "",
+    progress: bool = True,
+) -> dict:
     """Simulate every grasp of an object in ``split``; writes OUT/results.json and report.md."""
     doc = read_bench(bench)
     if grasps.frame != "world" or grasps.object_id is None:
@@ -70,21 +78,32 @@ def simulate_bench(bench: Path, grasps: RobotGrasps, config: RobotHandConfig, ou
     bar = tqdm(total=len(rows), desc=f"sim {config.name}", disable=not progress)
     for name, ks in by_object.items():
         info = objects[name]
-        sim = RobotGraspSim(Path(info["asset"]) / "object.xml", config, float(protocol.get("settle_s", 0.5)),
-                            float(protocol.get("lifted_m", 0.1)))  # fmt: skip
+        sim = RobotGraspSim(
+            Path(info["asset"]) / "object.xml",
+            config,
+            float(protocol.get("settle_s", 0.5)),
+            float(protocol.get("lifted_m", 0.1)),
+        )
         T = sim.object_rest_pose @ np.linalg.inv(np.asarray(info["T_world_object"], np.float64))
         moved = replace(grasps, T_robot=T @ grasps.T_robot, T_pregrasp=T @ grasps.T_pregrasp)
         for k in ks:
             outcome = sim.run(plan_grasp(moved, k, config, limits), float(protocol.get("final_hold_s", 0.2)))
             intersecting = outcome.penetration_depth_m > 1e-3
-            records.append({
-                "grasp": k, "object": name, "success": outcome.success, "stage": outcome.stage,
-                "object_rise_m": outcome.object_rise_m, "contact_error_m": outcome.contact_error_m,
-                "intersecting": intersecting,
-                "penetration_depth_m": outcome.penetration_depth_m if intersecting else None,
-                "miss_distance_m": None if intersecting else outcome.miss_distance_m,
-                "penetration_volume_pct": None, "reachable": bool(grasps.reachable[k]),
-            })  # fmt: skip
+            records.append(
+                {
+                    "grasp": k,
+                    "object": name,
+                    "success": outcome.success,
+                    "stage": outcome.stage,
+                    "object_rise_m": outcome.object_rise_m,
+                    "contact_error_m": outcome.contact_error_m,
+                    "intersecting": intersecting,
+                    "penetration_depth_m": outcome.penetration_depth_m if intersecting else None,
+                    "miss_distance_m": None if intersecting else outcome.miss_distance_m,
+                    "penetration_volume_pct": None,
+                    "reachable": bool(grasps.reachable[k]),
+                }
+            )
             bar.update()
     bar.close()
     records.sort(key=lambda r: r["grasp"])
@@ -102,9 +121,18 @@ def simulate_bench(bench: Path, grasps: RobotGrasps, config: RobotHandConfig, ou
     stages: dict[str, int] = defaultdict(int)
     for r in records:
         stages[r["stage"]] += 1
-    result = {"format": "hug.bench_results", "version": 1, "bench": str(bench), "grasps_file": grasps_file,
-              "split": split, "protocol": protocol, "robot": config.name, "grasps": records,
-              "stages": dict(sorted(stages.items())), "aggregates": aggregates}  # fmt: skip
+    result = {
+        "format": "hug.bench_results",
+        "version": 1,
+        "bench": str(bench),
+        "grasps_file": grasps_file,
+        "split": split,
+        "protocol": protocol,
+        "robot": config.name,
+        "grasps": records,
+        "stages": dict(sorted(stages.items())),
+        "aggregates": aggregates,
+    }
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "results.json", result)
     if records:
@@ -116,16 +144,21 @@ def _report(result: dict) -> str:
     def cell(stat: dict, scale: float = 1.0) -> str:
         return "–" if stat["mean"] is None else f"{stat['mean'] * scale:.1f} ± {stat['se'] * scale:.1f}"
 
-    lines = [f"# HUG-Bench results: {result['robot']} hand (simulated)", "",
-             "| group | grasps | SR % | objects ≥ 1 success | contact err mm |",
-             "|---|---:|---:|---:|---:|"]  # fmt: skip
+    lines = [
+        f"# HUG-Bench results: {result['robot']} hand (simulated)",
+        "",
+        "| group | grasps | SR % | objects ≥ 1 success | contact err mm |",
+        "|---|---:|---:|---:|---:|",
+    ]
     agg = result["aggregates"]
     groups = [("all", agg["all"])] + [
         (f"{k}: {g}", t) for k in ("split", "category", "size") for g, t in agg[k].items()
     ]
     for name, t in groups:
-        lines.append(f"| {name} | {t['grasps']} | {cell(t['success_rate_pct'])} |"
-                     f" {t['objects_with_success']} | {cell(t['contact_error_m'], 1000)} |")  # fmt: skip
+        lines.append(
+            f"| {name} | {t['grasps']} | {cell(t['success_rate_pct'])} |"
+            f" {t['objects_with_success']} | {cell(t['contact_error_m'], 1000)} |"
+        )
     lines += [
         "",
         "| stage | grasps |",

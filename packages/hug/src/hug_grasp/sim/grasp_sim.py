@@ -36,14 +36,21 @@ class SimOutcome:
 
 
 class RobotGraspSim:
-    def __init__(self, object_xml: Path, config: RobotHandConfig, settle_s: float = 0.5,
-                 lifted_m: float = 0.1) -> None:  # fmt: skip
+    def __init__(
+        self, object_xml: Path, config: RobotHandConfig, settle_s: float = 0.5, lifted_m: float = 0.1
+    ) -> None:
         self.config, self.lifted_m = config, lifted_m
         spec = mujoco.MjSpec.from_file(str(object_xml))
         hx, hy, hz = TABLE_HALF
-        spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, hz],
-                                pos=[0, 0, -hz], condim=4, friction=[0.9, 0.01, 0.0001],
-                                solref=[0.004, 1])  # fmt: skip
+        spec.worldbody.add_geom(
+            name="table",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[hx, hy, hz],
+            pos=[0, 0, -hz],
+            condim=4,
+            friction=[0.9, 0.01, 0.0001],
+            solref=[0.004, 1],
+        )
         attach_hand(spec, config)
         spec.option.timestep = SUBSTEPS_DT
         self.model = m = spec.compile()
@@ -90,8 +97,11 @@ class RobotGraspSim:
     def _distance(self, geoms) -> float:
         """Signed distance (m, negative inside) from the nearest of ``geoms`` to the object."""
         fromto = np.zeros(6)
-        return min(mujoco.mj_geomDistance(self.model, self.data, g, o, 0.2, fromto)
-                   for g in geoms for o in self.object_geoms)  # fmt: skip
+        return min(
+            mujoco.mj_geomDistance(self.model, self.data, g, o, 0.2, fromto)
+            for g in geoms
+            for o in self.object_geoms
+        )
 
     def run(self, plan: Plan, hold_s: float = 0.2) -> SimOutcome:
         """Execute one plan (poses in this simulation's frame) from the settled scene."""
@@ -114,8 +124,11 @@ class RobotGraspSim:
             if metrics is None and t >= plan.phases["approach"][1]:
                 tips = [self._distance([g]) for g in self.hand.tip_geoms]
                 closest = self._distance(self.hand.geoms)
-                metrics = (0.5 * (abs(tips[0]) + min(abs(x) for x in tips[1:])), max(-closest, 0.0),
-                           max(closest, 0.0))  # fmt: skip
+                metrics = (
+                    0.5 * (abs(tips[0]) + min(abs(x) for x in tips[1:])),
+                    max(-closest, 0.0),
+                    max(closest, 0.0),
+                )
             if t <= plan.phases["close"][1]:
                 shift = float(np.linalg.norm(d.xpos[self.object_body, :2] - xy0))
             else:

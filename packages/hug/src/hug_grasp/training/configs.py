@@ -28,8 +28,11 @@ TRAIN_BASES = {"default": TrainConfig, "small": TrainConfig.small}
 
 def shipped_configs() -> list[str]:
     """Names accepted by ``--config``: the two bases, then the shipped files."""
-    files = sorted(p.name[: -len(".json")] for p in resources.files("hug_grasp.configs").iterdir()
-                   if p.name.endswith(".json"))  # fmt: skip
+    files = sorted(
+        p.name[: -len(".json")]
+        for p in resources.files("hug_grasp.configs").iterdir()
+        if p.name.endswith(".json")
+    )
     return [*BASES, *files]
 
 
@@ -42,8 +45,10 @@ def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
     try:
         doc = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"--config {name_or_path}: expected one of {', '.join(shipped_configs())} or a "
-                         f"hug.train_config JSON file ({exc})") from None  # fmt: skip
+        raise InputError(
+            f"--config {name_or_path}: expected one of {', '.join(shipped_configs())} or a "
+            f"hug.train_config JSON file ({exc})"
+        ) from None
     if doc.get("format") != "hug.train_config" or doc.get("version") != 1:
         raise InputError(f"{path}: expected hug.train_config version 1")
     if doc.get("base", "default") not in BASES:
@@ -57,7 +62,10 @@ def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
         model[key] = model[key] | value if isinstance(value, dict) and isinstance(model[key], dict) else value
     try:
         train = TRAIN_BASES[doc.get("base", "default")]()
-        return (HugConfig.from_json(model), replace(train, **doc.get("train", {})),
-                doc.get("description", path.stem))  # fmt: skip
+        return (
+            HugConfig.from_json(model),
+            replace(train, **doc.get("train", {})),
+            doc.get("description", path.stem),
+        )
     except (TypeError, KeyError) as exc:
         raise InputError(f"{path}: {exc}") from None

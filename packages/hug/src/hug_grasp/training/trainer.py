@@ -50,8 +50,14 @@ class TrainConfig:
 
 
 class Trainer:
-    def __init__(self, model: HugModel, kin: HandKinematics | None, normaliser: Normaliser, cfg: TrainConfig,
-                 device: str | torch.device = "cpu") -> None:  # fmt: skip
+    def __init__(
+        self,
+        model: HugModel,
+        kin: HandKinematics | None,
+        normaliser: Normaliser,
+        cfg: TrainConfig,
+        device: str | torch.device = "cpu",
+    ) -> None:
         self.model, self.kin, self.normaliser, self.cfg = model.to(device), kin, normaliser, cfg
         self.forward: nn.Module = self.model  # what the step calls: the model, or its DDP wrapper
         self.device = torch.device(device)
@@ -135,9 +141,15 @@ class Trainer:
             save_file(
                 tensors, tmp, metadata={"format": "hug.checkpoint", "version": "1", "part": "trainer_state"}
             )
-        doc = {"format": "hug.checkpoint", "version": 1, "part": "trainer_state", "step": self.step_count,
-               "scheduler": self.scheduler.state_dict(), "param_groups": opt["param_groups"],
-               "train": asdict(self.cfg)}  # fmt: skip
+        doc = {
+            "format": "hug.checkpoint",
+            "version": 1,
+            "part": "trainer_state",
+            "step": self.step_count,
+            "scheduler": self.scheduler.state_dict(),
+            "param_groups": opt["param_groups"],
+            "train": asdict(self.cfg),
+        }
         write_json(folder / "trainer_state.json", doc)
 
     def load_state(self, folder: Path) -> None:
