@@ -24,12 +24,13 @@ class RigidObject:
     inertia: np.ndarray  # 3x3 about the centre of mass, kg m^2
 
 
-def _fmt(values: np.ndarray | list[float]) -> str:
+def numbers(values: np.ndarray | list[float]) -> str:
+    """Space-separated, 9 significant digits: numbers as MJCF attribute text."""
     return " ".join(f"{v:.9g}" for v in np.asarray(values, float).ravel())
 
 
 def _full_inertia(i: np.ndarray) -> str:
-    return _fmt([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]])
+    return numbers([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]])
 
 
 def _defaults(root: ET.Element) -> None:
@@ -52,15 +53,15 @@ def _add_object(
     ET.SubElement(asset, "mesh", {"name": f"{obj.name}_visual", "file": f"{prefix}{obj.visual_file}"})
     for i, part in enumerate(obj.part_files):
         ET.SubElement(asset, "mesh", {"name": f"{obj.name}_part{i:02d}", "file": f"{prefix}{part}"})
-    attrs = {"name": obj.name, "pos": _fmt(pos)}
+    attrs = {"name": obj.name, "pos": numbers(pos)}
     if quat is not None:
-        attrs["quat"] = _fmt(quat)
+        attrs["quat"] = numbers(quat)
     body = ET.SubElement(parent, "body", attrs)
     ET.SubElement(body, "freejoint", {"name": f"{obj.name}_free"})
     ET.SubElement(
         body,
         "inertial",
-        {"pos": _fmt(obj.com), "mass": f"{obj.mass:.9g}", "fullinertia": _full_inertia(obj.inertia)},
+        {"pos": numbers(obj.com), "mass": f"{obj.mass:.9g}", "fullinertia": _full_inertia(obj.inertia)},
     )
     ET.SubElement(body, "geom", {"class": "visual", "type": "mesh", "mesh": f"{obj.name}_visual"})
     for i in range(len(obj.part_files)):
@@ -100,7 +101,7 @@ def object_urdf(obj: RigidObject) -> str:
     robot = ET.Element("robot", {"name": obj.name})
     link = ET.SubElement(robot, "link", {"name": obj.name})
     inertial = ET.SubElement(link, "inertial")
-    ET.SubElement(inertial, "origin", {"xyz": _fmt(obj.com), "rpy": "0 0 0"})
+    ET.SubElement(inertial, "origin", {"xyz": numbers(obj.com), "rpy": "0 0 0"})
     ET.SubElement(inertial, "mass", {"value": f"{obj.mass:.9g}"})
     i = obj.inertia
     ET.SubElement(
@@ -138,8 +139,8 @@ def scene_mjcf(name: str, placed: list[tuple[RigidObject, str, np.ndarray]]) -> 
         {
             "name": "table",
             "type": "box",
-            "size": _fmt([hx, hy, hz]),
-            "pos": _fmt([0, 0, -hz]),
+            "size": numbers([hx, hy, hz]),
+            "pos": numbers([0, 0, -hz]),
             **contact.TABLE,
         },
     )

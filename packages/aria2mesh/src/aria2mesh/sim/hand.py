@@ -25,6 +25,7 @@ import trimesh
 
 from aria2mesh import __version__
 from aria2mesh.assets import contact
+from aria2mesh.assets.mjcf import numbers
 from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import CanonicalHand
 
@@ -101,10 +102,6 @@ def _capsule_volume(a: np.ndarray, b: np.ndarray, r: float) -> float:
     return float(np.pi * r * r * np.linalg.norm(b - a) + 4.0 / 3.0 * np.pi * r**3)
 
 
-def _fmt(v: np.ndarray | list[float]) -> str:
-    return " ".join(f"{x:.9g}" for x in np.asarray(v, float).ravel())
-
-
 def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
     """The hand model as MJCF text (actuator gains are filled in by :func:`tune_actuators`)."""
     volume = geom.palm.volume + sum(_capsule_volume(*c) for c in geom.capsules.values())
@@ -136,7 +133,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
     palm = ET.SubElement(
         world,
         "body",
-        {"name": f"{name}_wrist", "pos": _fmt(geom.joints[0]), "childclass": "hand", "gravcomp": "1"},
+        {"name": f"{name}_wrist", "pos": numbers(geom.joints[0]), "childclass": "hand", "gravcomp": "1"},
     )
     for axis, vec in zip(AXES, np.eye(3), strict=True):
         ET.SubElement(
@@ -145,7 +142,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
             {
                 "name": f"{name}_slide_{axis}",
                 "type": "slide",
-                "axis": _fmt(vec),
+                "axis": numbers(vec),
                 "range": "-2 2",
                 "armature": "0",
             },
@@ -163,7 +160,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
             "body",
             {
                 "name": f"{name}_{JOINT_NAMES[j]}",
-                "pos": _fmt(geom.joints[j] - geom.joints[parents[j]]),
+                "pos": numbers(geom.joints[j] - geom.joints[parents[j]]),
                 "gravcomp": "1",
             },
         )
@@ -180,7 +177,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
             {
                 "name": f"{name}_{JOINT_NAMES[j]}_capsule",
                 "type": "capsule",
-                "fromto": _fmt(np.concatenate([a, b])),
+                "fromto": numbers(np.concatenate([a, b])),
                 "size": f"{r:.9g}",
             },
         )
@@ -189,7 +186,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
             ET.SubElement(
                 body,
                 "site",
-                {"name": f"{name}_tip_{JOINT_NAMES[j][:-1]}", "pos": _fmt(geom.tips[j]), "size": "0.003"},
+                {"name": f"{name}_tip_{JOINT_NAMES[j][:-1]}", "pos": numbers(geom.tips[j]), "size": "0.003"},
             )
         bodies[j] = body
     actuator = ET.SubElement(root, "actuator")
@@ -214,7 +211,7 @@ def hand_mjcf(geom: HandGeometry, name: str, palm_file: str) -> str:
                 {
                     "name": f"{name}_act_{JOINT_NAMES[j]}_{axis}",
                     "joint": joint,
-                    "gear": _fmt([*vec, 0, 0, 0]),
+                    "gear": numbers([*vec, 0, 0, 0]),
                     "kp": "1",
                     "ctrlrange": f"{-limit:g} {limit:g}",
                 },

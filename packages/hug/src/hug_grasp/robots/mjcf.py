@@ -15,17 +15,14 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.robots.tables import HandTable, Joint
+from hug_grasp.robots.text import numbers
 
 KP = 8.0  # N m / rad: stiff enough to hold a 0.5 kg object against gravity at the fingertips
 
 
-def _fmt(values) -> str:
-    return " ".join(f"{float(v):.9g}" for v in values)
-
-
 def _quat(rpy) -> str:
     x, y, z, w = Rotation.from_euler("xyz", rpy).as_quat()  # URDF rpy: extrinsic x, y, z
-    return _fmt([w, x, y, z])
+    return numbers([w, x, y, z])
 
 
 def table_to_mjcf(table: HandTable, side: str = "right") -> str:
@@ -44,18 +41,18 @@ def table_to_mjcf(table: HandTable, side: str = "right") -> str:
             pts = np.vstack([np.zeros(3), *ends])
             lo, hi = pts.min(0) - r, pts.max(0) + r
             mass = 0.3 if link == "palm" else 0.05
-            box = f'pos="{_fmt((lo + hi) / 2)}" size="{_fmt((hi - lo) / 2)}"'
+            box = f'pos="{numbers((lo + hi) / 2)}" size="{numbers((hi - lo) / 2)}"'
             out += f'{pad}<geom type="box" {box} mass="{mass}"/>\n'
         elif ends:
-            segment = f'fromto="0 0 0 {_fmt(ends[0])}" size="{r}"'
+            segment = f'fromto="0 0 0 {numbers(ends[0])}" size="{r}"'
             out += f'{pad}<geom type="capsule" {segment} mass="0.02"/>\n'
         else:
             out += f'{pad}<geom name="{prefix}{link}" type="sphere" size="{r}" mass="0.005"/>\n'
         for j in kids:
-            out += f'{pad}<body name="{prefix}{j.child}" pos="{_fmt(j.xyz)}" quat="{_quat(j.rpy)}">\n'
+            out += f'{pad}<body name="{prefix}{j.child}" pos="{numbers(j.xyz)}" quat="{_quat(j.rpy)}">\n'
             if j.axis is not None:
                 out += (
-                    f'{pad}  <joint name="{prefix}{j.name}" axis="{_fmt(j.axis)}" '
+                    f'{pad}  <joint name="{prefix}{j.name}" axis="{numbers(j.axis)}" '
                     f'range="{j.lower:.9g} {j.upper:.9g}"'
                     ' damping="0.05" armature="0.001"/>\n'
                 )

@@ -10,10 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from hug_grasp.robots.tables import HandTable, Joint
-
-
-def _fmt(values) -> str:
-    return " ".join(f"{float(v):.9g}" for v in values)
+from hug_grasp.robots.text import numbers
 
 
 def _segment_rpy(v: np.ndarray) -> tuple[float, float, float]:
@@ -41,14 +38,14 @@ def _link(name: str, children: list[Joint], radius: float) -> str:
         lo, hi = pts.min(0) - radius, pts.max(0) + radius
         body += _inertial(0.3)
         body += (
-            f'    <collision><origin xyz="{_fmt((lo + hi) / 2)}"/>'
-            f'<geometry><box size="{_fmt(hi - lo)}"/></geometry></collision>\n'
+            f'    <collision><origin xyz="{numbers((lo + hi) / 2)}"/>'
+            f'<geometry><box size="{numbers(hi - lo)}"/></geometry></collision>\n'
         )
     elif ends:
         v = ends[0]
         body += _inertial(0.02)
         body += (
-            f'    <collision><origin xyz="{_fmt(v / 2)}" rpy="{_fmt(_segment_rpy(v))}"/>'
+            f'    <collision><origin xyz="{numbers(v / 2)}" rpy="{numbers(_segment_rpy(v))}"/>'
             f'<geometry><cylinder radius="{radius}" length="{np.linalg.norm(v):.9g}"/></geometry>'
             "</collision>\n"
         )
@@ -63,10 +60,10 @@ def _joint(j: Joint) -> str:
     text = (
         f'  <joint name="{j.name}" type="{kind}">\n    <parent link="{j.parent}"/>\n'
         f'    <child link="{j.child}"/>\n'
-        f'    <origin xyz="{_fmt(j.xyz)}" rpy="{_fmt(j.rpy)}"/>\n'
+        f'    <origin xyz="{numbers(j.xyz)}" rpy="{numbers(j.rpy)}"/>\n'
     )
     if j.axis is not None:
-        text += f'    <axis xyz="{_fmt(j.axis)}"/>\n'
+        text += f'    <axis xyz="{numbers(j.axis)}"/>\n'
         text += (
             f'    <limit lower="{j.lower:.9g}" upper="{j.upper:.9g}" effort="{j.effort:g}"'
             f' velocity="{j.velocity:g}"/>\n'
