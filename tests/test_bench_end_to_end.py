@@ -207,3 +207,40 @@ def test_bad_grasps_fail_cleanly(bench: Path, tmp_path: Path, problem: str) -> N
         out.stderr
     )
     assert not (tmp_path / "out" / "results.json").exists()
+
+
+def test_score_aggregates_outside_records_as_eval_does(world: Path, cli, tmp_path: Path) -> None:
+    """bench score on the per-grasp records of an eval (the world's oracle replay) gives the
+    same aggregates and stages; bad records are one-line errors naming the field."""
+    done = json.loads((world / "oracle" / "results.json").read_text())
+    records = {"format": "hug.grasp_records", "version": 1, "source": "oracle", "grasps": done["grasps"]}
+    (tmp_path / "records.json").write_text(json.dumps(records))
+    cli(
+        "aria2mesh",
+        "bench",
+        "score",
+        "--bench",
+        str(world / "bench"),
+        "--records",
+        str(tmp_path / "records.json"),
+        "-o",
+        str(tmp_path / "scored"),
+    )
+    scored = json.loads((tmp_path / "scored" / "results.json").read_text())
+    assert scored["aggregates"] == done["aggregates"] and scored["stages"] == done["stages"]
+    assert (tmp_path / "scored" / "report.md").is_file()
+    bad = dict(records, grasps=[dict(done["grasps"][0], object="nope")])
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    out = cli(
+        "aria2mesh",
+        "bench",
+        "score",
+        "--bench",
+        str(world / "bench"),
+        "--records",
+        str(tmp_path / "bad.json"),
+        "-o",
+        str(tmp_path / "b"),
+        check=False,
+    )
+    assert out.returncode == 2 and "grasps[0].object" in out.stderr and not (tmp_path / "b").exists()

@@ -135,19 +135,26 @@ def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
         tmp_path / "ability.robot_grasps.npz",
         env=env,
     )
-    sh(
-        bin_dir / "hug",
-        "sim",
-        "--bench",
-        bench,
-        "--hand",
-        "wuji",
-        "--split",
-        "val",
-        "-o",
-        tmp_path / "sim",
+    # hug sim is scored by aria2mesh (hug-grasp[bench]); alone it says so in one line.
+    sim = subprocess.run(
+        [
+            str(bin_dir / "hug"),
+            "sim",
+            "--bench",
+            str(bench),
+            "--robot-hand",
+            "wuji",
+            "--split",
+            "val",
+            "-o",
+            str(tmp_path / "sim"),
+        ],
+        capture_output=True,
+        text=True,
         env=env,
+        timeout=1200,
     )
-    assert (tmp_path / "sim" / "results.json").is_file()
+    assert sim.returncode == 2 and "Traceback" not in sim.stderr, sim.stderr[-3000:]
+    assert "hug-grasp[bench]" in sim.stderr and len(sim.stderr.strip().splitlines()) == 1, sim.stderr
     listed = sh(bin_dir / "python", "-m", "pip", "list", "--format=freeze", env=env).lower()
     assert "nvidia-" not in listed and "timm" not in listed and "aria2mesh" not in listed

@@ -36,7 +36,7 @@ def main() -> None:
     build     scene directories -> watertight, decomposed MJCF/URDF assets and scene.xml
     hand      the simulation hand built from a canonical-hand file (hand.npz)
     render    RGB, depth and object masks of a built scene from given cameras
-    bench     HUG-Bench: build a benchmark, evaluate grasps, the oracle, the offset study
+    bench     HUG-Bench: build a benchmark, evaluate or score grasps, the oracle, the offset study
     """
 
 
@@ -276,6 +276,24 @@ def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, out
     from aria2mesh.io.grasps import read_grasps
 
     _report(evaluate(bench_dir, read_grasps(grasps_file), grasps_file, output, split, workers), output)
+
+
+@bench.command("score")
+@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option(
+    "--records",
+    "records_file",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Per-grasp outcomes simulated elsewhere (hug.grasp_records, e.g. from 'hug sim').",
+)
+@click.option("-o", "--output", type=click.Path(path_type=Path), required=True)
+@reports_input_errors
+def bench_score(bench_dir: Path, records_file: Path, output: Path) -> None:
+    """Score grasps simulated elsewhere: the same results.json, report.md and plots as eval."""
+    from aria2mesh.bench.evaluate import score_records
+
+    _report(score_records(bench_dir, records_file, output), output)
 
 
 @bench.command("oracle")

@@ -177,7 +177,6 @@ def evaluate(
 ) -> dict:
     """Run the protocol on every grasp of the chosen split; write results.json, report.md, plots."""
     from aria2mesh.bench.benchmark import read_bench
-    from aria2mesh.bench.report import markdown, plot_sr
 
     doc = read_bench(bench)
     objects = {o["name"]: o for o in doc["objects"]}
@@ -212,7 +211,27 @@ def evaluate(
     for sel, recs in zip(index, per_object, strict=True):
         for i, r in zip(sel, recs, strict=True):
             records.append({"grasp": int(i), **r})
-    records.sort(key=lambda r: r["grasp"])
+    return write_results(bench, doc, records, out, str(grasps_path), split, title)
+
+
+def write_results(
+    bench: Path,
+    doc: dict,
+    records: list[dict],
+    out: Path,
+    source: str,
+    split: str,
+    title: str,
+    **extra: object,
+) -> dict:
+    """Aggregate per-grasp records (by split, category, size and object) and write
+    OUT/results.json (``hug.bench_results``), report.md and the SR plot; ``extra`` fields (e.g.
+    ``robot``) go into results.json. Shared by ``bench eval`` and ``bench score``."""
+    from aria2mesh.bench.report import markdown, plot_sr
+    from aria2mesh.io.atomic import atomic_path
+
+    objects = {o["name"]: o for o in doc["objects"]}
+    records = sorted(records, key=lambda r: r["grasp"])
     groups = group_aggregates(records, objects) if records else {}
     stages: dict[str, int] = {}
     for r in records:
@@ -221,9 +240,10 @@ def evaluate(
         "format": "hug.bench_results",
         "version": 1,
         "bench": str(bench),
-        "grasps_file": str(grasps_path),
+        "grasps_file": source,
         "split": split,
         "protocol": doc["protocol"],
+        **extra,
         "aggregates": groups,
         "stages": stages,
         "grasps": records,
@@ -231,12 +251,32 @@ def evaluate(
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "results.json", result, sort_keys=True)
     if records:
-        from aria2mesh.io.atomic import atomic_path
-
         with atomic_path(out / "report.md") as tmp:
             tmp.write_text(markdown(title, groups, stages))
         plot_sr(groups, out / "sr_by_category_size.png")
     return result
+
+
+def score_records(bench: Path, records_path: Path, out: Path) -> dict:
+    """``bench score``: results of grasps simulated elsewhere (``hug.grasp_records``, e.g. a robot
+    hand in ``hug sim``), aggregated and reported exactly as ``bench eval`` does."""
+    from aria2mesh.bench.benchmark import read_bench
+    from aria2mesh.io.grasp_records import read_grasp_records
+
+    doc = read_bench(bench)
+    header, records = read_grasp_records(records_path, {o["name"] for o in doc["objects"]})
+    title = header.get("title") or "HUG-Bench results"
+    extra = {k: header[k] for k in ("robot", "simulator") if k in header}
+    return write_results(
+        bench,
+        doc,
+        records,
+        out,
+        str(header.get("source", records_path)),
+        header.get("split", "all"),
+        title,
+        **extra,
+    )
 
 
 def shifted(grasps: Grasps, palm_axes: np.ndarray, delta_m: float) -> Grasps:

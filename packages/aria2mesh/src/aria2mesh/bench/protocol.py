@@ -48,6 +48,18 @@ class ProtocolParams:
     settle_s: float = 0.5  # object alone, before the trials
     lifted_m: float = 0.1  # the object must have risen this much with the hand
     max_penetration_m: float = 0.01  # strict success: the grasp pose may not penetrate deeper
+    # How a failure is named (the first that applies): "unstable" when the object ends farther
+    # than thrown_m from the origin; "pregrasp_contact" when the hand touched anything at the
+    # pre-grasp; "slip" when the object rose more than slip_rise_m during the lift but fell
+    # back; "closing_collision" when closing pushed it more than closing_shift_m sideways;
+    # else "drop".
+    thrown_m: float = 5.0
+    slip_rise_m: float = 0.02
+    closing_shift_m: float = 0.03
+    # The table every object stands on (top at z = 0): half extents and friction (slide,
+    # torsion, roll), as aria2mesh.assets.contact builds it; robot-hand simulations read them.
+    table_half_m: tuple[float, float, float] = contact.TABLE_SIZE
+    table_friction: tuple[float, float, float] = tuple(float(v) for v in contact.TABLE["friction"].split())
 
     @property
     def total_s(self) -> float:
@@ -290,7 +302,7 @@ class GraspSim:
         dt = m.opt.timestep
         lift_start = round((p.hold_s + p.approach_s + p.squeeze_s) / dt) - 1
         shift = float(np.linalg.norm(obj_xy[lift_start] - xy0))
-        if np.abs(traj[:, 1 + obj_adr : 1 + obj_adr + 3]).max() > 5.0:
+        if np.abs(traj[:, 1 + obj_adr : 1 + obj_adr + 3]).max() > p.thrown_m:
             return Outcome(False, "unstable", float(obj_z[-1] - z0), shift, 0, {"reason": "object thrown"})
         mujoco.mj_setState(m, data, traj[-1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
         mujoco.mj_forward(m, data)
@@ -301,9 +313,9 @@ class GraspSim:
             return Outcome(True, "success", rise, shift, hand_obj)
         if pre_contacts[0] > 0 or pre_contacts[1] > 0:
             stage = "pregrasp_contact"
-        elif float(obj_z[lift_start:].max() - z0) > 0.02:
+        elif float(obj_z[lift_start:].max() - z0) > p.slip_rise_m:
             stage = "slip"
-        elif shift > 0.03:
+        elif shift > p.closing_shift_m:
             stage = "closing_collision"
         else:
             stage = "drop"

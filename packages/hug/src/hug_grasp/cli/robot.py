@@ -125,9 +125,12 @@ def sim_cmd(
 ) -> None:
     """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
 
-    Writes OUT/results.json (hug.bench_results, with "robot") and OUT/report.md, like
-    'aria2mesh bench eval' for MANO grasps, so robot and human grasps compare on one table.
+    Writes OUT/records.json (the per-grasp outcomes, hug.grasp_records), scored by 'aria2mesh
+    bench score' into OUT/results.json (hug.bench_results, with "robot"), report.md and the
+    plot: the same tables as MANO grasps get from 'aria2mesh bench eval'. Needs aria2mesh
+    (pip install 'hug-grasp[bench]').
     """
+    from hug_grasp.inference.bench import aria2mesh_command
     from hug_grasp.io.canonical_hand import load_canonical_hand
     from hug_grasp.io.grasps import read_grasps
     from hug_grasp.io.robot_grasps import read_robot_grasps, write_robot_grasps
@@ -136,6 +139,7 @@ def sim_cmd(
     from hug_grasp.robots.config import load_robot_hand
     from hug_grasp.sim.bench_sim import simulate_bench
 
+    aria2mesh_command()  # scoring needs aria2mesh: say so before simulating anything
     hand = RobotHand(load_robot_hand(robot))
     if robot_file is not None:
         source, retargeted = robot_file, read_robot_grasps(robot_file)

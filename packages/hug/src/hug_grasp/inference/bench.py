@@ -97,28 +97,26 @@ def aria2mesh_command() -> str:
     return exe
 
 
-def evaluate(bench: Path, grasps_file: Path, out: Path, split: str, workers: int = 1) -> dict:
-    """Run ``aria2mesh bench eval`` and return its ``results.json`` aggregates (``all`` table)."""
-    cmd = [
-        aria2mesh_command(),
-        "bench",
-        "eval",
-        "--bench",
-        str(bench),
-        "--grasps",
-        str(grasps_file),
-        "-o",
-        str(out),
-        "--split",
-        split,
-        "--workers",
-        str(workers),
-    ]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+def _aria2mesh_bench(command: str, out: Path, *args: str) -> dict:
+    """Run ``aria2mesh bench <command> ... -o out`` and return its results.json ``all`` table."""
+    done = subprocess.run(
+        [aria2mesh_command(), "bench", command, *args, "-o", str(out)], capture_output=True, text=True
+    )
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
-        raise InputError(f"aria2mesh bench eval failed (exit {done.returncode}): {last}")
+        raise InputError(f"aria2mesh bench {command} failed (exit {done.returncode}): {last}")
     return json.loads((out / "results.json").read_text())["aggregates"].get("all", {})
+
+
+def evaluate(bench: Path, grasps_file: Path, out: Path, split: str, workers: int = 1) -> dict:
+    """Run ``aria2mesh bench eval`` (the protocol with the simulation hand) on a grasps file."""
+    args = ["--bench", str(bench), "--grasps", str(grasps_file), "--split", split, "--workers", str(workers)]
+    return _aria2mesh_bench("eval", out, *args)
+
+
+def score(bench: Path, records_file: Path, out: Path) -> dict:
+    """Run ``aria2mesh bench score`` on grasp outcomes simulated elsewhere (``hug sim``)."""
+    return _aria2mesh_bench("score", out, "--bench", str(bench), "--records", str(records_file))
 
 
 def run_bench(

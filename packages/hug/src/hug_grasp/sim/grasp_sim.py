@@ -1,17 +1,19 @@
 """A robot hand executing retargeted grasps on one benchmark object in MuJoCo.
 
 The scene follows the benchmark's protocol (docs/formats.md §9, conventions.md §12), read from
-files only: the object's ``object.xml`` alone on a table (a 1.2 × 0.8 m box, top at z = 0,
-friction 0.9), settled under gravity with the hand parked a metre above; then, per grasp, from
-the settled state, the floating robot hand (its MJCF: palm welded to the mocap body ``target``,
-position actuators named after the actuated joints) follows the execution plan
-(``hug_grasp.execution.plan``): pre-grasp, approach, force-close, lift. Success iff at the end the
-object touches the hand and not the table and has risen ``lifted_m``.
+files only: its numbers come from ``bench.json``'s ``protocol`` (aria2mesh's ``ProtocolParams``,
+:class:`Protocol` here, with the same defaults for older benchmarks). The object's
+``object.xml`` stands alone on the protocol's table (top at z = 0), settled under gravity with
+the hand parked a metre above; then, per grasp, from the settled state, the floating robot hand
+(its MJCF: palm welded to the mocap body ``target``, position actuators named after the
+actuated joints) follows the execution plan (``hug_grasp.execution.plan``): pre-grasp,
+approach, force-close, lift. Success iff at the end the object touches the hand and not the
+table and has risen ``lifted_m``; failures are named by the protocol's thresholds.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import mujoco
@@ -21,8 +23,29 @@ from hug_grasp.execution.plan import Plan
 from hug_grasp.robots.config import RobotHandConfig
 from hug_grasp.robots.sim_hand import AttachedHand, attach_hand, pose
 
-TABLE_HALF = (0.6, 0.4, 0.02)
 SUBSTEPS_DT = 0.002
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """The protocol numbers a robot-hand simulation uses (names and meanings of ProtocolParams)."""
+
+    settle_s: float = 0.5
+    lifted_m: float = 0.1
+    final_hold_s: float = 0.2
+    lift_m: float = 0.5
+    thrown_m: float = 5.0
+    slip_rise_m: float = 0.02
+    closing_shift_m: float = 0.03
+    table_half_m: tuple[float, float, float] = (0.6, 0.4, 0.02)
+    table_friction: tuple[float, float, float] = (0.9, 0.01, 0.0001)
+
+    @classmethod
+    def from_bench(cls, protocol: dict) -> Protocol:
+        """From ``bench.json``'s ``protocol``; keys it lacks keep their defaults."""
+        known = {f.name for f in fields(cls)}
+        values = {k: tuple(v) if isinstance(v, list) else float(v) for k, v in protocol.items() if k in known}
+        return cls(**values)
 
 
 @dataclass
@@ -36,19 +59,17 @@ class SimOutcome:
 
 
 class RobotGraspSim:
-    def __init__(
-        self, object_xml: Path, config: RobotHandConfig, settle_s: float = 0.5, lifted_m: float = 0.1
-    ) -> None:
-        self.config, self.lifted_m = config, lifted_m
+    def __init__(self, object_xml: Path, config: RobotHandConfig, protocol: Protocol | None = None) -> None:
+        self.config, self.protocol = config, protocol or Protocol()
         spec = mujoco.MjSpec.from_file(str(object_xml))
-        hx, hy, hz = TABLE_HALF
+        hx, hy, hz = self.protocol.table_half_m
         spec.worldbody.add_geom(
             name="table",
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[hx, hy, hz],
             pos=[0, 0, -hz],
             condim=4,
-            friction=[0.9, 0.01, 0.0001],
+            friction=list(self.protocol.table_friction),
             solref=[0.004, 1],
         )
         attach_hand(spec, config)
@@ -60,7 +81,7 @@ class RobotGraspSim:
         self.object_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self.object_body]
         self.data = mujoco.MjData(m)
         self._park()
-        mujoco.mj_step(m, self.data, round(settle_s / SUBSTEPS_DT))
+        mujoco.mj_step(m, self.data, round(self.protocol.settle_s / SUBSTEPS_DT))
         self.rest = self._state()
 
     def _state(self) -> np.ndarray:
@@ -103,8 +124,10 @@ class RobotGraspSim:
             for o in self.object_geoms
         )
 
-    def run(self, plan: Plan, hold_s: float = 0.2) -> SimOutcome:
-        """Execute one plan (poses in this simulation's frame) from the settled scene."""
+    def run(self, plan: Plan) -> SimOutcome:
+        """Execute one plan (poses in this simulation's frame) from the settled scene, then hold
+        it for the protocol's ``final_hold_s``."""
+        p = self.protocol
         m, d = self.model, self.data
         mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         self.hand.place(d, plan.T_robot[0], plan.q[0])
@@ -133,19 +156,19 @@ class RobotGraspSim:
                 shift = float(np.linalg.norm(d.xpos[self.object_body, :2] - xy0))
             else:
                 rise_during = max(rise_during, float(d.xpos[self.object_body, 2] - z0))
-        mujoco.mj_step(m, d, round(hold_s / SUBSTEPS_DT))
+        mujoco.mj_step(m, d, round(p.final_hold_s / SUBSTEPS_DT))
         rise = float(d.xpos[self.object_body, 2] - z0)
         hand_obj, _, obj_table = self._contacts()
         metrics = metrics or (float("nan"), 0.0, 0.0)
-        if not np.isfinite(d.qpos).all() or np.abs(d.xpos[self.object_body]).max() > 5:
+        if not np.isfinite(d.qpos).all() or np.abs(d.xpos[self.object_body]).max() > p.thrown_m:
             stage = "unstable"
-        elif hand_obj > 0 and obj_table == 0 and rise >= self.lifted_m:
+        elif hand_obj > 0 and obj_table == 0 and rise >= p.lifted_m:
             stage = "success"
         elif pre_hand_obj or pre_hand_table:
             stage = "pregrasp_contact"
-        elif rise_during > 0.02:
+        elif rise_during > p.slip_rise_m:
             stage = "slip"
-        elif shift > 0.03:
+        elif shift > p.closing_shift_m:
             stage = "closing_collision"
         else:
             stage = "drop"
