@@ -27,6 +27,10 @@ METHODS = {
     "recovered by aria2mano (pipeline oracle)": "results/oracle_recovered_{split}",
     "heuristic": "results/heuristic_{split}",
     "model (best val checkpoint)": "results/model_{split}",
+    **{
+        f"ablation: {a}": f"results/{a}_{{split}}"
+        for a in ("no_crop", "no_painting", "no_3d_loss", "points_only", "rgb_only")
+    },
 }
 METRICS = [
     "| method | grasps | contact err mm | intersection % | pen. depth mm | pen. volume % | miss mm |",
@@ -50,6 +54,11 @@ def _row(agg: dict, kind: str, name: str) -> dict | None:
     return agg.get(kind, {}).get(name)
 
 
+def _present(out: Path) -> list[str]:
+    """The methods that were run (an ablation may be left out)."""
+    return [m for m in METHODS if any(_aggregates(out, m, split) for split in ("val", "test"))]
+
+
 def build_report(out: Path) -> str:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout
     dataset = out / "dataset" / "dataset.json"
@@ -58,7 +67,8 @@ def build_report(out: Path) -> str:
     lines += [f"Run `{out}`, commit `{commit.strip() or '?'}`, dataset `{str(fingerprint)[:16]}`.", ""]
     lines += ["## SR by split (%, paper protocol and strict)", ""]
     lines += ["| method | val SR | val strict SR | test SR | test strict SR |", "|---|---:|---:|---:|---:|"]
-    for name in METHODS:
+    methods = _present(out)
+    for name in methods:
         cells = []
         for split in ("val", "test"):
             row = _aggregates(out, name, split).get("all")
@@ -66,11 +76,11 @@ def build_report(out: Path) -> str:
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += ["", "## Test split by category and size (SR %)", ""]
     lines += ["| method | " + " | ".join(g for _, g in GROUPS) + " |", "|---|" + "---:|" * len(GROUPS)]
-    for name in METHODS:
+    for name in methods:
         agg = _aggregates(out, name, "test")
         lines.append(f"| {name} | " + " | ".join(_cell(_row(agg, k, g)) for k, g in GROUPS) + " |")
     lines += ["", "## Test split: grasp metrics", "", *METRICS]
-    for name in METHODS:
+    for name in methods:
         row = _aggregates(out, name, "test").get("all")
         if row:
             lines.append(
@@ -127,8 +137,9 @@ def plots(out: Path) -> list[Path]:
                 _curve(list(csv.DictReader(f)), y, folder / png, **labels)
             made.append(folder / png)
     fig, ax = plt.subplots(figsize=(9, 3.8))
-    width = 0.8 / len(METHODS)
-    for k, name in enumerate(METHODS):
+    methods = _present(out)
+    width = 0.8 / max(len(methods), 1)
+    for k, name in enumerate(methods):
         agg = _aggregates(out, name, "test")
         values = [
             ((_row(agg, kind, g) or {}).get("success_rate_pct") or {}).get("mean") or 0 for kind, g in GROUPS

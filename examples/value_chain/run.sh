@@ -10,7 +10,8 @@
 #   examples/value_chain/run.sh [OUT] [SIZE]     OUT defaults to runs/value_chain,
 #                                                SIZE to experiment (tiny: the smallest run)
 #   environment: WORKERS (2), STEPS (the small config's 2000), BENCH_EVERY (500), WORLD (reuse
-#   an existing benchmark world of the same SIZE)
+#   an existing benchmark world of the same SIZE), ABLATIONS ("no_3d_loss"; any of no_crop,
+#   no_painting, no_3d_loss, points_only, rgb_only; "" for none)
 #
 # Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
 set -euo pipefail
@@ -21,6 +22,7 @@ GEN="$HERE/../synthetic_world/generate.py"
 WORKERS=${WORKERS:-2}
 STEPS=${STEPS:-}           # training steps (default: the small config's)
 BENCH_EVERY=${BENCH_EVERY:-500}  # steps between validations on the bench's val split
+ABLATIONS=${ABLATIONS-no_3d_loss}  # the paper's ablations to train on the small config (each a full run)
 mkdir -p "$OUT/logs" "$OUT/oracle"
 OUT=$(cd "$OUT" && pwd)
 # WORLD=<folder>: use an existing benchmark world (made with the same SIZE) instead of making one.
@@ -60,6 +62,18 @@ for split in val test; do
     [ -f "$OUT/results/heuristic_$split/results.json" ] || step "bench_heuristic_$split" hug bench \
         --bench "$OUT/world/bench" --method heuristic --split "$split" -k 4 -o "$OUT/results/heuristic_$split"
 done
+# Ablations: the same data and step budget, the paper's configs put on the small base.
+for ablation in $ABLATIONS; do
+    RESUME=(); [ -d "$OUT/ablations/$ablation/last" ] && RESUME=(--resume)
+    step "train_$ablation" hug train --data "$OUT/dataset" -o "$OUT/ablations/$ablation" --config "$ablation" \
+        --base small ${STEPS:+--steps "$STEPS"} --bench "$OUT/world/bench" --bench-every "$BENCH_EVERY" "${RESUME[@]}"
+    for split in val test; do
+        [ -f "$OUT/results/${ablation}_$split/results.json" ] || step "bench_${ablation}_$split" hug bench \
+            --bench "$OUT/world/bench" --checkpoint "$OUT/ablations/$ablation/best" --split "$split" -k 4 \
+            -o "$OUT/results/${ablation}_$split"
+    done
+done
+
 # The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
 step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
     --prompts "$OUT/world/prompts" --workers "$WORKERS"

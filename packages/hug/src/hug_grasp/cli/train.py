@@ -29,6 +29,13 @@ from hug_grasp.cli_errors import reports_input_errors
     "no_3d_loss, points_only, rgb_only) or a hug.train_config JSON file.",
 )
 @click.option(
+    "--base",
+    type=click.Choice(["default", "small"]),
+    default=None,
+    help="Put the config on this base instead of its own, e.g. --config no_3d_loss --base small: "
+    "the paper's ablation on the CPU model and budget.",
+)
+@click.option(
     "--dinov2", type=click.Path(path_type=Path), default=None, help="DINOv2-B/14-reg4 weights ($HUG_DINOV2)."
 )
 @click.option(
@@ -94,6 +101,7 @@ def main(
     data: Path,
     output: Path,
     config: str,
+    base: str | None,
     dinov2: Path | None,
     steps: int | None,
     batch: int | None,
@@ -123,7 +131,7 @@ def main(
     }
     if lr is not None:
         changes |= {"lr": lr, "lr_point_encoder": 4 * lr}
-    cfg, train_cfg, _ = load_config(config)
+    cfg, train_cfg, _ = load_config(config, base)
     weights = None if dinov2 is None else str(dinov2)
     val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
     result = train(

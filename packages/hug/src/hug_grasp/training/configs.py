@@ -36,10 +36,15 @@ def shipped_configs() -> list[str]:
     return [*BASES, *files]
 
 
-def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
-    """(model config, training config, a short description) of a name or a JSON file."""
+def load_config(name_or_path: str, base: str | None = None) -> tuple[HugConfig, TrainConfig, str]:
+    """(model config, training config, a short description) of a name or a JSON file; ``base``
+    replaces a file's own base (``--base small`` runs the paper's ablations on the CPU model,
+    with its budget)."""
+    if base is not None and base not in BASES:
+        raise InputError(f"--base: expected one of {', '.join(BASES)}, got {base!r}")
     if name_or_path in BASES:
-        return BASES[name_or_path](), TRAIN_BASES[name_or_path](), name_or_path
+        name = base or name_or_path
+        return BASES[name](), TRAIN_BASES[name](), name
     shipped = resources.files("hug_grasp.configs") / f"{name_or_path}.json"
     path = Path(str(shipped)) if shipped.is_file() else Path(name_or_path)
     try:
@@ -53,7 +58,8 @@ def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
         raise InputError(f"{path}: expected hug.train_config version 1")
     if doc.get("base", "default") not in BASES:
         raise InputError(f"{path}: base: expected one of {', '.join(BASES)}, got {doc.get('base')!r}")
-    model = BASES[doc.get("base", "default")]().to_json()
+    base = base or doc.get("base", "default")
+    model = BASES[base]().to_json()
     for section, known in (("model", model), ("train", {f.name for f in fields(TrainConfig)})):
         unknown = set(doc.get(section, {})) - set(known)
         if unknown:
@@ -61,11 +67,12 @@ def load_config(name_or_path: str) -> tuple[HugConfig, TrainConfig, str]:
     for key, value in doc.get("model", {}).items():  # nested sections (pointnext) merge key by key
         model[key] = model[key] | value if isinstance(value, dict) and isinstance(model[key], dict) else value
     try:
-        train = TRAIN_BASES[doc.get("base", "default")]()
+        train = TRAIN_BASES[base]()
         return (
             HugConfig.from_json(model),
             replace(train, **doc.get("train", {})),
-            doc.get("description", path.stem),
+            doc.get("description", path.stem)
+            + (f" (on {base})" if base != doc.get("base", "default") else ""),
         )
     except (TypeError, KeyError) as exc:
         raise InputError(f"{path}: {exc}") from None
