@@ -62,6 +62,11 @@ for split in val test; do
     [ -f "$OUT/results/heuristic_$split/results.json" ] || step "bench_heuristic_$split" hug bench \
         --bench "$OUT/world/bench" --method heuristic --split "$split" -k 4 -o "$OUT/results/heuristic_$split"
 done
+# K = 16 samples per test view: how diverse they are (approach spread, distinct successes).
+[ -f "$OUT/results/model_test_k16/results.json" ] || step bench_model_test_k16 hug bench \
+    --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split test -k 16 -o "$OUT/results/model_test_k16"
+step diversity python "$HERE/diversity.py" "$OUT/results/model_test_k16" --bench "$OUT/world/bench"
+
 # Ablations: the same data and step budget, the paper's configs put on the small base.
 for ablation in $ABLATIONS; do
     RESUME=(); [ -d "$OUT/ablations/$ablation/last" ] && RESUME=(--resume)
