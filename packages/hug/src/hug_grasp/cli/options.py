@@ -81,3 +81,12 @@ class RenamedOption(click.Option):
             return super().get_help_record(ctx)
         finally:
             self.opts = shown
+
+
+def robot_hand_option(
+    dest: str = "robot", help: str = "ability, wuji, or a hug.robot_hand JSON config.", **kwargs
+):
+    """``--robot-hand`` (old spelling ``--hand``, hidden): which robot hand."""
+    return click.option(
+        "--robot-hand", "--hand", dest, cls=RenamedOption, help=f"The robot hand: {help}", **kwargs
+    )

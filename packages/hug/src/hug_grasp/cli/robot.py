@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from hug_grasp.cli.options import RenamedOption, checkpoint_options, load_method, parse_click
+from hug_grasp.cli.options import checkpoint_options, load_method, parse_click, robot_hand_option
 from hug_grasp.cli_errors import reports_input_errors
 from hug_grasp.errors import InputError
 
@@ -21,14 +21,7 @@ from hug_grasp.errors import InputError
     required=True,
     help="A hug.grasps file (hug predict, hug bench, aria2mano, aria2mesh).",
 )
-@click.option(
-    "--robot-hand",
-    "--hand",
-    "robot",
-    cls=RenamedOption,
-    required=True,
-    help="The robot hand: ability, wuji, or a hug.robot_hand JSON config.",
-)
+@robot_hand_option(required=True)
 @click.option(
     "--mano",
     "mano_file",
@@ -95,14 +88,7 @@ def retarget_cmd(
 
 @click.command("sim")
 @click.option("--bench", "bench", type=click.Path(path_type=Path), required=True, help="A HUG-Bench folder.")
-@click.option(
-    "--robot-hand",
-    "--hand",
-    "robot",
-    cls=RenamedOption,
-    required=True,
-    help="The robot hand: ability, wuji, or a hug.robot_hand config with an MJCF.",
-)
+@robot_hand_option(help="ability, wuji, or a hug.robot_hand config with an MJCF.", required=True)
 @click.option(
     "--grasps",
     "grasps_file",
@@ -177,14 +163,8 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     show_default=True,
     help="sim: the hand floating in MuJoCo; xarm-ability / nero-wuji: real arms and hands.",
 )
-@click.option(
-    "--robot-hand",
-    "--hand",
-    "sim_hand",
-    cls=RenamedOption,
-    default="ability",
-    show_default=True,
-    help="The robot hand of --robot sim.",
+@robot_hand_option(
+    "sim_hand", help="ability, wuji or a config, for --robot sim.", default="ability", show_default=True
 )
 @click.option("--rgbd", "rgbd", type=click.Path(path_type=Path), required=True, help="RGB-D frame npz.")
 @click.option("--click", "click_uv", callback=parse_click, required=True, metavar="U,V")
