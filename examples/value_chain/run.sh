@@ -50,29 +50,33 @@ step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OU
 step approve_train bash -c "aria2mano approve $OUT/train_work/*"
 step export_train aria2mano export "$OUT/train_work" -o "$OUT/dataset" --workers "$WORKERS"
 
+# The splits the benchmark has (the --tiny one has no test objects).
+SPLITS=$(python -c "import json, sys; d = json.load(open(sys.argv[1])); print(' '.join(s for s in ('val', 'test') if any(o['split'] == s for o in d['objects'])))" "$OUT/world/bench/bench.json")
+
 # Training, validated on the benchmark's val split; resumes from RUN/last.
 RESUME=(); [ -d "$OUT/run/last" ] && RESUME=(--resume)
 step train hug train --data "$OUT/dataset" -o "$OUT/run" --config small ${STEPS:+--steps "$STEPS"} \
     --bench "$OUT/world/bench" --bench-every "$BENCH_EVERY" "${RESUME[@]}"
 
 # Scoring: the best checkpoint and the heuristic, same views, clicks and protocol.
-for split in val test; do
+for split in $SPLITS; do
     [ -f "$OUT/results/model_$split/results.json" ] || step "bench_model_$split" hug bench \
         --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split "$split" -k 4 -o "$OUT/results/model_$split"
     [ -f "$OUT/results/heuristic_$split/results.json" ] || step "bench_heuristic_$split" hug bench \
         --bench "$OUT/world/bench" --method heuristic --split "$split" -k 4 -o "$OUT/results/heuristic_$split"
 done
-# K = 16 samples per test view: how diverse they are (approach spread, distinct successes).
-[ -f "$OUT/results/model_test_k16/results.json" ] || step bench_model_test_k16 hug bench \
-    --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split test -k 16 -o "$OUT/results/model_test_k16"
-step diversity python "$HERE/diversity.py" "$OUT/results/model_test_k16" --bench "$OUT/world/bench"
+# K = 16 samples per view of the last split (test): how diverse they are.
+LAST=${SPLITS##* }
+[ -f "$OUT/results/model_${LAST}_k16/results.json" ] || step "bench_model_${LAST}_k16" hug bench \
+    --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split "$LAST" -k 16 -o "$OUT/results/model_${LAST}_k16"
+step diversity python "$HERE/diversity.py" "$OUT/results/model_${LAST}_k16" --bench "$OUT/world/bench"
 
 # Ablations: the same data and step budget, the paper's configs put on the small base.
 for ablation in $ABLATIONS; do
     RESUME=(); [ -d "$OUT/ablations/$ablation/last" ] && RESUME=(--resume)
     step "train_$ablation" hug train --data "$OUT/dataset" -o "$OUT/ablations/$ablation" --config "$ablation" \
         --base small ${STEPS:+--steps "$STEPS"} --bench "$OUT/world/bench" --bench-every "$BENCH_EVERY" "${RESUME[@]}"
-    for split in val test; do
+    for split in $SPLITS; do
         [ -f "$OUT/results/${ablation}_$split/results.json" ] || step "bench_${ablation}_$split" hug bench \
             --bench "$OUT/world/bench" --checkpoint "$OUT/ablations/$ablation/best" --split "$split" -k 4 \
             -o "$OUT/results/${ablation}_$split"
@@ -86,7 +90,7 @@ step approve_bench bash -c "aria2mano approve $OUT/bench_work/*"
 step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
 step true_grasps python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
 for kind in recovered true; do
-    for split in val test; do
+    for split in $SPLITS; do
         [ -f "$OUT/results/oracle_${kind}_$split/results.json" ] || step "oracle_${kind}_$split" aria2mesh bench eval \
             --bench "$OUT/world/bench" --split "$split" --grasps "$OUT/oracle/$kind.grasps.npz" \
             -o "$OUT/results/oracle_${kind}_$split" --workers "$WORKERS"
