@@ -47,7 +47,13 @@ step train_world python "$GEN" -o "$OUT/train_world" --preset "$SIZE" --train-fo
 # Training data: the training world's recordings through the real pipeline only.
 step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OUT/train_work" \
     --prompts "$OUT/train_world/prompts" --workers "$WORKERS"
-step approve_train bash -c "aria2mano approve $OUT/train_work/*"
+approve() {  # approve the recordings the pipeline finished (the rejected ones say why in status.json)
+    local finished=()
+    for w in "$1"/*/; do [ -f "$w/mano_fit/fit.grasps.npz" ] && finished+=("${w%/}"); done
+    if [ ${#finished[@]} -eq 0 ]; then echo "no recording in $1 was processed to the end" >&2; return 1; fi
+    aria2mano approve "${finished[@]}"
+}
+step approve_train approve "$OUT/train_work"
 step export_train aria2mano export "$OUT/train_work" -o "$OUT/dataset" --workers "$WORKERS"
 
 # The splits the benchmark has (the --tiny one has no test objects).
@@ -86,7 +92,7 @@ done
 # The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
 step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
     --prompts "$OUT/world/prompts" --workers "$WORKERS"
-step approve_bench bash -c "aria2mano approve $OUT/bench_work/*"
+step approve_bench approve "$OUT/bench_work"
 step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
 step true_grasps python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
 for kind in recovered true; do

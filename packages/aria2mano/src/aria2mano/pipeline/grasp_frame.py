@@ -3,7 +3,9 @@
 Candidates are RGB frames with valid right-hand tracking whose landmarks all fall inside the
 image, whose hand moves less than ``max_motion_m`` per frame (to the previous and to the next
 tracked frame), whose fingertips lie on average within ``max_tip_mask_px`` of the object mask,
-and that are within the last ``last_s`` seconds. All candidates are fitted in one batch; the
+and that are within the last ``last_s`` seconds. Where the object is hidden in a frame (a hand
+closed over a small object covers it), its 3-D points from the masks stage, projected into the
+frame, stand in for the mask. All candidates are fitted in one batch; the
 best has the lowest quality score (geometric mean of fingertip error and anatomy loss),
 preferring frames without a visible left hand.
 """
@@ -16,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from aria2mano.fitting.mano_fit import ManoFitter
 from aria2mano.io.recording import Recording
@@ -46,6 +49,8 @@ def candidates(
     poses = traj.at(t)
     right = hands.landmarks[:, 1]
     measured = [i for i in range(21) if i != 1]  # thumb CMC has no Aria partner
+    points_file = masks_dir / "object_points.npy"
+    object_points = np.load(points_file).astype(np.float64) if points_file.exists() else None
     out = []
     for k in np.flatnonzero(hands.tracked[:, 1]):
         strict = int(t[k]) != chosen_ns
@@ -65,11 +70,16 @@ def candidates(
             continue
         mask = read_png(masks_dir / view.label / f"{t[k]}.mask.png") > 0
         tip_dist = np.inf
+        T_world_camera = poses[k] @ view.T_device_camera
+        tips_uv, _ = view.project_world(T_world_camera, right[k, TIPS])
         if mask.any():
             dist = ndimage.distance_transform_edt(~mask)
-            tips_uv, _ = view.project_world(poses[k] @ view.T_device_camera, right[k, TIPS])
             ui = np.clip(np.round(tips_uv).astype(int), 0, [view.width - 1, view.height - 1])
             tip_dist = float(dist[ui[:, 1], ui[:, 0]].mean())
+        elif object_points is not None and len(object_points):  # hidden: its projected points
+            uv, seen = view.project_world(T_world_camera, object_points)
+            if seen.any():
+                tip_dist = float(cKDTree(uv[seen]).query(tips_uv)[0].mean())
         if strict and tip_dist >= params.max_tip_mask_px:
             continue
         left_visible = bool(

@@ -9,6 +9,8 @@
    other frame of every view; points behind the depth observed there (occluded, e.g. by the
    hand) are dropped; the splat is closed and filled, then refined with GrabCut. The object is
    static, so the same 3-D points serve the frames before and after the annotation alike.
+   Up to ``OBJECT_POINTS`` of them are written to ``object_points.npy`` (world frame, float32)
+   for the stages that need the object where it is hidden.
 """
 
 from __future__ import annotations
@@ -21,11 +23,14 @@ import numpy as np
 from scipy import ndimage
 
 from aria2mano.errors import InputError
+from aria2mano.io.atomic import atomic_path
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.images import read_depth, read_png, write_png
 from aria2mano.pipeline.prompts import Prompt
 from aria2mano.pipeline.status import Rejected, StageResult
 from aria2mano.pipeline.views import VIEW_LABELS, PinholeView, pinhole_view, pixel_rays
+
+OBJECT_POINTS = 5000  # at most this many of the object's points are kept for later stages
 
 
 @dataclass(frozen=True)
@@ -181,6 +186,12 @@ def run_masks(
         raise Rejected("empty_mask", "no object region at the positive prompt in the annotation frame")
     points = world_points(depth_ann, view.K, T_ann)[mask_ann & (depth_ann > 0)]
     result = StageResult()
+    # The object's surface points (world frame): later stages project them where the object is
+    # hidden (the grasp frame, when the hand covers a small object).
+    keep = np.random.default_rng(0).permutation(len(points))[:OBJECT_POINTS]
+    with atomic_path(folder / "object_points.npy") as tmp, open(tmp, "wb") as f:
+        np.save(f, points[np.sort(keep)].astype(np.float32))
+    result.outputs.append(folder / "object_points.npy")
     for v in views.values():
         poses = traj.at(v.stream.timestamps_ns) @ v.T_device_camera
         for k, t_ns in enumerate(v.stream.timestamps_ns):
