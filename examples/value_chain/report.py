@@ -12,6 +12,7 @@ fingerprint and the wall time of each step.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import subprocess
 from pathlib import Path
@@ -61,10 +62,13 @@ def _present(out: Path) -> list[str]:
 
 def build_report(out: Path) -> str:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout
-    dataset = out / "dataset" / "dataset.json"
-    fingerprint = json.loads(dataset.read_text()).get("fingerprint", "?") if dataset.exists() else "?"
+    index = out / "dataset" / "index.csv"  # every entry's key, recording and rank: the data's identity
+    fingerprint = hashlib.sha256(index.read_bytes()).hexdigest() if index.exists() else "?"
     lines = ["# Value chain results", ""]
-    lines += [f"Run `{out}`, commit `{commit.strip() or '?'}`, dataset `{str(fingerprint)[:16]}`.", ""]
+    lines += [
+        f"Run `{out}`, commit `{commit.strip() or '?'}`, dataset (sha256 of index.csv) `{fingerprint[:16]}`.",
+        "",
+    ]
     lines += ["## SR by split (%, paper protocol and strict)", ""]
     lines += ["| method | val SR | val strict SR | test SR | test strict SR |", "|---|---:|---:|---:|---:|"]
     methods = _present(out)
