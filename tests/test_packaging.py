@@ -60,7 +60,10 @@ def test_artefacts_are_complete(artefacts: Path, package: str) -> None:
         names = set(whl.namelist())
         metadata = next(whl.read(n).decode() for n in names if n.endswith(".dist-info/METADATA"))
     imp = IMPORT[package]
-    assert {f"{imp}/py.typed", f"{imp}/__main__.py", f"{imp}/cli.py"} <= names
+    assert {f"{imp}/py.typed", f"{imp}/__main__.py"} <= names
+    assert (
+        f"{imp}/cli.py" in names or f"{imp}/cli/__init__.py" in names
+    )  # the command line, a module or a package
     assert any(n.endswith("/licenses/LICENSE") for n in names)
     assert "License-Expression: Apache-2.0" in metadata and "Project-URL: Source" in metadata
 
