@@ -20,12 +20,6 @@ DENSITY_PER_M2 = 1e6  # dense samples per square metre of surface (1 per mm²)
 MAX_DENSE = 200_000
 
 
-def is_closer_than(a: Surface, b: Surface, distance_m: float) -> bool:
-    """Whether the Chamfer distance is under ``distance_m``: a 100-point estimate first (its
-    error is a few per cent), the full measurement only when the estimate is under twice it."""
-    return chamfer_m(a, b, queries=100) < 2 * distance_m and chamfer_m(a, b) < distance_m
-
-
 @dataclass(frozen=True)
 class Surface:
     """Samples of one mesh for :func:`chamfer_m`: ``queries`` (N, 3) and a tree of dense points."""
@@ -57,3 +51,12 @@ def chamfer_m(a: Surface, b: Surface, turns: int = 12, queries: int | None = Non
         d_ab = b.dense.query(qa @ turn)[0].mean()  # a turned back: the same relative pose
         best = min(best, 0.5 * (d_ab + d_ba))
     return float(best)
+
+
+def nearest_m(surfaces: list[Surface], b: Surface) -> float:
+    """The smallest Chamfer distance from ``b`` to any of ``surfaces``. A 100-point estimate of
+    each (its error is a few per cent) picks the candidates: only those estimated under twice
+    the smallest estimate are measured in full."""
+    estimates = [chamfer_m(a, b, queries=100) for a in surfaces]
+    cutoff = 2 * min(estimates)
+    return min(chamfer_m(a, b) for a, e in zip(surfaces, estimates, strict=True) if e <= cutoff)

@@ -282,9 +282,9 @@ def library(
     (``mesh.compare.surface``) of objects the library must not repeat: an object whose
     Chamfer distance to any of them is under ``min_chamfer_m`` is drawn again with other shape
     parameters (same kind), up to ``max_attempts`` times; its ``nearest_avoided_m`` records
-    the distance to the avoided object that a quick estimate puts closest. ``prefix`` and
+    the distance to the closest avoided object. ``prefix`` and
     ``stretch`` go to :func:`make_object`."""
-    from aria2mesh.mesh.compare import chamfer_m, is_closer_than, surface
+    from aria2mesh.mesh.compare import nearest_m, surface
 
     cells = [(i, s, c) for i in range(per_cell) for s in SIZES for c in CATEGORIES][:limit]
     order = sorted(cells, key=lambda k: (CATEGORIES.index(k[2]), SIZES.index(k[1]), k[0]))
@@ -294,10 +294,9 @@ def library(
             obj = make_object(c, s, i, seed, attempt, prefix, stretch)
             if not avoid:
                 break
-            points = surface(obj.mesh)
-            if not any(is_closer_than(a, points, min_chamfer_m) for a in avoid):
-                closest = min(avoid, key=lambda a: chamfer_m(a, points, queries=100))
-                obj = dataclasses.replace(obj, nearest_avoided_m=chamfer_m(closest, points))
+            nearest = nearest_m(avoid, surface(obj.mesh))
+            if nearest >= min_chamfer_m:
+                obj = dataclasses.replace(obj, nearest_avoided_m=nearest)
                 break
         else:
             raise InputError(
