@@ -51,3 +51,24 @@ def test_plan_phases_limits_and_lift() -> None:
     assert np.allclose(plan.T_robot[-1][:3, 3] - rg.T_robot[0][:3, 3], [0, 0, 0.5])
     assert np.allclose(plan.q[-1], closing_targets(rg.q[0], rg.q_pregrasp[0], config))
     assert (plan.q >= config.lower - 1e-12).all() and (plan.q <= config.upper + 1e-12).all()
+
+
+def test_the_best_ranked_reachable_grasp_is_executed_and_none_reachable_is_refused() -> None:
+    import dataclasses
+
+    import pytest
+
+    from hug_grasp.errors import InputError
+    from hug_grasp.execution.session import choose_grasp
+
+    rg = one_grasp(load_robot_hand("ability"))
+    three = dataclasses.replace(
+        rg,
+        tip_error_m=np.array([[0.05] * 5, [0.01] * 5, [0.0] * 5]),
+        reachable=np.array([False, True, True]),
+    )
+    assert choose_grasp(three) == 1  # rows are in rank order: the first reachable one
+    none = dataclasses.replace(three, reachable=np.zeros(3, bool))
+    with pytest.raises(InputError, match=r"smallest worst-fingertip residual 0\.0 mm over 3 grasps"):
+        choose_grasp(none)
+    assert choose_grasp(none, force=True) == 0

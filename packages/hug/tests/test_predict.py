@@ -223,9 +223,11 @@ def test_bench_refuses_another_hand(tmp_path: Path, checkpoint: Path) -> None:
 
 
 def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None:
-    """predict -> retarget -> plan -> run: in MuJoCo, and on the xArm + Ability drivers in dry-run."""
+    """predict -> retarget -> plan -> run: in MuJoCo, and on the xArm + Ability drivers in dry-run
+    (--force: an untrained model's grasps need not be reachable)."""
     frame = str(write_frame(tmp_path / "f.npz"))
     base = ["execute", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint), "-k", "2"]
+    base.append("--force")
     result = run(*base, "--robot", "sim", "--hand", "wuji", "-o", str(tmp_path / "sim"))
     assert result.exit_code == 0, result.output
     doc = json.loads((tmp_path / "sim" / "execution.json").read_text())

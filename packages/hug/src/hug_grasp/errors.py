@@ -3,3 +3,8 @@
 
 class InputError(ValueError):
     """Bad user input; the message names the file or field and what was expected."""
+
+
+class DeviceError(InputError):
+    """A device answered with something that does not parse, or not at all: the execution loop
+    stops every device and the CLI reports it in one line (exit code 2), like bad input."""

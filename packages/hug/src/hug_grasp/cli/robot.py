@@ -181,6 +181,11 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @click.option("--port", default=None, help="Ability hand serial port, e.g. /dev/ttyUSB0.")
 @click.option("--ip", default=None, help="xArm controller address.")
 @click.option("--channel", default="can0", show_default=True, help="NERO CAN channel.")
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Execute the best-ranked grasp even when the hand reaches none of them (default: refuse).",
+)
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output folder.")
 @reports_input_errors
 def execute_cmd(
@@ -198,21 +203,24 @@ def execute_cmd(
     port: str | None,
     ip: str | None,
     channel: str,
+    force: bool,
     output: Path,
 ) -> None:
     """Predict a grasp in a frame, retarget it, plan it and execute it.
 
-    The best-ranked of K predictions is retargeted to the robot's hand, planned (pre-grasp,
+    The K predictions are retargeted to the robot's hand; the best-ranked one it reaches (every
+    fingertip within 20 mm; none reached: refused unless --force) is planned (pre-grasp,
     approach, force-close, lift) and sent through the safety layer (joint, velocity and
-    workspace limits, heartbeat watchdog, stop on any error). Real robots stay in dry-run
-    unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz, execution.json).
+    workspace limits, heartbeat watchdog, stop on any error or a reply that does not parse).
+    Real robots stay in dry-run unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz,
+    execution.json).
     """
     from hug_grasp.execution.session import RobotSetup, execute_prediction
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.inference.predictor import predict_frame
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
-    setup = RobotSetup(robot, sim_hand, send, port, ip, channel, _load_transform(T_file))
+    setup = RobotSetup(robot, sim_hand, send, port, ip, channel, _load_transform(T_file), force=force)
     setup.check()
     frame = read_rgbd_frame(rgbd)
     predictor = load_method("model", checkpoint, dinov2, device, precision, None)

@@ -1,4 +1,8 @@
-"""WUJI hand through ``wujihandpy``: 20 joint targets as a (5, 4) array (fingers x joints)."""
+"""WUJI hand through ``wujihandpy``: 20 joint targets as a (5, 4) array (fingers x joints).
+
+``force_close.max_effort`` becomes the hand's own joint effort limit (``write_joint_effort_limit``,
+amperes of motor current, at most 3.5 A; the SDK's default is 1.5 A): the hand's firmware then
+holds each joint's squeeze at that current however far the target lies inside the object."""
 
 from __future__ import annotations
 
@@ -7,18 +11,30 @@ import numpy as np
 from hug_grasp.drivers.interfaces import Device
 from hug_grasp.errors import InputError
 
+MAX_EFFORT_A = 3.5  # the highest joint effort limit the hand accepts
+
 
 class WujiHand(Device):
     """The WUJI hand as a ``Hand``; the SDK object is a ``wujihandpy.Hand``."""
 
     def __init__(
-        self, joint_names: list[str], serial_number: str | None = None, device=None, dry_run: bool = True
+        self,
+        joint_names: list[str],
+        serial_number: str | None = None,
+        device=None,
+        dry_run: bool = True,
+        max_effort_a: float | None = None,
     ) -> None:
         expected = [f"finger{i}_joint{j}" for i in range(1, 6) for j in range(1, 5)]
         if [n.removeprefix("right_").removeprefix("left_") for n in joint_names] != expected:
             raise InputError("wuji: expected the 20 joints finger1_joint1 .. finger5_joint4 in order")
+        if max_effort_a is not None and not 0 < max_effort_a <= MAX_EFFORT_A:
+            raise InputError(
+                f"force_close.max_effort: expected a current in (0, {MAX_EFFORT_A}] A for wuji, "
+                f"got {max_effort_a!r}"
+            )
         super().__init__(device, dry_run)
-        self.joint_names, self.serial_number = joint_names, serial_number
+        self.joint_names, self.serial_number, self.max_effort_a = joint_names, serial_number, max_effort_a
 
     def open_sdk(self):
         try:
@@ -31,6 +47,8 @@ class WujiHand(Device):
             raise InputError(f"wuji: cannot connect ({exc})") from None
 
     def on_connect(self) -> None:
+        if self.max_effort_a is not None:
+            self.send("write_joint_effort_limit", float(self.max_effort_a))
         self.send("write_joint_enabled", True)
 
     def command(self, q: np.ndarray) -> None:

@@ -19,6 +19,9 @@ class ExecutionReport:
     stopped_reason: str | None
     max_joint_clamp_rad: float  # largest change the safety layer made to a joint command
     max_position_clamp_m: float  # ... to a wrist position
+    # largest |measured - commanded| joint angle over the run, judged one command late (the
+    # hand reports where it is, not where it was sent); None when the hand reports no positions
+    max_tracking_error_rad: float | None = None
 
 
 def execute(
@@ -28,7 +31,8 @@ def execute(
     ``T_base_frame``): wrist first, then fingers, a heartbeat per sample; at the plan's pace
     when ``realtime``. Any exception stops the devices (``Safety.guard``) and propagates."""
     start = time.monotonic()
-    count, joint_clamp, position_clamp = 0, 0.0, 0.0
+    count, joint_clamp, position_clamp, tracking = 0, 0.0, 0.0, None
+    previous: np.ndarray | None = None
     with safety.guard():
         for k in range(len(plan.t)):
             if safety.stopped:
@@ -43,8 +47,12 @@ def execute(
             q = safety.joints(plan.q[k])
             joint_clamp = max(joint_clamp, float(np.abs(q - plan.q[k]).max()))
             hand.command(q)
+            measured = hand.read()
+            if measured is not None and previous is not None:
+                error = float(np.nanmax(np.abs(measured - previous), initial=0.0))
+                tracking = error if tracking is None else max(tracking, error)
+            previous = q
             safety.heartbeat()
             count += 1
-    return ExecutionReport(
-        count, count == len(plan.t) and not safety.stopped, safety.stopped_reason, joint_clamp, position_clamp
-    )
+    completed = count == len(plan.t) and not safety.stopped
+    return ExecutionReport(count, completed, safety.stopped_reason, joint_clamp, position_clamp, tracking)

@@ -44,6 +44,7 @@ class RobotSetup:
     channel: str = "can0"  # NERO CAN channel
     T_base_camera: np.ndarray | None = None  # 4x4; required to send to a real arm
     workspace_m: float = 1.5  # the wrist stays inside this cube (half side) around the base
+    force: bool = False  # execute the best-ranked grasp even when the hand cannot reach it
 
     @property
     def hand_name(self) -> str:
@@ -63,7 +64,9 @@ class RobotSetup:
 
 
 def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float) -> tuple[Arm, Hand]:
-    """(arm, hand) devices of the setup, connected (the same object for the simulated robot)."""
+    """(arm, hand) devices of the setup, connected (the same object for the simulated robot).
+    The hand applies ``force_close.max_effort`` (motor current, A) when the config sets one."""
+    max_effort = config.force_close.get("max_effort")
     if setup.robot == "sim":
         from hug_grasp.drivers.mujoco_sim import MujocoRobot
 
@@ -74,7 +77,9 @@ def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float) -> tu
 
         arm, hand = (
             XArm(setup.ip, dry_run=not setup.send),
-            AbilitySerialHand(config.joints, port=setup.port, dry_run=not setup.send),
+            AbilitySerialHand(
+                config.joints, port=setup.port, dry_run=not setup.send, max_effort_a=max_effort
+            ),
         )
     else:
         from hug_grasp.drivers.nero import NeroArm
@@ -82,23 +87,40 @@ def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float) -> tu
 
         arm, hand = (
             NeroArm(setup.channel, dry_run=not setup.send),
-            WujiHand(config.joints, dry_run=not setup.send),
+            WujiHand(config.joints, dry_run=not setup.send, max_effort_a=max_effort),
         )
     for device in {id(arm): arm, id(hand): hand}.values():
         device.connect()
     return arm, hand
 
 
+def choose_grasp(retargeted, force: bool = False) -> int:
+    """The row to execute: the best-ranked grasp the hand reaches (rows are in rank order). When
+    it reaches none, an ``InputError`` with the smallest residual, unless ``force`` (then row 0)."""
+    reachable = np.flatnonzero(retargeted.reachable)
+    if reachable.size:
+        return int(reachable[0])
+    if force:
+        return 0
+    worst_tip = retargeted.tip_error_m.max(axis=1)
+    raise InputError(
+        f"no predicted grasp is reachable by this hand (smallest worst-fingertip residual "
+        f"{worst_tip.min() * 1000:.1f} mm over {len(worst_tip)} grasps); "
+        "--force executes the best-ranked one anyway"
+    )
+
+
 def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: Path) -> dict:
-    """Retarget the best-ranked grasp of ``prediction`` to the setup's hand, plan it (pre-grasp,
-    approach, force-close, lift), run it through the safety layer and write OUT/robot_grasps.npz,
-    OUT/plan.npz and OUT/execution.json; returns the execution record."""
+    """Retarget ``prediction``'s grasps to the setup's hand, plan the best-ranked reachable one
+    (pre-grasp, approach, force-close, lift), run it through the safety layer and write
+    OUT/robot_grasps.npz, OUT/plan.npz and OUT/execution.json; returns the execution record."""
     setup.check()
     hand = RobotHand(load_robot_hand(setup.hand_name))
     config = hand.config
     retargeted = retarget_grasps(prediction.grasps, mano_hand, hand)
+    row = choose_grasp(retargeted, setup.force)
     limits = PlanLimits()
-    plan = plan_grasp(retargeted, 0, config, limits)
+    plan = plan_grasp(retargeted, row, config, limits)
     arm, hand_device = connect_devices(setup, config, limits.dt)
     if setup.robot == "sim":
         T_base_frame = frame.T_world_camera if frame.T_world_camera is not None else np.eye(4)
@@ -131,9 +153,11 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         "stopped_reason": report.stopped_reason,
         "duration_s": plan.duration,
         "phases": plan.phases,
-        "reachable": bool(retargeted.reachable[0]),
-        "tip_error_m": retargeted.tip_error_m[0].tolist(),
+        "grasp": row,
+        "reachable": bool(retargeted.reachable[row]),
+        "tip_error_m": retargeted.tip_error_m[row].tolist(),
         "max_joint_clamp_rad": report.max_joint_clamp_rad,
+        "max_tracking_error_rad": report.max_tracking_error_rad,
         "max_position_clamp_m": report.max_position_clamp_m,
     }
     if setup.robot == "sim":
