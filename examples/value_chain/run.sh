@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # The value chain end to end, resumable at every step (each tool skips what it finished):
 #
-#   benchmark world -> training world (disjoint objects) -> aria2mano process/approve/export
+#   benchmark world -> the pipeline oracle (grasps recovered from recordings of the benchmark's
+#   objects) -> training world (disjoint objects) -> aria2mano process/approve/export
 #   -> hug train --config small (validated on the bench's val split, best kept)
-#   -> hug bench on val and test (model and heuristic)
-#   -> the pipeline oracle (grasps recovered from recordings of the benchmark's objects)
+#   -> hug bench on val and test (model and heuristic, K = 16 diversity, ablations)
 #   -> OUT/results.md and OUT/plots/ (report.py)
 #
 #   examples/value_chain/run.sh [OUT] [SIZE]     OUT defaults to runs/value_chain,
 #                                                SIZE to experiment (tiny: the smallest run)
 #   environment: WORKERS (2), STEPS (the small config's 2000), BENCH_EVERY (500), WORLD (reuse
-#   an existing benchmark world of the same SIZE), ABLATIONS ("no_3d_loss"; any of no_crop,
-#   no_painting, no_3d_loss, points_only, rgb_only; "" for none)
+#   an existing benchmark world of the same SIZE), TRAIN_RECORDINGS (recordings per training
+#   object; the preset's), ABLATIONS ("no_3d_loss"; any of no_crop, no_painting, no_3d_loss,
+#   points_only, rgb_only; "" for none)
 #
 # Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
 set -euo pipefail
@@ -23,6 +24,7 @@ WORKERS=${WORKERS:-2}
 STEPS=${STEPS:-}           # training steps (default: the small config's)
 BENCH_EVERY=${BENCH_EVERY:-500}  # steps between validations on the bench's val split
 ABLATIONS=${ABLATIONS-no_3d_loss}  # the paper's ablations to train on the small config (each a full run)
+TRAIN_RECORDINGS=${TRAIN_RECORDINGS:-}  # recordings per training object (default: the preset's)
 mkdir -p "$OUT/logs" "$OUT/oracle"
 OUT=$(cd "$OUT" && pwd)
 # WORLD=<folder>: use an existing benchmark world (made with the same SIZE) instead of making one.
@@ -42,22 +44,38 @@ step() {  # step NAME COMMAND...: run, log, time; exit code 1 of aria2mano proce
 }
 
 step world python "$GEN" -o "$OUT/world" --preset "$SIZE" --workers "$WORKERS"
-step train_world python "$GEN" -o "$OUT/train_world" --preset "$SIZE" --train-for "$OUT/world" --workers "$WORKERS"
+# The splits the benchmark has (the --tiny one has no test objects).
+SPLITS=$(python -c "import json, sys; d = json.load(open(sys.argv[1])); print(' '.join(s for s in ('val', 'test') if any(o['split'] == s for o in d['objects'])))" "$OUT/world/bench/bench.json")
 
-# Training data: the training world's recordings through the real pipeline only.
-step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OUT/train_work" \
-    --prompts "$OUT/train_world/prompts" --workers "$WORKERS"
 approve() {  # approve the recordings the pipeline finished (the rejected ones say why in status.json)
     local finished=()
     for w in "$1"/*/; do [ -f "$w/mano_fit/fit.grasps.npz" ] && finished+=("${w%/}"); done
     if [ ${#finished[@]} -eq 0 ]; then echo "no recording in $1 was processed to the end" >&2; return 1; fi
     aria2mano approve "${finished[@]}"
 }
+
+# The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
+step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
+    --prompts "$OUT/world/prompts" --workers "$WORKERS"
+step approve_bench approve "$OUT/bench_work"
+step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
+step true_grasps python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
+for kind in recovered true; do
+    for split in $SPLITS; do
+        [ -f "$OUT/results/oracle_${kind}_$split/results.json" ] || step "oracle_${kind}_$split" aria2mesh bench eval \
+            --bench "$OUT/world/bench" --split "$split" --grasps "$OUT/oracle/$kind.grasps.npz" \
+            -o "$OUT/results/oracle_${kind}_$split" --workers "$WORKERS"
+    done
+done
+
+step train_world python "$GEN" -o "$OUT/train_world" --preset "$SIZE" --train-for "$OUT/world" --workers "$WORKERS" \
+    ${TRAIN_RECORDINGS:+--recordings "$TRAIN_RECORDINGS"}
+
+# Training data: the training world's recordings through the real pipeline only.
+step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OUT/train_work" \
+    --prompts "$OUT/train_world/prompts" --workers "$WORKERS"
 step approve_train approve "$OUT/train_work"
 step export_train aria2mano export "$OUT/train_work" -o "$OUT/dataset" --workers "$WORKERS"
-
-# The splits the benchmark has (the --tiny one has no test objects).
-SPLITS=$(python -c "import json, sys; d = json.load(open(sys.argv[1])); print(' '.join(s for s in ('val', 'test') if any(o['split'] == s for o in d['objects'])))" "$OUT/world/bench/bench.json")
 
 # Training, validated on the benchmark's val split; resumes from RUN/last.
 RESUME=(); [ -d "$OUT/run/last" ] && RESUME=(--resume)
@@ -86,20 +104,6 @@ for ablation in $ABLATIONS; do
         [ -f "$OUT/results/${ablation}_$split/results.json" ] || step "bench_${ablation}_$split" hug bench \
             --bench "$OUT/world/bench" --checkpoint "$OUT/ablations/$ablation/best" --split "$split" -k 4 \
             -o "$OUT/results/${ablation}_$split"
-    done
-done
-
-# The pipeline oracle: grasps recovered from recordings of the benchmark's own objects.
-step process_bench aria2mano process "$OUT"/world/recordings/* --work "$OUT/bench_work" \
-    --prompts "$OUT/world/prompts" --workers "$WORKERS"
-step approve_bench approve "$OUT/bench_work"
-step recovered aria2mano grasps "$OUT/bench_work" -o "$OUT/oracle/recovered.grasps.npz"
-step true_grasps python "$HERE/true_grasps.py" "$OUT/world" -o "$OUT/oracle/true.grasps.npz"
-for kind in recovered true; do
-    for split in $SPLITS; do
-        [ -f "$OUT/results/oracle_${kind}_$split/results.json" ] || step "oracle_${kind}_$split" aria2mesh bench eval \
-            --bench "$OUT/world/bench" --split "$split" --grasps "$OUT/oracle/$kind.grasps.npz" \
-            -o "$OUT/results/oracle_${kind}_$split" --workers "$WORKERS"
     done
 done
 
