@@ -74,7 +74,7 @@ def row(hand: str, solver: str, s: dict) -> str:
 
 
 def tip_errors(hand: RobotHand, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
-    return np.linalg.norm(hand.points(q).numpy() - targets, axis=-1)
+    return np.linalg.norm(hand.points(q) - targets, axis=-1)
 
 
 def dex_solve(hand: RobotHand, targets: np.ndarray) -> tuple[np.ndarray, float]:
@@ -105,10 +105,9 @@ def main() -> None:
     for name in ("ability", "wuji"):
         hand = fingertips_only(name, args.out)
         g = torch.Generator().manual_seed(0)
-        q_true = hand.lower + (hand.upper - hand.lower) * torch.rand(
-            64, len(hand.lower), generator=g, dtype=torch.float64
-        )
-        targets = hand.points(q_true).numpy()
+        fractions = torch.rand(64, len(hand.lower), generator=g, dtype=torch.float64).numpy()
+        q_true = hand.lower + (hand.upper - hand.lower) * fractions
+        targets = hand.points(q_true)
         retarget(hand, targets[:2])  # warm-up
         start = time.perf_counter()
         batch = retarget(hand, targets)
@@ -125,7 +124,7 @@ def main() -> None:
         urdf, prefix, palm = VENDOR[name]
         if importlib.util.find_spec("dex_retargeting") is not None and (args.vendor / urdf).is_file():
             vendor = fingertips_only(name, args.out, args.vendor / urdf, prefix, palm)
-            vendor_targets = vendor.points(q_true).numpy()
+            vendor_targets = vendor.points(q_true)
             q_dex, t_dex = dex_solve(vendor, vendor_targets)
             entry["dex_retargeting"] = summary(t_dex, tip_errors(vendor, q_dex, vendor_targets))
             rows.append(row(name, "dex-retargeting (vendor URDF)", entry["dex_retargeting"]))

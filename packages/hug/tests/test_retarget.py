@@ -30,11 +30,10 @@ VENDOR_URDF = {
 }
 
 
-def random_q(hand: RobotHand, n: int, seed: int = 0) -> torch.Tensor:
+def random_q(hand: RobotHand, n: int, seed: int = 0) -> np.ndarray:
     g = torch.Generator().manual_seed(seed)
-    return hand.lower + (hand.upper - hand.lower) * torch.rand(
-        n, len(hand.lower), generator=g, dtype=torch.float64
-    )
+    fractions = torch.rand(n, len(hand.lower), generator=g, dtype=torch.float64).numpy()
+    return hand.lower + (hand.upper - hand.lower) * fractions
 
 
 def test_shipped_files_match_the_tables(tmp_path: Path) -> None:
@@ -57,14 +56,14 @@ def test_descriptions_agree_with_the_vendors(name: str) -> None:
     vendor_tips = [prefix + (f"finger{i + 1}_tip_link" if name == "wuji" else t) for i, t in enumerate(tips)]
     ours = hand.kin.points(q_full, tips)
     theirs = vendor.points(q_full, vendor_tips)
-    assert float((ours - theirs).norm(dim=-1).max()) < 0.002  # 2 mm
+    assert float(np.linalg.norm(ours - theirs, axis=-1).max()) < 0.002  # 2 mm
 
 
 @pytest.mark.parametrize("name", ["ability", "wuji"])
 def test_reachable_targets_are_reached_within_limits(name: str) -> None:
     hand = RobotHand(load_robot_hand(name))
     truth = random_q(hand, 64, seed=1)
-    result = retarget(hand, hand.points(truth).numpy())
+    result = retarget(hand, hand.points(truth))
     tips = [hand.links.index(link) for link in hand.tip_links]
     assert result.error_m[:, tips].max() <= 0.003
     assert (result.q >= hand.config.lower).all() and (result.q <= hand.config.upper).all()
@@ -74,7 +73,7 @@ def test_reachable_targets_are_reached_within_limits(name: str) -> None:
         assert np.allclose(result.q_full[:, names.index(c.name)], c.multiplier * source + c.offset)
 
 
-def grasps_from_robot(hand: RobotHand, mano, q: torch.Tensor, seed: int = 0) -> Grasps:
+def grasps_from_robot(hand: RobotHand, mano, q: np.ndarray, seed: int = 0) -> Grasps:
     """MANO grasps whose correspondence landmarks are the robot's own link points, with the robot
     hand at random poses: the MANO wrist is set so that T_palm * T_palm_robot is that pose."""
     rng = np.random.default_rng(seed)
@@ -89,7 +88,7 @@ def grasps_from_robot(hand: RobotHand, mano, q: torch.Tensor, seed: int = 0) -> 
     if hand.config.retarget["method"] == "vector":  # the palm frame anchored at the wrist joint
         wrist = T_palm[:, :3, 3]
     landmarks = rng.normal(size=(n, 21, 3))
-    points = hand.points(q).numpy()
+    points = hand.points(q)
     for k, c in enumerate(hand.config.correspondences):
         landmarks[:, c.landmark] = (
             np.einsum("nij,nj->ni", T_robot[:, :3, :3], points[:, k]) + T_robot[:, :3, 3]
@@ -171,7 +170,7 @@ def test_no_worse_than_dex_retargeting(tmp_path: Path) -> None:
     from dex_retargeting.retargeting_config import RetargetingConfig
 
     hand = vendor_ability(tmp_path)
-    targets = hand.points(random_q(hand, 24, seed=4)).numpy()  # (24, 5, 3) in base_link
+    targets = hand.points(random_q(hand, 24, seed=4))  # (24, 5, 3) in base_link
     ours = retarget(hand, targets).error_m
     config = RetargetingConfig(
         type="position",
@@ -186,10 +185,8 @@ def test_no_worse_than_dex_retargeting(tmp_path: Path) -> None:
     theirs = []
     for t in targets:
         q = dex.retarget(t)
-        q_full = torch.zeros(1, len(hand.kin.joint_names), dtype=torch.float64)
-        for k, name in enumerate(hand.kin.joint_names):
-            q_full[0, k] = float(q[names.index(name)])
-        tips = hand.kin.points(q_full, list(hand.config.tip_links.values()), "base_link")[0].numpy()
+        q_full = np.array([[q[names.index(name)] for name in hand.kin.joint_names]])
+        tips = hand.kin.points(q_full, list(hand.config.tip_links.values()), "base_link")[0]
         theirs.append(np.linalg.norm(tips - t, axis=1))
     theirs = np.array(theirs)
     assert ours.mean() <= theirs.mean() + 1e-4 and ours.max() <= max(theirs.max(), 0.003)
@@ -200,7 +197,7 @@ def test_sequences_warm_start_and_smooth(tmp_path: Path, write_hand) -> None:
     write_hand(tmp_path / "hand.npz", kinematic=True)
     mano = load_canonical_hand(tmp_path / "hand.npz")
     hand = RobotHand(load_robot_hand("ability"))
-    s = torch.linspace(0, 1, 12, dtype=torch.float64)[:, None]
+    s = np.linspace(0, 1, 12)[:, None]
     q = hand.lower + (hand.upper - hand.lower) * (0.2 + 0.5 * s)  # a straight sweep through the range
     grasps = grasps_from_robot(hand, mano, q)
     tracked = retarget_grasps(grasps, mano, hand, sequence=True)

@@ -59,6 +59,6 @@ def robot_info(robot: str) -> None:
         click.echo(f"  {name:24s} [{lo:+.3f}, {hi:+.3f}] rad, open {op:+.3f}")
     for k in c.coupled:
         click.echo(f"  {k.name:24s} = {k.multiplier:.8g} * {k.source} + {k.offset:.8g}")
-    tips = hand.points(np.array([c.open]), list(c.tip_links.values()))[0].numpy() * 1000
+    tips = hand.points(np.array([c.open]), list(c.tip_links.values()))[0] * 1000
     for (finger, link), p in zip(c.tip_links.items(), tips, strict=True):
         click.echo(f"  tip {finger:7s} {link:18s} at ({p[0]:+.1f}, {p[1]:+.1f}, {p[2]:+.1f}) mm (open pose)")

@@ -23,9 +23,9 @@ def _solve_sequence(robot: RobotHand, targets: np.ndarray, alpha: float) -> Reta
         q_prev = res.q
         rows.append(res)
     q = np.concatenate([r.q for r in rows])
-    errors = np.linalg.norm(robot.points(q).numpy() - targets, axis=-1)
+    errors = np.linalg.norm(robot.points(q) - targets, axis=-1)
     return RetargetResult(
-        q, robot.full(q).numpy(), errors, np.array([r.cost[0] for r in rows]), max(r.iterations for r in rows)
+        q, robot.full(q), errors, np.array([r.cost[0] for r in rows]), max(r.iterations for r in rows)
     )
 
 
