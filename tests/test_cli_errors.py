@@ -72,3 +72,33 @@ def test_a_bug_says_it_is_one(tmp_path: Path) -> None:
 
     result = CliRunner().invoke(broken, [])
     assert result.exit_code == 1 and "a bug in aria2mesh" in result.output
+
+
+def _leaf_commands(group, path: list[str]):
+    import click
+
+    if isinstance(group, click.Group):
+        for name, sub in group.commands.items():
+            yield from _leaf_commands(sub, [*path, name])
+    else:
+        yield " ".join(path), group
+
+
+def test_every_numeric_option_has_a_range() -> None:
+    """A number out of range is a one-line usage error at the prompt, not a traceback (or a
+    silently wrong run) deep inside: every int/float option of the three CLIs declares its range."""
+    import click
+
+    from aria2mano.cli import main as aria2mano
+    from aria2mesh.cli import main as aria2mesh
+    from hug_grasp.cli import main as hug
+
+    unranged = [
+        f"{name} {param.opts[0]}"
+        for root, top in ((aria2mano, "aria2mano"), (aria2mesh, "aria2mesh"), (hug, "hug"))
+        for name, command in _leaf_commands(root, [top])
+        for param in command.params
+        if isinstance(param.type, click.types.IntParamType | click.types.FloatParamType)
+        and not isinstance(param.type, click.IntRange | click.FloatRange)
+    ]
+    assert unranged == []

@@ -47,7 +47,7 @@ def objects() -> None:
 
 @objects.command("synth")
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the scenes.")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
     "--per-cell",
     type=click.IntRange(1),
@@ -169,8 +169,20 @@ def build(
     "--views", "count", type=click.IntRange(1), default=6, show_default=True, help="Cameras on a ring."
 )
 @click.option("--size", default="640x480", show_default=True, metavar="WxH")
-@click.option("--distance", type=float, default=0.7, show_default=True, help="Metres from the target.")
-@click.option("--elevation", type=float, default=40.0, show_default=True, help="Degrees above the table.")
+@click.option(
+    "--distance",
+    type=click.FloatRange(0.05, 20.0),
+    default=0.7,
+    show_default=True,
+    help="Metres from the target.",
+)
+@click.option(
+    "--elevation",
+    type=click.FloatRange(-90.0, 90.0),
+    default=40.0,
+    show_default=True,
+    help="Degrees above the table.",
+)
 @click.option(
     "--target", default="0,0,0.05", show_default=True, metavar="X,Y,Z", help="World point looked at."
 )
@@ -212,7 +224,7 @@ def bench() -> None:
     help="The canonical MANO hand (hand.npz from 'aria2mano hand export').",
 )
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Benchmark folder.")
-@click.option("--split-seed", type=int, default=0, show_default=True)
+@click.option("--split-seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
     "--views", type=click.IntRange(1), default=2, show_default=True, help="Rendered views per scene."
 )

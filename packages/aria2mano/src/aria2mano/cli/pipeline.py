@@ -172,7 +172,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
 )
 @click.option("--include-pending", is_flag=True, help="Also export recordings not reviewed yet.")
 @click.option("--no-gray", is_flag=True, help="RGB entries only.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the ranking.")
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="Seed of the ranking.")
 @click.option("--name", default="hugs", show_default=True)
 @mano_dir_option
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")

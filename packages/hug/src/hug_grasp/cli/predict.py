@@ -48,7 +48,7 @@ from hug_grasp.errors import InputError
 @click.option(
     "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
 )
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option("--rank", is_flag=True, help="Order grasps by a contact/penetration score against the depth.")
 @click.option(
     "-o",
@@ -125,7 +125,7 @@ def predict(
     help="Grasps per object and view.",
 )
 @click.option("--steps", type=click.IntRange(1), default=50, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
 )

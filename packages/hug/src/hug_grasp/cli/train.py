@@ -65,7 +65,7 @@ from hug_grasp.cli_errors import reports_input_errors
 @click.option(
     "--workers", type=click.IntRange(0), default=2, show_default=True, help="Loader workers per rank."
 )
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option("--resume", is_flag=True, help="Continue from RUN/last/trainer_state.*.")
 @click.option(
     "--bench",
