@@ -14,10 +14,10 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATE = ROOT / "examples" / "synthetic_world" / "generate.py"
 
 
-def run(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+def run(*args: str, check: bool = True, timeout: float = 1800) -> subprocess.CompletedProcess[str]:
     bin_dir = Path(sys.executable).parent
     env = {"MUJOCO_GL": "egl", "PATH": f"{bin_dir}:/usr/bin:/bin"}
-    out = subprocess.run(list(args), capture_output=True, text=True, timeout=1800, env=env)
+    out = subprocess.run(list(args), capture_output=True, text=True, timeout=timeout, env=env)
     if check:
         assert out.returncode == 0, out.stderr[-3000:]
     return out

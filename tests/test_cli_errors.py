@@ -45,17 +45,129 @@ CASES = {
         "-o",
         "{root}/a_file/x.npz",
     ),
+    # One malformed input for every other command (test_every_command_has_a_bad_input_case).
+    "validate: not a recording": ("aria2mano", "validate", "{root}/a_folder"),
+    "extract: not a VRS file": ("aria2mano", "extract", "{root}/empty.npz", "-o", "{root}/out_x"),
+    "process: not a recording": ("aria2mano", "process", "{root}/a_folder", "--work", "{root}/out_w"),
+    "review: not a work folder": ("aria2mano", "review", "{root}/a_folder", "--port", "0"),
+    "approve: not a work folder": ("aria2mano", "approve", "{root}/a_folder"),
+    "frame: not a work folder": ("aria2mano", "frame", "{root}/a_folder", "-o", "{root}/out_f.npz"),
+    "export: not a work folder": ("aria2mano", "export", "{root}/a_folder", "-o", "{root}/out_ds"),
+    "grasps: not a work folder": ("aria2mano", "grasps", "{root}/a_folder", "-o", "{root}/out_g.npz"),
+    "hand show: output under a file": ("aria2mano", "hand", "show", "-o", "{root}/a_file/hand.png"),
+    "objects synth: output under a file": ("aria2mesh", "objects", "synth", "-o", "{root}/a_file/objects"),
+    "objects import: nothing to import": (
+        "aria2mesh",
+        "objects",
+        "import",
+        "{root}/a_folder",
+        "-o",
+        "{root}/out_i",
+    ),
+    "render: not MJCF": ("aria2mesh", "render", "{root}/truncated.npz", "-o", "{root}/out_r.png"),
+    "bench build: truncated hand": (
+        "aria2mesh",
+        "bench",
+        "build",
+        "{root}/a_folder",
+        "--mano",
+        "{root}/truncated.npz",
+        "-o",
+        "{root}/out_bb",
+    ),
+    "bench eval: malformed bench.json": (
+        "aria2mesh",
+        "bench",
+        "eval",
+        "--bench",
+        "{root}/bench",
+        "--grasps",
+        "{root}/truncated.npz",
+        "-o",
+        "{root}/out_be",
+    ),
+    "bench score: malformed bench.json": (
+        "aria2mesh",
+        "bench",
+        "score",
+        "--bench",
+        "{root}/bench",
+        "--records",
+        "{root}/a_file",
+        "-o",
+        "{root}/out_bs",
+    ),
+    "bench offset-study: malformed bench.json": (
+        "aria2mesh",
+        "bench",
+        "offset-study",
+        "--bench",
+        "{root}/bench",
+        "-o",
+        "{root}/out_os",
+    ),
+    "hand bake: truncated hand": ("aria2mesh", "hand", "bake", "{root}/truncated.npz", "-o", "{root}/out_hb"),
+    "model-info: unknown config": ("hug", "model-info", "--config", "nope"),
+    "usage error: missing option": ("aria2mesh", "bench", "eval", "--bench", "{root}/bench"),
+    "train: not a dataset": ("hug", "train", "--data", "{root}/a_folder", "-o", "{root}/out_t"),
+    "predict: truncated frame": ("hug", "predict", "--rgbd", "{root}/truncated.npz", "--click", "1,1"),
+    "bench: malformed bench.json": ("hug", "bench", "--bench", "{root}/bench", "-o", "{root}/out_hbench"),
+    "robot-info: unknown hand": ("hug", "robot-info", "{root}/a_file"),
+    "sim: malformed bench.json": (
+        "hug",
+        "sim",
+        "--bench",
+        "{root}/bench",
+        "--robot-hand",
+        "ability",
+        "--robot-grasps",
+        "{root}/truncated.npz",
+        "-o",
+        "{root}/out_sim",
+    ),
+    "execute: truncated frame": (
+        "hug",
+        "execute",
+        "--rgbd",
+        "{root}/truncated.npz",
+        "--click",
+        "1,1",
+        "-o",
+        "{root}/out_ex",
+    ),
 }
+# Batch commands say one line per failing item before the summary line.
+BATCH = {"validate: not a recording", "process: not a recording"}
 
 
 @pytest.mark.parametrize("case", CASES)
 def test_bad_paths_and_archives_fail_in_one_line(case: str, inputs: Path, cli) -> None:
     before = sorted(p.relative_to(inputs) for p in inputs.rglob("*"))
-    out = cli(*(a.format(root=inputs) for a in CASES[case]), check=False)
+    out = cli(*(a.format(root=inputs) for a in CASES[case]), check=False, timeout=120)
     lines = out.stderr.strip().splitlines()
-    assert out.returncode == 2, (case, out.stderr[-2000:])
-    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in out.stderr, out.stderr
-    assert sorted(p.relative_to(inputs) for p in inputs.rglob("*")) == before  # nothing written
+    assert out.returncode == 2, (case, out.stdout[-1000:], out.stderr[-2000:])
+    assert lines and lines[-1].startswith("error: ") and "Traceback" not in out.stderr, out.stderr
+    assert len(lines) == 1 or case in BATCH, out.stderr
+    # Nothing written, except inside a command's own output root (out_*), and nothing half-written there.
+    after = sorted(p.relative_to(inputs) for p in inputs.rglob("*"))
+    new = [p for p in after if p not in before]
+    assert all(p.parts[0].startswith("out_") for p in new), new
+    assert not [p for p in new if ".tmp" in p.name], new
+
+
+def test_every_command_has_a_bad_input_case() -> None:
+    from aria2mano.cli import main as aria2mano
+    from aria2mesh.cli import main as aria2mesh
+    from hug_grasp.cli import main as hug
+
+    commands = {
+        name
+        for root, top in ((aria2mano, "aria2mano"), (aria2mesh, "aria2mesh"), (hug, "hug"))
+        for name, _ in _leaf_commands(root, [top])
+    }
+    covered = {" ".join(a for a in args if not a.startswith(("-", "{"))) for args in CASES.values()}
+    missing = sorted(c for c in commands if not any(k == c or k.startswith(c + " ") for k in covered))
+    assert missing == []
 
 
 def test_a_bug_says_it_is_one(tmp_path: Path) -> None:

@@ -4,13 +4,16 @@ line, ``error: <file or field>: <what was expected>``, with exit code 2.
 Anticipated: ``InputError`` (bad input, named by its file or field), an ``OSError`` on a file
 (an output path that is a folder, a read-only folder, a missing file), a truncated or foreign
 archive (``BadZipFile``, ``EOFError``) and malformed JSON. Anything else is a bug: its traceback
-is printed with a last line that says so, exit code 1.
+is printed with a last line that says so, exit code 1. Usage errors found by click itself (a
+missing option, a value out of its range or choices) are one ``error:`` line too
+(``OneLineGroup``, the top-level group's class).
 """
 
 from __future__ import annotations
 
 import functools
 import json
+import sys
 import traceback
 import zipfile
 from collections.abc import Callable
@@ -69,3 +72,25 @@ def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
             raise SystemExit(1) from None
 
     return wrapper
+
+
+class OneLineGroup(click.Group):
+    """A command group whose usage errors print as ``error: <message> (see '<command> --help')``
+    with exit code 2, instead of click's usage block."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:  # a caller that handles exceptions itself gets click's behaviour
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            result = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.UsageError as exc:
+            where = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+            click.echo(f"error: {exc.format_message()}{where}", err=True)
+            sys.exit(2)
+        except click.ClickException as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except click.exceptions.Abort:
+            click.echo("Aborted!", err=True)
+            sys.exit(1)
+        sys.exit(result if isinstance(result, int) else 0)

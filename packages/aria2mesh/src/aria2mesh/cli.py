@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from aria2mesh import __version__
-from aria2mesh.cli_errors import reports_input_errors
+from aria2mesh.cli_errors import OneLineGroup, reports_input_errors
 from aria2mesh.errors import InputError
 
 
@@ -24,6 +24,7 @@ class RenamedOption(click.Option):
 
 
 @click.group(
+    cls=OneLineGroup,
     context_settings={"help_option_names": ["-h", "--help"]},
     epilog="Run 'aria2mesh COMMAND --help' for the options of each command.",
 )

@@ -10,11 +10,13 @@ from aria2mano.cli.hand import hand
 from aria2mano.cli.options import parse_beta
 from aria2mano.cli.pipeline import approve, export, grasps, process, review
 from aria2mano.cli.recordings import extract_cmd, frame, validate
+from aria2mano.cli_errors import OneLineGroup
 
 __all__ = ["main", "parse_beta"]
 
 
 @click.group(
+    cls=OneLineGroup,
     context_settings={"help_option_names": ["-h", "--help"]},
     epilog="Run 'aria2mano COMMAND --help' for the options of each command.",
 )

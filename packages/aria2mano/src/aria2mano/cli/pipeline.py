@@ -122,7 +122,10 @@ def review(
         mano_dir=None if mano_dir is None else str(mano_dir),
         betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
     )
-    server = make_server(ReviewApp(work, cfg), host, port)
+    app = ReviewApp(work, cfg)
+    if not app.ids():
+        raise CliError(f"{work}: holds no processed recording (no <id>/source.json); run aria2mano process first")
+    server = make_server(app, host, port)
     if host not in ("127.0.0.1", "localhost", "::1"):
         click.echo(f"warning: serving {work} on {host}, reachable from other machines", err=True)
     click.echo(f"review {work} at http://{host}:{server.server_address[1]}/  (Ctrl-C stops)")

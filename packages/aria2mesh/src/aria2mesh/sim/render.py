@@ -14,6 +14,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from aria2mesh.errors import InputError
+
 _CV_TO_GL = np.diag([1.0, -1.0, -1.0])
 
 
@@ -48,6 +50,14 @@ def intrinsics(width: int, height: int, fovy_deg: float) -> np.ndarray:
     return np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1.0]])
 
 
+def read_mjcf(path: Path) -> mujoco.MjSpec:
+    """An MJCF file as MuJoCo reads it; an ``InputError`` naming the file when it cannot."""
+    try:
+        return mujoco.MjSpec.from_file(str(path))
+    except ValueError as exc:  # MuJoCo reports unreadable and malformed files alike
+        raise InputError(f"{path}: not an MJCF model MuJoCo can read ({exc})") from None
+
+
 class SceneRenderer:
     """Offscreen renderer of one model (an MJCF file or an MjSpec) with a movable pinhole camera.
 
@@ -58,7 +68,7 @@ class SceneRenderer:
     def __init__(
         self, model: Path | mujoco.MjSpec, width: int, height: int, object_bodies: list[str] | None = None
     ) -> None:
-        spec = model if isinstance(model, mujoco.MjSpec) else mujoco.MjSpec.from_file(str(model))
+        spec = model if isinstance(model, mujoco.MjSpec) else read_mjcf(model)
         spec.visual.global_.offwidth = max(width, spec.visual.global_.offwidth)
         spec.visual.global_.offheight = max(height, spec.visual.global_.offheight)
         spec.worldbody.add_camera(

@@ -10,9 +10,11 @@ from hug_grasp.cli.info import hand_info, model_info, robot_info
 from hug_grasp.cli.predict import bench, predict
 from hug_grasp.cli.robot import execute_cmd, retarget_cmd, sim_cmd
 from hug_grasp.cli.train import main as train
+from hug_grasp.cli_errors import OneLineGroup
 
 
 @click.group(
+    cls=OneLineGroup,
     context_settings={"help_option_names": ["-h", "--help"]},
     epilog="Run 'hug COMMAND --help' for the options of each command.",
 )
