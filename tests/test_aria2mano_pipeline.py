@@ -327,6 +327,75 @@ def test_a_world_that_is_not_z_up_works_alike(processed, world: Path, cli, tmp_p
             assert np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1))) <= 0.5
 
 
+def test_a_changed_input_reruns_exactly_the_stages_that_read_it(
+    processed, world: Path, cli, tmp_path: Path
+) -> None:
+    """Stage fingerprints cover the recording's files: an unchanged copy re-runs nothing; a new
+    trajectory re-runs masks, grasp_frame and mano_fit, not depth or prompts (they never read it)."""
+    from scipy.spatial.transform import Rotation
+
+    work0, _ = processed
+    rec = sorted((world / "recordings").iterdir())[0]
+    copy = tmp_path / "rec" / rec.name
+    shutil.copytree(rec, copy)  # copy2: frame mtimes kept
+    work = tmp_path / "work"
+    shutil.copytree(work0 / rec.name, work / rec.name)
+    source = work / rec.name / "source.json"
+    source.write_text(json.dumps({"id": rec.name, "recording": str(copy.resolve())}))
+
+    def status_times() -> dict[str, int]:
+        return {p.parent.name: p.stat().st_mtime_ns for p in (work / rec.name).glob("*/status.json")}
+
+    def process() -> None:
+        cli("aria2mano", "process", str(copy), "--work", str(work), "--prompts", str(world / "prompts"))
+
+    before = status_times()
+    process()
+    assert status_times() == before
+    _turn_world(
+        copy / "slam" / "closed_loop_trajectory.csv", Rotation.from_euler("z", 30, degrees=True).as_matrix()
+    )
+    process()
+    after = status_times()
+    rerun = {stage for stage in before if after[stage] != before[stage]}
+    assert {"masks", "grasp_frame", "mano_fit"} <= rerun and not {"depth", "prompts"} & rerun, rerun
+
+
+def test_a_recording_without_hand_tracking_gets_depth_and_masks(world: Path, cli, tmp_path: Path) -> None:
+    """A Gen 1-style recording with no hand tracking (recording.json "hand_tracking": null, no
+    CSV): it validates, depth, prompts and masks run, and the grasp stages reject it with reason
+    no_hand_tracking (process exits 1: nothing failed, one rejected)."""
+    rec = sorted((world / "recordings").iterdir())[0]
+    copy = tmp_path / "rec" / rec.name
+    shutil.copytree(rec, copy)
+    doc = json.loads((copy / "recording.json").read_text())
+    shutil.rmtree(copy / Path(doc.get("hand_tracking", "hand_tracking/x.csv")).parent)
+    doc["hand_tracking"] = None
+    (copy / "recording.json").write_text(json.dumps(doc))
+    assert cli("aria2mano", "validate", str(copy)).returncode == 0
+    work = tmp_path / "work"
+    out = cli(
+        "aria2mano",
+        "process",
+        str(copy),
+        "--work",
+        str(work),
+        "--prompts",
+        str(world / "prompts"),
+        check=False,
+    )
+    assert out.returncode == 1 and "Traceback" not in out.stderr, out.stderr
+    state = {
+        s: json.loads((work / rec.name / s / "status.json").read_text())
+        for s in ("depth", "masks", "grasp_frame")
+    }
+    assert state["depth"]["state"] == state["masks"]["state"] == "done"
+    assert any((work / rec.name / "masks").rglob("*.png"))
+    assert (
+        state["grasp_frame"]["state"] == "rejected" and state["grasp_frame"]["reason"] == "no_hand_tracking"
+    )
+
+
 def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> None:
     """A pointing service over HTTP stands in for the prompts file (here a fake that answers
     with the annotator's click)."""

@@ -98,3 +98,33 @@ def test_online_calibration_rescaled_like_projectaria_tools() -> None:
         theirs = np.array([ref.project_no_checks(p) for p in points])
         assert np.abs(ours.project(points)[0] - theirs).max() < 1e-6
         assert np.allclose(ours.T_device_camera, ref.get_transform_device_camera().to_matrix())
+
+
+def test_a_failed_extract_leaves_nothing_and_a_full_folder_is_refused(tmp_path: Path, monkeypatch) -> None:
+    """The extract is written into a hidden sibling and renamed when complete: a failure in the
+    middle of the frames leaves neither OUTPUT nor the sibling; a non-empty OUTPUT is refused."""
+    pytest.importorskip("projectaria_tools.core.data_provider")
+    if not GEN2.exists():
+        pytest.skip("reference Gen 2 recording not available")
+    from aria2mano.errors import InputError
+    from aria2mano.io import vrs
+
+    written = []
+
+    def failing_write(path: Path, image: np.ndarray) -> None:
+        written.append(path)
+        if len(written) == 3:
+            raise OSError("disk full")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"frame")
+
+    monkeypatch.setattr(vrs, "_write_image", failing_write)
+    out = tmp_path / "rec"
+    with pytest.raises(OSError, match="disk full"):
+        extract(GEN2.resolve(), out, progress=False)
+    assert written and not out.exists() and list(tmp_path.iterdir()) == []
+    out.mkdir()
+    (out / "something.txt").write_text("mine")
+    with pytest.raises(InputError, match="exists and is not empty"):
+        extract(GEN2.resolve(), out, progress=False)
+    assert [p.name for p in out.iterdir()] == ["something.txt"]

@@ -7,10 +7,12 @@ whole folder and raises one InputError naming the first bad file or field.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import cv2
@@ -37,6 +39,16 @@ class CameraStream:
     camera: Camera
     timestamps_ns: np.ndarray
     files: list[Path]
+    calibration_file: Path | None = None
+
+    def digest(self) -> str:
+        """What this camera's data is, cheaply: the calibration's bytes and each frame's name,
+        size and modification time (a changed or replaced frame changes it)."""
+        h = hashlib.sha256(b"" if self.calibration_file is None else self.calibration_file.read_bytes())
+        for path in self.files:
+            st = path.stat()
+            h.update(f"{path.name} {st.st_size} {st.st_mtime_ns}\n".encode())
+        return h.hexdigest()
 
     def image(self, index: int) -> np.ndarray:
         """Frame ``index`` as stored: (H, W, 3) RGB or (H, W) gray, uint8."""
@@ -58,7 +70,7 @@ class Recording:
     cameras: dict[str, CameraStream]
     stereo_pairs: list[tuple[str, str]]
     trajectory_file: Path
-    hand_tracking_file: Path
+    hand_tracking_file: Path | None  # None: recorded without hand tracking (no grasp stages)
     seed: int | None = None
     doc: dict = field(default_factory=dict)
 
@@ -66,11 +78,39 @@ class Recording:
         return read_trajectory(self.trajectory_file)
 
     def hand_tracking(self) -> HandTracking:
+        if self.hand_tracking_file is None:
+            raise InputError(f"{self.root / 'recording.json'}: hand_tracking: this recording has none")
         return read_hand_tracking(self.hand_tracking_file)
 
     @property
     def rgb(self) -> CameraStream:
         return next(s for s in self.cameras.values() if s.kind == "rgb")
+
+    @cached_property
+    def input_digests(self) -> dict[str, str]:
+        """A digest of each input the pipeline stages read (``INPUTS`` names them): the RGB and
+        stereo cameras (calibration and frames), the trajectory and the hand tracking (their
+        bytes). A stage's fingerprint covers the digests of what it reads, so replacing a file
+        re-runs exactly the stages that read it."""
+        stereo = hashlib.sha256()
+        for label in sorted({label for pair in self.stereo_pairs for label in pair}):
+            stereo.update(self.cameras[label].digest().encode())
+        return {
+            "rgb": self.rgb.digest(),
+            "stereo": stereo.hexdigest(),
+            "trajectory": _file_digest(self.trajectory_file),
+            "hand_tracking": "none"
+            if self.hand_tracking_file is None
+            else _file_digest(self.hand_tracking_file),
+        }
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def _load_doc(root: Path) -> dict:
@@ -114,7 +154,7 @@ def _stream(root: Path, entry: dict, where: str) -> CameraStream:
     if "count" in entry and entry["count"] != len(named):
         raise InputError(f"{where}: count: recording.json says {entry['count']}, {folder} holds {len(named)}")
     stream = CameraStream(
-        label, kind, camera, np.array([t for t, _ in named], np.int64), [p for _, p in named]
+        label, kind, camera, np.array([t for t, _ in named], np.int64), [p for _, p in named], cal_path
     )
     for i in {0, len(named) - 1}:
         img = stream.image(i)
@@ -155,7 +195,8 @@ def read_recording(root: str | os.PathLike[str], check_tracks: bool = True) -> R
         doc.get("trajectory", "slam/closed_loop_trajectory.csv"),
         "trajectory/closed_loop_trajectory.csv",
     )
-    hands = _existing(root, doc.get("hand_tracking", "hand_tracking/hand_tracking_results.csv"))
+    hand_rel = doc.get("hand_tracking", "hand_tracking/hand_tracking_results.csv")
+    hands = None if hand_rel is None else _existing(root, hand_rel)  # null: recorded without it
     rec = Recording(
         root,
         rec_id,
@@ -171,7 +212,8 @@ def read_recording(root: str | os.PathLike[str], check_tracks: bool = True) -> R
     )
     if check_tracks:
         trajectory = rec.trajectory()
-        rec.hand_tracking()
+        if hands is not None:
+            rec.hand_tracking()
         t = rec.rgb.timestamps_ns
         slack = 50_000_000  # 50 ms: a frame may sit just outside the 1 kHz trajectory's ends
         if t[0] < trajectory.t_ns[0] - slack or t[-1] > trajectory.t_ns[-1] + slack:

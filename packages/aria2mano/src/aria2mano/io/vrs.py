@@ -10,12 +10,19 @@ Reads through projectaria-tools (the optional extra ``aria2mano[aria]``):
 - the trajectory: MPS ``slam/closed_loop_trajectory.csv`` when ``--mps`` has one, else the
   on-device high-frequency VIO stream (gravity-aligned odometry frame, open loop);
 - hand tracking: MPS ``hand_tracking/hand_tracking_results.csv`` when present, else the Gen 2
-  on-device hand-tracking stream, written in the MPS v2 schema.
+  on-device hand-tracking stream, written in the MPS v2 schema; with neither (a Gen 1 file
+  without MPS), none: ``recording.json`` says ``"hand_tracking": null``, depth, prompts and masks
+  still run, and the grasp stages reject the recording with reason ``no_hand_tracking``.
+
+The trajectory and hand tracking are settled before any frame is written, and the whole
+recording is written into a hidden sibling folder that becomes OUTPUT only once complete: a
+failed extract leaves nothing behind.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 import shutil
 from pathlib import Path
@@ -30,6 +37,7 @@ from aria2mano.io.mps import HandTracking, Trajectory, write_hand_tracking, writ
 from aria2mano.io.recording import write_recording_json
 
 CAMERAS = ("camera-rgb", "slam-front-left", "slam-front-right")
+VRS_SIGNATURE = b"VisionRe"  # the first bytes of every VRS file header
 # Gen 1 names the front SLAM cameras differently; recordings use Gen 2's labels.
 GEN1_LABELS = {"slam-front-left": "camera-slam-left", "slam-front-right": "camera-slam-right"}
 
@@ -41,6 +49,10 @@ def _provider(vrs: Path):
         raise InputError("reading VRS needs projectaria-tools: pip install 'aria2mano[aria]'") from None
     if not vrs.is_file():
         raise InputError(f"{vrs}: no such VRS file")
+    with vrs.open("rb") as f:
+        signature = f.read(len(VRS_SIGNATURE))
+    if signature != VRS_SIGNATURE:  # before projectaria-tools, which logs its own failure lines
+        raise InputError(f"{vrs}: not a VRS file (it does not start with the VRS signature)")
     provider = data_provider.create_vrs_data_provider(str(vrs))
     if provider is None:
         raise InputError(f"{vrs}: projectaria-tools cannot open it as an Aria recording")
@@ -120,7 +132,8 @@ def _trajectory(provider, mps: Path | None, out: Path) -> str:
     return "vio_high_frequency"
 
 
-def _hand_tracking(provider, mps: Path | None, out: Path) -> str:
+def _hand_tracking(provider, mps: Path | None, out: Path) -> str | None:
+    """Write the hand tracking; its source, or None when the recording has none."""
     target = out / "hand_tracking" / "hand_tracking_results.csv"
     if mps is not None and (mps / "hand_tracking" / "hand_tracking_results.csv").is_file():
         with atomic_path(target) as tmp:
@@ -131,7 +144,7 @@ def _hand_tracking(provider, mps: Path | None, out: Path) -> str:
     except Exception:
         sid = None
     if sid is None or provider.get_num_data(sid) == 0:
-        raise InputError("hand tracking: no MPS hand_tracking_results.csv (--mps) and no on-device stream")
+        return None
     rows = [provider.get_hand_pose_data_by_index(sid, i) for i in range(provider.get_num_data(sid))]
     n = len(rows)
     conf = np.full((n, 2), -1.0)
@@ -166,20 +179,41 @@ def extract(
     progress: bool = True,
     rec_id: str | None = None,
 ) -> Path:
-    """Write the extracted recording of ``vrs`` into ``out``; returns ``out``. ``rec_id``
-    defaults to :func:`default_id`."""
-    from tqdm import tqdm
-
-    provider = _provider(vrs)
-    device = provider.get_device_calibration()
+    """Write the extracted recording of ``vrs`` into ``out`` (which must not hold anything yet);
+    returns ``out``. ``rec_id`` defaults to :func:`default_id`."""
     rec_id = rec_id or default_id(vrs)
     if not re.fullmatch(r"[A-Za-z0-9_-]+", rec_id):
         raise InputError(f"--id: expected letters, digits, '_' or '-', got {rec_id!r}")
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise InputError(f"-o {out}: exists and is not empty; remove it or choose another folder")
+    provider = _provider(vrs)
+    staging = out.parent / f".{out.name}.tmp-{os.getpid()}"
+    shutil.rmtree(staging, ignore_errors=True)
+    try:
+        _extract_into(provider, vrs, staging, mps, location, progress, rec_id)
+        if out.exists():
+            out.rmdir()  # empty, checked above
+        staging.rename(out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return out
+
+
+def _extract_into(
+    provider, vrs: Path, out: Path, mps: Path | None, location: str, progress: bool, rec_id: str
+):
+    from tqdm import tqdm
+
+    device = provider.get_device_calibration()
+    # What needs no frames first: a recording that cannot be extracted fails before any is written.
+    trajectory = _trajectory(provider, mps, out)
+    hands = _hand_tracking(provider, mps, out)
     cameras = []
     online = None
     for rel in ("slam/online_calibration.jsonl", "trajectory/online_calibration.jsonl"):
         if mps is not None and (mps / rel).is_file():
             online = mps / rel
+    labels_found = []
     for label in CAMERAS:
         source_label, sid = label, None
         for name in (label, GEN1_LABELS.get(label)):
@@ -190,8 +224,11 @@ def extract(
             if sid is not None:
                 source_label = name
                 break
-        if sid is None or provider.get_num_data(sid) == 0:
-            continue
+        if sid is not None and provider.get_num_data(sid) > 0:
+            labels_found.append((label, source_label, sid))
+    if not any(label == "camera-rgb" for label, _, _ in labels_found):
+        raise InputError(f"{vrs}: no camera-rgb stream")
+    for label, source_label, sid in labels_found:
         cam = _camera_from(device.get_camera_calib(source_label), label)
         count = provider.get_num_data(sid)
         if online is not None and label != "camera-rgb":  # MPS refines only the SLAM cameras online
@@ -218,10 +255,6 @@ def extract(
                 "count": count,
             }
         )
-    if not any(c["kind"] == "rgb" for c in cameras):
-        raise InputError(f"{vrs}: no camera-rgb stream")
-    trajectory = _trajectory(provider, mps, out)
-    hands = _hand_tracking(provider, mps, out)
     labels = {c["label"] for c in cameras}
     stereo = (
         [["slam-front-left", "slam-front-right"]] if {"slam-front-left", "slam-front-right"} <= labels else []
@@ -233,11 +266,11 @@ def extract(
             "id": rec_id,
             "device": "aria_gen1" if "gen1" in version else "aria_gen2",
             "location": location,
-            "tags": [f"trajectory:{trajectory}", f"hand_tracking:{hands}"],
+            "tags": [f"trajectory:{trajectory}", f"hand_tracking:{hands or 'none'}"],
             "cameras": cameras,
             "stereo_pairs": stereo,
             "trajectory": "slam/closed_loop_trajectory.csv",
-            "hand_tracking": "hand_tracking/hand_tracking_results.csv",
+            "hand_tracking": None if hands is None else "hand_tracking/hand_tracking_results.csv",
             "source": {
                 "vrs": vrs.name,
                 "vrs_sha256": hashlib.sha256(vrs.read_bytes()).hexdigest(),
@@ -247,4 +280,3 @@ def extract(
             "created_by": "aria2mano extract",
         },
     )
-    return out

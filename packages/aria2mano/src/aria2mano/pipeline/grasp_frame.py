@@ -107,6 +107,10 @@ def run_grasp_frame(
     params: GraspFrameParams,
     chosen_ns: int | None = None,
 ) -> StageResult:
+    if rec.hand_tracking_file is None:
+        raise Rejected(
+            "no_hand_tracking", "the recording has no hand tracking (recording.json hand_tracking: null)"
+        )
     view, hands, cands = candidates(rec, masks_dir, params, chosen_ns)
     if not cands:
         raise Rejected("no_grasp_frame", "no frame passes the grasp-frame heuristics")

@@ -30,6 +30,16 @@ from aria2mano.pipeline.masks import MaskParams, run_masks
 from aria2mano.pipeline.prompts import HttpLocator, load_stage_prompts, run_prompts
 from aria2mano.pipeline.status import STAGES, StageResult, run_stage, write_json
 
+# What each stage reads of the recording (Recording.input_digests); its fingerprint covers them.
+INPUTS = {
+    "depth": ("stereo",),
+    "prompts": ("rgb",),
+    "masks": ("rgb", "trajectory"),
+    "grasp_frame": ("rgb", "trajectory", "hand_tracking"),
+    "mano_fit": ("rgb", "trajectory", "hand_tracking"),
+    "review": (),
+}
+
 
 @dataclass(frozen=True)
 class ProcessConfig:
@@ -113,7 +123,10 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
         if name == "review" and (work / "review" / "review.json").exists() and not forcing:
             states[name] = "done"
             continue
-        status = run_stage(rec.id, name, work / name, params, upstream, forcing, fn, rec.seed)
+        inputs = {key: rec.input_digests[key] for key in INPUTS[name]}
+        status = run_stage(
+            rec.id, name, work / name, {**params, "inputs": inputs}, upstream, forcing, fn, rec.seed
+        )
         states[name] = status["state"]
         upstream = [*upstream, status["fingerprint"]]
         if status["state"] != "done":

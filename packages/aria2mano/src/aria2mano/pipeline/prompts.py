@@ -53,9 +53,12 @@ class HttpLocator:
         import numpy as np
 
         stream = recording.rgb
-        tracked = recording.hand_tracking()
         # The first frame two seconds in with no hand tracked near it: the object alone.
-        hand_times = tracked.t_ns[(tracked.confidence > 0).any(1)]
+        if recording.hand_tracking_file is None:
+            hand_times = np.zeros(0, np.int64)
+        else:
+            tracked = recording.hand_tracking()
+            hand_times = tracked.t_ns[(tracked.confidence > 0).any(1)]
         start = stream.timestamps_ns[0]
         alone = [
             k
