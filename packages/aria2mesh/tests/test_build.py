@@ -225,3 +225,35 @@ def test_shards_partition_the_objects(tmp_path: Path) -> None:
     assert names[0].isdisjoint(names[1]) and len(names[0] | names[1]) == 3
     with pytest.raises(InputError):
         parse_shard("2/2")
+
+
+def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Path) -> None:
+    """A mesh in millimetres (scale 1000 on a metre mesh: a 10 cm box becomes 100 m) and a
+    'small' label on a 20 cm object warn, name the object and say what to check; --strict
+    fails such an object without writing it, and a plausible one builds without a warning."""
+    from aria2mesh.assets.plausibility import plausibility_warnings
+
+    lemon = plausibility_warnings("lemon", np.array([44.0, 30.0, 30.0]), "small", 0.1, 20.0)
+    assert "largest extent 44 m" in lemon[0] and "millimetres" in lemon[0]
+    blob = plausibility_warnings("blob", np.array([2.0, 2.0, 1.9]), "large", 1.5, 6.2)
+    assert any("0.242 kg/m³" in w for w in blob)
+    assert (
+        "labelled 'small'" in plausibility_warnings("x", np.array([0.21, 0.05, 0.05]), "small", 0.2, 2e-4)[0]
+    )
+    assert plausibility_warnings("can", np.array([0.066, 0.066, 0.122]), "medium", 0.35, 3.5e-4) == []
+
+    scene = synth_scene(tmp_path, [("prismatic", "small", 0)])
+    doc = json.loads((scene / "scene.json").read_text())
+    good = doc["objects"][0]["name"]
+    doc["objects"].append(dict(doc["objects"][0], name="huge", scale=1000.0))
+    (scene / "scene.json").write_text(json.dumps(doc))
+    out = tmp_path / "out"
+    strict = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check", "--strict"])
+    assert strict.exit_code == 1 and "huge: largest extent" in strict.output and "(--strict)" in strict.output
+    assert (out / "scene" / "objects" / good / "meta.json").is_file()
+    assert not (out / "scene" / "objects" / "huge").exists()
+    lenient = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check"])
+    assert lenient.exit_code == 0 and "warning: huge: largest extent" in lenient.output
+    meta = json.loads((out / "scene" / "objects" / "huge" / "meta.json").read_text())
+    assert meta["warnings"] and "millimetres" in meta["warnings"][0]
+    assert json.loads((out / "scene" / "objects" / good / "meta.json").read_text())["warnings"] == []

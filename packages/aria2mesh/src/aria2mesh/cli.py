@@ -140,20 +140,36 @@ def objects_import(source: str, output: Path, per_scene: int) -> None:
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True, help="Processes.")
 @click.option("--shard", default=None, metavar="i/n", help="Build only objects with index % n == i.")
 @click.option("--no-sim-check", is_flag=True, help="Skip the drop-on-table check in MuJoCo.")
+@click.option(
+    "--strict",
+    is_flag=True,
+    help="An implausible object (size outside 5 mm .. 2 m or far outside its size label, density "
+    "outside 20-5000 kg/m³: wrong units or labels) fails instead of building with a warning.",
+)
 @reports_input_errors
 def build(
-    scene_dirs: tuple[Path, ...], output: Path, workers: int, shard: str | None, no_sim_check: bool
+    scene_dirs: tuple[Path, ...],
+    output: Path,
+    workers: int,
+    shard: str | None,
+    no_sim_check: bool,
+    strict: bool,
 ) -> None:
     """Build assets for every object of the given scene directories (or folders of them).
 
     Objects that fail report why and do not stop the others; unchanged objects are skipped.
-    Exit code 1 when any object failed.
+    Implausible sizes and densities are warned about (meta.json "warnings"). Exit code 1 when
+    any object failed.
     """
     from aria2mesh.assets.build import BuildParams
     from aria2mesh.assets.runner import build_scenes, find_scene_dirs, parse_shard
 
-    params = BuildParams(sim_check=not no_sim_check)
+    params = BuildParams(sim_check=not no_sim_check, strict=strict)
     results = build_scenes(find_scene_dirs(list(scene_dirs)), output, params, workers, parse_shard(shard))
+    for ms in results.values():
+        for m in ms:
+            for warning in m.get("warnings", []):
+                click.echo(f"warning: {warning}", err=True)
     failed = [(s, m) for s, ms in results.items() for m in ms if "error" in m]
     done = sum(len(ms) for ms in results.values()) - len(failed)
     for _, m in failed:

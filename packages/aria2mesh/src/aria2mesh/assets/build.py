@@ -23,6 +23,7 @@ import trimesh
 from aria2mesh import __version__
 from aria2mesh.assets.appearance import mesh_appearance
 from aria2mesh.assets.mjcf import RigidObject, object_mjcf, object_urdf, scene_mjcf
+from aria2mesh.assets.plausibility import plausibility_warnings
 from aria2mesh.assets.simcheck import drop_on_table
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_dir, atomic_path, write_json
@@ -41,6 +42,7 @@ class BuildParams:
     coacd: CoacdParams = field(default_factory=CoacdParams)
     tsdf_voxel_m: float = 0.002
     sim_check: bool = True
+    strict: bool = False  # an implausible object (assets.plausibility) fails instead of building
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -63,7 +65,8 @@ def _source_fingerprint(spec: ObjectSpec, scene: SceneSource, params: BuildParam
         h.update(sha256_file(f).encode() if f.is_file() else b"missing")
     labels = dataclasses.asdict(spec) | {"mesh": str(spec.mesh), "T_source": spec.T_source.tolist()}
     h.update(json.dumps(labels, sort_keys=True, default=str).encode())
-    h.update(json.dumps(params.as_dict(), sort_keys=True).encode())
+    built_by = {k: v for k, v in params.as_dict().items() if k != "strict"}  # strict changes no output
+    h.update(json.dumps(built_by, sort_keys=True).encode())
     h.update(json.dumps(None if scene.gravity is None else scene.gravity.tolist()).encode())
     if spec.mask_id is not None:  # the cameras matter for reconstruction and refinement
         h.update(
@@ -140,6 +143,10 @@ def build_object(
     volume = check_volume(solid, spec.name)
     timings["wrap"] = time.perf_counter() - t0
 
+    warnings = plausibility_warnings(spec.name, solid.extents, spec.size, spec.mass_kg, volume)
+    if warnings and params.strict:
+        raise InputError(warnings[0] + " (--strict)")
+
     t0 = time.perf_counter()
     world_centre = solid.center_mass
     pose = resting_pose(solid)
@@ -192,6 +199,7 @@ def build_object(
             "inertia_kgm2": obj.inertia.tolist(),
             "T_world_object_source": _placement(world_centre, pose).tolist(),
             "appearance": appearance.to_json(),
+            "warnings": warnings,
             "source": str(spec.mesh) if spec.mesh else f"views of {scene.path.name}, mask {spec.mask_id}",
             "parameters": params.as_dict(),
             "timings_s": timings,
