@@ -123,15 +123,27 @@ def objects_synth(
 def objects_import(source: str, output: Path, per_scene: int) -> None:
     """Turn existing MJCF/URDF/mesh objects into scene directories.
 
-    SOURCE is a folder of object folders, one object folder or mesh file, or the name of an
-    installed Python package holding objects (e.g. envpool_assets_mujoco_large). Meshes are
-    referenced in place, not copied.
+    SOURCE is a collection folder, one MJCF/URDF/mesh file, or the name of an installed Python
+    package holding objects (e.g. envpool_assets_mujoco_large). Each MJCF model file is one
+    object, read by MuJoCo (meshdir, scale, .msh, poses); each URDF one object; a folder of
+    MJCF fragments one object; loose meshes one object each where no description exists.
+    Meshes are referenced in place, or written under OUTPUT/merged when transformed or merged.
+    Unreadable objects are skipped with their reason; implausible sizes are warned about.
     """
-    from aria2mesh.objects.importer import import_objects, resolve_source, write_import_scenes
+    from aria2mesh.objects.importer import import_collection, resolve_source, write_import_scenes
 
-    objs = import_objects(resolve_source(source), output)
-    dirs = write_import_scenes(objs, output, per_scene)
-    click.echo(f"found {len(objs)} objects; wrote {len(dirs)} scene directories under {output}")
+    result = import_collection(resolve_source(source), output)
+    dirs = write_import_scenes(result.objects, output, per_scene)
+    for o in result.objects:
+        click.echo(f"  {o.name}: {o.category}, {o.size}, {o.mass_g:.0f} g")
+    for line in result.skipped:
+        click.echo(f"skipped: {line}", err=True)
+    for line in result.warnings:
+        click.echo(f"warning: {line}", err=True)
+    click.echo(
+        f"imported {len(result.objects)} objects ({len(result.skipped)} skipped); "
+        f"wrote {len(dirs)} scene directories under {output}"
+    )
 
 
 @main.command("build")

@@ -1,12 +1,25 @@
 """Importing existing object sets (MJCF, URDF or bare meshes) as scene directories.
 
-An object is a folder holding MJCF/URDF files and meshes, or a single mesh file. Visual meshes
-are the ones referenced by MJCF geoms that are not collision geoms (class names containing
-"col", names containing "contact") or by URDF ``<visual>`` elements; with no description, every
-mesh file that does not look like a collision piece. Several visual meshes are merged and marked
-for repair (alpha wrapping closes their union). The size bin comes from the measured extents, the
-category from a small name table (``amorphous`` when unknown) and the mass from a uniform
-500 kg/m^3, since these sets rarely carry real masses.
+What counts as one object, in this order:
+
+1. **An MJCF model file** (root ``<mujoco>``, not pulled into another by ``<include>``), read by
+   MuJoCo itself, so mesh paths (``meshdir``, ``assetdir``, relative to the model file),
+   ``scale``, ``.msh`` meshes, defaults and body and geom poses mean what they mean to MuJoCo.
+   Its visual meshes are the mesh geoms that collide with nothing (``contype`` and
+   ``conaffinity`` 0), else those whose names do not look like collision pieces.
+2. **A URDF file** (root ``<robot>``): every link's ``<visual>`` (mesh with ``scale``, box,
+   cylinder, sphere) placed by its ``origin`` and the joints' origins at zero;
+   ``package://`` paths are looked up next to the file and in the folders above it.
+3. **A folder of MJCF fragments** (``<mujocoinclude>``, as MyoSuite's object set ships them): the
+   meshes of its non-collision geoms (class names containing "col", names containing "contact").
+4. Only where a tree has no description at all: **each mesh file** that does not look like a
+   collision piece.
+
+Several visual meshes are merged and marked for repair (alpha wrapping closes their union).
+Names are made plain and unique. The size bin comes from the measured extents, the category from
+a small name table (``amorphous`` when unknown) and the mass from a uniform 500 kg/m^3, since
+these sets rarely carry real masses; implausible sizes are warned about
+(``assets.plausibility``), and a description that cannot be read is skipped with its reason.
 """
 
 from __future__ import annotations
@@ -14,12 +27,14 @@ from __future__ import annotations
 import importlib.util
 import re
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import trimesh
+from scipy.spatial.transform import Rotation
 
+from aria2mesh.assets.plausibility import plausibility_warnings
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_path
 from aria2mesh.io.scene_source import write_scene_source
@@ -107,9 +122,10 @@ def resolve_source(text: str) -> Path:
     raise InputError(f"{text}: no such file, folder or installed package")
 
 
-def _visual_meshes_from_xml(folder: Path) -> list[Path]:
+def _visual_meshes_from_fragments(folder: Path) -> list[Path]:
+    """The visual mesh files that a folder's ``<mujocoinclude>`` fragments reference."""
     files: list[Path] = []
-    for xml_file in sorted(folder.glob("*.xml")) + sorted(folder.glob("*.urdf")):
+    for xml_file in sorted(folder.glob("*.xml")):
         try:
             root = ET.parse(xml_file).getroot()
         except ET.ParseError:
@@ -119,11 +135,8 @@ def _visual_meshes_from_xml(folder: Path) -> list[Path]:
             cls, name = geom.get("class", ""), geom.get("name", "")
             if geom.get("mesh") and "col" not in cls and not _COLLISION_NAME.search(name):
                 files.append(folder / Path(mesh_files.get(geom.get("mesh"), "")).name)
-        for visual in root.iter("visual"):
-            for m in visual.iter("mesh"):
-                files.append(folder / Path(m.get("filename", "")).name)
         # MJCF assets without any geom in this file: keep the non-collision ones.
-        if not any(True for _ in root.iter("geom")) and not any(True for _ in root.iter("visual")):
+        if not any(True for _ in root.iter("geom")):
             files += [
                 folder / Path(f).name for n, f in mesh_files.items() if not _COLLISION_NAME.search(n or f)
             ]
@@ -135,22 +148,172 @@ def _visual_meshes_from_xml(folder: Path) -> list[Path]:
     return out
 
 
-def find_objects(root: Path) -> list[tuple[str, list[Path]]]:
-    """(name, visual mesh files) for every object under ``root``."""
+@dataclass(frozen=True)
+class Found:
+    """One object found in a collection, before it is measured."""
+
+    name: str
+    kind: str  # "mjcf", "urdf", "fragments" or "mesh"
+    source: Path  # the description file, the fragments' folder or the mesh file
+    files: tuple[Path, ...] = ()  # fragments and loose meshes: the visual mesh files
+
+
+def _root_tag(path: Path) -> str | None:
+    try:
+        return ET.parse(path).getroot().tag
+    except (ET.ParseError, OSError):
+        return None
+
+
+def find_objects(root: Path) -> list[Found]:
+    """Every object under ``root`` (a collection folder, one description or one mesh file)."""
     if root.is_file():
-        return [(root.stem, [root])]
-    found = []
-    for folder in sorted(p for p in [root, *root.rglob("*")] if p.is_dir()):
-        meshes = _visual_meshes_from_xml(folder)
-        if not meshes and not any(folder.glob("*.xml")) and not any(folder.glob("*.urdf")):
-            direct = sorted(p for p in folder.iterdir() if p.suffix.lower() in MESH_SUFFIXES)
-            meshes = [p for p in direct if not _COLLISION_NAME.search(p.stem)]
-            if meshes and folder == root:  # a folder of loose meshes: one object per file
-                found += [(p.stem, [p]) for p in meshes]
-                continue
+        kind = {"mujoco": "mjcf", "robot": "urdf"}.get(_root_tag(root) or "")
+        if kind is not None:
+            return [Found(root.stem, kind, root)]
+        if root.suffix.lower() in MESH_SUFFIXES:
+            return [Found(root.stem, "mesh", root, (root,))]
+        raise InputError(
+            f"{root}: expected an MJCF model, a URDF or a mesh file ({', '.join(sorted(MESH_SUFFIXES))})"
+        )
+    described = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".xml", ".urdf") and p.is_file())
+    tags = {p: _root_tag(p) for p in described}
+    included = set()
+    for p, tag in tags.items():
+        if tag == "mujoco":
+            for element in ET.parse(p).getroot().iter("include"):
+                included.add((p.parent / element.get("file", "")).resolve())
+    found = [
+        Found(p.stem, "mjcf" if tag == "mujoco" else "urdf", p)
+        for p, tag in tags.items()
+        if (tag == "robot") or (tag == "mujoco" and p.resolve() not in included)
+    ]
+    for folder in sorted({p.parent for p, tag in tags.items() if tag == "mujocoinclude"}):
+        meshes = _visual_meshes_from_fragments(folder)
         if meshes:
-            found.append((folder.name, meshes))
+            found.append(Found(folder.name, "fragments", folder, tuple(meshes)))
+    if found or any(tag is not None for tag in tags.values()):
+        return found
+    for folder in sorted(p for p in [root, *root.rglob("*")] if p.is_dir()):  # no description anywhere
+        meshes = [
+            p
+            for p in sorted(folder.iterdir())
+            if p.suffix.lower() in MESH_SUFFIXES and p.is_file() and not _COLLISION_NAME.search(p.stem)
+        ]
+        if meshes and folder == root:  # a folder of loose meshes: one object per file
+            found += [Found(p.stem, "mesh", p, (p,)) for p in meshes]
+        elif meshes:
+            found.append(Found(folder.name, "mesh", folder, tuple(meshes)))
     return found
+
+
+def mjcf_visual_parts(path: Path) -> list[trimesh.Trimesh]:
+    """The visual meshes of an MJCF model as MuJoCo compiles it, in its world frame at qpos0."""
+    import mujoco
+
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"{path}: MuJoCo cannot load it ({reason})") from None
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    meshes = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH]
+    if not meshes:
+        raise InputError(f"{path}: no mesh geom (not an object model)")
+    visual = [g for g in meshes if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0]
+    if not visual:
+        names = {g: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in meshes}
+        visual = [g for g in meshes if not _COLLISION_NAME.search(names[g])] or meshes
+    parts = []
+    for g in visual:
+        m = model.geom_dataid[g]
+        v0, nv = model.mesh_vertadr[m], model.mesh_vertnum[m]
+        f0, nf = model.mesh_faceadr[m], model.mesh_facenum[m]
+        R = data.geom_xmat[g].reshape(3, 3)
+        vertices = model.mesh_vert[v0 : v0 + nv].astype(np.float64) @ R.T + data.geom_xpos[g]
+        parts.append(trimesh.Trimesh(vertices, model.mesh_face[f0 : f0 + nf].copy(), process=False))
+    return parts
+
+
+def _origin(element: ET.Element | None) -> np.ndarray:
+    """The 4 x 4 transform of a URDF ``<origin xyz rpy>`` (fixed-axis roll, pitch, yaw)."""
+    T = np.eye(4)
+    if element is not None:
+        T[:3, 3] = [float(v) for v in element.get("xyz", "0 0 0").split()]
+        T[:3, :3] = Rotation.from_euler(
+            "xyz", [float(v) for v in element.get("rpy", "0 0 0").split()]
+        ).as_matrix()
+    return T
+
+
+def _urdf_mesh_path(urdf: Path, filename: str) -> Path:
+    """A URDF mesh reference as a file: relative to the URDF, ``file://``, or ``package://PKG/REL``
+    looked up as PKG/REL or REL next to the URDF and in every folder above it."""
+    if filename.startswith("file://"):
+        return Path(filename[len("file://") :])
+    if not filename.startswith("package://"):
+        return urdf.parent / filename
+    package, _, rel = filename[len("package://") :].partition("/")
+    for folder in [urdf.parent, *urdf.parent.parents]:
+        for candidate in (folder / package / rel, folder / rel):
+            if candidate.is_file():
+                return candidate
+    return urdf.parent / rel  # missing: reported by the loader with this path
+
+
+def urdf_visual_parts(path: Path) -> list[trimesh.Trimesh]:
+    """The visual geometry of every link of a URDF, placed with the joints at zero."""
+    try:
+        robot = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise InputError(f"{path}: not readable XML ({exc})") from None
+    parent_of = {}
+    for joint in robot.iter("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            parent_of[child.get("link")] = (parent.get("link"), _origin(joint.find("origin")))
+
+    def pose(link: str, depth: int = 0) -> np.ndarray:
+        if link not in parent_of or depth > 64:
+            return np.eye(4)
+        parent, T = parent_of[link]
+        return pose(parent, depth + 1) @ T
+
+    parts = []
+    for link in robot.iter("link"):
+        for visual in link.findall("visual"):
+            geometry = visual.find("geometry")
+            shape = None if geometry is None else next(iter(geometry), None)
+            if shape is None:
+                continue
+            if shape.tag == "mesh":
+                mesh = load_mesh(_urdf_mesh_path(path, shape.get("filename", "")))
+                mesh.apply_scale([float(v) for v in shape.get("scale", "1 1 1").split()])
+            elif shape.tag == "box":
+                mesh = trimesh.creation.box([float(v) for v in shape.get("size", "0 0 0").split()])
+            elif shape.tag == "cylinder":
+                mesh = trimesh.creation.cylinder(float(shape.get("radius", 0)), float(shape.get("length", 0)))
+            elif shape.tag == "sphere":
+                mesh = trimesh.creation.icosphere(3, float(shape.get("radius", 0)))
+            else:
+                raise InputError(
+                    f"{path}: link {link.get('name')!r}: geometry <{shape.tag}> is not supported"
+                )
+            mesh.apply_transform(pose(link.get("name")) @ _origin(visual.find("origin")))
+            parts.append(mesh)
+    if not parts:
+        raise InputError(f"{path}: no <visual> geometry (not an object description)")
+    return parts
+
+
+def visual_parts(found: Found) -> list[trimesh.Trimesh]:
+    """The object's visual meshes, in one frame, metres."""
+    if found.kind == "mjcf":
+        return mjcf_visual_parts(found.source)
+    if found.kind == "urdf":
+        return urdf_visual_parts(found.source)
+    return [load_mesh(f) for f in found.files]
 
 
 def _plain(name: str) -> str:
@@ -167,16 +330,28 @@ def _unique(name: str, taken: set[str]) -> str:
     return candidate
 
 
-def import_objects(root: Path, work_dir: Path) -> list[ImportedObject]:
-    """Measure every object; merged multi-part meshes are written under ``work_dir``."""
-    objects, taken = [], set()
-    for found_name, files in find_objects(root):
-        name = _unique(_plain(found_name), taken)
-        parts = [load_mesh(f) for f in files]
-        if len(parts) == 1:
-            mesh, path = parts[0], files[0]
+@dataclass
+class ImportResult:
+    objects: list[ImportedObject] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)  # "<source>: <reason>" per unreadable object
+    warnings: list[str] = field(default_factory=list)  # implausible sizes (assets.plausibility)
+
+
+def import_collection(root: Path, work_dir: Path) -> ImportResult:
+    """Measure every object of ``root``; meshes that had to be transformed or merged are written
+    under ``work_dir/merged``. An object that cannot be read is skipped with its reason."""
+    result, taken = ImportResult(), set()
+    for found in find_objects(root):
+        try:
+            parts = visual_parts(found)
+        except InputError as exc:
+            result.skipped.append(str(exc))
+            continue
+        name = _unique(_plain(found.name), taken)
+        if found.kind in ("fragments", "mesh") and len(parts) == 1:
+            mesh, path = parts[0], found.files[0]  # referenced in place
         else:
-            mesh = trimesh.util.concatenate(parts)
+            mesh = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
             path = work_dir / "merged" / f"{name}.obj"
             path.parent.mkdir(parents=True, exist_ok=True)
             with atomic_path(path) as tmp:
@@ -185,19 +360,24 @@ def import_objects(root: Path, work_dir: Path) -> list[ImportedObject]:
             float(mesh.volume) if mesh.is_watertight and mesh.volume > 0 else 0.8 * mesh.convex_hull.volume
         )
         mass_g = float(np.clip(DENSITY_KG_M3 * volume * 1000.0, 20.0, 1500.0))
-        objects.append(
+        size = size_bin(float(mesh.extents.max()))
+        result.warnings += plausibility_warnings(name, mesh.extents, size, mass_g / 1000, volume)
+        result.objects.append(
             ImportedObject(
-                name,
-                category_for(name),
-                size_bin(float(mesh.extents.max())),
-                round(mass_g, 1),
-                path.resolve(),
-                repair=len(parts) > 1,
+                name, category_for(name), size, round(mass_g, 1), path.resolve(), repair=len(parts) > 1
             )
         )
-    if not objects:
-        raise InputError(f"{root}: no objects found (expected MJCF/URDF folders or mesh files)")
-    return objects
+    if not result.objects:
+        why = f"; skipped: {result.skipped[0]}" if result.skipped else ""
+        raise InputError(
+            f"{root}: no objects found (expected MJCF/URDF files, object folders or meshes){why}"
+        )
+    return result
+
+
+def import_objects(root: Path, work_dir: Path) -> list[ImportedObject]:
+    """The objects of :func:`import_collection` (skips and warnings dropped)."""
+    return import_collection(root, work_dir).objects
 
 
 def write_import_scenes(objects: list[ImportedObject], out: Path, per_scene: int) -> list[Path]:
