@@ -257,3 +257,18 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     meta = json.loads((out / "scene" / "objects" / "huge" / "meta.json").read_text())
     assert meta["warnings"] and "millimetres" in meta["warnings"][0]
     assert json.loads((out / "scene" / "objects" / good / "meta.json").read_text())["warnings"] == []
+
+
+def test_a_warm_cache_build_writes_the_same_bytes_as_a_cold_one(tmp_path: Path) -> None:
+    """Convex decomposition read back from the cache gives byte-identical collision parts and
+    every other file (meta.json's file hashes), for a non-convex object that CoACD splits."""
+    import shutil
+
+    scene = synth_scene(tmp_path, [("appendaged", "medium", 0)])
+    cold, warm = tmp_path / "cold", tmp_path / "warm"
+    params = BuildParams(sim_check=False)
+    first = build_scenes([scene], cold, params, workers=1, progress=False)["scene"][0]
+    shutil.copytree(cold / ".cache", warm / ".cache")
+    second = build_scenes([scene], warm, params, workers=1, progress=False)["scene"][0]
+    assert not first["coacd_cached"] and second["coacd_cached"] and first["parts"] > 1
+    assert second["files"] == first["files"]

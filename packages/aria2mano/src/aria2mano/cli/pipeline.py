@@ -124,7 +124,9 @@ def review(
     )
     app = ReviewApp(work, cfg)
     if not app.ids():
-        raise CliError(f"{work}: holds no processed recording (no <id>/source.json); run aria2mano process first")
+        raise CliError(
+            f"{work}: holds no processed recording (no <id>/source.json); run aria2mano process first"
+        )
     server = make_server(app, host, port)
     if host not in ("127.0.0.1", "localhost", "::1"):
         click.echo(f"warning: serving {work} on {host}, reachable from other machines", err=True)

@@ -36,6 +36,11 @@ def cache_key(mesh: trimesh.Trimesh, params: CoacdParams) -> str:
     return h.hexdigest()
 
 
+def _canonical(vertices: np.ndarray, faces: np.ndarray) -> trimesh.Trimesh:
+    """A part as float64 vertices without negative zeros and int64 faces, unprocessed."""
+    return trimesh.Trimesh(np.asarray(vertices, np.float64) + 0.0, np.asarray(faces, np.int64), process=False)
+
+
 def decompose(
     mesh: trimesh.Trimesh, params: CoacdParams, cache_dir: Path | None
 ) -> tuple[list[trimesh.Trimesh], bool]:
@@ -45,7 +50,7 @@ def decompose(
     if cached is not None and cached.is_file():
         with np.load(cached) as npz:
             n = int(npz["count"])
-            return [trimesh.Trimesh(npz[f"v{i}"], npz[f"f{i}"], process=False) for i in range(n)], True
+            return [_canonical(npz[f"v{i}"], npz[f"f{i}"]) for i in range(n)], True
     if mesh.is_convex:
         parts = [mesh.convex_hull]
     else:
@@ -65,6 +70,9 @@ def decompose(
             seed=params.seed,
         )
         parts = [trimesh.Trimesh(v, f, process=True).convex_hull for v, f in raw]
+    # The same arrays, built the same way, whether computed now or read from the cache: a warm
+    # build writes the same bytes as a cold one.
+    parts = [_canonical(p.vertices, p.faces) for p in parts]
     if cached is not None:
         with atomic_path(cached) as tmp, open(tmp, "wb") as f:
             arrays = {"count": np.array(len(parts))}
