@@ -272,3 +272,48 @@ def test_a_warm_cache_build_writes_the_same_bytes_as_a_cold_one(tmp_path: Path) 
     second = build_scenes([scene], warm, params, workers=1, progress=False)["scene"][0]
     assert not first["coacd_cached"] and second["coacd_cached"] and first["parts"] > 1
     assert second["files"] == first["files"]
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGKILL"])
+def test_a_killed_build_reruns_to_the_same_files(tmp_path: Path, sig: str) -> None:
+    """``aria2mesh build`` interrupted (Ctrl-C or kill -9) once its first object is done, in the
+    middle of the next one: nothing half-written is left, and the rerun finishes with the same
+    files as an uninterrupted build."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    scene = synth_scene(
+        tmp_path, [("prismatic", "small", 0), ("appendaged", "medium", 0), ("cylindrical", "medium", 0)]
+    )
+    params = BuildParams(sim_check=False)
+    reference = {
+        m["name"]: m["files"]
+        for m in build_scenes([scene], tmp_path / "ref", params, progress=False)["scene"]
+    }
+    out = tmp_path / "out"
+    command = [
+        str(Path(sys.executable).parent / "aria2mesh"),
+        "build",
+        str(scene),
+        "-o",
+        str(out),
+        "--no-sim-check",
+    ]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while not list(out.glob("scene/objects/*/meta.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(getattr(signal, sig))
+    process.wait(timeout=60)
+    assert process.returncode != 0  # it was interrupted, not finished
+    assert not list(out.glob("scene/objects/*.tmp-*")) or sig == "SIGKILL"  # Ctrl-C cleans up at once
+    for folder in out.glob("scene/objects/*"):
+        if not folder.name.startswith("."):
+            assert (folder / "meta.json").is_file(), f"{folder} is half-written"  # only complete objects
+    rerun = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    built = {p.parent.name: json.loads(p.read_text())["files"] for p in out.glob("scene/objects/*/meta.json")}
+    assert built == reference
+    assert [p.name for p in (out / "scene" / "objects").iterdir() if p.name.startswith(".")] == []
