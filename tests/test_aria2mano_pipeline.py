@@ -47,7 +47,7 @@ def test_grasp_frame_depth_and_masks(processed, world_recordings) -> None:
         rec = read_recording(rec_dir)
         for label, floor in (("camera-rgb", 0.8), ("slam-front-left", 0.6)):
             view = pinhole_view(rec.cameras[label])
-            ious, errors = [], []
+            ious, errors, filled = [], [], []
             for t in view.stream.timestamps_ns:
                 truth = view.remap(
                     cv2.imread(str(gt / "labels" / label / f"{t}.png"), cv2.IMREAD_UNCHANGED), nearest=True
@@ -63,8 +63,12 @@ def test_grasp_frame_depth_and_masks(processed, world_recordings) -> None:
                 true = view.remap(true_mm.astype(np.float32), nearest=True) / 1000.0
                 band = (depth > 0) & (np.abs(true - 0.5) < 0.1)
                 errors.append(np.median(np.abs(depth[band] - true[band])))
+                conf = cv2.imread(str(rec_work / "depth" / label / f"{t}.conf.png"), cv2.IMREAD_UNCHANGED) > 0
+                assert not (conf & (depth == 0)).any()  # conf: measured pixels, a subset of the depth
+                filled.append(((depth > 0) & ~conf).sum() / max((depth > 0).sum(), 1))
             assert np.mean(ious) >= floor, (doc["recording"], label, np.mean(ious))
             assert np.median(errors) <= 0.01, (label, np.median(errors))
+            assert np.mean(filled) > 0.01  # the hole fill adds pixels that conf does not mark
 
 
 def test_fit_accuracy(processed, world_recordings) -> None:

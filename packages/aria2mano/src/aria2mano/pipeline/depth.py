@@ -55,13 +55,13 @@ def run_depth(
             i = int(np.argmin(np.abs(view.stream.timestamps_ns - t_ns)))
             if abs(int(view.stream.timestamps_ns[i]) - int(t_ns)) > 20_000_000:  # 20 ms
                 continue
-            d = fill_holes(splat_depth(points, view), params.fill_px)
+            measured = splat_depth(points, view)
+            d = fill_holes(measured, params.fill_px)
             best = max(best, float((d > 0).mean()))
             stamp = view.stream.timestamps_ns[i]
             result.outputs.append(write_depth(folder / view.label / f"{stamp}.depth.png", d))
-            result.outputs.append(
-                write_png(folder / view.label / f"{stamp}.conf.png", (d > 0).astype(np.uint8) * 255)
-            )
+            conf = (measured > 0).astype(np.uint8) * 255  # measured here, before the fill
+            result.outputs.append(write_png(folder / view.label / f"{stamp}.conf.png", conf))
     if best < params.min_confident_fraction:
         raise Rejected("no_confident_depth", f"at most {best:.1%} of a view has confident depth")
     return result
