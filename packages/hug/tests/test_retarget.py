@@ -211,3 +211,30 @@ def test_hand_words_say_which_hand() -> None:
     --robot-hand, is still accepted for one release but no longer shown."""
     help_text = CliRunner().invoke(main, ["retarget", "--help"]).output
     assert "--robot-hand" in help_text and "--mano" in help_text and "--hand " not in help_text
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_a_free_palm_reaches_targets_the_fixed_offset_cannot(name: str) -> None:
+    """Targets the robot reaches only from a palm 1.5 cm and 10 deg away from the offset: with the
+    palm fixed the fingertips stay centimetres off; with the palm free they are reached (the
+    correction is found), and it stays within its limits."""
+    from scipy.spatial.transform import Rotation
+
+    from hug_grasp.retarget.palm import PalmFreedom, retarget_palm_free
+
+    hand = RobotHand(load_robot_hand(name))
+    truth = random_q(hand, 16, seed=5)
+    rng = np.random.default_rng(5)
+    R = Rotation.from_rotvec(rng.normal(size=(16, 3)) * 0.1).as_matrix()  # about 10 deg
+    tau = rng.normal(size=(16, 3))
+    tau *= 0.015 / np.linalg.norm(tau, axis=1, keepdims=True)
+    targets = np.einsum("bij,blj->bli", R, hand.points(truth)) + tau[:, None]
+    tips = [hand.links.index(link) for link in hand.tip_links]
+    fixed = retarget(hand, targets).error_m[:, tips].max(1)
+    free, C = retarget_palm_free(hand, targets)
+    reached = free.error_m[:, tips].max(1)
+    assert np.median(fixed) > 0.008 and np.median(reached) < 0.004, (np.median(fixed), np.median(reached))
+    assert (np.linalg.norm(C[:, :3, 3], axis=1) <= PalmFreedom().max_shift_m + 1e-9).all()
+    assert (
+        np.degrees(Rotation.from_matrix(C[:, :3, :3]).magnitude()) <= PalmFreedom().max_turn_deg + 1e-6
+    ).all()

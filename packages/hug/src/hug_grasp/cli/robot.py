@@ -36,6 +36,14 @@ from hug_grasp.errors import InputError
     show_default=True,
     help="Fingertip distance (m) above which a grasp is flagged unreachable.",
 )
+@click.option(
+    "--palm",
+    type=click.Choice(["fixed", "free"]),
+    default="fixed",
+    show_default=True,
+    help="fixed: the robot hand at the fixed per-hand offset from the MANO palm, fingertips matched; "
+    "free: the hand may move by up to 3 cm / 25 deg so its fingers reach the human's contacts.",
+)
 @click.option("--sequence", is_flag=True, help="Rows are a time series: warm-start each from the last.")
 @click.option(
     "--alpha",
@@ -51,6 +59,7 @@ def retarget_cmd(
     robot: str,
     mano_file: Path,
     max_error: float,
+    palm: str,
     sequence: bool,
     alpha: float,
     output: Path,
@@ -69,7 +78,7 @@ def retarget_cmd(
 
     hand = RobotHand(load_robot_hand(robot))
     result = retarget_grasps(
-        read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error, sequence, alpha
+        read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error, sequence, alpha, palm
     )
     write_robot_grasps(output, result, source=str(grasps_file), max_error_m=max_error)
     worst = result.tip_error_m.max(1)
@@ -103,11 +112,24 @@ def retarget_cmd(
     default=None,
     help="Already retargeted grasps (hug retarget output) instead of --grasps.",
 )
+@click.option(
+    "--palm",
+    type=click.Choice(["fixed", "free"]),
+    default="fixed",
+    show_default=True,
+    help="With --grasps: how they are retargeted (see hug retarget --help).",
+)
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
 @click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
 @reports_input_errors
 def sim_cmd(
-    bench: Path, robot: str, grasps_file: Path | None, robot_file: Path | None, split: str, output: Path
+    bench: Path,
+    robot: str,
+    grasps_file: Path | None,
+    robot_file: Path | None,
+    palm: str,
+    split: str,
+    output: Path,
 ) -> None:
     """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
 
@@ -132,7 +154,7 @@ def sim_cmd(
     else:
         source = grasps_file or bench / "oracle.grasps.npz"
         mano = load_canonical_hand(bench / "hand.npz")
-        retargeted = retarget_grasps(read_grasps(source), mano, hand)
+        retargeted = retarget_grasps(read_grasps(source), mano, hand, palm=palm)
         write_robot_grasps(output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source))
     table = simulate_bench(bench, retargeted, hand.config, output, split, str(source))
     sr = table.get("success_rate_pct", {})

@@ -9,7 +9,10 @@ from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.retarget.mano import robot_poses, robot_targets
+from hug_grasp.retarget.palm import retarget_palm_free
 from hug_grasp.retarget.solver import RetargetResult, RobotHand, retarget
+
+PALM_MODES = ("fixed", "free")
 
 
 def _solve_sequence(robot: RobotHand, targets: np.ndarray, alpha: float) -> RetargetResult:
@@ -36,8 +39,16 @@ def retarget_grasps(
     max_error_m: float = 0.02,
     sequence: bool = False,
     alpha: float = 1.0,
+    palm: str = "fixed",
 ) -> RobotGrasps:
-    """Retarget every grasp (a batch, or a sequence with warm start and smoothing)."""
+    """Retarget every grasp (a batch, or a sequence with warm start and smoothing). ``palm``
+    "fixed" keeps the robot hand at the fixed per-hand offset from the MANO palm (fingertip
+    matching); "free" lets it move by up to 3 cm and 25° so its fingers reach the contacts
+    (``retarget.palm``)."""
+    if palm not in PALM_MODES:
+        raise InputError(f"--palm: expected one of {', '.join(PALM_MODES)}, got {palm!r}")
+    if palm == "free" and sequence:
+        raise InputError("--palm free: not with --sequence (a moving palm would jitter between frames)")
     config = robot.config
     if grasps.hand_checksum and grasps.hand_checksum != hand.checksum:
         raise InputError(
@@ -51,7 +62,13 @@ def retarget_grasps(
         )
     T_robot, T_pre = robot_poses(grasps, hand, config)
     targets = robot_targets(grasps, T_robot, config)
-    result = _solve_sequence(robot, targets, alpha) if sequence else retarget(robot, targets)
+    if palm == "free":
+        result, correction = retarget_palm_free(robot, targets)
+        # The pre-grasp keeps its offset from the moved hand: T_pre = T_robot · C · T_offset.
+        T_pre = T_robot @ correction @ np.linalg.inv(T_robot) @ T_pre
+        T_robot = T_robot @ correction
+    else:
+        result = _solve_sequence(robot, targets, alpha) if sequence else retarget(robot, targets)
     tips = [robot.links.index(link) for link in config.tip_links.values()]
     tip_error = result.error_m[:, tips]
     return RobotGrasps(
