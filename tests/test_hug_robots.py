@@ -24,3 +24,34 @@ def test_sim_reports_a_success_rate_per_hand(world: Path, cli, tmp_path: Path, h
     assert sr["n"] == oracle and 0 <= sr["mean"] <= 100
     assert done.stdout.startswith(f"{hand}: SR ") and (out / "report.md").is_file()
     assert (out / f"{hand}.robot_grasps.npz").is_file()
+    fingers = (out / "fingers.md").read_text()
+    assert all(f"| {finger} |" in fingers for finger in ("thumb", "index", "middle", "ring", "pinky"))
+
+
+def test_a_free_palm_holds_more_ability_grasps(world: Path, cli, tmp_path: Path) -> None:
+    """--palm free lets the Ability hand reach the human's fingertips (its one-DoF fingers cannot
+    from the fixed offset): lower fingertip errors and more grasps that hold (tiny world,
+    2026-12-17: 39 -> 57 % SR, 22-31 -> 5-8 mm)."""
+    import numpy as np
+
+    runs = {}
+    for palm in ("fixed", "free"):
+        out = tmp_path / palm
+        cli(
+            "hug",
+            "sim",
+            "--bench",
+            str(world / "bench"),
+            "--robot-hand",
+            "ability",
+            "--palm",
+            palm,
+            "-o",
+            str(out),
+        )
+        sr = json.loads((out / "results.json").read_text())["aggregates"]["all"]["success_rate_pct"]
+        tips = np.load(out / "ability.robot_grasps.npz")["tip_error_m"]
+        runs[palm] = (sr["mean"], sr["se"], float(np.median(tips)))
+    (fixed, fixed_se, fixed_tip), (free, free_se, free_tip) = runs["fixed"], runs["free"]
+    assert free_tip < 0.5 * fixed_tip, runs
+    assert free - fixed > 2 * max(fixed_se, free_se), runs

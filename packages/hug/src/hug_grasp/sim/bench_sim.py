@@ -95,4 +95,45 @@ def simulate_bench(
         "grasps": records,
     }
     write_json(out / "records.json", doc)
-    return score(bench, out / "records.json", out)
+    table = score(bench, out / "records.json", out)
+    (out / "fingers.md").write_text(finger_breakdown(records, grasps, config))
+    return table
+
+
+def finger_breakdown(records: list[dict], grasps: RobotGrasps, config: RobotHandConfig) -> str:
+    """Markdown: per finger, the retargeting's fingertip error over successful and failed grasps
+    and how often a grasp with that fingertip more than 20 mm off succeeded, then the failure
+    stages of the grasps with every fingertip within 20 mm (failures the retargeting did not
+    cause)."""
+    rows = [r["grasp"] for r in records]
+    errors = grasps.tip_error_m[rows] * 1000  # (N, fingers) mm
+    success = np.array([r["success"] for r in records], bool)
+    lines = [
+        f"# {config.name}: failures by finger",
+        "",
+        "| finger | median tip error, successes mm | ... failures mm | grasps > 20 mm off | their SR % |",
+        "|---|---:|---:|---:|---:|",
+    ]
+
+    def median(x: np.ndarray) -> str:
+        return f"{np.median(x):.1f}" if len(x) else "–"
+
+    for k, finger in enumerate(config.tip_links):
+        far = errors[:, k] > 20
+        sr = f"{100 * success[far].mean():.0f}" if far.any() else "–"
+        ok, failed = median(errors[success, k]), median(errors[~success, k])
+        lines.append(f"| {finger} | {ok} | {failed} | {int(far.sum())} | {sr} |")
+    near = (errors <= 20).all(1) & ~success
+    stages: dict[str, int] = defaultdict(int)
+    for r, keep in zip(records, near, strict=True):
+        if keep:
+            stages[r["stage"]] += 1
+    lines += [
+        "",
+        "Failures with every fingertip within 20 mm, by stage:",
+        "",
+        "| stage | grasps |",
+        "|---|---:|",
+    ]
+    lines += [f"| {stage} | {n} |" for stage, n in sorted(stages.items())] or ["| – | 0 |"]
+    return "\n".join(lines) + "\n"
