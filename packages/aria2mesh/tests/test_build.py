@@ -231,7 +231,7 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     """A mesh in millimetres (scale 1000 on a metre mesh: a 10 cm box becomes 100 m) and a
     'small' label on a 20 cm object warn, name the object and say what to check; --strict
     fails such an object without writing it, and a plausible one builds without a warning."""
-    from aria2mesh.assets.plausibility import plausibility_warnings
+    from aria2mesh.mesh.plausibility import plausibility_warnings
 
     lemon = plausibility_warnings("lemon", np.array([44.0, 30.0, 30.0]), "small", 0.1, 20.0)
     assert "largest extent 44 m" in lemon[0] and "millimetres" in lemon[0]

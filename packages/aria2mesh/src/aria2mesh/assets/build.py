@@ -23,7 +23,6 @@ import trimesh
 from aria2mesh import __version__
 from aria2mesh.assets.appearance import mesh_appearance
 from aria2mesh.assets.mjcf import RigidObject, object_mjcf, object_urdf, scene_mjcf
-from aria2mesh.assets.plausibility import plausibility_warnings
 from aria2mesh.assets.simcheck import drop_on_table
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_dir, atomic_path, write_json
@@ -31,6 +30,7 @@ from aria2mesh.io.scene_source import ObjectSpec, SceneSource
 from aria2mesh.mesh.align import gravity_alignment, resting_pose
 from aria2mesh.mesh.decompose import CoacdParams, decompose
 from aria2mesh.mesh.load import clean_mesh, load_mesh
+from aria2mesh.mesh.plausibility import plausibility_warnings
 from aria2mesh.mesh.watertight import WrapParams, check_volume, make_watertight
 
 ASSET_FORMAT, SCENE_FORMAT, VERSION = "hug.object_asset", "hug.scene", 1
@@ -42,7 +42,7 @@ class BuildParams:
     coacd: CoacdParams = field(default_factory=CoacdParams)
     tsdf_voxel_m: float = 0.002
     sim_check: bool = True
-    strict: bool = False  # an implausible object (assets.plausibility) fails instead of building
+    strict: bool = False  # an implausible object (mesh.plausibility) fails instead of building
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

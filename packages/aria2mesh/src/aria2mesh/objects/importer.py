@@ -19,7 +19,7 @@ Several visual meshes are merged and marked for repair (alpha wrapping closes th
 Names are made plain and unique. The size bin comes from the measured extents, the category from
 a small name table (``amorphous`` when unknown) and the mass from a uniform 500 kg/m^3, since
 these sets rarely carry real masses; implausible sizes are warned about
-(``assets.plausibility``), and a description that cannot be read is skipped with its reason.
+(``mesh.plausibility``), and a description that cannot be read is skipped with its reason.
 """
 
 from __future__ import annotations
@@ -34,11 +34,11 @@ import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from aria2mesh.assets.plausibility import plausibility_warnings
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_path
 from aria2mesh.io.scene_source import write_scene_source
 from aria2mesh.mesh.load import load_mesh
+from aria2mesh.mesh.plausibility import plausibility_warnings
 from aria2mesh.objects.synth import size_bin
 
 MESH_SUFFIXES = {".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".dae"}
@@ -334,7 +334,7 @@ def _unique(name: str, taken: set[str]) -> str:
 class ImportResult:
     objects: list[ImportedObject] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)  # "<source>: <reason>" per unreadable object
-    warnings: list[str] = field(default_factory=list)  # implausible sizes (assets.plausibility)
+    warnings: list[str] = field(default_factory=list)  # implausible sizes (mesh.plausibility)
 
 
 def import_collection(root: Path, work_dir: Path) -> ImportResult:

@@ -21,13 +21,14 @@ import numpy as np
 import trimesh
 
 from aria2mesh.errors import InputError
+from aria2mesh.mesh.plausibility import SIZE_BINS_M
 
 if TYPE_CHECKING:
     from aria2mesh.mesh.compare import Surface
 
 CATEGORIES = ("cylindrical", "spheroidal", "prismatic", "appendaged", "amorphous")
 SIZES = ("small", "medium", "large")
-SIZE_LIMITS_M = {"small": (0.0, 0.10), "medium": (0.10, 0.16), "large": (0.16, 0.32)}
+SIZE_LIMITS_M = SIZE_BINS_M  # largest extent per size bin, metres (one definition: mesh.plausibility)
 SEGMENTS = 48
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 GRASPABLE_M = (0.005, 2.0)  # largest extent of anything a hand could grasp
 DENSITY_KG_M3 = (20.0, 5000.0)  # expanded foam .. solid steel
-# The benchmark's size bins (aria2mesh.objects.synth.SIZE_LIMITS_M), largest extent in metres;
+# The benchmark's size bins, largest extent in metres (objects.synth uses them to make objects);
 # a label is implausible when the object is more than twice outside its bin.
 SIZE_BINS_M = {"small": (0.0, 0.10), "medium": (0.10, 0.16), "large": (0.16, 0.32)}
 SLACK = 2.0
