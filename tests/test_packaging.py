@@ -124,6 +124,11 @@ def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
     assert "image encoder" in sh(bin_dir / "hug", "model-info", env=env)  # DINOv2 without timm
     for robot in ("ability", "wuji"):
         assert "tip" in sh(bin_dir / "hug", "robot-info", robot, env=env)
+    # The README's headline, from the wheel alone: the shipped model is package data.
+    frame = ROOT / "examples" / "frame.npz"
+    out = tmp_path / "predict"
+    said = sh(bin_dir / "hug", "predict", "--rgbd", frame, "--click", "112,98", "-o", out, env=env)
+    assert "16 grasps" in said and (out / "grasps.grasps.npz").is_file() and (out / "view3d.png").is_file()
     bench = world / "bench"
     sh(
         bin_dir / "hug",

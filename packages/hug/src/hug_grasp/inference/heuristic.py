@@ -31,6 +31,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.data.samples import SampleParams
+from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.predictor import view_inputs
 from hug_grasp.inference.support import SupportParams, object_points
@@ -95,7 +96,14 @@ class HeuristicPredictor:
     ) -> dict[str, torch.Tensor]:
         p = self.params
         query = batch["query"][0].double().numpy()
-        obj = object_points(query, batch["points"][0].double().numpy(), seed, self.params.support)
+        points = batch["points"][0].double().numpy()
+        try:
+            obj = object_points(query, points, seed, self.params.support)
+        except InputError:
+            # Only reached with predict_frame's support check off (a benchmark click, taken from
+            # the object's mask): a thin object the support test cannot tell from the table still
+            # gets grasped, from the points around the click.
+            obj = points[np.linalg.norm(points - query, axis=1) < self.params.support.object_radius_m]
         a = query / np.linalg.norm(query)  # the view ray: the palm's outward normal
         across = obj - np.outer(obj @ a, a)
         centred = across - across.mean(0)
