@@ -7,7 +7,9 @@ nox -s lock          re-resolve the newest allowed versions and rewrite constrai
 nox -s aria2mano     one package's tests (also aria2mesh, hug)
 nox -s lint        ruff check and format check
 nox -s bench       benchmarks (results in out/benchmarks/, summarised in docs/benchmarks.md)
-nox -s demo        the main job on shipped defaults: export the canonical hand, draw it
+nox -s predict     the main job: the shipped model on the shipped frame (hug predict --rgbd
+                   examples/frame.npz --click 112,98)
+nox -s demo        export the canonical hand, draw it
 """
 
 from __future__ import annotations
@@ -167,6 +169,16 @@ def bench(session: nox.Session) -> None:
     session.run("python", "packages/hug/benchmarks/bench_loader.py", dataset)
     session.run("python", "packages/hug/benchmarks/bench_model.py", f"{work}/hand.npz")
     session.run("python", "packages/hug/benchmarks/bench_retarget.py")
+    session.run("python", "packages/hug/benchmarks/bench_shipped.py")
+
+
+@nox.session
+def predict(session: nox.Session) -> None:
+    """The headline: the shipped model's grasps for the object under pixel (112, 98) of the shipped
+    frame, with the overlay and the 3-D view (out/predict/)."""
+    install_packages(session, "hug")
+    session.run("hug", "predict", "--rgbd", "examples/frame.npz", "--click", "112,98", "-o", "out/predict")
+    session.log("open out/predict/overlay.png and out/predict/view3d.png")
 
 
 @nox.session
