@@ -119,6 +119,18 @@ def test_left_mirrors_right(right: ManoModel, left: ManoModel) -> None:
     np.testing.assert_allclose(left.weights, right.weights)
 
 
+def _same_pca(fresh: np.ndarray, committed: np.ndarray) -> None:
+    """The pose PCA's components agree exactly where the data has variance; its remaining rows
+    (the samples' null space, whose basis each LAPACK build picks differently) need only span
+    the same subspace."""
+    differ = np.flatnonzero(np.abs(fresh - committed).max(1) > 1e-9)
+    first = int(differ[0]) if len(differ) else len(committed)
+    assert first >= 20, f"hands_components: row {first} of the principal components differs"
+    np.testing.assert_allclose(fresh[:first], committed[:first], rtol=0, atol=1e-9)
+    rest_f, rest_c = fresh[first:], committed[first:]
+    np.testing.assert_allclose(rest_f.T @ rest_f, rest_c.T @ rest_c, atol=1e-9)  # same projector
+
+
 @pytest.mark.slow
 def test_generator_reproduces_committed_pickles(tmp_path) -> None:
     pytest.importorskip("pymeshlab")
@@ -133,6 +145,9 @@ def test_generator_reproduces_committed_pickles(tmp_path) -> None:
         committed = pickle.loads(surrogate_path(side).read_bytes())
         assert fresh.keys() == committed.keys()
         for key, value in committed.items():
-            if isinstance(value, np.ndarray):
+            if key == "hands_components":
+                _same_pca(fresh[key], value)
+            elif isinstance(value, np.ndarray):
                 np.testing.assert_allclose(fresh[key], value, rtol=0, atol=1e-12, err_msg=key)
-        assert (fresh["J_regressor"] != committed["J_regressor"]).nnz == 0
+        regressor = fresh["J_regressor"] - committed["J_regressor"]
+        assert abs(regressor).max() <= 1e-12 and fresh["J_regressor"].nnz == committed["J_regressor"].nnz

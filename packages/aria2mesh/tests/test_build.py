@@ -307,7 +307,9 @@ def test_a_killed_build_reruns_to_the_same_files(tmp_path: Path, sig: str) -> No
         time.sleep(0.05)
     process.send_signal(getattr(signal, sig))
     process.wait(timeout=60)
-    assert process.returncode != 0  # it was interrupted, not finished
+    # SIGKILL always interrupts; a SIGINT that lands while CoACD runs in native code can be held
+    # there until the build has finished (exit 0), which must leave a consistent folder too.
+    assert process.returncode != 0 or sig == "SIGINT"
     assert not list(out.glob("scene/objects/*.tmp-*")) or sig == "SIGKILL"  # Ctrl-C cleans up at once
     for folder in out.glob("scene/objects/*"):
         if not folder.name.startswith("."):
