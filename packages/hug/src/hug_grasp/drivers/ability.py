@@ -92,12 +92,8 @@ class Reply:
 
 def _touch(packed: bytes) -> np.ndarray:
     """30 12-bit values from 45 bytes: each 3 bytes hold two, low nibble first."""
-    values = np.empty(30, np.int32)
-    for k in range(15):
-        b0, b1, b2 = packed[3 * k : 3 * k + 3]
-        values[2 * k] = b0 | (b1 & 0x0F) << 8
-        values[2 * k + 1] = b1 >> 4 | b2 << 4
-    return values
+    b0, b1, b2 = np.frombuffer(packed, np.uint8).astype(np.int32).reshape(15, 3).T
+    return np.stack([b0 | (b1 & 0x0F) << 8, b1 >> 4 | b2 << 4], axis=1).reshape(30)
 
 
 def parse_reply(frame: bytes) -> Reply:

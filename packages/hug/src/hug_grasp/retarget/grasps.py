@@ -8,7 +8,7 @@ from hug_grasp.errors import InputError
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.robot_grasps import RobotGrasps
-from hug_grasp.retarget.mano import robot_poses, robot_targets
+from hug_grasp.retarget.mano import pregrasp_poses, robot_poses, robot_targets
 from hug_grasp.retarget.palm import retarget_palm_free
 from hug_grasp.retarget.solver import RetargetResult, RobotHand, retarget
 
@@ -64,9 +64,8 @@ def retarget_grasps(
     targets = robot_targets(grasps, T_robot, config)
     if palm == "free":
         result, correction = retarget_palm_free(robot, targets)
-        # The pre-grasp keeps its offset from the moved hand: T_pre = T_robot · C · T_offset.
-        T_pre = T_robot @ correction @ np.linalg.inv(T_robot) @ T_pre
         T_robot = T_robot @ correction
+        T_pre = pregrasp_poses(T_robot, config)  # the same offset from the moved hand
     else:
         result = _solve_sequence(robot, targets, alpha) if sequence else retarget(robot, targets)
     tips = [robot.links.index(link) for link in config.tip_links.values()]

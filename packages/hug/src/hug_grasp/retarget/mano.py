@@ -40,9 +40,14 @@ def robot_poses(
     if config.retarget.get("method", "position") == "vector":
         palm[:, :3, 3] = grasps.wrist_position
     T_robot = palm @ config.T_palm_robot
+    return T_robot, pregrasp_poses(T_robot, config)
+
+
+def pregrasp_poses(T_robot: np.ndarray, config: RobotHandConfig) -> np.ndarray:
+    """(N, 4, 4) pre-grasp poses: the robot hand poses moved by ``pregrasp_offset`` in their frame."""
     offset = np.eye(4)
     offset[:3, 3] = config.pregrasp_offset
-    return T_robot, T_robot @ offset
+    return T_robot @ offset
 
 
 def robot_targets(grasps: Grasps, T_robot: np.ndarray, config: RobotHandConfig) -> np.ndarray:

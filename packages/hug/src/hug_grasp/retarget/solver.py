@@ -22,8 +22,11 @@ operations per iteration.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 
 from hug_grasp.robots.config import RobotHandConfig
 from hug_grasp.robots.kinematics import TreeKinematics
@@ -57,7 +60,11 @@ class RobotHand:
         self.links = [c.link for c in config.correspondences]
         self.weights = np.array([c.weight for c in config.correspondences], np.float64)
         self.tip_links = list(config.tip_links.values())
-        self.groups = _joint_groups(self)
+
+    @cached_property
+    def groups(self) -> list[JointGroup]:
+        """The independent joint groups and their start tables (built on the first retarget)."""
+        return _joint_groups(self)
 
     def start(self, targets: np.ndarray) -> np.ndarray:
         """(B, L, 3) targets -> (B, n) starting angles: per joint group, the table's nearest sample."""
@@ -100,22 +107,12 @@ def _joint_groups(hand: RobotHand, samples: int = 4096, seed: int = 0) -> list[J
     """Split the actuated joints into independent groups and tabulate each."""
     frames = [hand.kin.index[link] for link in hand.links]
     moves = (hand.kin.moves[frames].astype(float) @ (hand.A != 0)) > 0  # (L, n): joint j moves link c
-    n = moves.shape[1]
-    parent = list(range(n))
-
-    def root(j: int) -> int:
-        while parent[j] != j:
-            j = parent[j]
-        return j
-
-    for row in moves:
-        joints = np.flatnonzero(row)
-        for j in joints[1:]:
-            parent[root(j)] = root(joints[0])
+    shared = moves.T.astype(int) @ moves.astype(int) > 0  # joints that move a common link
+    _, label = connected_components(csr_matrix(shared), directed=False)
     rng = np.random.default_rng(seed)
     groups = []
-    for r in sorted({root(j) for j in range(n)}):
-        joints = np.array([j for j in range(n) if root(j) == r])
+    for r in np.unique(label):
+        joints = np.flatnonzero(label == r)
         links = np.flatnonzero(moves[:, joints].any(1))
         if not len(links):
             continue  # a joint that moves no correspondence: it stays at its start
