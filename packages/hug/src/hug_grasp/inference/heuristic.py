@@ -31,10 +31,9 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.data.samples import SampleParams
-from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.predictor import view_inputs
-from hug_grasp.inference.support import SupportParams, object_points
+from hug_grasp.inference.support import SupportParams, points_to_grasp
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.rgbd_frame import ModelView
 
@@ -97,13 +96,8 @@ class HeuristicPredictor:
         p = self.params
         query = batch["query"][0].double().numpy()
         points = batch["points"][0].double().numpy()
-        try:
-            obj = object_points(query, points, seed, self.params.support)
-        except InputError:
-            # Only reached with predict_frame's support check off (a benchmark click, taken from
-            # the object's mask): a thin object the support test cannot tell from the table still
-            # gets grasped, from the points around the click.
-            obj = points[np.linalg.norm(points - query, axis=1) < self.params.support.object_radius_m]
+        # A click on the support never gets here with predict_frame's support check on.
+        obj, _ = points_to_grasp(query, points, seed, self.params.support)
         a = query / np.linalg.norm(query)  # the view ray: the palm's outward normal
         across = obj - np.outer(obj @ a, a)
         centred = across - across.mean(0)
