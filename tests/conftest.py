@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -50,6 +53,39 @@ def cli():
     """Run a command line (the packages' console scripts are on PATH); asserts exit 0 unless
     ``check=False``."""
     return run
+
+
+def interrupt_when(args: list[str], ready: Callable[[], bool], sig: str, timeout: float = 300) -> int:
+    """Start a command line, send it ``sig`` ("SIGINT": Ctrl-C, "SIGKILL": kill -9) as soon as
+    ``ready()`` holds, and return its exit code."""
+    bin_dir = Path(sys.executable).parent
+    env = {"MUJOCO_GL": "egl", "PATH": f"{bin_dir}:/usr/bin:/bin"}
+    process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    deadline = time.monotonic() + timeout
+    while not ready() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    process.send_signal(getattr(signal, sig))
+    return process.wait(timeout=60)
+
+
+@pytest.fixture(scope="session")
+def interrupt():
+    """``interrupt(args, ready, sig)``: run a command line and interrupt it once ``ready()``."""
+    return interrupt_when
+
+
+def _files_of(root: Path) -> dict[str, bytes]:
+    return {
+        str(p.relative_to(root)): p.read_bytes()
+        for p in sorted(root.rglob("*"))
+        if p.is_file() and not any(part.startswith(".") for part in p.relative_to(root).parts)
+    }
+
+
+@pytest.fixture(scope="session")
+def files_of():
+    """``files_of(root)``: every file under ``root`` that is not hidden (relative path -> bytes)."""
+    return _files_of
 
 
 @pytest.fixture(scope="session")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import shutil
+import subprocess
 import tarfile
 from pathlib import Path
 
@@ -192,6 +193,34 @@ def test_rerun_skips_finished_stages(processed, world: Path, cli) -> None:
     recs = sorted(str(p) for p in (world / "recordings").iterdir())
     cli("aria2mano", "process", *recs, "--work", str(work), "--prompts", str(world / "prompts"))
     assert {p: p.stat().st_mtime_ns for p in work.glob("*/*/status.json")} == before
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGKILL"])
+def test_a_killed_export_reruns_to_the_same_files(
+    processed, interrupt, files_of, tmp_path: Path, sig: str
+) -> None:
+    """``aria2mano export`` interrupted (Ctrl-C or kill -9) once its first shard is written:
+    no dataset.json claims a finished dataset, and the rerun writes exactly the files of the
+    uninterrupted export (the session's, same options)."""
+    import sys
+
+    work, dataset = processed
+    out = tmp_path / "dataset"
+    args = [str(Path(sys.executable).parent / "aria2mano"), "export", str(work), "-o", str(out)]
+    args += ["--subsets", "20,40", "--shard-size", "10"]
+    code = interrupt(args, lambda: any(out.glob("shards/*.tar")), sig)
+    assert code != 0 and not (out / "dataset.json").exists()
+    rerun = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    rerun_files, reference = files_of(out), files_of(dataset)
+    assert rerun_files.keys() == reference.keys()
+    for name, content in reference.items():
+        if name == "dataset.json":  # the same document, but for when it was made
+            a, b = json.loads(rerun_files[name]), json.loads(content)
+            assert a.pop("created_at") >= b.pop("created_at") and a == b
+        else:
+            assert rerun_files[name] == content, name
+    assert [p.name for p in out.rglob(".*")] == []  # no temporary left behind
 
 
 def test_bad_recordings_fail_alone(world: Path, cli, tmp_path: Path) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 
@@ -22,7 +23,24 @@ def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
     (root / "scene" / "scene.json").write_text('{"format": "hug.scene", "version": 1, "objects": [')
     (root / "bench").mkdir()
     (root / "bench" / "bench.json").write_text("{not json")
+    np.savez(root / "badheader.npz", header=np.array("{not json"), x=np.zeros(3))
+    (root / "missing_mesh.xml").write_text(
+        '<mujoco><asset><mesh file="nope.obj"/></asset>'
+        '<worldbody><geom type="mesh" mesh="nope"/></worldbody></mujoco>'
+    )
+    (root / "truncated.xml").write_text("<mujoco><worldbody><body>")
+    # A dataset whose one shard is missing.
+    (root / "ds").mkdir()
+    (root / "ds" / "hand.npz").write_bytes(good)
+    (root / "ds" / "index.csv").write_text("key,rank,shard\n")
+    dataset = {"format": "hug.dataset", "version": 1, "hand": "hand.npz", "index": "index.csv"}
+    dataset |= {"subsets": [], "shards": [{"path": "shards/000000.tar"}]}
+    (root / "ds" / "dataset.json").write_text(json.dumps(dataset))
+    cli("aria2mesh", "objects", "synth", "-o", str(root / "lib"), "--limit", "1", "--per-scene", "1")
     return root
+
+
+FRAME = str(Path(__file__).resolve().parents[1] / "examples" / "frame.npz")
 
 
 CASES = {
@@ -45,6 +63,69 @@ CASES = {
         "-o",
         "{root}/a_file/x.npz",
     ),
+    # Every writer refuses an output path it cannot use before doing any work.
+    "retarget: output is a folder": (
+        "hug",
+        "retarget",
+        "--grasps",
+        "{root}/truncated.npz",
+        "--hand",
+        "ability",
+        "--mano",
+        "{root}/hand.npz",
+        "-o",
+        "{root}/a_folder",
+    ),
+    "predict: output is a file": (
+        "hug",
+        "predict",
+        "--rgbd",
+        FRAME,
+        "--click",
+        "112,98",
+        "-o",
+        "{root}/a_file",
+    ),
+    "build: output is a file": ("aria2mesh", "build", "{root}/lib/scene_000", "-o", "{root}/a_file"),
+    "build: output under a file": ("aria2mesh", "build", "{root}/lib/scene_000", "-o", "{root}/a_file/x"),
+    "export: output is a file": ("aria2mano", "export", "{root}/a_folder", "-o", "{root}/a_file"),
+    "bench eval: output is a file": (
+        "aria2mesh",
+        "bench",
+        "eval",
+        "--bench",
+        "{root}/bench",
+        "--grasps",
+        "{root}/truncated.npz",
+        "-o",
+        "{root}/a_file",
+    ),
+    "train: output is a file": ("hug", "train", "--data", "{root}/ds", "-o", "{root}/a_file"),
+    # Archives and models that are not what they claim.
+    "npz header not JSON (hug)": ("hug", "hand-info", "{root}/badheader.npz"),
+    "npz header not JSON (aria2mesh)": ("aria2mesh", "hand", "info", "{root}/badheader.npz"),
+    "train: a shard is missing": (
+        "hug",
+        "train",
+        "--data",
+        "{root}/ds",
+        "-o",
+        "{root}/out_t2",
+        "--config",
+        "small",
+        "--steps",
+        "1",
+        "--workers",
+        "0",
+    ),
+    "render: a mesh it names is missing": (
+        "aria2mesh",
+        "render",
+        "{root}/missing_mesh.xml",
+        "-o",
+        "{root}/out_r2",
+    ),
+    "render: truncated XML": ("aria2mesh", "render", "{root}/truncated.xml", "-o", "{root}/out_r3"),
     # One malformed input for every other command (test_every_command_has_a_bad_input_case).
     "validate: not a recording": ("aria2mano", "validate", "{root}/a_folder"),
     "extract: not a VRS file": ("aria2mano", "extract", "{root}/empty.npz", "-o", "{root}/out_x"),
@@ -138,6 +219,26 @@ CASES = {
 }
 # Batch commands say one line per failing item before the summary line.
 BATCH = {"validate: not a recording", "process: not a recording"}
+# What the error line must name (the file or option at fault), where the case is about that.
+NAMES = {
+    "output under a file": "a_file",
+    "output is a folder": "a_folder",
+    "retarget output under a file": "a_file",
+    "retarget: output is a folder": "a_folder: is a folder, expected a file name",
+    "predict: output is a file": "a_file: is a file, expected a folder",
+    "build: output is a file": "a_file: is a file, expected a folder",
+    "build: output under a file": "a_file is a file, not a folder",
+    "export: output is a file": "a_file: is a file, expected a folder",
+    "bench eval: output is a file": "a_file: is a file, expected a folder",
+    "train: output is a file": "a_file: is a file, expected a folder",
+    "npz header not JSON (hug)": "badheader.npz",
+    "npz header not JSON (aria2mesh)": "badheader.npz",
+    "train: a shard is missing": "000000.tar",
+    "render: a mesh it names is missing": "missing_mesh.xml",
+    "render: truncated XML": "truncated.xml",
+    "truncated npz (hug)": "truncated.npz",
+    "malformed scene.json": "scene.json",
+}
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -148,6 +249,7 @@ def test_bad_paths_and_archives_fail_in_one_line(case: str, inputs: Path, cli) -
     assert out.returncode == 2, (case, out.stdout[-1000:], out.stderr[-2000:])
     assert lines and lines[-1].startswith("error: ") and "Traceback" not in out.stderr, out.stderr
     assert len(lines) == 1 or case in BATCH, out.stderr
+    assert NAMES.get(case, "") in lines[-1], lines[-1]
     # Nothing written, except inside a command's own output root (out_*), and nothing half-written there.
     after = sorted(p.relative_to(inputs) for p in inputs.rglob("*"))
     new = [p for p in after if p not in before]
@@ -214,3 +316,48 @@ def test_every_numeric_option_has_a_range() -> None:
         and not isinstance(param.type, click.IntRange | click.FloatRange)
     ]
     assert unranged == []
+
+
+@pytest.mark.parametrize("package", ["aria2mano", "aria2mesh", "hug_grasp"])
+def test_output_paths_are_checked_before_any_work(package: str, tmp_path: Path) -> None:
+    """``output_problem`` (the check behind every ``-o``) in each package's copy: the wrong kind
+    of thing in the way, a file among the parents, a read-only parent."""
+    import importlib
+    import os
+
+    output_problem = importlib.import_module(f"{package}.cli_errors").output_problem
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "folder").mkdir()
+    assert output_problem(tmp_path / "file", folder=True) == "is a file, expected a folder"
+    assert output_problem(tmp_path / "folder", folder=False) == "is a folder, expected a file name"
+    assert (
+        output_problem(tmp_path / "file" / "a" / "b", folder=True)
+        == f"{tmp_path / 'file'} is a file, not a folder"
+    )
+    assert output_problem(tmp_path / "folder", folder=True) is None
+    assert output_problem(tmp_path / "new" / "deeper" / "x.npz", folder=False) is None
+    if os.geteuid() != 0:  # root may write anywhere
+        (tmp_path / "folder").chmod(0o555)
+        try:
+            assert (
+                output_problem(tmp_path / "folder" / "x", folder=True)
+                == f"{tmp_path / 'folder'} is not writable"
+            )
+        finally:
+            (tmp_path / "folder").chmod(0o755)
+
+
+def test_review_on_a_port_in_use_is_one_line(tmp_path: Path, cli) -> None:
+    import socket
+
+    (tmp_path / "work" / "r1").mkdir(parents=True)
+    (tmp_path / "work" / "r1" / "source.json").write_text('{"recording": "x"}')
+    with socket.socket() as held:
+        held.bind(("127.0.0.1", 0))
+        held.listen()
+        port = held.getsockname()[1]
+        out = cli("aria2mano", "review", str(tmp_path / "work"), "--port", str(port), check=False, timeout=60)
+    lines = out.stderr.strip().splitlines()
+    assert (
+        out.returncode == 2 and len(lines) == 1 and lines[0].startswith(f"error: --port {port}: cannot serve")
+    )

@@ -54,3 +54,29 @@ def test_atomic_writes_follow_the_umask_and_restore(package: str, tmp_path: Path
         assert [p.name for p in (tmp_path / "folder").iterdir()] == ["x"]  # the old content kept
     finally:
         os.umask(old)
+
+
+@pytest.mark.parametrize("package", list(SOURCES))
+def test_a_failed_folder_swap_puts_the_old_folder_back(package: str, tmp_path: Path, monkeypatch) -> None:
+    """``atomic_dir`` moves the old folder aside, then renames the new one into place: when that
+    second rename fails, the old folder is back under its name and nothing is left over."""
+    import importlib
+
+    atomic = importlib.import_module(f"{package}.io.atomic")
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "folder" / "old.txt").write_text("kept")
+    rename, calls = Path.rename, []
+
+    def failing_second_rename(self: Path, target):
+        calls.append(self)
+        if len(calls) == 2:  # the new folder onto the old name
+            raise OSError(28, "No space left on device", str(target))
+        return rename(self, target)
+
+    monkeypatch.setattr(Path, "rename", failing_second_rename)
+    with pytest.raises(OSError), atomic.atomic_dir(tmp_path / "folder") as tmp:
+        (tmp / "new.txt").write_text("new")
+    monkeypatch.undo()
+    assert len(calls) == 3  # aside, the failed swap, back
+    assert [p.name for p in tmp_path.iterdir()] == ["folder"]
+    assert [p.name for p in (tmp_path / "folder").iterdir()] == ["old.txt"]

@@ -228,13 +228,17 @@ def test_shards_partition_the_objects(tmp_path: Path) -> None:
 
 
 def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Path) -> None:
-    """A mesh in millimetres (scale 1000 on a metre mesh: a 10 cm box becomes 100 m) and a
-    'small' label on a 20 cm object warn, name the object and say what to check; --strict
-    fails such an object without writing it, and a plausible one builds without a warning."""
+    """A mesh file stored in millimetres (a 10 cm box becomes 100 m), a 1 km one and a 'small'
+    label on a 20 cm object warn, name the object and say what to check; --strict fails such
+    an object without writing it, and a plausible one builds without a warning."""
+    import trimesh
+
     from aria2mesh.mesh.plausibility import plausibility_warnings
 
     lemon = plausibility_warnings("lemon", np.array([44.0, 30.0, 30.0]), "small", 0.1, 20.0)
     assert "largest extent 44 m" in lemon[0] and "millimetres" in lemon[0]
+    km = plausibility_warnings("km", np.array([1000.0, 5.0, 5.0]), "large", 1.0, 1e4)
+    assert "largest extent 1000 m" in km[0]
     blob = plausibility_warnings("blob", np.array([2.0, 2.0, 1.9]), "large", 1.5, 6.2)
     assert any("0.242 kg/m³" in w for w in blob)
     assert (
@@ -245,7 +249,10 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     scene = synth_scene(tmp_path, [("prismatic", "small", 0)])
     doc = json.loads((scene / "scene.json").read_text())
     good = doc["objects"][0]["name"]
-    doc["objects"].append(dict(doc["objects"][0], name="huge", scale=1000.0))
+    in_mm = trimesh.load(scene / doc["objects"][0]["mesh"], force="mesh")
+    in_mm.apply_scale(1000.0)  # the same object, its file written in millimetres
+    in_mm.export(scene / "meshes" / "huge.obj")
+    doc["objects"].append(dict(doc["objects"][0], name="huge", mesh="meshes/huge.obj"))
     (scene / "scene.json").write_text(json.dumps(doc))
     out = tmp_path / "out"
     strict = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check", "--strict"])

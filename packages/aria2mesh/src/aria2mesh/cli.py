@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from aria2mesh import __version__
-from aria2mesh.cli_errors import OneLineGroup, reports_input_errors
+from aria2mesh.cli_errors import OneLineGroup, OutputPath, reports_input_errors
 from aria2mesh.errors import InputError
 
 
@@ -47,7 +47,7 @@ def objects() -> None:
 
 
 @objects.command("synth")
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the scenes.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Folder for the scenes.")
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
     "--per-cell",
@@ -117,7 +117,7 @@ def objects_synth(
 
 @objects.command("import")
 @click.argument("source")
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the scenes.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Folder for the scenes.")
 @click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
 @reports_input_errors
 def objects_import(source: str, output: Path, per_scene: int) -> None:
@@ -148,7 +148,7 @@ def objects_import(source: str, output: Path, per_scene: int) -> None:
 
 @main.command("build")
 @click.argument("scene_dirs", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), default=Path("assets"), show_default=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), default=Path("assets"), show_default=True)
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True, help="Processes.")
 @click.option("--shard", default=None, metavar="i/n", help="Build only objects with index % n == i.")
 @click.option("--no-sim-check", is_flag=True, help="Skip the drop-on-table check in MuJoCo.")
@@ -193,7 +193,7 @@ def build(
 
 @main.command("render")
 @click.argument("scene_xml", type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the views.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Folder for the views.")
 @click.option(
     "--views", "count", type=click.IntRange(1), default=6, show_default=True, help="Cameras on a ring."
 )
@@ -252,7 +252,7 @@ def bench() -> None:
     required=True,
     help="The canonical MANO hand (hand.npz from 'aria2mano hand export').",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Benchmark folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Benchmark folder.")
 @click.option("--split-seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
     "--views", type=click.IntRange(1), default=2, show_default=True, help="Rendered views per scene."
@@ -309,7 +309,7 @@ def _report(result: dict, output: Path) -> None:
 @click.option("--grasps", "grasps_file", type=click.Path(path_type=Path), required=True)
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
 @reports_input_errors
 def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, output: Path) -> None:
     """Evaluate a grasps file: results.json, report.md and SR plots."""
@@ -328,7 +328,7 @@ def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, out
     required=True,
     help="Per-grasp outcomes simulated elsewhere (hug.grasp_records, e.g. from 'hug sim').",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
 @reports_input_errors
 def bench_score(bench_dir: Path, records_file: Path, output: Path) -> None:
     """Score grasps simulated elsewhere: the same results.json, report.md and plots as eval."""
@@ -341,7 +341,7 @@ def bench_score(bench_dir: Path, records_file: Path, output: Path) -> None:
 @click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
 @reports_input_errors
 def bench_oracle(bench_dir: Path, split: str, workers: int, output: Path) -> None:
     """Replay the benchmark's oracle grasps through the protocol."""
@@ -359,7 +359,7 @@ def bench_oracle(bench_dir: Path, split: str, workers: int, output: Path) -> Non
 @click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
 @click.option("--deltas", default="0,1,2,3,4,5,6", show_default=True, help="Offsets per axis, cm.")
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
 @reports_input_errors
 def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> None:
     """Shift every oracle grasp by delta along all three wrist axes; plot SR against delta by size."""
@@ -381,7 +381,7 @@ def hand() -> None:
 
 @hand.command("bake")
 @click.argument("hand_file", type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Folder for the hand.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Folder for the hand.")
 @reports_input_errors
 def hand_bake(hand_file: Path, output: Path) -> None:
     """Bake the position-actuated MANO capsule hand (right and mirrored left) for MuJoCo."""

@@ -6,17 +6,20 @@ Anticipated: ``InputError`` (bad input, named by its file or field), an ``OSErro
 archive (``BadZipFile``, ``EOFError``) and malformed JSON. Anything else is a bug: its traceback
 is printed with a last line that says so, exit code 1. Usage errors found by click itself (a
 missing option, a value out of its range or choices) are one ``error:`` line too
-(``OneLineGroup``, the top-level group's class).
+(``OneLineGroup``, the top-level group's class), and so is an output path that cannot be
+written, checked before any work starts (``OutputPath``, the type of every ``-o``).
 """
 
 from __future__ import annotations
 
 import functools
 import json
+import os
 import sys
 import traceback
 import zipfile
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import click
@@ -72,6 +75,40 @@ def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
             raise SystemExit(1) from None
 
     return wrapper
+
+
+def output_problem(path: Path, folder: bool) -> str | None:
+    """Why ``path`` cannot take a command's output (a folder when ``folder``, else a file), or
+    None: the wrong kind of thing already there, a file among its parents, or a parent that is
+    not writable."""
+    if folder and path.exists() and not path.is_dir():
+        return "is a file, expected a folder"
+    if not folder and path.is_dir():
+        return "is a folder, expected a file name"
+    parent = path.absolute().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        return f"{parent} is a file, not a folder"
+    if not os.access(parent, os.W_OK | os.X_OK):
+        return f"{parent} is not writable"
+    return None
+
+
+class OutputPath(click.Path):
+    """An output path (a folder when ``folder``, else a file), refused as a usage error before
+    the command does any work when ``output_problem`` finds one."""
+
+    def __init__(self, folder: bool) -> None:
+        super().__init__(path_type=Path)
+        self.folder = folder
+
+    def convert(self, value, param, ctx):
+        path = super().convert(value, param, ctx)
+        problem = output_problem(Path(path), self.folder)
+        if problem is not None:
+            self.fail(f"{path}: {problem}", param, ctx)
+        return path
 
 
 class OneLineGroup(click.Group):

@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from aria2mano.cli.options import mano_dir_option, parse_beta
-from aria2mano.cli_errors import reports_input_errors
+from aria2mano.cli_errors import OutputPath, reports_input_errors
 
 
 @click.group()
@@ -29,7 +29,7 @@ _beta = click.option(
 @mano_dir_option
 @_side
 @_beta
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="hand.npz to write.")
+@click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="hand.npz to write.")
 @reports_input_errors
 def hand_export(mano_dir: Path | None, side: str, beta: str | None, output: Path) -> None:
     """Write the canonical-hand file (format hug.canonical_hand) for one fixed shape."""
@@ -60,7 +60,7 @@ def hand_export(mano_dir: Path | None, side: str, beta: str | None, output: Path
     default=None,
     help=".npy with 15x3 finger axis-angles or 15x3x3 rotations (MANO joints 1..15).",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="PNG to write.")
+@click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="PNG to write.")
 @reports_input_errors
 def hand_show(
     mano_dir: Path | None,

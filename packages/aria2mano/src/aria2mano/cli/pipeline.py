@@ -8,14 +8,14 @@ import click
 import numpy as np
 
 from aria2mano.cli.options import mano_dir_option, parse_beta, parse_shard
-from aria2mano.cli_errors import CliError, reports_input_errors
+from aria2mano.cli_errors import CliError, OutputPath, reports_input_errors
 
 
 @click.command("process")
 @click.argument("recordings", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option(
     "--work",
-    type=click.Path(path_type=Path),
+    type=OutputPath(folder=True),
     default=Path("work"),
     show_default=True,
     help="Stage outputs go to WORK/<recording_id>/<stage>/.",
@@ -159,7 +159,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
 
 @click.command("export")
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Dataset folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Dataset folder.")
 @click.option(
     "--subsets", default="", help="Nested video-level subsets, e.g. 25k,50k,100k (all is always added)."
 )
@@ -232,7 +232,7 @@ def export(
 
 @click.command("grasps")
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="A .grasps.npz file.")
+@click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="A .grasps.npz file.")
 @click.option("--include-pending", is_flag=True, help="Also recordings not reviewed yet.")
 @mano_dir_option
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")

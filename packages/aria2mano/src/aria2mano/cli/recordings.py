@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from aria2mano.cli_errors import CliError, reports_input_errors
+from aria2mano.cli_errors import CliError, OutputPath, reports_input_errors
 from aria2mano.errors import InputError
 
 
@@ -40,7 +40,7 @@ def validate(recordings: tuple[Path, ...]) -> None:
     help="MPS output folder (slam/, hand_tracking/); without it the on-device VIO and hand "
     "tracking streams are used.",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Recording folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Recording folder.")
 @click.option("--location", default="", help="Location tag (used for dataset splits).")
 @click.option(
     "--id",
@@ -67,7 +67,7 @@ def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str, rec_id
 @click.option(
     "--index", type=click.IntRange(0), default=None, help="Frame index [default: the prompted frame]."
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
+@click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="Output .npz file.")
 @reports_input_errors
 def frame(work: Path, camera: str, index: int | None, output: Path) -> None:
     """Write one processed frame (undistorted image, stereo depth, K, pose, prompt clicks) as a

@@ -7,6 +7,7 @@ give them under the user's umask, not the 0600/0700 of ``tempfile``.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import shutil
@@ -29,6 +30,8 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     On any exception the temporary file is removed and ``path`` is left untouched.
     """
     path = Path(path)
+    if path.is_dir():  # else the rename fails naming the temporary, not the user's path
+        raise IsADirectoryError(errno.EISDIR, "is a folder, expected a file name", str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", suffix=path.suffix, dir=path.parent)
     os.close(fd)
@@ -69,6 +72,20 @@ def atomic_dir(path: str | os.PathLike[str]) -> Iterator[Path]:
     finally:
         if tmp.exists():
             shutil.rmtree(tmp)
+
+
+def remove_temporaries(folder: str | os.PathLike[str], prefix: str = "") -> list[Path]:
+    """Remove what a writer killed outright (kill -9, a power cut) left in ``folder``: the
+    temporaries of ``atomic_path``/``atomic_dir`` for targets whose names start with ``prefix``.
+    Call it only where no other process writes those targets at the same time."""
+    removed = []
+    for stale in Path(folder).glob(f".{prefix}*.tmp-*") if Path(folder).is_dir() else ():
+        if stale.is_dir() and not stale.is_symlink():
+            shutil.rmtree(stale)
+        else:
+            stale.unlink()
+        removed.append(stale)
+    return removed
 
 
 def write_json(path: str | os.PathLike[str], doc: dict, sort_keys: bool = False) -> Path:

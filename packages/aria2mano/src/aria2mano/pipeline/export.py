@@ -22,6 +22,7 @@ from pathlib import Path
 from aria2mano import __version__
 from aria2mano.errors import InputError
 from aria2mano.hand.canonical import CanonicalHand, save_canonical_hand
+from aria2mano.io.atomic import remove_temporaries
 from aria2mano.io.dataset import entry_members, write_index, write_shard
 from aria2mano.pipeline.entries import Entry, ExportParams, recording_entries
 from aria2mano.pipeline.status import write_json
@@ -64,6 +65,8 @@ def export_job(
     from tqdm import tqdm
 
     summary_path = out / "index" / f"part-{job:03d}.json"
+    for folder in ("shards", "index"):  # what an export of this job killed outright left
+        remove_temporaries(out / folder, f"part-{job:03d}")
     fp = _job_fingerprint(works, hand, p)
     if summary_path.exists():
         old = json.loads(summary_path.read_text())
@@ -129,6 +132,8 @@ def parse_subsets(text: str) -> list[int]:
 
 def merge(out: Path, hand: CanonicalHand, p: ExportParams, subsets: list[int], name: str) -> dict:
     """Ranks, subsets, ``index.csv``, ``hand.npz`` and ``dataset.json`` from every job's index."""
+    for name in ("index.csv", "hand.npz", "dataset.json"):
+        remove_temporaries(out, name)
     rows = []
     for part in sorted((out / "index").glob("part-*.csv")):
         with open(part, newline="") as f:

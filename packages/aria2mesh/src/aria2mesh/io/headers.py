@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +37,14 @@ def read_npz(path: Path, fmt: str, version: int) -> tuple[dict, dict[str, np.nda
     try:
         with np.load(path, allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise InputError(f"{path}: not a readable {fmt} npz ({exc})") from None
     if "header" not in arrays:
         raise InputError(f"{path}: missing 'header' entry (expected {fmt})")
-    header = json.loads(str(arrays.pop("header")))
+    try:
+        header = json.loads(str(arrays.pop("header")))
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: the 'header' entry is not JSON ({exc})") from None
+    if not isinstance(header, dict):
+        raise InputError(f"{path}: the 'header' entry is not a JSON object")
     return check_header(header, path, fmt, version), arrays

@@ -55,7 +55,12 @@ def read_mjcf(path: Path) -> mujoco.MjSpec:
     try:
         return mujoco.MjSpec.from_file(str(path))
     except ValueError as exc:  # MuJoCo reports unreadable and malformed files alike
-        raise InputError(f"{path}: not an MJCF model MuJoCo can read ({exc})") from None
+        raise InputError(f"{path}: not an MJCF model MuJoCo can read ({_one_line(exc)})") from None
+
+
+def _one_line(exc: Exception) -> str:
+    """MuJoCo's message on one line (it runs over several: the error, the element, the line)."""
+    return " ".join(line.strip() for line in str(exc).splitlines() if line.strip()) or type(exc).__name__
 
 
 class SceneRenderer:
@@ -77,7 +82,11 @@ class SceneRenderer:
             resolution=[width, height],
             focal_pixel=[height, height],
         )
-        self.model = spec.compile()
+        try:
+            self.model = spec.compile()
+        except ValueError as exc:  # e.g. a mesh file it names is missing
+            where = "the model" if isinstance(model, mujoco.MjSpec) else model
+            raise InputError(f"{where}: MuJoCo cannot compile it ({_one_line(exc)})") from None
         self.data = mujoco.MjData(self.model)
         mujoco.mj_forward(self.model, self.data)
         self.width, self.height = width, height

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from hug_grasp.cli.options import checkpoint_options, load_method, method_option, parse_click
-from hug_grasp.cli_errors import reports_input_errors
+from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
 
 
@@ -53,7 +53,7 @@ from hug_grasp.errors import InputError
 @click.option(
     "-o",
     "--output",
-    type=click.Path(path_type=Path),
+    type=OutputPath(folder=True),
     default=None,
     help="Output folder [default: hug_predict/<frame name>].",
 )
@@ -129,7 +129,7 @@ def predict(
 @click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
 def bench(
     bench: Path,

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 
 import click
 import numpy as np
 
 from hug_grasp.cli.options import checkpoint_options, load_method, parse_click, robot_hand_option
-from hug_grasp.cli_errors import reports_input_errors
+from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
 
 
@@ -52,7 +53,7 @@ from hug_grasp.errors import InputError
     show_default=True,
     help="Low-pass factor for --sequence (1: no smoothing).",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output .npz file.")
+@click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="Output .npz file.")
 @reports_input_errors
 def retarget_cmd(
     grasps_file: Path,
@@ -120,7 +121,7 @@ def retarget_cmd(
     help="With --grasps: how they are retargeted (see hug retarget --help).",
 )
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Results folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
 def sim_cmd(
     bench: Path,
@@ -170,7 +171,7 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
         return None
     try:
         T = np.load(path) if path.suffix == ".npy" else np.asarray(json.loads(path.read_text()), np.float64)
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise InputError(f"--T-base-camera {path}: expected a 4x4 matrix (.npy or JSON) ({exc})") from None
     if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
         raise InputError(f"--T-base-camera {path}: expected a 4x4 rigid transform")
@@ -208,7 +209,7 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     is_flag=True,
     help="Execute the best-ranked grasp even when the hand reaches none of them (default: refuse).",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Output folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
 def execute_cmd(
     robot: str,

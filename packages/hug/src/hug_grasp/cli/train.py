@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from hug_grasp.cli_errors import reports_input_errors
+from hug_grasp.cli_errors import OutputPath, reports_input_errors
 
 
 @click.command("train", context_settings={"help_option_names": ["-h", "--help"]})
@@ -20,7 +20,7 @@ from hug_grasp.cli_errors import reports_input_errors
     required=True,
     help="An aria2mano dataset folder (dataset.json).",
 )
-@click.option("-o", "--output", type=click.Path(path_type=Path), required=True, help="Run folder.")
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Run folder.")
 @click.option(
     "--config",
     default="default",

@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -68,11 +69,16 @@ def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
     try:
         with np.load(path, allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise InputError(f"{path}: not a readable canonical-hand npz ({exc})") from None
     if "header" not in arrays:
         raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
-    header = json.loads(str(arrays.pop("header")))
+    try:
+        header = json.loads(str(arrays.pop("header")))
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: the 'header' entry is not JSON ({exc})") from None
+    if not isinstance(header, dict):
+        raise InputError(f"{path}: the 'header' entry is not a JSON object")
     if header.get("format") != FORMAT:
         raise InputError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
     if header.get("version") != VERSION:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +29,10 @@ def read_npz(path: str | os.PathLike[str], expected: str) -> tuple[dict | None, 
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
         header = json.loads(str(data.pop("header"))) if "header" in data else None
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise InputError(f"{path}: expected {expected} ({exc})") from None
+    if header is not None and not isinstance(header, dict):
+        raise InputError(f"{path}: expected {expected} (its 'header' entry is not a JSON object)")
     return header, data
 
 
