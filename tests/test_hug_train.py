@@ -48,6 +48,39 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     assert bad.returncode == 2 and "dataset.json" in bad.stderr and "Traceback" not in bad.stderr
 
 
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGKILL"])
+def test_a_killed_run_resumes_to_the_same_weights(
+    processed, cli, interrupt, files_of, tmp_path: Path, sig: str
+) -> None:
+    """``hug train`` interrupted (Ctrl-C or kill -9) steps after a save, then ``--resume``d:
+    the same log, weights and checkpoint as an uninterrupted run (the steps logged after the
+    save are dropped and redone on the same batches)."""
+    _, dataset = processed
+    args = ["train", "--data", str(dataset), "--steps", "10", "--save-every", "4", *SMALL]
+    cli("hug", *args, "-o", str(tmp_path / "reference"))
+    run = tmp_path / "run"
+    hug = str(Path(sys.executable).parent / "hug")
+
+    def logged_past_the_save() -> bool:
+        log = run / "log.csv"
+        return (
+            (run / "last" / "trainer_state.json").exists()
+            and log.exists()
+            and len(log.read_text().splitlines()) > 6
+        )
+
+    code = interrupt([hug, *args, "-o", str(run)], logged_past_the_save, sig)
+    assert code != 0 and not (run / "weights_rank0.sha256").exists()  # stopped before the end
+    assert load_checkpoint(run / "last").doc["step"] == 4
+    cli("hug", *args, "-o", str(run), "--resume")
+    reference, resumed = files_of(tmp_path / "reference"), files_of(run)
+    assert resumed.keys() == reference.keys()
+    assert resumed["log.csv"] == reference["log.csv"]
+    assert resumed["weights_rank0.sha256"] == reference["weights_rank0.sha256"]
+    assert resumed["last/model.safetensors"] == reference["last/model.safetensors"]
+    assert [p.name for p in run.rglob(".*")] == []  # no temporary left behind
+
+
 def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
     _, dataset = processed
     assert len(json.loads((dataset / "dataset.json").read_text())["shards"]) >= 2  # one per rank at least

@@ -12,10 +12,8 @@ Per sample, in the camera frame of the 224 x 224 entry (metres):
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 import torch
 
@@ -29,25 +27,6 @@ class SampleParams:
     radius_m: float | None = 0.3  # None: no crop (an ablation)
     min_points: int = 64  # fewer in the crop: the entry is unusable
     random_query: bool = True  # training: any mask pixel; evaluation: the entry's click
-
-
-def decode_entry(members: dict[str, bytes]) -> dict:
-    """The raw members of one WebDataset entry (``json``, ``rgb.jpg``/``gray.png``,
-    ``depth.png``, ``mask.png``) -> arrays and the record."""
-    record = json.loads(members["json"])
-    if "rgb.jpg" in members:
-        image = cv2.cvtColor(
-            cv2.imdecode(np.frombuffer(members["rgb.jpg"], np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
-        )
-    else:
-        gray = cv2.imdecode(np.frombuffer(members["gray.png"], np.uint8), cv2.IMREAD_GRAYSCALE)
-        image = np.repeat(gray[..., None], 3, -1)
-    depth = (
-        cv2.imdecode(np.frombuffer(members["depth.png"], np.uint8), cv2.IMREAD_UNCHANGED).astype(np.float32)
-        / 1000.0
-    )
-    mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
-    return {"record": record, "image": image, "depth": depth, "mask": mask}
 
 
 def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:

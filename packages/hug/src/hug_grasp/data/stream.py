@@ -8,9 +8,7 @@ inputs. A named subset keeps the entries whose ``rank`` in ``index.csv`` is belo
 
 from __future__ import annotations
 
-import csv
 import itertools
-import json
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,31 +18,9 @@ import torch
 import webdataset as wds
 from torch.utils.data import IterableDataset, get_worker_info
 
-from hug_grasp.data.samples import SampleParams, decode_entry, make_sample
+from hug_grasp.data.dataset import MEMBERS, Dataset, decode_entry, open_dataset
+from hug_grasp.data.samples import SampleParams, make_sample
 from hug_grasp.errors import InputError
-
-MEMBERS = ("json", "rgb.jpg", "gray.png", "depth.png", "mask.png")
-
-
-def read_dataset(root: Path) -> dict:
-    path = Path(root) / "dataset.json"
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: expected an aria2mano dataset ({exc})") from None
-    if doc.get("format") != "hug.dataset" or doc.get("version") != 1:
-        raise InputError(
-            f"{path}: expected hug.dataset version 1, got {doc.get('format')!r} {doc.get('version')!r}"
-        )
-    return doc
-
-
-def subset_keys(root: Path, doc: dict, name: str) -> set[str]:
-    sizes = {s["name"]: s["size"] for s in doc["subsets"]}
-    if name not in sizes:
-        raise InputError(f"subset: {name!r} is not one of {', '.join(sizes)}")
-    with open(Path(root) / doc["index"], newline="") as f:
-        return {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < sizes[name]}
 
 
 @dataclass(frozen=True)
@@ -56,21 +32,20 @@ class StreamParams:
 
 
 class GraspStream(IterableDataset):
-    """Training samples of one dataset, for one DDP rank."""
+    """Training samples of one dataset (opened, or its folder), for one DDP rank."""
 
     def __init__(
         self,
-        root: Path,
+        dataset: Dataset | Path,
         params: StreamParams | None = None,
         rank: int = 0,
         world_size: int = 1,
         epoch: int = 0,
     ) -> None:
-        self.root = Path(root)
+        self.dataset = dataset if isinstance(dataset, Dataset) else open_dataset(dataset)
         self.params = params or StreamParams()
-        self.doc = read_dataset(self.root)
-        self.shards = [str(self.root / s["path"]) for s in self.doc["shards"]]
-        self.keys = subset_keys(self.root, self.doc, self.params.subset) if self.params.subset else None
+        self.shards = self.dataset.shards
+        self.keys = self.dataset.subset_keys(self.params.subset) if self.params.subset else None
         self.rank, self.world_size, self.epoch = rank, world_size, epoch
         self.skipped = 0
 

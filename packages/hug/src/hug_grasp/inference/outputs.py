@@ -1,7 +1,7 @@
 """What ``hug predict`` writes: the grasps file, a JSON summary and the overlay picture.
 
 OUT/grasps.grasps.npz   hug.grasps (camera frame, T_world_camera from the frame)
-OUT/prediction.json     hug.prediction: inputs, per-grasp scores and distances, timings
+OUT/prediction.json     hug.prediction (io/prediction.py): inputs, per-grasp scores and distances, timings
 OUT/overlay.png         the hands drawn on the image (best first when ranked)
 OUT/view3d.png          the hands with the observed point cloud, from two viewpoints
 """
@@ -13,12 +13,12 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from hug_grasp import __version__
 from hug_grasp.inference.overlay import draw_overlay
 from hug_grasp.inference.predictor import Prediction
 from hug_grasp.inference.view3d import draw_3d_view
-from hug_grasp.io.atomic import atomic_path, write_json
+from hug_grasp.io.atomic import atomic_path
 from hug_grasp.io.grasps import write_grasps
+from hug_grasp.io.prediction import write_prediction
 from hug_grasp.io.rgbd_frame import RgbdFrame
 
 
@@ -38,20 +38,17 @@ def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: d
         if prediction.scores is not None:
             row |= prediction.scores[k].to_json()
         rows.append(row)
-    summary = {
-        "format": "hug.prediction",
-        "version": 1,
-        "frame": str(frame.path),
-        "click": list(prediction.click),
-        "object_id": None if g.object_id is None else str(g.object_id[0]),
-        "query_point_m": prediction.query_point.round(5).tolist(),
-        "ranked": prediction.scores is not None,
-        **meta,
-        "timing_s": {k: round(v, 4) for k, v in prediction.timing_s.items()},
-        "grasps": rows,
-        "created_by": f"hug {__version__}",
-    }
-    write_json(out / "prediction.json", summary)
+    summary = write_prediction(
+        out / "prediction.json",
+        frame=frame.path,
+        click=prediction.click,
+        object_id=None if g.object_id is None else str(g.object_id[0]),
+        query_point_m=prediction.query_point.round(5).tolist(),
+        ranked=prediction.scores is not None,
+        meta=meta,
+        timing_s=prediction.timing_s,
+        grasps=rows,
+    )
     picture = draw_overlay(
         frame.rgb, frame.K, g.landmarks, prediction.click, best_first=prediction.scores is not None
     )

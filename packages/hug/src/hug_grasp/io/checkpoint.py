@@ -3,7 +3,9 @@
 Weights are only ever read from safetensors, never from a pickled torch file. The frozen DINOv2
 backbone is not stored (its file is given at run time). A checkpoint folder is written under a
 temporary name and renamed into place, so a crash never leaves one that looks complete; every
-file's sha256 is recorded in ``config.json`` and checked on loading.
+file's sha256 is recorded in ``config.json`` and checked on loading. A training run's
+``trainer_state.*`` (what ``--resume`` continues from) is read and written here too. Equal
+tensors give byte-identical safetensors files.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import hashlib
 import json
 import os
 import shutil
+import struct
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +27,7 @@ from safetensors.torch import load_file, save_file
 from hug_grasp import __version__
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.errors import InputError
-from hug_grasp.io.atomic import atomic_dir
+from hug_grasp.io.atomic import atomic_dir, atomic_path, write_json
 from hug_grasp.model.hug_model import HugConfig
 
 FORMAT, VERSION = "hug.checkpoint", 1
@@ -71,11 +74,7 @@ def save_checkpoint(
         stored = {
             k: v.detach().contiguous().cpu() for k, v in weights.items() if not k.startswith(BACKBONE_PREFIX)
         }
-        save_file(
-            stored,
-            tmp / "model.safetensors",
-            metadata={"format": FORMAT, "version": str(VERSION), "part": "weights"},
-        )
+        write_safetensors(tmp / "model.safetensors", stored, "weights")
         if hand_file is not None:
             shutil.copyfile(hand_file, tmp / "hand.npz")
         header = json.dumps({"format": FORMAT, "version": VERSION, "part": "normalization"})
@@ -131,3 +130,44 @@ def load_checkpoint(folder: str | os.PathLike[str], hand_checksum: str | None = 
     with np.load(folder / "normalization.npz", allow_pickle=False) as z:
         normaliser = Normaliser(torch.from_numpy(z["state_mean"]), torch.from_numpy(z["state_std"]))
     return Checkpoint(HugConfig.from_json(doc["model"]), weights, normaliser, doc, folder)
+
+
+def write_safetensors(path: Path, tensors: dict[str, torch.Tensor], part: str) -> None:
+    """``tensors`` as a safetensors file marked as this format's ``part``, byte for byte the same
+    for the same tensors: the library writes its JSON header's keys in hash order, which
+    differs from process to process, so they are sorted afterwards (same length, same data)."""
+    save_file(tensors, path, metadata={"format": FORMAT, "version": str(VERSION), "part": part})
+    with open(path, "r+b") as f:
+        (length,) = struct.unpack("<Q", f.read(8))
+        header = json.loads(f.read(length))
+        canonical = json.dumps(header, sort_keys=True, separators=(",", ":")).encode()
+        if len(canonical) <= length:  # always: the same content, compact
+            f.seek(8)
+            f.write(canonical.ljust(length, b" "))
+
+
+def save_trainer_state(folder: Path, tensors: dict[str, torch.Tensor], doc: dict) -> None:
+    """``trainer_state.safetensors`` (raw weights, EMA, optimiser, generator) and
+    ``trainer_state.json`` (step, scheduler, optimiser settings, training config)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with atomic_path(folder / "trainer_state.safetensors") as tmp:
+        write_safetensors(
+            tmp, {k: v.detach().contiguous().cpu() for k, v in tensors.items()}, "trainer_state"
+        )
+    write_json(
+        folder / "trainer_state.json", {"format": FORMAT, "version": VERSION, "part": "trainer_state", **doc}
+    )
+
+
+def load_trainer_state(folder: Path) -> tuple[dict[str, torch.Tensor], dict]:
+    """(tensors, document) of ``save_trainer_state``; an ``InputError`` naming the file when
+    either is not a trainer state."""
+    path = folder / "trainer_state.json"
+    try:
+        doc = json.loads(path.read_text())
+        tensors = load_file(folder / "trainer_state.safetensors")
+    except (OSError, json.JSONDecodeError, SafetensorError) as exc:
+        raise InputError(f"{folder}: not a readable trainer state ({exc})") from None
+    if doc.get("format") != FORMAT or doc.get("part") != "trainer_state":
+        raise InputError(f"{path}: expected a {FORMAT} trainer state")
+    return tensors, doc

@@ -18,6 +18,7 @@ from importlib import resources
 from pathlib import Path
 
 from hug_grasp.errors import InputError
+from hug_grasp.io.train_config import read_train_config
 from hug_grasp.model.hug_model import HugConfig
 from hug_grasp.training.trainer import TrainConfig
 
@@ -48,16 +49,12 @@ def load_config(name_or_path: str, base: str | None = None) -> tuple[HugConfig, 
     shipped = resources.files("hug_grasp.configs") / f"{name_or_path}.json"
     path = Path(str(shipped)) if shipped.is_file() else Path(name_or_path)
     try:
-        doc = json.loads(path.read_text())
+        doc = read_train_config(path, tuple(BASES))
     except (OSError, json.JSONDecodeError) as exc:
         raise InputError(
             f"--config {name_or_path}: expected one of {', '.join(shipped_configs())} or a "
             f"hug.train_config JSON file ({exc})"
         ) from None
-    if doc.get("format") != "hug.train_config" or doc.get("version") != 1:
-        raise InputError(f"{path}: expected hug.train_config version 1")
-    if doc.get("base", "default") not in BASES:
-        raise InputError(f"{path}: base: expected one of {', '.join(BASES)}, got {doc.get('base')!r}")
     base = base or doc.get("base", "default")
     model = BASES[base]().to_json()
     for section, known in (("model", model), ("train", {f.name for f in fields(TrainConfig)})):

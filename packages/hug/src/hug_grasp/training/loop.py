@@ -15,7 +15,9 @@ from __future__ import annotations
 import copy
 import csv
 import hashlib
+import itertools
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -23,11 +25,13 @@ import torch
 import torch.distributed as dist
 from torch.utils.data import DataLoader
 
+from hug_grasp.data.dataset import Dataset, open_dataset
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.data.samples import SampleParams
-from hug_grasp.data.stream import GraspStream, StreamParams, collate, read_dataset
+from hug_grasp.data.stream import GraspStream, StreamParams, collate
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.io.atomic import atomic_path, remove_temporaries
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
 from hug_grasp.model.hug_model import HugConfig, HugModel
@@ -43,9 +47,19 @@ def _digest(model: torch.nn.Module) -> str:
     return h.hexdigest()
 
 
-def batches(data: Path, params: StreamParams, batch: int, rank: int, world: int, workers: int):
-    """Endless batches: epoch after epoch of this rank's shards. A rank without data would spin
-    while the others wait for it in all-reduce, so an empty epoch is an error."""
+def batches(
+    data: Dataset, params: StreamParams, batch: int, rank: int, world: int, workers: int, skip: int = 0
+) -> Iterator[dict]:
+    """Endless batches: epoch after epoch of this rank's shards, the first ``skip`` left out.
+
+    The stream is a function of the seed and the epoch, so a resumed run that skips the batches
+    its checkpoint has seen trains on exactly what the uninterrupted run would have (the skipped
+    ones are still decoded: a few ms per sample). A rank without data would spin while the
+    others wait for it in all-reduce, so an empty epoch is an error."""
+    return itertools.islice(_epochs(data, params, batch, rank, world, workers), skip, None)
+
+
+def _epochs(data: Dataset, params: StreamParams, batch: int, rank: int, world: int, workers: int):
     epoch = 0
     while True:
         stream = GraspStream(data, params, rank=rank, world_size=world, epoch=epoch)
@@ -56,7 +70,7 @@ def batches(data: Path, params: StreamParams, batch: int, rank: int, world: int,
             yield item
         if count == 0:
             raise InputError(
-                f"{data}: rank {rank} got no full batch of {batch}: {len(stream.shards)} shards for"
+                f"{data.root}: rank {rank} got no full batch of {batch}: {len(stream.shards)} shards for"
                 f" {world} ranks x {max(workers, 1)} workers (pass a smaller --batch, fewer --workers,"
                 " or export with a smaller --shard-size)"
             )
@@ -113,12 +127,12 @@ def train(
         f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if torch.cuda.is_available() else "cpu"
     )
     torch.manual_seed(train_cfg.seed)  # the same initial weights on every rank
-    doc = read_dataset(data)
-    hand = load_canonical_hand(data / doc["hand"])
+    dataset = open_dataset(data)  # once: every stream of the run reads this one
+    hand = load_canonical_hand(dataset.hand_file)
     params = StreamParams(
         SampleParams(n_points=model_cfg.num_points, radius_m=model_cfg.crop_radius_m), seed=train_cfg.seed
     )
-    normaliser = Normaliser.fit(GraspStream(data, replace(params, shuffle_buffer=0)), limit=2000)
+    normaliser = Normaliser.fit(GraspStream(dataset, replace(params, shuffle_buffer=0)), limit=2000)
     model = HugModel(model_cfg, dinov2).to(device)
     kin = HandKinematics(hand).to(device)
     trainer = Trainer(model, kin, normaliser, train_cfg, device)
@@ -132,6 +146,12 @@ def train(
     if rank == 0 and trainer.step_count == 0:
         with open(log_path, "w", newline="") as f:
             csv.writer(f).writerow(["step", "loss", "velocity", "landmarks_m", "lr"])
+    elif rank == 0:  # an interrupted run logged steps its checkpoint does not have: they are redone
+        for path in (log_path, out / "bench.csv"):
+            _keep_rows_up_to(path, trainer.step_count)
+    if rank == 0:  # what a run killed outright left half-written
+        for folder in (out, out / "last", out / "best"):
+            remove_temporaries(folder)
     writer = None
     if tensorboard and rank == 0:
         try:
@@ -154,12 +174,12 @@ def train(
             train=vars(train_cfg),
             ema=True,
             seed=train_cfg.seed,
-            hand_file=data / doc["hand"],
+            hand_file=dataset.hand_file,
             extra=extra,
         )
 
     best = _best_so_far(out / "bench.csv")
-    source = batches(data, params, train_cfg.batch_size, rank, world, workers)
+    source = batches(dataset, params, train_cfg.batch_size, rank, world, workers, skip=trainer.step_count)
     bar = tqdm(
         total=train_cfg.steps, initial=trainer.step_count, desc="train", disable=not progress or rank != 0
     )
@@ -180,9 +200,6 @@ def train(
                 for name, value in last.items():
                     writer.add_scalar(f"train/{name}", value, trainer.step_count)
         done = trainer.step_count == train_cfg.steps
-        if rank == 0 and save_every and trainer.step_count % save_every == 0 and not done:
-            save(out / "last")
-            trainer.save_state(out / "last")
         if bench is not None and (trainer.step_count % bench.every == 0 or done):
             if rank == 0:
                 table = validate(trainer, kin, hand, bench, out / "bench" / f"step_{trainer.step_count:07d}")
@@ -199,6 +216,10 @@ def train(
                 bar.set_postfix(val_sr=f"{sr:.1f}%", best=f"{best:.1f}%")
             if world > 1:
                 dist.barrier()  # the other ranks wait while rank 0 evaluates
+        # After the validation: a run killed between the two redoes the validation on resume.
+        if rank == 0 and save_every and trainer.step_count % save_every == 0 and not done:
+            save(out / "last")
+            trainer.save_state(out / "last")
         bar.update()
     bar.close()
     if writer is not None:
@@ -211,6 +232,18 @@ def train(
         dist.barrier()
         dist.destroy_process_group()
     return last
+
+
+def _keep_rows_up_to(path: Path, step: int) -> None:
+    """Drop the rows of a ``step,...`` CSV log after ``step`` (rewritten atomically)."""
+    if not path.exists():
+        return
+    with open(path, newline="") as f:  # the csv module's own line endings, kept
+        lines = f.readlines()
+    kept = lines[:1] + [line for line in lines[1:] if int(line.split(",", 1)[0]) <= step]
+    if len(kept) < len(lines):
+        with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
+            f.writelines(kept)
 
 
 def _best_so_far(path: Path) -> float | None:

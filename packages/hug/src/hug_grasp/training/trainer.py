@@ -9,18 +9,16 @@ through safetensors, so a resumed run continues the same loss curve.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import torch
-from safetensors.torch import load_file, save_file
 from torch import nn
 
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.io.atomic import atomic_path, write_json
+from hug_grasp.io.checkpoint import load_trainer_state, save_trainer_state
 from hug_grasp.model.hug_model import HugModel
 from hug_grasp.training.loss import LossParts, flow_matching_loss, interpolate
 
@@ -127,7 +125,8 @@ class Trainer:
     # --- exact resume ---------------------------------------------------------------------
 
     def save_state(self, folder: Path) -> None:
-        """``trainer_state.safetensors`` (+ ``.json``): raw weights, EMA, optimiser, generator."""
+        """``trainer_state.*`` in ``folder`` (``io.checkpoint.save_trainer_state``): raw weights,
+        EMA, optimiser, generator, step and scheduler."""
         tensors = {f"model/{k}": v for k, v in self.model.state_dict().items()}
         tensors |= {f"ema/{k}": v for k, v in self.ema.items()}
         opt = self.optimizer.state_dict()
@@ -135,26 +134,16 @@ class Trainer:
             for name, value in state.items():
                 tensors[f"optim/{pid}/{name}"] = value if torch.is_tensor(value) else torch.tensor(value)
         tensors["rng"] = self.generator.get_state()
-        tensors = {k: v.detach().contiguous().cpu() for k, v in tensors.items()}
-        folder.mkdir(parents=True, exist_ok=True)
-        with atomic_path(folder / "trainer_state.safetensors") as tmp:
-            save_file(
-                tensors, tmp, metadata={"format": "hug.checkpoint", "version": "1", "part": "trainer_state"}
-            )
         doc = {
-            "format": "hug.checkpoint",
-            "version": 1,
-            "part": "trainer_state",
             "step": self.step_count,
             "scheduler": self.scheduler.state_dict(),
             "param_groups": opt["param_groups"],
             "train": asdict(self.cfg),
         }
-        write_json(folder / "trainer_state.json", doc)
+        save_trainer_state(folder, tensors, doc)
 
     def load_state(self, folder: Path) -> None:
-        tensors = load_file(folder / "trainer_state.safetensors")
-        doc = json.loads((folder / "trainer_state.json").read_text())
+        tensors, doc = load_trainer_state(folder)
         self.model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model/")})
         for k in self.ema:
             self.ema[k].copy_(tensors[f"ema/{k}"])

@@ -1,0 +1,82 @@
+"""The aria2mano dataset as hug reads it (``hug.dataset`` v1, docs/formats.md §6): the
+document, a subset's keys and one entry's members decoded to arrays.
+
+The one home of the format in hug. It sits in the data layer, below ``io/``, because the
+training stream reads it and ``io.checkpoint`` stores the data's ``Normaliser``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from hug_grasp.errors import InputError
+
+MEMBERS = ("json", "rgb.jpg", "gray.png", "depth.png", "mask.png")  # of one entry in a shard
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """An opened dataset: its folder and ``dataset.json``, read once and passed down."""
+
+    root: Path
+    doc: dict
+    _subsets: dict[str, set[str]] = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def shards(self) -> list[str]:
+        return [str(self.root / s["path"]) for s in self.doc["shards"]]
+
+    @property
+    def hand_file(self) -> Path:
+        return self.root / self.doc["hand"]
+
+    def subset_keys(self, name: str) -> set[str]:
+        """The keys of subset ``name``: the entries whose ``rank`` in ``index.csv`` is below its size."""
+        if name not in self._subsets:
+            sizes = {s["name"]: s["size"] for s in self.doc["subsets"]}
+            if name not in sizes:
+                raise InputError(f"subset: {name!r} is not one of {', '.join(sizes)}")
+            with open(self.root / self.doc["index"], newline="") as f:
+                self._subsets[name] = {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < sizes[name]}
+        return self._subsets[name]
+
+
+def open_dataset(root: str | Path) -> Dataset:
+    """``ROOT/dataset.json``, checked to be ``hug.dataset`` version 1."""
+    path = Path(root) / "dataset.json"
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: expected an aria2mano dataset ({exc})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a hug.dataset JSON object, got {type(doc).__name__}")
+    if doc.get("format") != "hug.dataset" or doc.get("version") != 1:
+        raise InputError(
+            f"{path}: expected hug.dataset version 1, got {doc.get('format')!r} {doc.get('version')!r}"
+        )
+    return Dataset(Path(root), doc)
+
+
+def decode_entry(members: dict[str, bytes]) -> dict:
+    """The raw members of one WebDataset entry (``json``, ``rgb.jpg``/``gray.png``,
+    ``depth.png``, ``mask.png``) -> arrays and the record."""
+    record = json.loads(members["json"])
+    if "rgb.jpg" in members:
+        image = cv2.cvtColor(
+            cv2.imdecode(np.frombuffer(members["rgb.jpg"], np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
+        )
+    else:
+        gray = cv2.imdecode(np.frombuffer(members["gray.png"], np.uint8), cv2.IMREAD_GRAYSCALE)
+        image = np.repeat(gray[..., None], 3, -1)
+    depth = (
+        cv2.imdecode(np.frombuffer(members["depth.png"], np.uint8), cv2.IMREAD_UNCHANGED).astype(np.float32)
+        / 1000.0
+    )
+    mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
+    return {"record": record, "image": image, "depth": depth, "mask": mask}
