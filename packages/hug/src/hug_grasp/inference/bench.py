@@ -20,7 +20,6 @@ from tqdm import tqdm
 
 from hug_grasp.errors import InputError
 from hug_grasp.inference.predictor import Predictor, predict_frame
-from hug_grasp.inference.refine import GraspRefiner
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
@@ -61,7 +60,6 @@ def predict_bench(
     steps: int = 50,
     seed: int = 0,
     progress: bool = True,
-    refiner: GraspRefiner | None = None,
 ) -> Grasps:
     """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all")."""
     doc = read_bench(bench)
@@ -82,9 +80,7 @@ def predict_bench(
     parts = []
     for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
         frame = read_rgbd_frame(Path(bench) / file)
-        pred = predict_frame(
-            predictor, frame, click, samples, steps, seed + k, check_support=False, refiner=refiner
-        )
+        pred = predict_frame(predictor, frame, click, samples, steps, seed + k, check_support=False)
         g = to_world(pred.grasps)
         g.object_id = np.array([name] * len(g))
         g.view_id = np.array([file] * len(g))
@@ -133,11 +129,10 @@ def run_bench(
     seed: int = 0,
     workers: int = 1,
     progress: bool = True,
-    refiner: GraspRefiner | None = None,
 ) -> dict:
     """Predict, write ``OUT/predicted.grasps.npz`` and evaluate it into ``OUT/`` (results.json,
     report.md and the plot of aria2mesh); returns the ``all`` metric table."""
-    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress, refiner)
+    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress)
     out.mkdir(parents=True, exist_ok=True)
     path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")
     return evaluate(bench, path, out, split, workers)

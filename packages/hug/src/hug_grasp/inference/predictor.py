@@ -21,8 +21,7 @@ from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
-from hug_grasp.inference.refine import GraspRefiner
-from hug_grasp.inference.support import object_points, points_to_grasp
+from hug_grasp.inference.support import object_points
 from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
 from hug_grasp.io.grasps import Grasps
@@ -152,13 +151,11 @@ def predict_frame(
     seed: int = 0,
     rank: bool = False,
     check_support: bool = True,
-    refiner: GraspRefiner | None = None,
 ) -> Prediction:
     """K grasps of the object under ``click`` in ``frame``; ``rank`` sorts them by the geometric
     score against the observed depth (best first) instead of sampling order. A click on the
     support surface is an ``InputError`` (``inference/support.py``), whatever the method, unless
-    ``check_support`` is off (benchmark clicks come from object masks). ``refiner`` fits the
-    sampled grasps to the observed surface (``inference/refine.py``) before they are ranked."""
+    ``check_support`` is off (benchmark clicks come from object masks)."""
     start = time.perf_counter()
     view = model_view(frame, click)
     batch = predictor.inputs(view, seed)
@@ -172,11 +169,6 @@ def predict_frame(
         for k, v in predictor.sample_grasps(batch, samples, steps, seed).items()
     }
     sampled = time.perf_counter()
-    if refiner is not None:
-        query, points = (batch[k][0].double().cpu().numpy() for k in ("query", "points"))
-        obj, support = points_to_grasp(query, points, seed)
-        out = refiner.refine(out, obj, view.depth, view.K, support)
-    refined = time.perf_counter()
     scores = None
     if rank:
         scores = geometric_scores(out["landmarks"], frame.depth, frame.K)
@@ -194,10 +186,5 @@ def predict_frame(
         view_id=np.array([frame.path.stem] * samples),
         score=None if scores is None else np.array([s.score for s in scores]),
     )
-    timing = {
-        "prepare": prepared - start,
-        "sample": sampled - prepared,
-        "refine": refined - sampled,
-        "total": time.perf_counter() - start,
-    }
+    timing = {"prepare": prepared - start, "sample": sampled - prepared, "total": time.perf_counter() - start}
     return Prediction(grasps, batch["query"][0].cpu().numpy().astype(np.float64), click, scores, timing)
