@@ -213,6 +213,22 @@ def test_hostile_names_are_refused_before_any_write(tmp_path: Path, field: str, 
     assert sorted(p for p in tmp_path.rglob("*")) == before and not Path("/tmp/absolute").exists()
 
 
+def test_a_hostile_name_in_a_rebuild_keeps_what_was_built(tmp_path: Path) -> None:
+    """An object named "." used to move the scene's whole objects/ folder aside: a rebuild into
+    a folder that holds a built scene is refused before any write and the built objects stay."""
+    scene = synth_scene(tmp_path / "src", [("prismatic", "small", 0)])
+    out = tmp_path / "out"
+    first = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check"])
+    assert first.exit_code == 0, first.output
+    built = sorted(p.relative_to(out) for p in out.rglob("*"))
+    doc = json.loads((scene / "scene.json").read_text())
+    doc["objects"].append(dict(doc["objects"][0], name="."))
+    (scene / "scene.json").write_text(json.dumps(doc))
+    result = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check"])
+    assert result.exit_code == 2 and "expected a plain name" in result.output, result.output
+    assert sorted(p.relative_to(out) for p in out.rglob("*")) == built
+
+
 def test_shards_partition_the_objects(tmp_path: Path) -> None:
     scene = synth_scene(
         tmp_path, [("prismatic", "small", 0), ("prismatic", "small", 1), ("spheroidal", "small", 0)]
@@ -266,6 +282,9 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     assert json.loads((out / "scene" / "objects" / good / "meta.json").read_text())["warnings"] == []
 
 
+BUILD_RECORD = ("timings_s", "coacd_cached")  # meta.json keys about the build, not the asset
+
+
 def test_a_warm_cache_build_writes_the_same_bytes_as_a_cold_one(tmp_path: Path) -> None:
     """Convex decomposition read back from the cache gives byte-identical collision parts and
     every other file (meta.json's file hashes), for a non-convex object that CoACD splits."""
@@ -279,6 +298,20 @@ def test_a_warm_cache_build_writes_the_same_bytes_as_a_cold_one(tmp_path: Path) 
     second = build_scenes([scene], warm, params, workers=1, progress=False)["scene"][0]
     assert not first["coacd_cached"] and second["coacd_cached"] and first["parts"] > 1
     assert second["files"] == first["files"]
+
+    def built(root: Path) -> dict[str, object]:
+        """Every file but the cache, scene.xml and scene.json too; of meta.json all but what
+        describes the build itself (its timings, whether the cache was hit)."""
+        files: dict[str, object] = {}
+        for f in sorted(root.rglob("*")):
+            if f.is_file() and ".cache" not in f.parts:
+                files[str(f.relative_to(root))] = f.read_bytes()
+                if f.name == "meta.json":
+                    meta = json.loads(f.read_bytes())
+                    files[str(f.relative_to(root))] = {k: v for k, v in meta.items() if k not in BUILD_RECORD}
+        return files
+
+    assert built(warm) == built(cold)
 
 
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGKILL"])
