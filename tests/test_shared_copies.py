@@ -21,6 +21,10 @@ COPIES = {
 }
 
 
+# Classes copied on purpose inside modules that otherwise differ: (class, modules that hold it).
+CLASS_COPIES = {"RenamedOption": ["aria2mesh.cli.options", "hug_grasp.cli.options"]}
+
+
 def normalised(package: str, relative: str) -> str:
     return (SOURCES[package] / relative).read_text().replace(package, "<package>")
 
@@ -31,6 +35,15 @@ def test_copies_are_identical(relative: str) -> None:
     first, reference = next(iter(texts.items()))
     differing = [package for package, text in texts.items() if text != reference]
     assert not differing, f"{relative} differs from {first}'s copy in {differing}"
+
+
+@pytest.mark.parametrize("name", CLASS_COPIES)
+def test_class_copies_are_identical(name: str) -> None:
+    import importlib
+    import inspect
+
+    sources = {m: inspect.getsource(getattr(importlib.import_module(m), name)) for m in CLASS_COPIES[name]}
+    assert len(set(sources.values())) == 1, f"{name} differs between {', '.join(sources)}"
 
 
 @pytest.mark.parametrize("package", list(SOURCES))

@@ -1,0 +1,149 @@
+"""``aria2mesh bench``: build HUG-Bench, evaluate or score grasps on it, the oracle and the offset study."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from aria2mesh.cli.options import RenamedOption
+from aria2mesh.cli_errors import OutputPath, reports_input_errors
+from aria2mesh.errors import InputError
+
+
+@click.group()
+def bench() -> None:
+    """HUG-Bench: build a benchmark, evaluate grasps with the paper's protocol, reports."""
+
+
+@bench.command("build")
+@click.argument("assets", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option(
+    "--mano",
+    "--hand",
+    "hand_file",
+    cls=RenamedOption,
+    type=click.Path(path_type=Path),
+    required=True,
+    help="The canonical MANO hand (hand.npz from 'aria2mano hand export').",
+)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Benchmark folder.")
+@click.option("--split-seed", type=click.IntRange(0), default=0, show_default=True)
+@click.option(
+    "--views", type=click.IntRange(1), default=2, show_default=True, help="Rendered views per scene."
+)
+@click.option(
+    "--grasps",
+    "human",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Recorded human grasps (world frame, object ids) to use instead of the oracle synthesiser.",
+)
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@reports_input_errors
+def bench_build(
+    assets: tuple[Path, ...],
+    hand_file: Path,
+    output: Path,
+    split_seed: int,
+    views: int,
+    human: Path | None,
+    workers: int,
+) -> None:
+    """Build a benchmark from built scenes (ASSETS: 'aria2mesh build' output folders)."""
+    from aria2mesh.bench.benchmark import build_bench
+    from aria2mesh.io.grasps import read_grasps
+
+    doc = build_bench(
+        list(assets),
+        hand_file,
+        output,
+        split_seed,
+        views,
+        workers=workers,
+        human_grasps=read_grasps(human) if human else None,
+    )
+    click.echo(
+        f"wrote {output}/bench.json: {len(doc['objects'])} objects, {len(doc['views'])} views, "
+        f"{doc['oracle']['grasps']} oracle grasps"
+    )
+
+
+def _report(result: dict, output: Path) -> None:
+    agg = result["aggregates"].get("all")
+    if agg:
+        sr = agg["success_rate_pct"]
+        click.echo(
+            f"SR {sr['mean']:.1f} ± {sr['se']:.1f} % over {agg['grasps']} grasps, "
+            f"{agg['objects_with_success']}/{agg['objects']} objects with a success -> {output}"
+        )
+
+
+@bench.command("eval")
+@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option("--grasps", "grasps_file", type=click.Path(path_type=Path), required=True)
+@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@reports_input_errors
+def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, output: Path) -> None:
+    """Evaluate a grasps file: results.json, report.md and SR plots."""
+    from aria2mesh.bench.evaluate import evaluate
+    from aria2mesh.io.grasps import read_grasps
+
+    _report(evaluate(bench_dir, read_grasps(grasps_file), grasps_file, output, split, workers), output)
+
+
+@bench.command("score")
+@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option(
+    "--records",
+    "records_file",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Per-grasp outcomes simulated elsewhere (hug.grasp_records, e.g. from 'hug sim').",
+)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@reports_input_errors
+def bench_score(bench_dir: Path, records_file: Path, output: Path) -> None:
+    """Score grasps simulated elsewhere: the same results.json, report.md and plots as eval."""
+    from aria2mesh.bench.evaluate import score_records
+
+    _report(score_records(bench_dir, records_file, output), output)
+
+
+@bench.command("oracle")
+@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@reports_input_errors
+def bench_oracle(bench_dir: Path, split: str, workers: int, output: Path) -> None:
+    """Replay the benchmark's oracle grasps through the protocol."""
+    from aria2mesh.bench.benchmark import read_bench
+    from aria2mesh.bench.evaluate import evaluate
+    from aria2mesh.io.grasps import read_grasps
+
+    path = bench_dir / read_bench(bench_dir)["oracle"]["file"]
+    _report(
+        evaluate(bench_dir, read_grasps(path), path, output, split, workers, title="Oracle grasps"), output
+    )
+
+
+@bench.command("offset-study")
+@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option("--deltas", default="0,1,2,3,4,5,6", show_default=True, help="Offsets per axis, cm.")
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@reports_input_errors
+def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> None:
+    """Shift every oracle grasp by delta along all three wrist axes; plot SR against delta by size."""
+    from aria2mesh.bench.evaluate import offset_study
+
+    try:
+        values = [float(v) for v in deltas.split(",")]
+    except ValueError:
+        raise InputError(f"--deltas: expected comma-separated numbers, got {deltas!r}") from None
+    study = offset_study(bench_dir, output, values, workers)
+    for d, agg in zip(values, study["all"], strict=True):
+        click.echo(f"delta {d:g} cm: SR {agg['success_rate_pct']['mean']:.1f} %")
