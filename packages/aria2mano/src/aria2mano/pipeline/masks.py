@@ -1,9 +1,12 @@
 """Stage ``masks``: the object's mask in every frame of every view, from one annotated frame.
 
 1. **Annotation frame.** The first positive prompt picks the frame. Its confident depth is lifted
-   to the gravity-aligned world frame; the table is the most common height; the object is the
-   connected region standing more than ``above_table_m`` above it that holds the positive points
-   (negative points remove regions). GrabCut refines the outline.
+   to the gravity-aligned world frame. The support is the surface under the clicked point: the
+   most common height among the points below it within ``support_radius_m`` of it across
+   gravity (table, floor or shelf alike; the most common height of the whole view when too few
+   points are near). The object is the connected region standing more than ``above_table_m``
+   above the support that holds the positive points (negative points remove regions). GrabCut
+   refines the outline.
 2. **Propagation** (the default propagator; anything with ``propagate(...)`` plugs in): the
    annotated mask's pixels, lifted through depth and the camera pose, are projected into every
    other frame of every view; points behind the depth observed there (occluded, e.g. by the
@@ -35,8 +38,10 @@ OBJECT_POINTS = 5000  # at most this many of the object's points are kept for la
 
 @dataclass(frozen=True)
 class MaskParams:
-    above_table_m: float = 0.01
+    above_table_m: float = 0.01  # above the support (table, floor, shelf)
     relative_height: float = 0.33
+    support_radius_m: float = 0.3  # the support is sought this near the click, across gravity
+    min_support_points: int = 200
     click_radius_px: float = 15.0  # a click may miss the object's depth region by this much
     depth_tolerance_m: float = 0.02
     grabcut_iterations: int = 3
@@ -80,6 +85,32 @@ def world_points(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray) -
     return p @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
 
 
+def _most_common_height(z: np.ndarray) -> float:
+    """The height most points lie at (5 mm bins, refined by the median within 1 cm)."""
+    hist, edges = np.histogram(z, bins=np.arange(z.min(), z.max() + 0.01, 0.005))
+    return float(np.median(z[np.abs(z - edges[np.argmax(hist)] - 0.0025) < 0.01]))
+
+
+def support_height(
+    world: np.ndarray, valid: np.ndarray, click: np.ndarray | None, params: MaskParams
+) -> float:
+    """The height (world z, up) of the surface the clicked object stands on: the most common
+    height of the points below the clicked point and within ``support_radius_m`` of it across
+    gravity; the whole view's most common height without a click or with too few such points."""
+    z = world[..., 2]
+    if click is not None:
+        u, v = (round(float(c)) for c in click)
+        ys, xs = np.nonzero(valid)
+        if len(ys):
+            nearest = np.argmin((xs - u) ** 2 + (ys - v) ** 2)  # the click may fall on a hole
+            at = world[ys[nearest], xs[nearest]]
+            across = np.linalg.norm(world[..., :2] - at[:2], axis=-1)
+            near = valid & (across < params.support_radius_m) & (z < at[2] - params.above_table_m)
+            if near.sum() >= params.min_support_points:
+                return _most_common_height(z[near])
+    return _most_common_height(z[valid])
+
+
 def annotate(
     image: np.ndarray,
     depth: np.ndarray,
@@ -93,9 +124,9 @@ def annotate(
     valid = depth > 0
     if not valid.any():
         return np.zeros(depth.shape, bool)
-    z = world_points(depth, K, T_world_camera)[..., 2]
-    hist, edges = np.histogram(z[valid], bins=np.arange(z[valid].min(), z[valid].max() + 0.01, 0.005))
-    table = float(np.median(z[valid][np.abs(z[valid] - edges[np.argmax(hist)] - 0.0025) < 0.01]))
+    world = world_points(depth, K, T_world_camera)
+    z = world[..., 2]
+    table = support_height(world, valid, positive[0] if len(positive) else None, params)
     above = valid & (z > table + params.above_table_m)
     # Measured depth is sparse where a coarser camera was splatted in: close the gaps.
     above = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)) > 0

@@ -1,0 +1,64 @@
+"""The annotation mask finds the object's support under the click: an object on the floor beside
+a table that fills more of the view than the floor does (the shape of the Gen 2 sample's box
+beside a partition) is masked against the floor, not against the table."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aria2mano.pipeline.masks import MaskParams, annotate, support_height, world_points
+
+# Axis-aligned boxes of the scene, world frame (z up, metres): (min corner, max corner, label).
+FLOOR = (np.array([-5.0, -5.0, -0.1]), np.array([5.0, 5.0, 0.0]), 1)
+TABLE = (np.array([-1.5, -1.2, 0.72]), np.array([-0.02, 2.0, 0.75]), 2)  # a top, legs left out
+BOX = (np.array([0.15, -0.1, 0.0]), np.array([0.45, 0.2, 0.3]), 3)
+W, H = 320, 240
+
+
+def camera() -> tuple[np.ndarray, np.ndarray]:
+    """K and T_world_camera (OpenCV axes) of a camera 1.6 m up, looking down at the scene."""
+    K = np.array([[220.0, 0, W / 2], [0, 220.0, H / 2], [0, 0, 1]])
+    eye, target = np.array([0.1, -1.6, 1.6]), np.array([-0.3, 0.2, 0.4])
+    z = (target - eye) / np.linalg.norm(target - eye)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
+    T[:3, 3] = eye
+    return K, T
+
+
+def render(K: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Depth along the optical axis (H, W) and the label of what each pixel sees (slab method)."""
+    u, v = np.meshgrid(np.arange(W, dtype=float), np.arange(H, dtype=float))  # pixel centres
+    rays_cam = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones_like(u)], -1)
+    rays = rays_cam @ T[:3, :3].T
+    origin = T[:3, 3]
+    best, label = np.full((H, W), np.inf), np.zeros((H, W), int)
+    for lo, hi, name in (FLOOR, TABLE, BOX):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t0, t1 = (lo - origin) / rays, (hi - origin) / rays
+        near = np.nanmax(np.minimum(t0, t1), -1)
+        far = np.nanmin(np.maximum(t0, t1), -1)
+        hit = (near <= far) & (near > 0) & (near < best)
+        best[hit], label[hit] = near[hit], name
+    return np.where(np.isfinite(best), best, 0.0), label  # t along a ray with z_cam = 1 is depth
+
+
+def test_the_support_is_the_surface_under_the_click() -> None:
+    K, T = camera()
+    depth, label = render(K, T)
+    assert (label == TABLE[2]).sum() > (label == FLOOR[2]).sum()  # the table's height is the view's mode
+    colours = np.array([[0, 0, 0], [90, 90, 90], [150, 100, 60], [200, 30, 30]], np.uint8)
+    image = colours[label]
+    top = np.array([0.3, 0.05, 0.3, 1.0])  # the box's top face, centre
+    p = np.linalg.inv(T) @ top
+    click = np.array([[K[0, 0] * p[0] / p[2] + K[0, 2], K[1, 1] * p[1] / p[2] + K[1, 2]]])
+    params = MaskParams()
+    world = world_points(depth, K, T)
+    assert abs(support_height(world, depth > 0, None, params) - TABLE[1][2]) < 0.01  # the old rule
+    assert abs(support_height(world, depth > 0, click[0], params)) < 0.01  # the floor under the box
+    mask = annotate(image, depth, K, T, click, np.zeros((0, 2)), params)
+    truth = label == BOX[2]
+    iou = (mask & truth).sum() / (mask | truth).sum()
+    assert iou > 0.9, iou
