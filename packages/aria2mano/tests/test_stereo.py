@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+import cv2
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
+from aria2mano.depth.selfcheck import self_check
 from aria2mano.depth.stereo import left_right_check, rectify, stereo_depth
 from aria2mano.geometry.cameras import Camera
 
@@ -16,6 +21,16 @@ def _pair(cant_deg: float = 10.0, baseline: float = 0.12) -> tuple[Camera, Camer
     T[:3, :3] = Rotation.from_euler("y", cant_deg, degrees=True).as_matrix()
     T[:3, 3] = [baseline, 0.01, -0.01]
     right = Camera("slam-front-right", "pinhole", np.r_[params[0], params], 320, 240, T)
+    return left, right
+
+
+def _front_pair() -> tuple[Camera, Camera]:
+    """A pair the size of Aria's front SLAM cameras (640 x 480, f = 240 px, 11 cm apart)."""
+    left = Camera("slam-front-left", "pinhole", np.array([240.0, 240.0, 319.5, 239.5]), 640, 480)
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler("y", 10.0, degrees=True).as_matrix()
+    T[:3, 3] = [0.11, 0.005, -0.01]
+    right = Camera("slam-front-right", "pinhole", np.array([240.0, 240.0, 319.5, 239.5]), 640, 480, T)
     return left, right
 
 
@@ -70,3 +85,65 @@ def test_depth_of_a_textured_plane() -> None:
     truth = 0.6 / z_left[..., 2] * rays[..., 2]  # depth along the rectified axis
     assert ok.mean() > 0.25  # SGBM leaves the leftmost max_disparity columns empty
     assert np.median(np.abs(depth[ok] - truth[ok])) < 0.005
+
+
+def _render_slanted_plane(cam: Camera, texture: np.ndarray) -> np.ndarray:
+    """A textured plane whose depth runs from about 1 m to 2 m across the view (device frame)."""
+    n = np.array([0.45, 0.0, -1.0]) / np.linalg.norm([0.45, 0.0, -1.0])
+    d = n @ np.array([0.0, 0.0, 1.5])
+    u, v = np.meshgrid(np.arange(cam.width), np.arange(cam.height))
+    rays = cam.unproject(np.stack([u, v], -1).astype(float)) @ cam.T_device_camera[:3, :3].T
+    origin = cam.T_device_camera[:3, 3]
+    hit = origin + ((d - n @ origin) / (rays @ n))[..., None] * rays
+    side = np.cross(n, [0.0, 1.0, 0.0])
+    s, t = hit @ side, hit[..., 1]  # metres along the plane
+    scale = texture.shape[0] / 4.0  # the texture spans 4 m
+    return cv2.remap(
+        texture, ((s + 2) * scale).astype(np.float32), ((t + 2) * scale).astype(np.float32), cv2.INTER_LINEAR
+    )
+
+
+@pytest.mark.parametrize("axis", ["x", "z"])
+def test_a_turned_right_camera_is_found_and_fixed(axis: str) -> None:
+    """The right camera really sits 0.7° turned about its own x (or z) axis from its calibration:
+    the rows of the rectified pair are off by more than a pixel, the self-check brings them under
+    0.3 px, and the depth in the 1-2 m band then matches the correctly calibrated run's."""
+    left, right = _front_pair()
+    rng = np.random.default_rng(1)
+    texture = cv2.resize(
+        rng.uniform(0, 255, (100, 100)).astype(np.float32), (800, 800), interpolation=cv2.INTER_CUBIC
+    )
+    texture = np.clip(texture, 0, 255).astype(np.uint8)
+    turned = right.T_device_camera.copy()
+    turned[:3, :3] = turned[:3, :3] @ Rotation.from_euler(axis, 0.7, degrees=True).as_matrix()
+    true_right = replace(right, T_device_camera=turned)
+    frames = [(_render_slanted_plane(left, texture), _render_slanted_plane(true_right, texture))]
+    reference_pair = rectify(left, true_right, min_depth_m=0.5)  # what a right calibration gives
+    reference, ok_ref = stereo_depth(reference_pair, *frames[0])
+    pair, check = self_check(left, right, frames, min_depth_m=0.5)
+    assert check.residual_before_px > 1.0 and check.residual_after_px < 0.3, check
+    depth, ok = stereo_depth(pair, *frames[0])
+    band = ok & ok_ref & (reference > 1.0) & (reference < 2.0)
+    assert band.sum() > 1000
+    assert np.median(np.abs(depth[band] - reference[band]) / reference[band]) < 0.03
+
+
+def test_a_turn_about_the_vertical_axis_is_not_seen_in_the_rows() -> None:
+    """The limit of the self-check: a turn about the camera's y axis shifts disparities, not rows.
+    The rows stay within a pixel, so the check cannot flag it, and the depth stays wrong."""
+    left, right = _front_pair()
+    rng = np.random.default_rng(1)
+    texture = cv2.resize(
+        rng.uniform(0, 255, (100, 100)).astype(np.float32), (800, 800), interpolation=cv2.INTER_CUBIC
+    )
+    texture = np.clip(texture, 0, 255).astype(np.uint8)
+    turned = right.T_device_camera.copy()
+    turned[:3, :3] = turned[:3, :3] @ Rotation.from_euler("y", 0.7, degrees=True).as_matrix()
+    true_right = replace(right, T_device_camera=turned)
+    frames = [(_render_slanted_plane(left, texture), _render_slanted_plane(true_right, texture))]
+    reference, ok_ref = stereo_depth(rectify(left, true_right, min_depth_m=0.5), *frames[0])
+    pair, check = self_check(left, right, frames, min_depth_m=0.5)
+    assert check.residual_before_px < 1.0
+    depth, ok = stereo_depth(pair, *frames[0])
+    band = ok & ok_ref & (reference > 1.0) & (reference < 2.0)
+    assert np.median(np.abs(depth[band] - reference[band]) / reference[band]) > 0.05

@@ -35,6 +35,7 @@ class Rejected(Exception):
 class StageResult:
     outputs: list[Path] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    measurements: dict = field(default_factory=dict)  # what the stage measured about its input
 
 
 def fingerprint(stage: str, params: dict, upstream: list[str]) -> str:
@@ -87,6 +88,7 @@ def run_stage(
         "error": None,
         "outputs": {},
         "warnings": [],
+        "measurements": {},
         "seed": seed,
         "created_by": f"aria2mano {__version__}",
     }
@@ -95,6 +97,7 @@ def run_stage(
         doc["state"] = "done"
         doc["outputs"] = {str(p.relative_to(folder)): _sha256(p) for p in result.outputs}
         doc["warnings"] = result.warnings
+        doc["measurements"] = result.measurements
     except Rejected as exc:
         doc.update(state="rejected", reason=exc.reason, error=str(exc))
     except InputError as exc:
