@@ -160,6 +160,7 @@ def test_dataset_layout(processed) -> None:
     with open(dataset / "index.csv", newline="") as f:
         index = list(csv.DictReader(f))
     assert doc["format"] == "hug.dataset" and doc["counts"]["entries"] == len(index) > 0
+    assert doc["name"] == "hugs"  # export's --name default
     assert [int(r["rank"]) for r in index] == list(range(len(index)))
     sizes = [s["size"] for s in doc["subsets"]]
     assert sizes == sorted(sizes) and doc["subsets"][-1] == {"name": "all", "size": len(index)}

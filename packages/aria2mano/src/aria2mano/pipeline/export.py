@@ -132,8 +132,8 @@ def parse_subsets(text: str) -> list[int]:
 
 def merge(out: Path, hand: CanonicalHand, p: ExportParams, subsets: list[int], name: str) -> dict:
     """Ranks, subsets, ``index.csv``, ``hand.npz`` and ``dataset.json`` from every job's index."""
-    for name in ("index.csv", "hand.npz", "dataset.json"):
-        remove_temporaries(out, name)
+    for written in ("index.csv", "hand.npz", "dataset.json"):
+        remove_temporaries(out, written)
     rows = []
     for part in sorted((out / "index").glob("part-*.csv")):
         with open(part, newline="") as f:
