@@ -23,6 +23,10 @@ COPIES = {
 
 # Classes copied on purpose inside modules that otherwise differ: (class, modules that hold it).
 CLASS_COPIES = {"RenamedOption": ["aria2mesh.cli.options", "hug_grasp.cli.options"]}
+# Constants that name the same thing in two packages: "module:name" pairs that must be equal.
+CONSTANT_COPIES = {
+    "MANO joint order": ["aria2mano.hand.landmarks:MANO_JOINT_NAMES", "aria2mesh.sim.hand:JOINT_NAMES"]
+}
 
 
 def normalised(package: str, relative: str) -> str:
@@ -44,6 +48,16 @@ def test_class_copies_are_identical(name: str) -> None:
 
     sources = {m: inspect.getsource(getattr(importlib.import_module(m), name)) for m in CLASS_COPIES[name]}
     assert len(set(sources.values())) == 1, f"{name} differs between {', '.join(sources)}"
+
+
+@pytest.mark.parametrize("name", CONSTANT_COPIES)
+def test_constant_copies_are_equal(name: str) -> None:
+    import importlib
+
+    values = [
+        getattr(importlib.import_module(m), c) for m, c in (s.split(":") for s in CONSTANT_COPIES[name])
+    ]
+    assert all(tuple(v) == tuple(values[0]) for v in values), f"{name} differs: {CONSTANT_COPIES[name]}"
 
 
 @pytest.mark.parametrize("package", list(SOURCES))
