@@ -36,7 +36,7 @@ from aria2mano.geometry.cameras import Camera
 
 @dataclass(frozen=True)
 class SelfCheckParams:
-    threshold_px: float = 0.5  # refine above this residual
+    threshold_px: float = 0.3  # refine above this residual (the depth stage warns above it after)
     max_offset_px: float = 8.0  # matches farther off a row are outliers
     features: int = 2000
     min_matches: int = 30
@@ -93,24 +93,21 @@ def row_matches(
     return np.asarray(rows, np.float64).reshape(-1, 4)
 
 
-def _right_rows(pair: RectifiedPair, matches: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """The rows of the right features once their rays are turned by E = exp([e]×)."""
-    q = np.c_[matches[:, 2:4], np.ones(len(matches))] @ np.linalg.inv(pair.K).T
-    r = q @ Rotation.from_rotvec(e).as_matrix().T
-    return pair.K[1, 1] * r[:, 1] / r[:, 2] + pair.K[1, 2]
-
-
 def fit_row_correction(pair: RectifiedPair, matches: np.ndarray) -> tuple[np.ndarray, float, float]:
     """(e, residual, noise): the rotation vector e (rectified axes; e_y = 0) that puts the right
     features on their left partners' rows, the row offset it explains (90th percentile, px)
     and the median offset left after it (px)."""
+    q = np.c_[matches[:, 2:4], np.ones(len(matches))] @ np.linalg.inv(pair.K).T  # right rays
 
-    def offsets(x: np.ndarray) -> np.ndarray:
-        return _right_rows(pair, matches, np.array([x[0], 0.0, x[1]])) - matches[:, 1]
+    def rows(e: np.ndarray) -> np.ndarray:  # the right features' rows, rays turned by exp([e]×)
+        r = q @ Rotation.from_rotvec(e).as_matrix().T
+        return pair.K[1, 1] * r[:, 1] / r[:, 2] + pair.K[1, 2]
 
-    fit = least_squares(offsets, np.zeros(2), loss="soft_l1", f_scale=0.5)
+    fit = least_squares(
+        lambda x: rows(np.array([x[0], 0.0, x[1]])) - matches[:, 1], np.zeros(2), loss="soft_l1", f_scale=0.5
+    )
     e = np.array([fit.x[0], 0.0, fit.x[1]])
-    explained = np.abs(_right_rows(pair, matches, e) - matches[:, 3])
+    explained = np.abs(rows(e) - matches[:, 3])
     return e, float(np.percentile(explained, 90)), float(np.median(np.abs(fit.fun)))
 
 

@@ -1,9 +1,9 @@
 """Stage ``depth``: metric depth and confidence in every pinhole view from the front stereo pair.
 
 First the pair's rectified rows are checked on a few frames, and the right camera's rotation
-refined when they do not align (``depth/selfcheck.py``); the status records the residual before
-and after under ``measurements.stereo_self_check`` and warns when it stays above
-``self_check_max_px`` or cannot be measured.
+refined when they are more than ``self_check_max_px`` apart (``depth/selfcheck.py``); the status
+records the residual before and after under ``measurements.stereo_self_check`` and warns when it
+stays above that or cannot be measured.
 
 Per frame: rectify and match the two front cameras (OpenCV SGBM by default, pluggable), keep
 the disparities that pass the left-right check, lift them to 3-D points, z-buffer them into
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aria2mano.depth.selfcheck import self_check
+from aria2mano.depth.selfcheck import SelfCheckParams, self_check
 from aria2mano.depth.stereo import Matcher, RectifiedPair, SGBMMatcher, rectify, stereo_depth
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.images import write_depth, write_png
@@ -35,7 +35,8 @@ class DepthParams:
     fill_px: float = 4.0
     min_confident_fraction: float = 0.05  # below this in every frame: no usable depth
     self_check_frames: int = 6  # frames whose rows the stereo self-check measures (0: no check)
-    self_check_max_px: float = 0.3  # residual row offset above which the status warns
+    self_check_max_px: float = 0.3  # residual row offset above which the pair is refined, and
+    # the status warns when refining does not bring it under
 
 
 def run_depth(
@@ -45,9 +46,10 @@ def run_depth(
         raise Rejected("no_stereo_pair", "recording.json lists no stereo pair")
     left, right = (rec.cameras[label] for label in rec.stereo_pairs[0])
     result = StageResult()
-    pair = rectify(left.camera, right.camera, min_depth_m=params.min_depth_m)
     if params.self_check_frames > 0:
         pair = _checked_pair(left, right, params, result)
+    else:
+        pair = rectify(left.camera, right.camera, min_depth_m=params.min_depth_m)
     matcher = matcher or SGBMMatcher(max_disparity=pair.max_disparity)
     views = [pinhole_view(rec.cameras[label]) for label in VIEW_LABELS if label in rec.cameras]
     rays = pixel_rays(pair.K, pair.width, pair.height)
@@ -85,7 +87,8 @@ def _checked_pair(left, right, params: DepthParams, result: StageResult) -> Rect
     for k in picks:
         j = int(np.argmin(np.abs(right.timestamps_ns - left.timestamps_ns[k])))
         frames.append((left.image(int(k)), right.image(j)))
-    pair, check = self_check(left.camera, right.camera, frames, params.min_depth_m)
+    check_params = SelfCheckParams(threshold_px=params.self_check_max_px)
+    pair, check = self_check(left.camera, right.camera, frames, params.min_depth_m, check_params)
     result.measurements["stereo_self_check"] = check.to_json()
     if check.residual_before_px is None:
         result.warnings.append(

@@ -18,7 +18,7 @@ import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from aria2mesh.errors import InputError
+from aria2mesh.errors import InputError, one_line
 from aria2mesh.mesh.load import load_mesh
 
 COLLISION_NAME = re.compile(r"(contact|collision|_col\b|^col_|hull)", re.IGNORECASE)
@@ -31,8 +31,7 @@ def mjcf_visual_parts(path: Path) -> list[trimesh.Trimesh]:
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"{path}: MuJoCo cannot load it ({reason})") from None
+        raise InputError(f"{path}: MuJoCo cannot load it ({one_line(exc)})") from None
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     meshes = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH]

@@ -14,7 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from aria2mesh.errors import InputError
+from aria2mesh.errors import InputError, one_line
 
 _CV_TO_GL = np.diag([1.0, -1.0, -1.0])
 
@@ -55,12 +55,7 @@ def read_mjcf(path: Path) -> mujoco.MjSpec:
     try:
         return mujoco.MjSpec.from_file(str(path))
     except ValueError as exc:  # MuJoCo reports unreadable and malformed files alike
-        raise InputError(f"{path}: not an MJCF model MuJoCo can read ({_one_line(exc)})") from None
-
-
-def _one_line(exc: Exception) -> str:
-    """MuJoCo's message on one line (it runs over several: the error, the element, the line)."""
-    return " ".join(line.strip() for line in str(exc).splitlines() if line.strip()) or type(exc).__name__
+        raise InputError(f"{path}: not an MJCF model MuJoCo can read ({one_line(exc)})") from None
 
 
 class SceneRenderer:
@@ -86,7 +81,7 @@ class SceneRenderer:
             self.model = spec.compile()
         except ValueError as exc:  # e.g. a mesh file it names is missing
             where = "the model" if isinstance(model, mujoco.MjSpec) else model
-            raise InputError(f"{where}: MuJoCo cannot compile it ({_one_line(exc)})") from None
+            raise InputError(f"{where}: MuJoCo cannot compile it ({one_line(exc)})") from None
         self.data = mujoco.MjData(self.model)
         mujoco.mj_forward(self.model, self.data)
         self.width, self.height = width, height

@@ -97,7 +97,7 @@ class HeuristicPredictor:
         query = batch["query"][0].double().numpy()
         points = batch["points"][0].double().numpy()
         # A click on the support never gets here with predict_frame's support check on.
-        obj, _ = points_to_grasp(query, points, seed, self.params.support)
+        obj = points_to_grasp(query, points, seed, self.params.support)
         a = query / np.linalg.norm(query)  # the view ray: the palm's outward normal
         across = obj - np.outer(obj @ a, a)
         centred = across - across.mean(0)

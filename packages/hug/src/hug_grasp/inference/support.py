@@ -42,12 +42,11 @@ def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 20
     return best
 
 
-def object_and_support(
+def object_points(
     query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
-) -> tuple[np.ndarray, tuple[np.ndarray, float]]:
-    """The crop's points on the clicked object (camera frame) and the support plane (unit
-    normal n toward the camera, offset d: n·x = d on it); an ``InputError`` when the click is on
-    the support surface or there is no surface around it to tell."""
+) -> np.ndarray:
+    """The crop's points on the clicked object (camera frame); an ``InputError`` when the click
+    is on the support surface or there is no surface around it to tell."""
     near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
     if (~near).sum() < 3:
         raise InputError("--click: no observed surface around the object to stand on")
@@ -59,24 +58,17 @@ def object_and_support(
     raised = (np.linalg.norm(points - query, axis=1) < p.click_radius_m) & (height > p.click_above_m)
     if len(obj) < 10 or not raised.any():
         raise InputError("--click: the clicked point lies on the support surface, not on an object")
-    return obj, (n, d)
-
-
-def object_points(
-    query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
-) -> np.ndarray:
-    """The crop's points on the clicked object (``object_and_support`` without the plane)."""
-    return object_and_support(query, points, seed, p)[0]
+    return obj
 
 
 def points_to_grasp(
     query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
-) -> tuple[np.ndarray, tuple[np.ndarray, float] | None]:
-    """What a grasp of the clicked object aims at: ``object_and_support``, or, for a click the
-    support test refuses, the points within ``object_radius_m`` of it and no plane. Only for
-    callers whose clicks are known to be on an object (benchmark clicks come from object masks):
-    a thin object the support test cannot tell from the table still gets grasped."""
+) -> np.ndarray:
+    """What a grasp of the clicked object aims at: ``object_points``, or, for a click the support
+    test refuses, the points within ``object_radius_m`` of it. Only for callers whose clicks are
+    known to be on an object (benchmark clicks come from object masks): a thin object the
+    support test cannot tell from the table still gets grasped."""
     try:
-        return object_and_support(query, points, seed, p)
+        return object_points(query, points, seed, p)
     except InputError:
-        return points[np.linalg.norm(points - query, axis=1) < p.object_radius_m], None
+        return points[np.linalg.norm(points - query, axis=1) < p.object_radius_m]
