@@ -364,8 +364,9 @@ def test_a_world_that_is_not_z_up_works_alike(processed, world: Path, cli, tmp_p
 def test_a_changed_input_reruns_exactly_the_stages_that_read_it(
     processed, world: Path, cli, tmp_path: Path
 ) -> None:
-    """Stage fingerprints cover the recording's files: an unchanged copy re-runs nothing; a new
-    trajectory re-runs masks, grasp_frame and mano_fit, not depth or prompts (they never read it)."""
+    """Stage fingerprints cover the recording's files: an unchanged copy re-runs nothing; new hand
+    tracking re-runs grasp_frame and mano_fit only (the stages that read it); a new trajectory
+    re-runs depth (its metric stereo check) and, through their upstream, every stage after it."""
     from scipy.spatial.transform import Rotation
 
     work0, _ = processed
@@ -383,16 +384,26 @@ def test_a_changed_input_reruns_exactly_the_stages_that_read_it(
     def process() -> None:
         cli("aria2mano", "process", str(copy), "--work", str(work), "--prompts", str(world / "prompts"))
 
+    from aria2mano.io.mps import read_hand_tracking, write_hand_tracking
+
     before = status_times()
     process()
     assert status_times() == before
+    tracking = copy / "hand_tracking" / "hand_tracking_results.csv"
+    hands = read_hand_tracking(tracking)
+    hands.landmarks[...] += 0.001  # every landmark 1 mm off
+    write_hand_tracking(tracking, hands)
+    process()
+    after = status_times()
+    assert {stage for stage in before if after[stage] != before[stage]} == {"grasp_frame", "mano_fit"}
+    before = after
     _turn_world(
         copy / "slam" / "closed_loop_trajectory.csv", Rotation.from_euler("z", 30, degrees=True).as_matrix()
     )
     process()
     after = status_times()
     rerun = {stage for stage in before if after[stage] != before[stage]}
-    assert {"masks", "grasp_frame", "mano_fit"} <= rerun and not {"depth", "prompts"} & rerun, rerun
+    assert rerun == {"depth", "prompts", "masks", "grasp_frame", "mano_fit"}, rerun
 
 
 def test_a_recording_without_hand_tracking_gets_depth_and_masks(world: Path, cli, tmp_path: Path) -> None:

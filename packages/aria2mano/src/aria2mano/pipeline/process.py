@@ -32,7 +32,7 @@ from aria2mano.pipeline.status import STAGES, StageResult, run_stage, write_json
 
 # What each stage reads of the recording (Recording.input_digests); its fingerprint covers them.
 INPUTS = {
-    "depth": ("stereo",),
+    "depth": ("stereo", "trajectory"),  # the trajectory: the metric stereo check
     "prompts": ("rgb",),
     "masks": ("rgb", "trajectory"),
     "grasp_frame": ("rgb", "trajectory", "hand_tracking"),
