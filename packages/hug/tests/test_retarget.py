@@ -57,6 +57,21 @@ def test_descriptions_agree_with_the_vendors(name: str) -> None:
     ours = hand.kin.points(q_full, tips)
     theirs = vendor.points(q_full, vendor_tips)
     assert float(np.linalg.norm(ours - theirs, axis=-1).max()) < 0.002  # 2 mm
+    # The joints' torque limits too: the simulated hand is as strong as the vendor says, no more.
+    shipped = _efforts(hand.config.urdf.read_text(), "")
+    assert shipped == _efforts(urdf.read_text(), prefix) and shipped
+
+
+def _efforts(urdf_text: str, prefix: str) -> dict[str, float]:
+    """Joint name (prefix removed) -> <limit effort>, for every joint that has one."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(urdf_text)
+    return {
+        j.get("name").removeprefix(prefix): float(j.find("limit").get("effort"))
+        for j in root.iter("joint")
+        if j.find("limit") is not None and j.find("limit").get("effort") is not None
+    }
 
 
 @pytest.mark.parametrize("name", ["ability", "wuji"])
@@ -111,8 +126,10 @@ def test_mano_grasps_made_from_the_robot_retarget_to_it(tmp_path: Path, write_ha
     hand = RobotHand(load_robot_hand(name))
     truth = random_q(hand, 16, seed=2)
     grasps = grasps_from_robot(hand, mano, truth)
-    out = retarget_grasps(grasps, mano, hand)
+    out = retarget_grasps(grasps, mano, hand, palm="fixed")  # fingertip matching: exact
     assert out.tip_error_m.max() <= 0.003 and out.reachable.all()
+    free = retarget_grasps(grasps, mano, hand)  # the default, free palm: as exact on reachable targets
+    assert free.tip_error_m.max() <= 0.003 and free.reachable.all()
     # The frame chain: the (wrist-anchored) palm pose times T_palm_robot is the robot pose.
     palm = palm_poses(grasps, mano)
     palm[:, :3, 3] = grasps.wrist_position
@@ -134,7 +151,9 @@ def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
     assert result.exit_code == 0, result.output
     out = read_robot_grasps(tmp_path / "out.npz")
     assert out.reachable.tolist() == [False, True, True, True] and "1 grasps unreachable" in result.output
-    assert out.tip_error_m[0, 1] > 0.2  # the residual is reported, not hidden
+    # The residual is reported, not hidden: 30 cm off, of which the (default) free palm makes up
+    # at most 3 cm and the finger's reach some.
+    assert out.tip_error_m[0, 1] > 0.15
     assert out.joint_names == hand.config.joints and out.q.shape == (4, 6)
 
     result = run(main, [*base, "--hand", "shadow", "-o", str(tmp_path / "x.npz")])

@@ -40,10 +40,10 @@ from hug_grasp.errors import InputError
 @click.option(
     "--palm",
     type=click.Choice(["fixed", "free"]),
-    default="fixed",
-    show_default=True,
+    default=None,
     help="fixed: the robot hand at the fixed per-hand offset from the MANO palm, fingertips matched; "
-    "free: the hand may move by up to 3 cm / 25 deg so its fingers reach the human's contacts.",
+    "free: the hand may move by up to 3 cm / 25 deg so its fingers reach the human's contacts "
+    "[default: free; fixed with --sequence].",
 )
 @click.option("--sequence", is_flag=True, help="Rows are a time series: warm-start each from the last.")
 @click.option(
@@ -60,7 +60,7 @@ def retarget_cmd(
     robot: str,
     mano_file: Path,
     max_error: float,
-    palm: str,
+    palm: str | None,
     sequence: bool,
     alpha: float,
     output: Path,
@@ -116,7 +116,7 @@ def retarget_cmd(
 @click.option(
     "--palm",
     type=click.Choice(["fixed", "free"]),
-    default="fixed",
+    default="free",
     show_default=True,
     help="With --grasps: how they are retargeted (see hug retarget --help).",
 )

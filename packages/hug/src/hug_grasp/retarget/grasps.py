@@ -39,12 +39,16 @@ def retarget_grasps(
     max_error_m: float = 0.02,
     sequence: bool = False,
     alpha: float = 1.0,
-    palm: str = "fixed",
+    palm: str | None = None,
 ) -> RobotGrasps:
     """Retarget every grasp (a batch, or a sequence with warm start and smoothing). ``palm``
     "fixed" keeps the robot hand at the fixed per-hand offset from the MANO palm (fingertip
     matching); "free" lets it move by up to 3 cm and 25° so its fingers reach the contacts
-    (``retarget.palm``)."""
+    (``retarget.palm``). By default a batch is "free" (on the experiment benchmark's val oracle
+    grasps it holds 52.0 against 31.0 % on the Ability hand, 53.7 against 51.0 % on WUJI) and a
+    sequence "fixed" (a moving palm would jitter between frames)."""
+    if palm is None:
+        palm = "fixed" if sequence else "free"
     if palm not in PALM_MODES:
         raise InputError(f"--palm: expected one of {', '.join(PALM_MODES)}, got {palm!r}")
     if palm == "free" and sequence:

@@ -140,6 +140,14 @@ def _wuji() -> HandTable:
         4: ((-0.1554, 1.5585), (-0.37, 0.37), (-0.4765, 1.5487), (-0.4777, 1.5634)),
         5: ((-0.1626, 1.5585), (-0.37, 0.37), (-0.4768, 1.5490), (-0.4683, 1.5735)),
     }
+    # Joint torque limits (N m), as the vendor's MJCF limits its actuators (forcerange).
+    efforts = {
+        1: (0.4452, 0.4259, 0.1888, 0.1468),
+        2: (0.6188, 0.1822, 0.2251, 0.217),
+        3: (0.6494, 0.1827, 0.2078, 0.2018),
+        4: (0.6389, 0.1832, 0.2249, 0.2044),
+        5: (0.6441, 0.1798, 0.2384, 0.1866),
+    }
     tip_offset = {
         1: (-0.00105, -0.0002, 0.0313),
         2: (-0.00105, 0.0002, 0.0267),
@@ -160,7 +168,8 @@ def _wuji() -> HandTable:
         for k, (xyz, rpy) in enumerate(chain, start=1):
             child = f"finger{i}_link{k}"
             lo, hi = limits[i][k - 1]
-            joints.append(Joint(f"finger{i}_joint{k}", parent, child, xyz, rpy, y, lo, hi, 0.5, 10.0))
+            effort = efforts[i][k - 1]
+            joints.append(Joint(f"finger{i}_joint{k}", parent, child, xyz, rpy, y, lo, hi, effort, 10.0))
             parent = child
         joints.append(Joint(f"finger{i}_tip_joint", parent, f"{names[i]}_tip", tip_offset[i]))
     tips = {names[i]: f"{names[i]}_tip" for i in range(1, 6)}

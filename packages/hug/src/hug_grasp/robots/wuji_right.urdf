@@ -110,28 +110,28 @@
     <child link="finger1_link1"/>
     <origin xyz="0.0084399 0.020587 0.028893" rpy="-1.328 -0.37161 -0.7307"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0.0475" upper="1.6033" effort="0.5" velocity="10"/>
+    <limit lower="0.0475" upper="1.6033" effort="0.4452" velocity="10"/>
   </joint>
   <joint name="finger1_joint2" type="revolute">
     <parent link="finger1_link1"/>
     <child link="finger1_link2"/>
     <origin xyz="-0.0047549 -0.0058191 0.014132" rpy="0.57428 0.23677 -1.3382"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1387" upper="0.9324" effort="0.5" velocity="10"/>
+    <limit lower="-0.1387" upper="0.9324" effort="0.4259" velocity="10"/>
   </joint>
   <joint name="finger1_joint3" type="revolute">
     <parent link="finger1_link2"/>
     <child link="finger1_link3"/>
     <origin xyz="-0.000266705 0.0009915016 0.03466562" rpy="0.04904945 0.01731124 1.233052"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4642" upper="1.5623" effort="0.5" velocity="10"/>
+    <limit lower="-0.4642" upper="1.5623" effort="0.1888" velocity="10"/>
   </joint>
   <joint name="finger1_joint4" type="revolute">
     <parent link="finger1_link3"/>
     <child link="finger1_link4"/>
     <origin xyz="0 0.0002 0.0295" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4699" upper="1.5568" effort="0.5" velocity="10"/>
+    <limit lower="-0.4699" upper="1.5568" effort="0.1468" velocity="10"/>
   </joint>
   <joint name="finger1_tip_joint" type="fixed">
     <parent link="finger1_link4"/>
@@ -143,28 +143,28 @@
     <child link="finger2_link1"/>
     <origin xyz="-0.0058701 0.029434 0.091917" rpy="-0.11071 -0.071139 -0.21822"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1585" upper="1.5604" effort="0.5" velocity="10"/>
+    <limit lower="-0.1585" upper="1.5604" effort="0.6188" velocity="10"/>
   </joint>
   <joint name="finger2_joint2" type="revolute">
     <parent link="finger2_link1"/>
     <child link="finger2_link2"/>
     <origin xyz="0.0022 0 0.004" rpy="0 0 1.570796"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.37" upper="0.37" effort="0.5" velocity="10"/>
+    <limit lower="-0.37" upper="0.37" effort="0.1822" velocity="10"/>
   </joint>
   <joint name="finger2_joint3" type="revolute">
     <parent link="finger2_link2"/>
     <child link="finger2_link3"/>
     <origin xyz="0 0.00475 0.04361769" rpy="0 0 -1.571065"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4777" upper="1.5485" effort="0.5" velocity="10"/>
+    <limit lower="-0.4777" upper="1.5485" effort="0.2251" velocity="10"/>
   </joint>
   <joint name="finger2_joint4" type="revolute">
     <parent link="finger2_link3"/>
     <child link="finger2_link4"/>
     <origin xyz="0 -0.0002 0.0295" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4683" upper="1.5753" effort="0.5" velocity="10"/>
+    <limit lower="-0.4683" upper="1.5753" effort="0.217" velocity="10"/>
   </joint>
   <joint name="finger2_tip_joint" type="fixed">
     <parent link="finger2_link4"/>
@@ -176,28 +176,28 @@
     <child link="finger3_link1"/>
     <origin xyz="-0.01046 0.0074615 0.089544" rpy="-5.0886e-05 -0.087266 0.00058387"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1644" upper="1.5516" effort="0.5" velocity="10"/>
+    <limit lower="-0.1644" upper="1.5516" effort="0.6494" velocity="10"/>
   </joint>
   <joint name="finger3_joint2" type="revolute">
     <parent link="finger3_link1"/>
     <child link="finger3_link2"/>
     <origin xyz="0.0022 0 0.004" rpy="0 0 1.570796"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.37" upper="0.37" effort="0.5" velocity="10"/>
+    <limit lower="-0.37" upper="0.37" effort="0.1827" velocity="10"/>
   </joint>
   <joint name="finger3_joint3" type="revolute">
     <parent link="finger3_link2"/>
     <child link="finger3_link3"/>
     <origin xyz="0 0.00475 0.04361769" rpy="0 0 -1.571065"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4739" upper="1.5512" effort="0.5" velocity="10"/>
+    <limit lower="-0.4739" upper="1.5512" effort="0.2078" velocity="10"/>
   </joint>
   <joint name="finger3_joint4" type="revolute">
     <parent link="finger3_link3"/>
     <child link="finger3_link4"/>
     <origin xyz="0 -0.0002 0.0295" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4684" upper="1.5745" effort="0.5" velocity="10"/>
+    <limit lower="-0.4684" upper="1.5745" effort="0.2018" velocity="10"/>
   </joint>
   <joint name="finger3_tip_joint" type="fixed">
     <parent link="finger3_link4"/>
@@ -209,28 +209,28 @@
     <child link="finger4_link1"/>
     <origin xyz="-0.0076649 -0.013712 0.084429" rpy="0.090375 -0.083436 0.047127"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1554" upper="1.5585" effort="0.5" velocity="10"/>
+    <limit lower="-0.1554" upper="1.5585" effort="0.6389" velocity="10"/>
   </joint>
   <joint name="finger4_joint2" type="revolute">
     <parent link="finger4_link1"/>
     <child link="finger4_link2"/>
     <origin xyz="0.0022 0 0.004" rpy="0 0 1.570796"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.37" upper="0.37" effort="0.5" velocity="10"/>
+    <limit lower="-0.37" upper="0.37" effort="0.1832" velocity="10"/>
   </joint>
   <joint name="finger4_joint3" type="revolute">
     <parent link="finger4_link2"/>
     <child link="finger4_link3"/>
     <origin xyz="0 0.00475 0.04361769" rpy="0 0 -1.571065"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4765" upper="1.5487" effort="0.5" velocity="10"/>
+    <limit lower="-0.4765" upper="1.5487" effort="0.2249" velocity="10"/>
   </joint>
   <joint name="finger4_joint4" type="revolute">
     <parent link="finger4_link3"/>
     <child link="finger4_link4"/>
     <origin xyz="0 -0.0002 0.0295" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4777" upper="1.5634" effort="0.5" velocity="10"/>
+    <limit lower="-0.4777" upper="1.5634" effort="0.2044" velocity="10"/>
   </joint>
   <joint name="finger4_tip_joint" type="fixed">
     <parent link="finger4_link4"/>
@@ -242,28 +242,28 @@
     <child link="finger5_link1"/>
     <origin xyz="-0.002268651 -0.03400111 0.07428134" rpy="0.1924837 -0.09251723 0.1576728"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.1626" upper="1.5585" effort="0.5" velocity="10"/>
+    <limit lower="-0.1626" upper="1.5585" effort="0.6441" velocity="10"/>
   </joint>
   <joint name="finger5_joint2" type="revolute">
     <parent link="finger5_link1"/>
     <child link="finger5_link2"/>
     <origin xyz="0.0022 0 0.004" rpy="0 0 1.570796"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.37" upper="0.37" effort="0.5" velocity="10"/>
+    <limit lower="-0.37" upper="0.37" effort="0.1798" velocity="10"/>
   </joint>
   <joint name="finger5_joint3" type="revolute">
     <parent link="finger5_link2"/>
     <child link="finger5_link3"/>
     <origin xyz="0 0.00475 0.04361769" rpy="0 0 -1.571065"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4768" upper="1.549" effort="0.5" velocity="10"/>
+    <limit lower="-0.4768" upper="1.549" effort="0.2384" velocity="10"/>
   </joint>
   <joint name="finger5_joint4" type="revolute">
     <parent link="finger5_link3"/>
     <child link="finger5_link4"/>
     <origin xyz="0 -0.0002 0.0295" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.4683" upper="1.5735" effort="0.5" velocity="10"/>
+    <limit lower="-0.4683" upper="1.5735" effort="0.1866" velocity="10"/>
   </joint>
   <joint name="finger5_tip_joint" type="fixed">
     <parent link="finger5_link4"/>

@@ -107,25 +107,25 @@
     <weld body1="palm" body2="target" solref="0.01 1"/>
   </equality>
   <actuator>
-    <position name="finger1_joint1" joint="finger1_joint1" kp="8.0" ctrlrange="0.0475 1.6033" forcerange="-0.5 0.5"/>
-    <position name="finger1_joint2" joint="finger1_joint2" kp="8.0" ctrlrange="-0.1387 0.9324" forcerange="-0.5 0.5"/>
-    <position name="finger1_joint3" joint="finger1_joint3" kp="8.0" ctrlrange="-0.4642 1.5623" forcerange="-0.5 0.5"/>
-    <position name="finger1_joint4" joint="finger1_joint4" kp="8.0" ctrlrange="-0.4699 1.5568" forcerange="-0.5 0.5"/>
-    <position name="finger2_joint1" joint="finger2_joint1" kp="8.0" ctrlrange="-0.1585 1.5604" forcerange="-0.5 0.5"/>
-    <position name="finger2_joint2" joint="finger2_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.5 0.5"/>
-    <position name="finger2_joint3" joint="finger2_joint3" kp="8.0" ctrlrange="-0.4777 1.5485" forcerange="-0.5 0.5"/>
-    <position name="finger2_joint4" joint="finger2_joint4" kp="8.0" ctrlrange="-0.4683 1.5753" forcerange="-0.5 0.5"/>
-    <position name="finger3_joint1" joint="finger3_joint1" kp="8.0" ctrlrange="-0.1644 1.5516" forcerange="-0.5 0.5"/>
-    <position name="finger3_joint2" joint="finger3_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.5 0.5"/>
-    <position name="finger3_joint3" joint="finger3_joint3" kp="8.0" ctrlrange="-0.4739 1.5512" forcerange="-0.5 0.5"/>
-    <position name="finger3_joint4" joint="finger3_joint4" kp="8.0" ctrlrange="-0.4684 1.5745" forcerange="-0.5 0.5"/>
-    <position name="finger4_joint1" joint="finger4_joint1" kp="8.0" ctrlrange="-0.1554 1.5585" forcerange="-0.5 0.5"/>
-    <position name="finger4_joint2" joint="finger4_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.5 0.5"/>
-    <position name="finger4_joint3" joint="finger4_joint3" kp="8.0" ctrlrange="-0.4765 1.5487" forcerange="-0.5 0.5"/>
-    <position name="finger4_joint4" joint="finger4_joint4" kp="8.0" ctrlrange="-0.4777 1.5634" forcerange="-0.5 0.5"/>
-    <position name="finger5_joint1" joint="finger5_joint1" kp="8.0" ctrlrange="-0.1626 1.5585" forcerange="-0.5 0.5"/>
-    <position name="finger5_joint2" joint="finger5_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.5 0.5"/>
-    <position name="finger5_joint3" joint="finger5_joint3" kp="8.0" ctrlrange="-0.4768 1.549" forcerange="-0.5 0.5"/>
-    <position name="finger5_joint4" joint="finger5_joint4" kp="8.0" ctrlrange="-0.4683 1.5735" forcerange="-0.5 0.5"/>
+    <position name="finger1_joint1" joint="finger1_joint1" kp="8.0" ctrlrange="0.0475 1.6033" forcerange="-0.4452 0.4452"/>
+    <position name="finger1_joint2" joint="finger1_joint2" kp="8.0" ctrlrange="-0.1387 0.9324" forcerange="-0.4259 0.4259"/>
+    <position name="finger1_joint3" joint="finger1_joint3" kp="8.0" ctrlrange="-0.4642 1.5623" forcerange="-0.1888 0.1888"/>
+    <position name="finger1_joint4" joint="finger1_joint4" kp="8.0" ctrlrange="-0.4699 1.5568" forcerange="-0.1468 0.1468"/>
+    <position name="finger2_joint1" joint="finger2_joint1" kp="8.0" ctrlrange="-0.1585 1.5604" forcerange="-0.6188 0.6188"/>
+    <position name="finger2_joint2" joint="finger2_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.1822 0.1822"/>
+    <position name="finger2_joint3" joint="finger2_joint3" kp="8.0" ctrlrange="-0.4777 1.5485" forcerange="-0.2251 0.2251"/>
+    <position name="finger2_joint4" joint="finger2_joint4" kp="8.0" ctrlrange="-0.4683 1.5753" forcerange="-0.217 0.217"/>
+    <position name="finger3_joint1" joint="finger3_joint1" kp="8.0" ctrlrange="-0.1644 1.5516" forcerange="-0.6494 0.6494"/>
+    <position name="finger3_joint2" joint="finger3_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.1827 0.1827"/>
+    <position name="finger3_joint3" joint="finger3_joint3" kp="8.0" ctrlrange="-0.4739 1.5512" forcerange="-0.2078 0.2078"/>
+    <position name="finger3_joint4" joint="finger3_joint4" kp="8.0" ctrlrange="-0.4684 1.5745" forcerange="-0.2018 0.2018"/>
+    <position name="finger4_joint1" joint="finger4_joint1" kp="8.0" ctrlrange="-0.1554 1.5585" forcerange="-0.6389 0.6389"/>
+    <position name="finger4_joint2" joint="finger4_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.1832 0.1832"/>
+    <position name="finger4_joint3" joint="finger4_joint3" kp="8.0" ctrlrange="-0.4765 1.5487" forcerange="-0.2249 0.2249"/>
+    <position name="finger4_joint4" joint="finger4_joint4" kp="8.0" ctrlrange="-0.4777 1.5634" forcerange="-0.2044 0.2044"/>
+    <position name="finger5_joint1" joint="finger5_joint1" kp="8.0" ctrlrange="-0.1626 1.5585" forcerange="-0.6441 0.6441"/>
+    <position name="finger5_joint2" joint="finger5_joint2" kp="8.0" ctrlrange="-0.37 0.37" forcerange="-0.1798 0.1798"/>
+    <position name="finger5_joint3" joint="finger5_joint3" kp="8.0" ctrlrange="-0.4768 1.549" forcerange="-0.2384 0.2384"/>
+    <position name="finger5_joint4" joint="finger5_joint4" kp="8.0" ctrlrange="-0.4683 1.5735" forcerange="-0.1866 0.1866"/>
   </actuator>
 </mujoco>
