@@ -165,6 +165,7 @@ def bench(session: nox.Session) -> None:
     )
     session.run("python", "packages/aria2mano/benchmarks/bench_stages.py", pipe)
     session.run("python", "packages/aria2mano/benchmarks/bench_depth_frame.py")
+    session.run("python", "packages/aria2mano/benchmarks/bench_masks_frame.py")
     session.run("aria2mano", "approve", *sorted(str(p) for p in Path(pipe).iterdir()))
     dataset = "out/benchmarks/work/dataset"
     session.run("aria2mano", "export", pipe, "-o", dataset, "--workers", "2", "--shard-size", "16")

@@ -4,7 +4,9 @@ beside a partition) is masked against the floor, not against the table."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
+import pytest
 
 from aria2mano.pipeline.masks import MaskParams, annotate, support_height, world_points
 
@@ -62,3 +64,26 @@ def test_the_support_is_the_surface_under_the_click() -> None:
     truth = label == BOX[2]
     iou = (mask & truth).sum() / (mask | truth).sum()
     assert iou > 0.9, iou
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_windowed_mask_steps_equal_the_whole_frame(seed: int) -> None:
+    """Closing and filling a splat, and GrabCut's initial labels, computed in the window around
+    the mask give exactly the whole frame's result: on scattered blobs with holes, one touching
+    the image's edge."""
+    from aria2mano.pipeline.masks import close_and_fill, grabcut_seed
+
+    rng = np.random.default_rng(seed)
+    h, w = 480, 640
+    yy, xx = np.mgrid[:h, :w]
+    mask = np.zeros((h, w), bool)
+    for cy, cx, r in [(rng.integers(60, 420), rng.integers(60, 580), rng.integers(15, 50)), (5, 300, 30)]:
+        ring = (yy - cy) ** 2 + (xx - cx) ** 2
+        mask |= (ring < r * r) & (ring > (r // 3) ** 2)  # a disc with a hole
+    splat = mask & (rng.random((h, w)) < 0.4)  # points splatted sparsely over it
+    assert np.array_equal(close_and_fill(splat), close_and_fill(splat, window=False))
+    filled = close_and_fill(splat)
+    win, labels = grabcut_seed(filled, 12)
+    win_full, labels_full = grabcut_seed(filled, 12, window=False)
+    assert win == win_full and np.array_equal(labels, labels_full)
+    assert (labels == cv2.GC_FGD).any() and (labels == cv2.GC_PR_BGD).any()

@@ -48,25 +48,48 @@ class MaskParams:
     margin_px: int = 12
 
 
-def grabcut(image: np.ndarray, prior: np.ndarray, params: MaskParams) -> np.ndarray:
-    """Refine a rough boolean mask with GrabCut in a window around it."""
-    if not prior.any():
-        return prior
-    k = params.margin_px
-    near = cv2.dilate(prior.astype(np.uint8), np.ones((2 * k + 1, 2 * k + 1), np.uint8)) > 0
-    ys, xs = np.nonzero(near)
-    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
-    gc = np.full(prior.shape, cv2.GC_BGD, np.uint8)
+def window_around(mask: np.ndarray, margin_px: int) -> tuple[slice, slice]:
+    """The bounding box of ``mask``'s pixels grown by ``margin_px``, within the image."""
+    ys, xs = np.nonzero(mask)
+    h, w = mask.shape
+    return (
+        slice(max(ys.min() - margin_px, 0), min(ys.max() + margin_px + 1, h)),
+        slice(max(xs.min() - margin_px, 0), min(xs.max() + margin_px + 1, w)),
+    )
+
+
+def grabcut_seed(
+    prior: np.ndarray, margin_px: int, window: bool = True
+) -> tuple[tuple[slice, slice], np.ndarray]:
+    """GrabCut's window and its initial labels for a rough boolean mask: background beyond
+    ``margin_px`` of the prior, probably background within it, sure foreground in the prior's
+    core (its pixels more than half its largest inner distance from its edge). Computed in the
+    window (``window=False``: on the whole frame, then cut; the same labels, at the frame's cost)."""
+    k = margin_px
+    win = window_around(prior, k)
+    part = prior[win] if window else prior
+    near = cv2.dilate(part.astype(np.uint8), np.ones((2 * k + 1, 2 * k + 1), np.uint8)) > 0
+    gc = np.full(part.shape, cv2.GC_BGD, np.uint8)
     gc[near] = cv2.GC_PR_BGD
     # Only the core is sure foreground and seeds the object's colours; the rest of a rough prior
     # (stereo fattens objects at depth edges) starts as probable background and joins the
-    # object only where its colour says so.
-    inner = ndimage.distance_transform_edt(prior)
+    # object only where its colour says so. The window holds every pixel's nearest background
+    # pixel (all pixels outside the prior's box are background), so its distances are the frame's.
+    inner = ndimage.distance_transform_edt(part)
     gc[inner > 0.5 * inner.max()] = cv2.GC_FGD
-    crop = image[y0:y1, x0:x1]
+    return win, (gc if window else gc[win])
+
+
+def grabcut(image: np.ndarray, prior: np.ndarray, params: MaskParams, window: bool = True) -> np.ndarray:
+    """Refine a rough boolean mask with GrabCut in a window around it (``window``: its initial
+    labels computed there too, see :func:`grabcut_seed`)."""
+    if not prior.any():
+        return prior
+    win, sub = grabcut_seed(prior, params.margin_px, window)
+    crop = image[win]
     if crop.ndim == 2:
         crop = cv2.cvtColor(crop, cv2.COLOR_GRAY2BGR)
-    sub = np.ascontiguousarray(gc[y0:y1, x0:x1])
+    sub = np.ascontiguousarray(sub)
     bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
     try:
         cv2.grabCut(
@@ -75,8 +98,24 @@ def grabcut(image: np.ndarray, prior: np.ndarray, params: MaskParams) -> np.ndar
     except cv2.error:  # a window without both classes: keep the prior
         return prior
     out = np.zeros_like(prior)
-    out[y0:y1, x0:x1] = (sub == cv2.GC_FGD) | (sub == cv2.GC_PR_FGD)
+    out[win] = (sub == cv2.GC_FGD) | (sub == cv2.GC_PR_FGD)
     return out if out.any() else prior
+
+
+CLOSE_PX = 7  # the closing kernel of a splatted mask
+
+
+def close_and_fill(splat: np.ndarray, window: bool = True) -> np.ndarray:
+    """A splatted mask closed (``CLOSE_PX`` square) and its holes filled, computed in the window
+    around it: its box grown by a closing kernel and a pixel, so the dilation stays clear of the
+    window's edge and a ring of background surrounds it (``window=False``: on the whole frame,
+    the same mask at the frame's cost)."""
+    out = np.zeros_like(splat)
+    win = window_around(splat, CLOSE_PX + 1) if window else (slice(None), slice(None))
+    kernel = np.ones((CLOSE_PX, CLOSE_PX), np.uint8)
+    closed = cv2.morphologyEx(splat[win].astype(np.uint8), cv2.MORPH_CLOSE, kernel) > 0
+    out[win] = ndimage.binary_fill_holes(closed)
+    return out
 
 
 def world_points(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray) -> np.ndarray:
@@ -162,8 +201,11 @@ def propagate(
     depth: np.ndarray,
     image: np.ndarray,
     params: MaskParams,
+    window: bool = True,
 ) -> np.ndarray:
-    """The object's mask in another frame: visible projected points, closed, filled, refined."""
+    """The object's mask in another frame: visible projected points, closed, filled, refined
+    (``window=False``: the closing, filling and GrabCut's labels on the whole frame, as before
+    they were windowed; the same mask, about 7 times slower on a 1408 px view)."""
     T_camera_world = np.linalg.inv(T_world_camera)
     p = points_world @ T_camera_world[:3, :3].T + T_camera_world[:3, 3]
     z = p[:, 2]
@@ -178,10 +220,9 @@ def propagate(
     splat[vi[visible], ui[visible]] = True
     if splat.sum() < 10:
         return np.zeros_like(splat)
-    closed = cv2.morphologyEx(splat.astype(np.uint8), cv2.MORPH_CLOSE, np.ones((7, 7), np.uint8)) > 0
-    filled = ndimage.binary_fill_holes(closed)
+    filled = close_and_fill(splat, window)
     # GrabCut needs colour: on gray frames it trades the geometric outline for worse ones.
-    return grabcut(image, filled, params) if image.ndim == 3 else filled
+    return grabcut(image, filled, params, window) if image.ndim == 3 else filled
 
 
 def _to_view(view: PinholeView, prompts: list[Prompt]) -> np.ndarray:
