@@ -160,7 +160,8 @@ def stereo_depth(
     """Depth (metres along the rectified z axis, 0 = invalid) and confidence (True where the
     left–right check passed) in the rectified left view, reduced by ``scale`` (intrinsics
     :func:`scaled_K`), from raw 8-bit gray images."""
-    matcher = matcher or SGBMMatcher(max_disparity=max(16, pair.max_disparity // scale))
+    if matcher is None:  # the pair's disparity range when it has one, else SGBM's default
+        matcher = SGBMMatcher(max(16, pair.max_disparity // scale)) if pair.max_disparity else SGBMMatcher()
     l_rect, r_rect = pair.remap(left, "left"), pair.remap(right, "right")
     valid = pair.maps_left[2]
     if scale > 1:
