@@ -239,7 +239,8 @@ def self_check(
     offset_before = offset_after = None
     points = 0
     if T_world_device is not None:
-        metric = metric_matches(pair, frames, np.asarray(T_world_device, np.float64), min_depth_m, p)
+        T_world_device = np.asarray(T_world_device, np.float64)
+        metric = metric_matches(pair, frames, T_world_device, min_depth_m, p)
         points = len(metric)
         if points >= p.min_matches:
             theta, offset_before = fit_column_correction(pair, metric)
@@ -248,7 +249,7 @@ def self_check(
                 turn = np.array([0.0, theta, 0.0])
                 right = corrected_right(pair, right, turn)
                 pair = rectify(left, right, min_depth_m=min_depth_m)
-                again = metric_matches(pair, frames, np.asarray(T_world_device, np.float64), min_depth_m, p)
+                again = metric_matches(pair, frames, T_world_device, min_depth_m, p)
                 offset_after = fit_column_correction(pair, again)[1] if len(again) >= p.min_matches else None
                 e = e + turn
     check = SelfCheck(

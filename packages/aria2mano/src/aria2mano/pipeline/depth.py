@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from aria2mano.depth.selfcheck import SelfCheckParams, self_check
-from aria2mano.depth.stereo import Matcher, RectifiedPair, SGBMMatcher, rectify, scaled_K, stereo_depth
+from aria2mano.depth.stereo import Matcher, RectifiedPair, rectify, scaled_K, stereo_depth
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.images import write_depth, write_png
 from aria2mano.pipeline.status import Rejected, StageResult, write_json
@@ -103,7 +103,7 @@ class DepthInViews:
     ) -> None:
         self.pair, self.views, self.params, self.fill = pair, views, params, fill
         self.scale = match_scale(pair.width, params.max_match_width_px)
-        self.matcher = matcher or SGBMMatcher(max_disparity=max(16, pair.max_disparity // self.scale))
+        self.matcher = matcher  # None: stereo_depth's SGBM over the pair's disparity range
         K = scaled_K(pair.K, self.scale)
         self.rays = pixel_rays(K, pair.width // self.scale, pair.height // self.scale)
         # Splatted points lie about f_view / f_match pixels apart in a view: fill at least that gap.
