@@ -20,15 +20,13 @@ true depth in both views (the precision the speed-up costs).
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import cv2
 import numpy as np
+from before_after import write_before_after
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
@@ -140,7 +138,6 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/benchmarks"))
     args = ap.parse_args()
     rows = [run("baseline", args.frames), run("now", args.frames)]
-    speedup = rows[0]["s_per_frame"] / rows[1]["s_per_frame"]
     lines = [
         "| config | s/frame | frames/s | RGB view: coverage, median depth error % | left view: the same |",
         "|---|---:|---:|---|---|",
@@ -152,14 +149,7 @@ def main() -> None:
         lines.append(
             f"| {r['config']} | {r['s_per_frame']:.3f} | {r['frames_per_s']:.2f} | {cells[0]} | {cells[1]} |"
         )
-    lines.append(f"\nspeed-up: {speedup:.1f}x ({platform.machine()}, {os.cpu_count()} cores)")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "depth_frame.md").write_text(text + "\n")
-    (args.out / "depth_frame.json").write_text(
-        json.dumps({"rows": rows, "speedup": round(speedup, 2)}, indent=2) + "\n"
-    )
+    write_before_after(args.out, "depth_frame", lines, rows)
 
 
 if __name__ == "__main__":

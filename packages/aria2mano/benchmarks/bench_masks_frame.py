@@ -17,15 +17,13 @@ configurations in the same process:
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import cv2
 import numpy as np
+from before_after import write_before_after
 
 from aria2mano.pipeline.masks import MaskParams, propagate
 from aria2mano.pipeline.views import PinholeView
@@ -78,19 +76,11 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/benchmarks"))
     args = ap.parse_args()
     rows = [run(False, args.frames), run(True, args.frames)]
-    speedup = rows[0]["s_per_frame"] / rows[1]["s_per_frame"]
     lines = ["| config | s/frame | frames/s | mask pixels |", "|---|---:|---:|---:|"]
     lines += [
         f"| {r['config']} | {r['s_per_frame']:.3f} | {r['frames_per_s']:.2f} | {r['mask_px']} |" for r in rows
     ]
-    lines.append(f"\nspeed-up: {speedup:.1f}x ({platform.machine()}, {os.cpu_count()} cores)")
-    text = "\n".join(lines)
-    print(text)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "masks_frame.md").write_text(text + "\n")
-    (args.out / "masks_frame.json").write_text(
-        json.dumps({"rows": rows, "speedup": round(speedup, 2)}, indent=2) + "\n"
-    )
+    write_before_after(args.out, "masks_frame", lines, rows)
 
 
 if __name__ == "__main__":
