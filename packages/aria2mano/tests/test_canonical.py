@@ -23,7 +23,10 @@ def test_round_trip(right: ManoModel, tmp_path: Path) -> None:
     for k, v in hand.arrays.items():
         np.testing.assert_array_equal(back.arrays[k], v)
     assert "posedirs" not in back.arrays  # the surrogate's pose blend shapes are zero
-    np.testing.assert_allclose(back.arrays["rest_vertices"], right.v_template + right.shapedirs @ beta)
+    # Baked on a nanometre grid (BAKED_DECIMALS): within half of it of the model's shape.
+    np.testing.assert_allclose(
+        back.arrays["rest_vertices"], right.v_template + right.shapedirs @ beta, rtol=0, atol=0.5e-9 + 1e-15
+    )
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
 
 
@@ -32,7 +35,7 @@ def test_palm_frame(request: pytest.FixtureRequest, side: str) -> None:
     model: ManoModel = request.getfixturevalue(side)
     a = make_canonical_hand(model, np.zeros(10)).arrays
     axes, j = a["palm_axes"], a["rest_joints"]
-    np.testing.assert_allclose(axes.T @ axes, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(axes.T @ axes, np.eye(3), atol=3e-9)  # axes baked to 1e-9
     assert np.linalg.det(axes) == pytest.approx(1.0)
     x, y, z = axes.T
     assert z @ (j[4] - j[0]) > 0.09  # toward the fingers
@@ -62,3 +65,24 @@ def test_rejects_tampering_and_versions(right: ManoModel, tmp_path: Path) -> Non
 def test_bad_beta(right: ManoModel, beta: np.ndarray, match: str) -> None:
     with pytest.raises(InputError, match=match):
         make_canonical_hand(right, beta)
+
+
+def test_the_same_hand_on_every_blas_kernel(tmp_path: Path) -> None:
+    """``hand export`` under three of OpenBLAS's CPU kernels (whose matrix products differ in the
+    last bits: the joints of this beta do) writes the same arrays and checksum: a hand baked on
+    one machine is the hand of grasps recovered on another."""
+    import os
+    import subprocess
+    import sys
+
+    exe = Path(sys.executable).parent / "aria2mano"
+    files = []
+    for kernel in ("Prescott", "Haswell", "SkylakeX"):
+        out = tmp_path / f"{kernel}.npz"
+        env = {"PATH": os.environ["PATH"], "OPENBLAS_CORETYPE": kernel}
+        beta = ",".join(f"{b:.2f}" for b in np.linspace(-1, 1, 10))
+        subprocess.run([str(exe), "hand", "export", "--beta", beta, "-o", str(out)], check=True, env=env)
+        files.append(load_canonical_hand(out))
+    assert len({h.checksum for h in files}) == 1
+    for name, array in files[0].arrays.items():
+        assert all(np.array_equal(array, h.arrays[name]) for h in files[1:]), name

@@ -29,6 +29,11 @@ from aria2mano.hand.model_file import ManoModel
 from aria2mano.io.atomic import atomic_path
 
 FORMAT, VERSION = "hug.canonical_hand", 1
+# What is computed here (matrix products, cross products) can differ in its last bits between
+# BLAS kernels and CPUs (OPENBLAS_CORETYPE alone changes 1e-16 of the joints). Rounded to these
+# decimals (nanometres; 1e-9 of a unit axis), one model and beta give the same file and checksum
+# on every machine, so a hand baked on one is the hand of grasps recovered on another.
+BAKED_DECIMALS = 9
 
 
 @dataclass(frozen=True)
@@ -82,9 +87,9 @@ def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
         raise InputError(f"beta: expected 10 values, got {betas.size}")
     if not np.all(np.isfinite(betas)):
         raise InputError("beta: contains NaN or infinite values")
-    verts = model.v_template + model.shapedirs @ betas
-    joints = model.J_regressor @ verts
-    origin, axes = palm_frame(joints)
+    verts = np.round(model.v_template + model.shapedirs @ betas, BAKED_DECIMALS)
+    joints = np.round(model.J_regressor @ verts, BAKED_DECIMALS)
+    origin, axes = (np.round(a, BAKED_DECIMALS) for a in palm_frame(joints))
     arrays: dict[str, np.ndarray] = {
         "betas": betas,
         "rest_joints": joints,
@@ -97,7 +102,7 @@ def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
         "palm_origin": origin,
         "palm_axes": axes,
         # Template frames at beta = 0, as the anatomy prior defines them.
-        "anatomy_frames": anatomy_frames(model.rest_joints(), model.side),
+        "anatomy_frames": np.round(anatomy_frames(model.rest_joints(), model.side), BAKED_DECIMALS),
     }
     if model.has_pose_blendshapes:
         arrays["posedirs"] = model.posedirs
