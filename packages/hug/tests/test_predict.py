@@ -161,6 +161,20 @@ def test_ranking_prefers_contact_and_penalises_penetration() -> None:
     assert scores[1].contact_m < 2e-3 and scores[2].penetration_m == pytest.approx(0.015, abs=1e-6)
 
 
+def test_nearest_distances_agree_with_a_kd_tree() -> None:
+    """The ranking's brute-force nearest distances against SciPy's k-d tree, on a cloud split
+    over several chunks, queries near it and far from it."""
+    from scipy.spatial import cKDTree
+
+    from hug_grasp.inference.ranking import nearest_distances
+
+    rng = np.random.default_rng(0)
+    points = rng.uniform([-0.5, -0.5, 0.3], [0.5, 0.5, 1.5], (5000, 3))
+    queries = np.concatenate([points[:40] + rng.normal(0, 0.002, (40, 3)), rng.uniform(-3, 3, (40, 3))])
+    expected = cKDTree(points).query(queries)[0]
+    assert np.allclose(nearest_distances(queries, points, chunk=1024), expected, rtol=0, atol=1e-9)
+
+
 @pytest.mark.parametrize(
     ("changes", "click", "expected"),
     [

@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 TIPS = (4, 8, 12, 16, 20)  # OpenPose fingertips: thumb, index, middle, ring, pinky
 
@@ -36,12 +35,27 @@ def observed_points(depth: np.ndarray, K: np.ndarray) -> np.ndarray:
     return np.stack([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z], 1)
 
 
+def nearest_distances(queries: np.ndarray, points: np.ndarray, chunk: int = 65536) -> np.ndarray:
+    """Distance from each of Q query points (Q, 3) to its nearest of P points (P, 3), exactly, by
+    brute force: for a few dozen fingertips this is faster than building a k-d tree, and keeps
+    SciPy's spatial module (a third of a second to import) off ``hug predict``'s path.
+    |q − p|² = |q|² − 2 q·p + |p|² in float64: at hand-to-camera scale (≲ 10 m) its rounding is
+    under a micrometre."""
+    q = np.asarray(queries, np.float64)
+    best = np.full(len(q), np.inf)
+    for start in range(0, len(points), chunk):
+        p = np.asarray(points[start : start + chunk], np.float64)
+        d2 = (q * q).sum(1)[:, None] - 2.0 * q @ p.T + (p * p).sum(1)[None, :]
+        best = np.minimum(best, d2.min(1))
+    return np.sqrt(np.maximum(best, 0.0))
+
+
 def geometric_scores(
     landmarks: np.ndarray, depth: np.ndarray, K: np.ndarray, tolerance_m: float = 0.005, band_m: float = 0.03
 ) -> list[GeometricScore]:
     """Scores of N grasps given their (N, 21, 3) camera-frame landmarks."""
-    tree = cKDTree(observed_points(depth, K))
-    tip_d = tree.query(landmarks[:, TIPS].reshape(-1, 3))[0].reshape(len(landmarks), 5)
+    tips = landmarks[:, TIPS].reshape(-1, 3)
+    tip_d = nearest_distances(tips, observed_points(depth, K)).reshape(len(landmarks), 5)
     contact = 0.5 * (tip_d[:, 0] + tip_d[:, 1:].min(1))
     h, w = depth.shape
     z = landmarks[..., 2]
