@@ -441,6 +441,29 @@ def test_a_recording_without_hand_tracking_gets_depth_and_masks(world: Path, cli
     )
 
 
+def test_frames_on_threads_write_the_same_files(processed, world: Path, tmp_path: Path, files_of) -> None:
+    """The depth and masks stages of a recording on one thread and on three write the same
+    files, byte for byte, and list them in the same order: frames finish out of order on threads
+    and nothing they write may depend on it."""
+    from aria2mano.pipeline.depth import DepthParams, run_depth
+    from aria2mano.pipeline.masks import MaskParams, run_masks
+    from aria2mano.pipeline.prompts import load_stage_prompts
+
+    work, _ = processed
+    rec = read_recording(sorted((world / "recordings").iterdir())[0])
+    prompts = load_stage_prompts(work / rec.id / "prompts")
+    files, listed = {}, {}
+    for threads in (1, 3):
+        out = tmp_path / str(threads)
+        depth = run_depth(rec, out / "depth", DepthParams(), threads=threads)
+        masks = run_masks(rec, out / "masks", out / "depth", prompts, MaskParams(), threads)
+        files[threads] = files_of(out)
+        listed[threads] = [p.relative_to(out) for p in depth.outputs + masks.outputs]
+    assert len(files[1]) > 20 and sum(name.endswith(".mask.png") for name in files[1]) > 5
+    assert files[1] == files[3]
+    assert listed[1] == listed[3]
+
+
 def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> None:
     """A pointing service over HTTP stands in for the prompts file (here a fake that answers
     with the annotator's click)."""

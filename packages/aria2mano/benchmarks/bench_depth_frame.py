@@ -4,14 +4,17 @@ A textured plane 1-2 m away, rendered at Aria's sizes: the front SLAM pair 640 x
 (f = 240 px, 11 cm apart) and the RGB camera 1408 x 1408 (f = 610 px). Per frame, as the depth
 stage does it (``pipeline.depth.DepthInViews``): rectify and match the pair, lift the
 disparities to points, z-buffer them into the RGB and left views, fill the gaps, PNG-encode
-depth and confidence. Two configurations run in the same process:
+depth and confidence. Three configurations run in the same process:
 
 - **baseline**: the stage as it was: SGBM run twice (left, then the mirrored pair) for the
-  left-right check, matching at full resolution, SciPy's exact distance transform for the fill;
+  left-right check, matching at full resolution, SciPy's exact distance transform for the fill,
+  one frame after the other;
 - **now**: the defaults: SGBM's own left-right check in one pass, views wider than
-  ``max_match_width_px`` matched at half resolution, OpenCV's labelled distance transform.
+  ``max_match_width_px`` matched at half resolution, OpenCV's labelled distance transform;
+- **now, N threads**: the same, frames on as many threads as the machine has cores, as the stage
+  runs them (``pipeline/threads.py``; its s/frame is the wall time over the frames).
 
-It reports seconds per frame, frames/s, the speed-up, and the depth error against the plane's
+It reports seconds per frame, frames/s, the speed-ups, and the depth error against the plane's
 true depth in both views (the precision the speed-up costs).
 
     python packages/aria2mano/benchmarks/bench_depth_frame.py [--frames 5] [--out out/benchmarks]
@@ -20,6 +23,7 @@ true depth in both views (the precision the speed-up costs).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -33,6 +37,7 @@ from scipy.spatial.transform import Rotation
 from aria2mano.depth.stereo import SGBMMatcher, rectify
 from aria2mano.geometry.cameras import Camera
 from aria2mano.pipeline.depth import DepthInViews, DepthParams
+from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import PinholeView, fill_holes
 
 PLANE_NORMAL = np.array([0.45, 0.0, -1.0]) / np.linalg.norm([0.45, 0.0, -1.0])
@@ -93,7 +98,7 @@ def view_of(cam: Camera) -> PinholeView:
     return PinholeView(stream, K, cam.width, cam.height, pinhole_maps(cam, K, cam.width, cam.height))
 
 
-def run(config: str, frames: int) -> dict:
+def run(config: str, frames: int, threads: int = 1) -> dict:
     left, right, rgb = aria_cameras()
     rng = np.random.default_rng(1)
     texture = cv2.resize(
@@ -111,14 +116,26 @@ def run(config: str, frames: int) -> dict:
         matcher = SGBMMatcher(max_disparity=pair.max_disparity, checks_left_right=False)
         fill = exact_fill
     into_views = DepthInViews(pair, views, params, matcher, fill)
-    seconds = []
-    for _ in range(frames):
-        t0 = time.perf_counter()
+
+    def frame(_: int) -> dict:
         maps = into_views(*images)
         for filled, measured in maps.values():
             cv2.imencode(".png", np.clip(np.round(filled * 1000), 0, 65535).astype(np.uint16))
             cv2.imencode(".png", (measured > 0).astype(np.uint8) * 255)
-        seconds.append(time.perf_counter() - t0)
+        return maps
+
+    maps = frame(0)  # warm-up
+    if threads > 1:
+        t0 = time.perf_counter()
+        map_in_threads(frame, range(frames * threads), threads)
+        s = (time.perf_counter() - t0) / (frames * threads)
+    else:
+        seconds = []
+        for k in range(frames):
+            t0 = time.perf_counter()
+            frame(k)
+            seconds.append(time.perf_counter() - t0)
+        s = float(np.median(seconds))
     errors = {}
     for label, (filled, _) in maps.items():
         ok = filled > 0
@@ -128,8 +145,8 @@ def run(config: str, frames: int) -> dict:
                 float(100 * np.median(np.abs(filled[ok] - truth[label][ok]) / truth[label][ok])), 3
             ),
         }
-    s = float(np.median(seconds))
-    return {"config": config, "s_per_frame": round(s, 4), "frames_per_s": round(1 / s, 2), "views": errors}
+    name = config if threads == 1 else f"{config}, {threads} threads"
+    return {"config": name, "s_per_frame": round(s, 4), "frames_per_s": round(1 / s, 2), "views": errors}
 
 
 def main() -> None:
@@ -138,6 +155,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/benchmarks"))
     args = ap.parse_args()
     rows = [run("baseline", args.frames), run("now", args.frames)]
+    if (os.cpu_count() or 1) > 1:
+        rows.append(run("now", args.frames, os.cpu_count()))
     lines = [
         "| config | s/frame | frames/s | RGB view: coverage, median depth error % | left view: the same |",
         "|---|---:|---:|---|---|",

@@ -4,12 +4,14 @@ The stage propagates the annotated object's 3-D points into every other frame
 (``pipeline.masks.propagate``): project them, keep the visible ones, close and fill the splat,
 refine it with GrabCut. Here: a sphere 16 cm across, 0.5 m in front of a 1408 x 1408 pinhole
 view (f = 610 px; about 200 px across), its 30 k front points, a textured image. The frame is
-also read as the stage reads it (its depth PNG decoded, the mask PNG encoded). Two
+also read as the stage reads it (its depth PNG decoded, the mask PNG encoded). Three
 configurations in the same process:
 
 - **baseline** (``window=False``): the closing, hole filling and GrabCut's initial labels
-  computed on the whole frame, as the stage did before;
-- **now**: the same steps in the window around the mask (the same result: ``test_masks.py``).
+  computed on the whole frame, one frame after the other, as the stage did before;
+- **now**: the same steps in the window around the mask (the same result: ``test_masks.py``);
+- **now, N threads**: the same, frames on as many threads as the machine has cores, as the stage
+  runs them (``pipeline/threads.py``; its s/frame is the wall time over the frames).
 
     python packages/aria2mano/benchmarks/bench_masks_frame.py [--frames 5] [--out out/benchmarks]
 """
@@ -17,6 +19,7 @@ configurations in the same process:
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -26,6 +29,7 @@ import numpy as np
 from before_after import write_before_after
 
 from aria2mano.pipeline.masks import MaskParams, propagate
+from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import PinholeView
 
 SIZE, FOCAL = 1408, 610.0
@@ -49,21 +53,32 @@ def scene() -> tuple[PinholeView, np.ndarray, np.ndarray, bytes]:
     return view, points, image, png
 
 
-def run(window: bool, frames: int) -> dict:
+def run(window: bool, frames: int, threads: int = 1) -> dict:
     view, points, image, png = scene()
     params = MaskParams()
-    seconds, mask = [], None
-    for _ in range(frames + 1):  # the first one warms up
-        t0 = time.perf_counter()
+
+    def frame(_: int) -> np.ndarray:
         raw = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
         depth = raw.astype(np.float32) / 1000.0
         mask = propagate(points, view, np.eye(4), depth, image, params, window)
         cv2.imencode(".png", mask.astype(np.uint8) * 255)
-        seconds.append(time.perf_counter() - t0)
-    s = float(np.median(seconds[1:]))
+        return mask
+
+    mask = frame(0)  # warm-up
+    if threads > 1:
+        t0 = time.perf_counter()
+        map_in_threads(frame, range(frames * threads), threads)
+        s = (time.perf_counter() - t0) / (frames * threads)
+    else:
+        seconds = []
+        for k in range(frames):
+            t0 = time.perf_counter()
+            frame(k)
+            seconds.append(time.perf_counter() - t0)
+        s = float(np.median(seconds))
     config = "now" if window else "baseline"
     return {
-        "config": config,
+        "config": config if threads == 1 else f"{config}, {threads} threads",
         "s_per_frame": round(s, 4),
         "frames_per_s": round(1 / s, 2),
         "mask_px": int(mask.sum()),
@@ -76,6 +91,8 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/benchmarks"))
     args = ap.parse_args()
     rows = [run(False, args.frames), run(True, args.frames)]
+    if (os.cpu_count() or 1) > 1:
+        rows.append(run(True, args.frames, os.cpu_count()))
     lines = ["| config | s/frame | frames/s | mask pixels |", "|---|---:|---:|---:|"]
     lines += [
         f"| {r['config']} | {r['s_per_frame']:.3f} | {r['frames_per_s']:.2f} | {r['mask_px']} |" for r in rows

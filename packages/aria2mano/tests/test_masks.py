@@ -87,3 +87,22 @@ def test_the_windowed_mask_steps_equal_the_whole_frame(seed: int) -> None:
     win_full, labels_full = grabcut_seed(filled, 12, window=False)
     assert win == win_full and np.array_equal(labels, labels_full)
     assert (labels == cv2.GC_FGD).any() and (labels == cv2.GC_PR_BGD).any()
+
+
+def test_the_window_is_the_grown_bounding_box_of_the_mask() -> None:
+    """``window_around`` (OpenCV's bounding rectangle) against the box of np.nonzero's pixels,
+    grown and clipped to the image, on random sparse masks of random sizes."""
+    from aria2mano.pipeline.masks import window_around
+
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        h, w = (int(x) for x in rng.integers(1, 60, 2))
+        mask = np.zeros((h, w), bool)
+        mask[rng.integers(0, h, 3), rng.integers(0, w, 3)] = True
+        k = int(rng.integers(0, 5))
+        ys, xs = np.nonzero(mask)
+        box = (
+            slice(max(ys.min() - k, 0), min(ys.max() + k + 1, h)),
+            slice(max(xs.min() - k, 0), min(xs.max() + k + 1, w)),
+        )
+        assert window_around(mask, k) == box

@@ -35,6 +35,14 @@ from aria2mano.cli_errors import CliError, OutputPath, reports_input_errors
 @click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="Recordings in parallel."
 )
+@click.option(
+    "--threads",
+    type=click.IntRange(0),
+    default=0,
+    show_default=True,
+    help="Threads over each recording's frames in the depth and masks stages (0: the machine's cores "
+    "shared among the --workers). The outputs are the same for any number.",
+)
 @click.option("--shard", default=None, metavar="i/n", help="Process only recordings with index % n == i.")
 @click.option(
     "--force",
@@ -53,6 +61,7 @@ def process(
     prompts: Path | None,
     locator_url: str | None,
     workers: int,
+    threads: int,
     shard: str | None,
     force: str | None,
     mano_dir: Path | None,
@@ -74,6 +83,7 @@ def process(
         mano_dir=None if mano_dir is None else str(mano_dir),
         betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
         force=force,
+        frame_threads=threads,
     )
     results = process_all(list(recordings), cfg, workers=workers, shard=parse_shard(shard))
     failed = rejected = 0

@@ -29,6 +29,7 @@ from aria2mano.depth.stereo import Matcher, RectifiedPair, rectify, scaled_K, st
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.images import write_depth, write_png
 from aria2mano.pipeline.status import Rejected, StageResult, write_json
+from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import (
     VIEW_LABELS,
     PinholeView,
@@ -52,8 +53,10 @@ class DepthParams:
 
 
 def run_depth(
-    rec: Recording, folder: Path, params: DepthParams, matcher: Matcher | None = None
+    rec: Recording, folder: Path, params: DepthParams, matcher: Matcher | None = None, threads: int = 1
 ) -> StageResult:
+    """The stage on one recording, its frames on ``threads`` threads (the same files for any
+    number; a plugged ``matcher`` must then be callable from several threads at once)."""
     if not rec.stereo_pairs:
         raise Rejected("no_stereo_pair", "recording.json lists no stereo pair")
     left, right = (rec.cameras[label] for label in rec.stereo_pairs[0])
@@ -66,8 +69,10 @@ def run_depth(
     into_views = DepthInViews(pair, views, params, matcher)
     for view in views:
         result.outputs.append(write_json(folder / view.label / "camera.json", view.to_json(), sort_keys=True))
-    best = 0.0
-    for k, t_ns in enumerate(left.timestamps_ns):
+
+    def frame(k: int) -> tuple[list[Path], float]:
+        """Frame k's depth and confidence PNGs, and the largest fraction of a view with depth."""
+        t_ns = left.timestamps_ns[k]
         # The right frame closest in time (the pair is captured together on Aria), and the
         # views' frames within 20 ms.
         j = int(np.argmin(np.abs(right.timestamps_ns - t_ns)))
@@ -77,11 +82,18 @@ def run_depth(
             if abs(int(view.stream.timestamps_ns[i]) - int(t_ns)) <= 20_000_000:
                 stamps[view.label] = view.stream.timestamps_ns[i]
         maps = into_views(left.image(k), right.image(j), set(stamps))
+        outputs, best = [], 0.0
         for label, (filled, measured) in maps.items():
             best = max(best, float((filled > 0).mean()))
-            result.outputs.append(write_depth(folder / label / f"{stamps[label]}.depth.png", filled))
+            outputs.append(write_depth(folder / label / f"{stamps[label]}.depth.png", filled))
             conf = (measured > 0).astype(np.uint8) * 255  # measured here, before the fill
-            result.outputs.append(write_png(folder / label / f"{stamps[label]}.conf.png", conf))
+            outputs.append(write_png(folder / label / f"{stamps[label]}.conf.png", conf))
+        return outputs, best
+
+    best = 0.0
+    for outputs, coverage in map_in_threads(frame, range(len(left.timestamps_ns)), threads):
+        result.outputs += outputs
+        best = max(best, coverage)
     if best < params.min_confident_fraction:
         raise Rejected("no_confident_depth", f"at most {best:.1%} of a view has confident depth")
     return result

@@ -31,6 +31,7 @@ from aria2mano.io.recording import Recording
 from aria2mano.pipeline.images import read_depth, read_png, write_png
 from aria2mano.pipeline.prompts import Prompt
 from aria2mano.pipeline.status import Rejected, StageResult
+from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import VIEW_LABELS, PinholeView, pinhole_view, pixel_rays
 
 OBJECT_POINTS = 5000  # at most this many of the object's points are kept for later stages
@@ -50,11 +51,11 @@ class MaskParams:
 
 def window_around(mask: np.ndarray, margin_px: int) -> tuple[slice, slice]:
     """The bounding box of ``mask``'s pixels grown by ``margin_px``, within the image."""
-    ys, xs = np.nonzero(mask)
-    h, w = mask.shape
+    x, y, w, h = cv2.boundingRect(np.ascontiguousarray(mask).view(np.uint8))  # OpenCV: 10x np.nonzero
+    height, width = mask.shape
     return (
-        slice(max(ys.min() - margin_px, 0), min(ys.max() + margin_px + 1, h)),
-        slice(max(xs.min() - margin_px, 0), min(xs.max() + margin_px + 1, w)),
+        slice(max(y - margin_px, 0), min(y + h + margin_px, height)),
+        slice(max(x - margin_px, 0), min(x + w + margin_px, width)),
     )
 
 
@@ -91,6 +92,10 @@ def grabcut(image: np.ndarray, prior: np.ndarray, params: MaskParams, window: bo
         crop = cv2.cvtColor(crop, cv2.COLOR_GRAY2BGR)
     sub = np.ascontiguousarray(sub)
     bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
+    # GrabCut's k-means starts from OpenCV's random generator, one per thread, whose state
+    # depends on what ran before: seeded here, a frame's mask depends on the frame alone (on any
+    # thread, in a resumed run as in a fresh one).
+    cv2.setRNGSeed(0)
     try:
         cv2.grabCut(
             np.ascontiguousarray(crop), sub, None, bgd, fgd, params.grabcut_iterations, cv2.GC_INIT_WITH_MASK
@@ -230,8 +235,14 @@ def _to_view(view: PinholeView, prompts: list[Prompt]) -> np.ndarray:
 
 
 def run_masks(
-    rec: Recording, folder: Path, depth_dir: Path, prompts: list[Prompt], params: MaskParams
+    rec: Recording,
+    folder: Path,
+    depth_dir: Path,
+    prompts: list[Prompt],
+    params: MaskParams,
+    threads: int = 1,
 ) -> StageResult:
+    """The stage on one recording, the propagation to its frames on ``threads`` threads."""
     positive = [p for p in prompts if p.positive]
     anchor = positive[0]
     if anchor.camera not in VIEW_LABELS:
@@ -264,15 +275,18 @@ def run_masks(
     with atomic_path(folder / "object_points.npy") as tmp, open(tmp, "wb") as f:
         np.save(f, points[np.sort(keep)].astype(np.float32))
     result.outputs.append(folder / "object_points.npy")
-    for v in views.values():
-        poses = traj.at(v.stream.timestamps_ns) @ v.T_device_camera
-        for k, t_ns in enumerate(v.stream.timestamps_ns):
-            if v is view and k == k_ann:
-                mask = mask_ann
-            else:
-                depth = read_depth(depth_dir / v.label / f"{t_ns}.depth.png")
-                mask = propagate(points, v, poses[k], depth, v.image(k), params)
-            result.outputs.append(
-                write_png(folder / v.label / f"{t_ns}.mask.png", mask.astype(np.uint8) * 255)
-            )
+    frames = [(v, k) for v in views.values() for k in range(len(v.stream.timestamps_ns))]
+    poses = {v.label: traj.at(v.stream.timestamps_ns) @ v.T_device_camera for v in views.values()}
+
+    def frame(item: tuple[PinholeView, int]) -> Path:
+        v, k = item
+        t_ns = v.stream.timestamps_ns[k]
+        if v is view and k == k_ann:
+            mask = mask_ann
+        else:
+            depth = read_depth(depth_dir / v.label / f"{t_ns}.depth.png")
+            mask = propagate(points, v, poses[v.label][k], depth, v.image(k), params)
+        return write_png(folder / v.label / f"{t_ns}.mask.png", mask.astype(np.uint8) * 255)
+
+    result.outputs += map_in_threads(frame, frames, threads)
     return result

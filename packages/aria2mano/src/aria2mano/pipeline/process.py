@@ -3,7 +3,8 @@
 Every stage writes its result and a ``status.json`` under ``WORK/<recording_id>/<stage>/``
 (docs/formats.md §5). A stage is skipped when it finished with the same fingerprint; a failed or
 rejected stage stops that recording (the reason is in its status) and the others go on.
-Recordings run in a process pool; ``shard=(i, n)`` keeps recordings whose position in the sorted
+Recordings run in a process pool, and each one's frames on threads in the depth and masks
+stages (``pipeline/threads.py``); ``shard=(i, n)`` keeps recordings whose position in the sorted
 input is i modulo n, so a scheduler's job array splits the work without a coordinator.
 """
 
@@ -11,8 +12,9 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import torch
@@ -49,6 +51,7 @@ class ProcessConfig:
     mano_dir: str | None = None
     betas: tuple[float, ...] = (0.0,) * 10
     force: str | None = None  # rerun from this stage on
+    frame_threads: int = 0  # threads over a recording's frames (depth, masks); 0: cores / workers
     depth: DepthParams = field(default_factory=DepthParams)
     masks: MaskParams = field(default_factory=MaskParams)
     grasp_frame: GraspFrameParams = field(default_factory=GraspFrameParams)
@@ -90,8 +93,9 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
     locator = HttpLocator(cfg.locator_url) if cfg.locator_url else None
     choice = work / "review" / "grasp_frame_choice.json"  # a frame picked in the review app
     chosen_ns = int(json.loads(choice.read_text())["timestamp_ns"]) if choice.exists() else None
+    threads = cfg.frame_threads or os.cpu_count() or 1
     stages = {
-        "depth": (asdict(cfg.depth), lambda d: run_depth(rec, d, cfg.depth)),
+        "depth": (asdict(cfg.depth), lambda d: run_depth(rec, d, cfg.depth, threads=threads)),
         "prompts": (
             {
                 "locator": cfg.locator_url,
@@ -102,7 +106,9 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
         ),
         "masks": (
             asdict(cfg.masks),
-            lambda d: run_masks(rec, d, work / "depth", load_stage_prompts(work / "prompts"), cfg.masks),
+            lambda d: run_masks(
+                rec, d, work / "depth", load_stage_prompts(work / "prompts"), cfg.masks, threads
+            ),
         ),
         "grasp_frame": (
             {**asdict(cfg.grasp_frame), **asdict(cfg.fit), "chosen_ns": chosen_ns},
@@ -193,6 +199,8 @@ def process_all(
 
     index, count = shard
     chosen = [p for k, p in enumerate(sorted(paths)) if k % count == index]
+    if not cfg.frame_threads:  # the cores shared among the recordings run at once
+        cfg = replace(cfg, frame_threads=max(1, (os.cpu_count() or 1) // max(1, min(workers, len(chosen)))))
     results = []
     seen: dict[str, Path] = {}  # two recordings of one batch with the same id: the later ones fail
     for p in list(chosen):
