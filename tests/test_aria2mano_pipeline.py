@@ -9,7 +9,6 @@ from __future__ import annotations
 import csv
 import json
 import shutil
-import subprocess
 import tarfile
 from pathlib import Path
 
@@ -198,7 +197,7 @@ def test_rerun_skips_finished_stages(processed, world: Path, cli) -> None:
 
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGKILL"])
 def test_a_killed_export_reruns_to_the_same_files(
-    processed, interrupt, files_of, tmp_path: Path, sig: str
+    processed, interrupt, files_of, cli, tmp_path: Path, sig: str
 ) -> None:
     """``aria2mano export`` interrupted (Ctrl-C or kill -9) once its first shard is written:
     no dataset.json claims a finished dataset, and the rerun writes exactly the files of the
@@ -211,8 +210,7 @@ def test_a_killed_export_reruns_to_the_same_files(
     args += ["--subsets", "20,40", "--shard-size", "10"]
     code = interrupt(args, lambda: any(out.glob("shards/*.tar")), sig)
     assert code != 0 and not (out / "dataset.json").exists()
-    rerun = subprocess.run(args, capture_output=True, text=True, timeout=600)
-    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    cli(*args, timeout=600)  # the environment of the session's export (BLAS settings change last bits)
     rerun_files, reference = files_of(out), files_of(dataset)
     assert rerun_files.keys() == reference.keys()
     for name, content in reference.items():
