@@ -17,7 +17,7 @@ depth and confidence. Three configurations run in the same process:
 It reports seconds per frame, frames/s, the speed-ups, and the depth error against the plane's
 true depth in both views (the precision the speed-up costs).
 
-    python packages/aria2mano/benchmarks/bench_depth_frame.py [--frames 5] [--out out/benchmarks]
+    python packages/aria2mano/benchmarks/bench_depth_frame.py [--frames 10] [--out out/benchmarks]
 """
 
 from __future__ import annotations
@@ -151,7 +151,7 @@ def run(config: str, frames: int, threads: int = 1) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--out", type=Path, default=Path("out/benchmarks"))
     args = ap.parse_args()
     rows = [run("baseline", args.frames), run("now", args.frames)]

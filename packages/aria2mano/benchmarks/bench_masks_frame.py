@@ -13,7 +13,7 @@ configurations in the same process:
 - **now, N threads**: the same, frames on as many threads as the machine has cores, as the stage
   runs them (``pipeline/threads.py``; its s/frame is the wall time over the frames).
 
-    python packages/aria2mano/benchmarks/bench_masks_frame.py [--frames 5] [--out out/benchmarks]
+    python packages/aria2mano/benchmarks/bench_masks_frame.py [--frames 10] [--out out/benchmarks]
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ def run(window: bool, frames: int, threads: int = 1) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--frames", type=int, default=5)
+    ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--out", type=Path, default=Path("out/benchmarks"))
     args = ap.parse_args()
     rows = [run(False, args.frames), run(True, args.frames)]
