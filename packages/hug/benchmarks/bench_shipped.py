@@ -3,6 +3,8 @@
 - ``hug predict --rgbd examples/frame.npz --click 112,98 -o OUT``, whole, in a fresh process
   (import, loading the shipped checkpoint, prediction at its default K = 16, writing the grasps,
   the overlay and the 3-D view): wall time, median of ``--repeats``;
+- ``python -c "import torch"`` in a fresh process, median of ``--repeats``: the floor of any
+  command that runs a torch model;
 - inside one process: ``predict_frame`` of the shipped model at K = 1 and K = 16, and of the
   heuristic baseline on the same frame and click (the baseline of the same run).
 
@@ -56,6 +58,16 @@ def command_seconds(frame: Path, repeats: int) -> float:
     return statistics.median(times)
 
 
+def import_torch_seconds(repeats: int) -> float:
+    """Wall time of importing torch alone in a fresh interpreter, median of ``repeats``."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import torch"], check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frame", type=Path, default=Path("examples/frame.npz"))
@@ -76,6 +88,7 @@ def main() -> None:
         ),
     }
     command = command_seconds(args.frame, args.repeats)
+    torch_import = import_torch_seconds(args.repeats)
     where = f"{platform.machine()}, {os.cpu_count()} cores"
     size_mb = (folder / "model.safetensors").stat().st_size / 1e6
     lines = [
@@ -85,6 +98,7 @@ def main() -> None:
         "| measurement | seconds |",
         "|---|---:|",
         f"| `hug predict --rgbd {args.frame} --click 112,98`, fresh process, K = 16 | {command:.2f} |",
+        f'| `python -c "import torch"`, fresh process | {torch_import:.2f} |',
         f"| predict_frame, shipped model, K = 1 | {inside['model_k1']:.3f} |",
         f"| predict_frame, shipped model, K = 16 | {inside['model_k16']:.3f} |",
         f"| predict_frame, heuristic, K = 16 (baseline) | {inside['heuristic_k16']:.3f} |",
@@ -93,7 +107,13 @@ def main() -> None:
         f"headline command target <= 2 s: {'met' if command <= 2 else 'missed'}",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
-    doc = {"machine": where, "model_mb": size_mb, "command_s": command, "predict_s": inside}
+    doc = {
+        "machine": where,
+        "model_mb": size_mb,
+        "command_s": command,
+        "import_torch_s": torch_import,
+        "predict_s": inside,
+    }
     (args.out / "shipped.json").write_text(json.dumps(doc, indent=2) + "\n")
     (args.out / "shipped.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
