@@ -207,6 +207,18 @@ CASES = {
     "train: not a dataset": ("hug", "train", "--data", "{root}/a_folder", "-o", "{root}/out_t"),
     "predict: truncated frame": ("hug", "predict", "--rgbd", "{root}/truncated.npz", "--click", "1,1"),
     "bench: malformed bench.json": ("hug", "bench", "--bench", "{root}/bench", "-o", "{root}/out_hbench"),
+    "bench: --keep above --samples": (
+        "hug",
+        "bench",
+        "--bench",
+        "{root}/bench",
+        "-k",
+        "2",
+        "--keep",
+        "3",
+        "-o",
+        "{root}/out_hkeep",
+    ),
     "robot-info: unknown hand": ("hug", "robot-info", "{root}/a_file"),
     "sim: malformed bench.json": (
         "hug",
@@ -253,6 +265,7 @@ NAMES = {
     "render: truncated XML": "truncated.xml",
     "truncated npz (hug)": "truncated.npz",
     "malformed scene.json": "scene.json",
+    "bench: --keep above --samples": "--keep 3: expected 1..2",
 }
 
 

@@ -172,6 +172,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
         "--checkpoint",
         str(run / "last"),
         "-k",
+        "2",
+        "--keep",
         "1",
         "--split",
         "all",
@@ -179,7 +181,10 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
         str(results),
     )
     doc = json.loads((results / "results.json").read_text())
-    assert doc["split"] == "all" and len(doc["grasps"]) == len(read_grasps(results / "predicted.grasps.npz"))
+    predicted = read_grasps(results / "predicted.grasps.npz")
+    assert doc["split"] == "all" and len(doc["grasps"]) == len(predicted)
+    clicked = sum(len(view["clicks"]) for view in bench["views"])
+    assert len(predicted) == clicked and np.isfinite(predicted.score).all()  # the best of 2 per click
     assert done.stdout.startswith("SR ")
 
 

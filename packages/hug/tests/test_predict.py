@@ -175,6 +175,38 @@ def test_nearest_distances_agree_with_a_kd_tree() -> None:
     assert np.allclose(nearest_distances(queries, points, chunk=1024), expected, rtol=0, atol=1e-9)
 
 
+def test_kept_grasps_keep_their_rows_and_scores(tmp_path: Path) -> None:
+    """``Grasps.select`` and the bench's ``concatenate`` carry every per-grasp field, the
+    ranking's scores included, through a world-frame file."""
+    from hug_grasp.inference.bench import concatenate
+    from hug_grasp.io.grasps import Grasps, read_grasps, write_grasps
+
+    rng = np.random.default_rng(0)
+
+    def grasps(n: int, view: str) -> Grasps:
+        eye = np.broadcast_to(np.eye(3), (n, 3, 3))
+        return Grasps(
+            rng.normal(size=(n, 3)),
+            eye.copy(),
+            np.broadcast_to(np.eye(3), (n, 15, 3, 3)).copy(),
+            rng.normal(size=(n, 21, 3)),
+            "world",
+            object_id=np.array([f"obj{k}" for k in range(n)]),
+            view_id=np.array([view] * n),
+            score=-rng.random(n),
+        )
+
+    a, b = grasps(4, "v0"), grasps(3, "v1")
+    best = a.select(np.array([2, 0]))
+    assert np.array_equal(best.wrist_position, a.wrist_position[[2, 0]])
+    assert list(best.object_id) == ["obj2", "obj0"] and np.array_equal(best.score, a.score[[2, 0]])
+    both = concatenate([best, b.select(np.arange(1))])
+    write_grasps(tmp_path / "g.grasps.npz", both)
+    back = read_grasps(tmp_path / "g.grasps.npz")
+    assert list(back.view_id) == ["v0", "v0", "v1"]
+    assert np.allclose(back.score, np.concatenate([a.score[[2, 0]], b.score[:1]]))
+
+
 @pytest.mark.parametrize(
     ("changes", "click", "expected"),
     [

@@ -124,6 +124,13 @@ def predict(
     show_default=True,
     help="Grasps per object and view.",
 )
+@click.option(
+    "--keep",
+    type=click.IntRange(1),
+    default=None,
+    help="Score only the KEEP best of the samples by the geometric ranking against the view's depth "
+    "(1: the grasp a robot would execute). Default: every sample, in sampling order.",
+)
 @click.option("--steps", type=click.IntRange(1), default=50, show_default=True)
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
@@ -140,6 +147,7 @@ def bench(
     precision: str,
     split: str,
     samples: int,
+    keep: int | None,
     steps: int,
     seed: int,
     workers: int,
@@ -153,7 +161,7 @@ def bench(
     from hug_grasp.inference.bench import run_bench
 
     predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz")
-    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers)
+    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers, keep=keep)
     sr = table.get("success_rate_pct", {})
     click.echo(
         f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps, "

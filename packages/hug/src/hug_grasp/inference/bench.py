@@ -49,7 +49,11 @@ def concatenate(parts: list[Grasps]) -> Grasps:
     """One world-frame file of several (non-empty list) grasp sets of the same hand."""
     names = (*SHAPES, "object_id", "view_id")
     arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
-    return Grasps(**arrays, frame="world", hand_checksum=parts[0].hand_checksum, side=parts[0].side)
+    scored = all(p.score is not None for p in parts)
+    score = np.concatenate([p.score for p in parts]) if scored else None
+    return Grasps(
+        **arrays, frame="world", hand_checksum=parts[0].hand_checksum, side=parts[0].side, score=score
+    )
 
 
 def predict_bench(
@@ -60,8 +64,14 @@ def predict_bench(
     steps: int = 50,
     seed: int = 0,
     progress: bool = True,
+    keep: int | None = None,
 ) -> Grasps:
-    """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all")."""
+    """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all"):
+    ``samples`` per object in sampling order, or, with ``keep``, the ``keep`` best of them by
+    the geometric score against the view's depth (``inference/ranking.py``; best first, with
+    their scores): ``keep=1`` is the grasp a robot would execute."""
+    if keep is not None and not 1 <= keep <= samples:
+        raise InputError(f"--keep {keep}: expected 1..{samples} (the samples per object)")
     doc = read_bench(bench)
     if doc.get("hand_checksum") and doc["hand_checksum"] != predictor.hand_checksum:
         raise InputError(
@@ -80,8 +90,12 @@ def predict_bench(
     parts = []
     for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
         frame = read_rgbd_frame(Path(bench) / file)
-        pred = predict_frame(predictor, frame, click, samples, steps, seed + k, check_support=False)
+        pred = predict_frame(
+            predictor, frame, click, samples, steps, seed + k, rank=keep is not None, check_support=False
+        )
         g = to_world(pred.grasps)
+        if keep is not None:
+            g = g.select(np.arange(keep))
         g.object_id = np.array([name] * len(g))
         g.view_id = np.array([file] * len(g))
         parts.append(g)
@@ -129,10 +143,11 @@ def run_bench(
     seed: int = 0,
     workers: int = 1,
     progress: bool = True,
+    keep: int | None = None,
 ) -> dict:
-    """Predict, write ``OUT/predicted.grasps.npz`` and evaluate it into ``OUT/`` (results.json,
-    report.md and the plot of aria2mesh); returns the ``all`` metric table."""
-    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress)
+    """Predict (:func:`predict_bench`), write ``OUT/predicted.grasps.npz`` and evaluate it into
+    ``OUT/`` (results.json, report.md and the plot of aria2mesh); returns the ``all`` metric table."""
+    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress, keep)
     out.mkdir(parents=True, exist_ok=True)
     path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")
     return evaluate(bench, path, out, split, workers)

@@ -46,6 +46,21 @@ class Grasps:
     def __len__(self) -> int:
         return len(self.wrist_position)
 
+    def select(self, index: np.ndarray) -> Grasps:
+        """The grasps at ``index`` (indices or a boolean mask), with their per-grasp fields."""
+        rows = {
+            name: None if getattr(self, name) is None else np.asarray(getattr(self, name))[index]
+            for name in (*SHAPES, "object_id", "view_id", "score")
+        }
+        return Grasps(
+            **rows,
+            frame=self.frame,
+            hand_checksum=self.hand_checksum,
+            side=self.side,
+            T_world_camera=self.T_world_camera,
+            header=dict(self.header),
+        )
+
 
 def write_grasps(
     path: str | os.PathLike[str], grasps: Grasps, seed: int | None = None, **extra: object
