@@ -69,7 +69,14 @@ def test_the_recipe_runs_end_to_end(world: Path, tmp_path: Path) -> None:
 
     # Trained, validated, scored, reported.
     assert (out / "run" / "best" / "model.safetensors").is_file() and (out / "run" / "bench.csv").is_file()
-    for name in ("model_val", "heuristic_val", "oracle_true_val", "oracle_recovered_val"):
+    for name in (
+        "model_val",
+        "heuristic_val",
+        "model_keep1_val",
+        "heuristic_keep1_val",
+        "oracle_true_val",
+        "oracle_recovered_val",
+    ):
         results = json.loads((out / "results" / name / "results.json").read_text())
         assert results["aggregates"]["all"]["grasps"] > 0, name
     report = (out / "results.md").read_text()

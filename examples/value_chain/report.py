@@ -28,6 +28,8 @@ METHODS = {
     "recovered by aria2mano (pipeline oracle)": "results/oracle_recovered_{split}",
     "heuristic": "results/heuristic_{split}",
     "model (best val checkpoint)": "results/model_{split}",
+    "heuristic, the best of 16 by the ranking": "results/heuristic_keep1_{split}",
+    "model, the best of 16 by the ranking (what hug execute runs)": "results/model_keep1_{split}",
     **{
         f"ablation: {a}": f"results/{a}_{{split}}"
         for a in ("no_crop", "no_painting", "no_3d_loss", "points_only", "rgb_only")

@@ -88,6 +88,13 @@ for split in $SPLITS; do
         --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split "$split" -k 4 -o "$OUT/results/model_$split"
     [ -f "$OUT/results/heuristic_$split/results.json" ] || step "bench_heuristic_$split" hug bench \
         --bench "$OUT/world/bench" --method heuristic --split "$split" -k 4 -o "$OUT/results/heuristic_$split"
+    # The grasp a robot would execute: the best of 16 by the geometric ranking.
+    [ -f "$OUT/results/model_keep1_$split/results.json" ] || step "bench_model_keep1_$split" hug bench \
+        --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split "$split" -k 16 --keep 1 \
+        -o "$OUT/results/model_keep1_$split"
+    [ -f "$OUT/results/heuristic_keep1_$split/results.json" ] || step "bench_heuristic_keep1_$split" hug bench \
+        --bench "$OUT/world/bench" --method heuristic --split "$split" -k 16 --keep 1 \
+        -o "$OUT/results/heuristic_keep1_$split"
 done
 # K = 16 samples per view of the last split (test): how diverse they are.
 LAST=${SPLITS##* }

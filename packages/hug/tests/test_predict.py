@@ -148,17 +148,27 @@ def test_3d_view_orbits_about_up() -> None:
         assert ((patch[..., 0] > 200) & (patch[..., 1] < 80)).any()  # the red cross at the query
 
 
-def test_ranking_prefers_contact_and_penalises_penetration() -> None:
+def test_ranking_prefers_the_palm_at_the_object() -> None:
+    """Three hands before the box face (0.6 m): the palm 4 cm off it, the palm 1 cm off it, and
+    the palm 1 cm off the table beside it. The score is minus the palm landmarks' mean distance to
+    the box's points (not the table's), so the one at the box ranks first; the diagnostics say
+    where the fingertips and landmarks are."""
+    from hug_grasp.inference.ranking import PALM, observed_points
+
     depth = scene_depth()
-    tips = np.zeros((3, 21, 3))
-    tips[:] = [0.0, 0.0, 0.58]  # 2 cm in front of the box face
-    touching = tips[0].copy()
-    touching[:, 2] = 0.6  # on the surface (within the 2 mm pixel spacing at 0.6 m)
-    inside = tips[0].copy()
-    inside[:, 2] = 0.615  # 1.5 cm behind the visible face: inside the box
-    scores = geometric_scores(np.stack([tips[0], touching, inside]), depth, K)
+    cloud = observed_points(depth, K)
+    box = cloud[cloud[:, 2] < 0.7]
+    hands = np.zeros((3, 21, 3))
+    hands[:] = [0.0, 0.0, 0.56]  # every landmark 4 cm in front of the box face
+    hands[1, list(PALM), 2] = 0.59  # the palm 1 cm off the box
+    hands[2] = [0.25, 0.0, 0.79]  # beside the box, 1 cm off the table (in front of it)
+    hands[2, 4:, 2] = 0.815  # its fingers 1.5 cm into the table
+    scores = geometric_scores(hands, depth, K, box)
     assert scores[1].score > scores[0].score > scores[2].score
-    assert scores[1].contact_m < 2e-3 and scores[2].penetration_m == pytest.approx(0.015, abs=1e-6)
+    assert scores[1].palm_m == pytest.approx(0.01, abs=2e-3)
+    assert scores[0].palm_m == pytest.approx(0.04, abs=2e-3)
+    assert scores[1].contact_m == pytest.approx(0.04, abs=2e-3)  # the fingertips stayed 4 cm off
+    assert scores[2].penetration_m == pytest.approx(0.015, abs=1e-6)
 
 
 def test_nearest_distances_agree_with_a_kd_tree() -> None:

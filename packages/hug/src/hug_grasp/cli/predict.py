@@ -49,7 +49,13 @@ from hug_grasp.errors import InputError
     "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
 )
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
-@click.option("--rank", is_flag=True, help="Order grasps by a contact/penetration score against the depth.")
+@click.option(
+    "--rank/--no-rank",
+    default=True,
+    show_default=True,
+    help="Order the grasps best first by the geometric score (how near the palm comes to the clicked "
+    "object's observed points; the first then holds about 3x as often as a sample), or keep sampling order.",
+)
 @click.option(
     "-o",
     "--output",

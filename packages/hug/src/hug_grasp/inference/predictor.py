@@ -21,7 +21,7 @@ from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
-from hug_grasp.inference.support import object_points
+from hug_grasp.inference.support import object_points, points_to_grasp
 from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
 from hug_grasp.io.grasps import Grasps
@@ -159,10 +159,9 @@ def predict_frame(
     start = time.perf_counter()
     view = model_view(frame, click)
     batch = predictor.inputs(view, seed)
+    query, points = (batch[key][0].double().cpu().numpy() for key in ("query", "points"))
     if check_support:
-        object_points(
-            batch["query"][0].double().cpu().numpy(), batch["points"][0].double().cpu().numpy(), seed
-        )
+        object_points(query, points, seed)  # an InputError when the click is on the support
     prepared = time.perf_counter()
     out = {
         k: v.cpu().numpy().astype(np.float64)
@@ -171,7 +170,8 @@ def predict_frame(
     sampled = time.perf_counter()
     scores = None
     if rank:
-        scores = geometric_scores(out["landmarks"], frame.depth, frame.K)
+        target = points_to_grasp(query, points, seed)  # the clicked object's observed points
+        scores = geometric_scores(out["landmarks"], frame.depth, frame.K, target)
         order = np.argsort([-s.score for s in scores], kind="stable")
         out = {k: v[order] for k, v in out.items()}
         scores = [scores[i] for i in order]

@@ -1,12 +1,20 @@
 """A geometric score of predicted grasps against the observed depth (the paper's future work).
 
-Two terms, in metres, from the grasp's 21 landmarks and the depth map alone (no object model):
-- **contact**: ½ (thumb-tip distance + the smallest of the other fingertips' distances) to the
-  observed surface points near the hand, as the benchmark's fingertip contact error;
-- **penetration**: the deepest landmark lying *just behind* the observed surface along its camera
-  ray (between ``tolerance_m`` and ``band_m`` behind). That band is almost surely inside the
-  object; landmarks farther behind may be wrapping around it and are not penalised.
-score = −(contact + penetration): higher is better.
+**score = −palm_m**: the mean distance, in metres, from the palm's five landmarks (the wrist
+and the four finger MCPs) to the nearest observed point of the clicked object (the crop's
+points off the support plane, ``inference/support.py``). Higher is better: a hand whose palm
+sits at the object wraps it and holds when lifted; one that reaches it with the fingertips only
+drops it. Two diagnostics come with it, not in the score:
+- **contact_m**: ½ (thumb-tip distance + the smallest of the other fingertips' distances) to the
+  observed surface points, as the benchmark's fingertip contact error;
+- **penetration_m**: the deepest landmark lying *just behind* the observed surface along its
+  camera ray (between ``tolerance_m`` and ``band_m`` behind).
+
+Measured on the experiment benchmark with the shipped model (16 samples per view, each
+simulated; docs/results.md): palm_m separates the successes from the failures with an AUC of
+0.90 on val and test, and the best-ranked grasp of 16 holds 3× as often as a sample. The score
+this replaced, −(contact + penetration), ranked worse than sampling order: grasps that hold wrap
+around the object, so their landmarks lie behind its visible surface, which it penalised.
 """
 
 from __future__ import annotations
@@ -16,11 +24,13 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 TIPS = (4, 8, 12, 16, 20)  # OpenPose fingertips: thumb, index, middle, ring, pinky
+PALM = (0, 5, 9, 13, 17)  # OpenPose wrist and index, middle, ring, pinky MCPs
 
 
 @dataclass(frozen=True)
 class GeometricScore:
     score: float
+    palm_m: float
     contact_m: float
     penetration_m: float
 
@@ -51,11 +61,19 @@ def nearest_distances(queries: np.ndarray, points: np.ndarray, chunk: int = 6553
 
 
 def geometric_scores(
-    landmarks: np.ndarray, depth: np.ndarray, K: np.ndarray, tolerance_m: float = 0.005, band_m: float = 0.03
+    landmarks: np.ndarray,
+    depth: np.ndarray,
+    K: np.ndarray,
+    object_points: np.ndarray,
+    tolerance_m: float = 0.005,
+    band_m: float = 0.03,
 ) -> list[GeometricScore]:
-    """Scores of N grasps given their (N, 21, 3) camera-frame landmarks."""
+    """Scores of N grasps given their (N, 21, 3) camera-frame landmarks, the frame's depth and
+    K, and the clicked object's observed points (P, 3), camera frame."""
+    n = len(landmarks)
+    palm = nearest_distances(landmarks[:, PALM].reshape(-1, 3), object_points).reshape(n, len(PALM)).mean(1)
     tips = landmarks[:, TIPS].reshape(-1, 3)
-    tip_d = nearest_distances(tips, observed_points(depth, K)).reshape(len(landmarks), 5)
+    tip_d = nearest_distances(tips, observed_points(depth, K)).reshape(n, len(TIPS))
     contact = 0.5 * (tip_d[:, 0] + tip_d[:, 1:].min(1))
     h, w = depth.shape
     z = landmarks[..., 2]
@@ -68,5 +86,6 @@ def geometric_scores(
     inside = np.where((behind > tolerance_m) & (behind < band_m), behind, 0.0)
     penetration = inside.max(1)
     return [
-        GeometricScore(float(-(c + p)), float(c), float(p)) for c, p in zip(contact, penetration, strict=True)
+        GeometricScore(float(-m), float(m), float(c), float(p))
+        for m, c, p in zip(palm, contact, penetration, strict=True)
     ]
