@@ -1,13 +1,36 @@
-"""The report of a before/after benchmark (bench_depth_frame.py, bench_masks_frame.py): the
-table, the speed-up of every later row over the first (the baseline), printed and written as
-OUT/NAME.md and OUT/NAME.json."""
+"""What the before/after benchmarks (bench_depth_frame.py, bench_masks_frame.py) share: timing a
+frame's work, on one thread or several, and the report (the table, the speed-up of every later
+row over the first, the baseline), printed and written as OUT/NAME.md and OUT/NAME.json."""
 
 from __future__ import annotations
 
 import json
 import os
 import platform
+import time
+from collections.abc import Callable
 from pathlib import Path
+
+import numpy as np
+
+from aria2mano.pipeline.threads import map_in_threads
+
+
+def seconds_per_frame(frame: Callable[[int], object], frames: int, threads: int = 1) -> float:
+    """``frame(k)`` timed after one warm-up call: the median over ``frames`` calls on one thread,
+    or the wall time over ``frames × threads`` calls on ``threads`` threads (as the stages run
+    them), per frame."""
+    frame(0)
+    if threads > 1:
+        start = time.perf_counter()
+        map_in_threads(frame, range(frames * threads), threads)
+        return (time.perf_counter() - start) / (frames * threads)
+    seconds = []
+    for k in range(frames):
+        start = time.perf_counter()
+        frame(k)
+        seconds.append(time.perf_counter() - start)
+    return float(np.median(seconds))
 
 
 def write_before_after(out: Path, name: str, table: list[str], rows: list[dict]) -> None:

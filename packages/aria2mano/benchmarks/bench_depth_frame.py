@@ -24,20 +24,18 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 from dataclasses import replace
 from pathlib import Path
 
 import cv2
 import numpy as np
-from before_after import write_before_after
+from before_after import seconds_per_frame, write_before_after
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
 from aria2mano.depth.stereo import SGBMMatcher, rectify
 from aria2mano.geometry.cameras import Camera
 from aria2mano.pipeline.depth import DepthInViews, DepthParams
-from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import PinholeView, fill_holes
 
 PLANE_NORMAL = np.array([0.45, 0.0, -1.0]) / np.linalg.norm([0.45, 0.0, -1.0])
@@ -124,18 +122,8 @@ def run(config: str, frames: int, threads: int = 1) -> dict:
             cv2.imencode(".png", (measured > 0).astype(np.uint8) * 255)
         return maps
 
-    maps = frame(0)  # warm-up
-    if threads > 1:
-        t0 = time.perf_counter()
-        map_in_threads(frame, range(frames * threads), threads)
-        s = (time.perf_counter() - t0) / (frames * threads)
-    else:
-        seconds = []
-        for k in range(frames):
-            t0 = time.perf_counter()
-            frame(k)
-            seconds.append(time.perf_counter() - t0)
-        s = float(np.median(seconds))
+    s = seconds_per_frame(frame, frames, threads)
+    maps = frame(0)
     errors = {}
     for label, (filled, _) in maps.items():
         ok = filled > 0

@@ -20,16 +20,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import cv2
 import numpy as np
-from before_after import write_before_after
+from before_after import seconds_per_frame, write_before_after
 
 from aria2mano.pipeline.masks import MaskParams, propagate
-from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import PinholeView
 
 SIZE, FOCAL = 1408, 610.0
@@ -64,18 +62,8 @@ def run(window: bool, frames: int, threads: int = 1) -> dict:
         cv2.imencode(".png", mask.astype(np.uint8) * 255)
         return mask
 
-    mask = frame(0)  # warm-up
-    if threads > 1:
-        t0 = time.perf_counter()
-        map_in_threads(frame, range(frames * threads), threads)
-        s = (time.perf_counter() - t0) / (frames * threads)
-    else:
-        seconds = []
-        for k in range(frames):
-            t0 = time.perf_counter()
-            frame(k)
-            seconds.append(time.perf_counter() - t0)
-        s = float(np.median(seconds))
+    s = seconds_per_frame(frame, frames, threads)
+    mask = frame(0)
     config = "now" if window else "baseline"
     return {
         "config": config if threads == 1 else f"{config}, {threads} threads",
