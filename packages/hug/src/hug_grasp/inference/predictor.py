@@ -160,8 +160,8 @@ def predict_frame(
     view = model_view(frame, click)
     batch = predictor.inputs(view, seed)
     query, points = (batch[key][0].double().cpu().numpy() for key in ("query", "points"))
-    if check_support:
-        object_points(query, points, seed)  # an InputError when the click is on the support
+    # The clicked object's observed points: an InputError when the click is on the support.
+    target = object_points(query, points, seed) if check_support else None
     prepared = time.perf_counter()
     out = {
         k: v.cpu().numpy().astype(np.float64)
@@ -170,7 +170,8 @@ def predict_frame(
     sampled = time.perf_counter()
     scores = None
     if rank:
-        target = points_to_grasp(query, points, seed)  # the clicked object's observed points
+        if target is None:  # benchmark clicks: the support test may not refuse them
+            target = points_to_grasp(query, points, seed)
         scores = geometric_scores(out["landmarks"], frame.depth, frame.K, target)
         order = np.argsort([-s.score for s in scores], kind="stable")
         out = {k: v[order] for k, v in out.items()}

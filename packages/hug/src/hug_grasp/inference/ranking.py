@@ -12,7 +12,7 @@ drops it. Two diagnostics come with it, not in the score:
 
 Measured on the experiment benchmark with the shipped model (16 samples per view, each
 simulated; docs/results.md): palm_m separates the successes from the failures with an AUC of
-0.90 on val and test, and the best-ranked grasp of 16 holds 3× as often as a sample. The score
+0.90 on val and 0.91 on test, and the best-ranked grasp of 16 holds 3× as often as a sample. The score
 this replaced, −(contact + penetration), ranked worse than sampling order: grasps that hold wrap
 around the object, so their landmarks lie behind its visible surface, which it penalised.
 """
