@@ -13,10 +13,10 @@ import pytest
 import torch
 from torch.utils.data import DataLoader
 
+from hug_grasp.data.grasp_state import rotation_6d_to_matrix
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.data.stream import GraspStream, StreamParams, collate
 from hug_grasp.errors import InputError
-from hug_grasp.geometry.rotations import rotation_6d_to_matrix
 
 pytestmark = pytest.mark.slow
 
@@ -41,17 +41,17 @@ def test_samples_decode_back_to_the_grasp(processed) -> None:
     for s in samples:
         r = truth[s["key"]]
         assert s["image"].shape == (3, 224, 224) and s["points"].shape == (4096, 3)
-        assert s["image"].dtype == torch.uint8 and s["points"].dtype == s["colours"].dtype == torch.float32
-        assert float(torch.linalg.norm(s["points"] - s["query"], dim=1).max()) <= 0.3 + 1e-6
-        t = s["target"].double()
-        assert np.allclose(t[:3] + s["query"].double(), r["grasp"]["wrist_position"], atol=1e-5)
+        assert s["image"].dtype == np.uint8 and s["points"].dtype == s["colours"].dtype == np.float32
+        assert float(np.linalg.norm(s["points"] - s["query"], axis=1).max()) <= 0.3 + 1e-6
+        t = s["target"].astype(np.float64)
+        assert np.allclose(t[:3] + s["query"], r["grasp"]["wrist_position"], atol=1e-5)
         assert np.allclose(rotation_6d_to_matrix(t[3:9]), r["grasp"]["wrist_rotation"], atol=1e-5)
         fingers = rotation_6d_to_matrix(t[9:].reshape(15, 6))
         assert np.allclose(fingers, r["grasp"]["finger_rotations"], atol=1e-5)
         # The query is the clicked pixel's depth, on the object.
-        u, v = s["query_pixel"].round().int().tolist()
+        u, v = np.round(s["query_pixel"]).astype(int).tolist()
         K = np.array(r["K"])
-        uv = K @ s["query"].double().numpy()
+        uv = K @ s["query"].astype(np.float64)
         assert np.allclose(uv[:2] / uv[2], [u, v], atol=0.5)
 
 

@@ -2,11 +2,12 @@
 
 - ``hug predict --rgbd examples/frame.npz --click 112,98 -o OUT``, whole, in a fresh process
   (import, loading the shipped checkpoint, prediction at its default K = 16, writing the grasps,
-  the overlay and the 3-D view): wall time, median of ``--repeats``;
+  the overlay and the 3-D view): wall time, median of ``--repeats``, on its default engine
+  (NumPy) and with ``--engine torch`` (the baseline: the command before the NumPy engine);
 - ``python -c "import torch"`` in a fresh process, median of ``--repeats``: the floor of any
   command that runs a torch model;
-- inside one process: ``predict_frame`` of the shipped model at K = 1 and K = 16, and of the
-  heuristic baseline on the same frame and click (the baseline of the same run).
+- inside one process: ``predict_frame`` of the shipped model at K = 1 and K = 16 on both
+  engines, and of the heuristic baseline on the same frame and click.
 
     python packages/hug/benchmarks/bench_shipped.py [--frame examples/frame.npz] [--out out/benchmarks]
 """
@@ -26,8 +27,9 @@ from pathlib import Path
 
 import torch
 
+from hug_grasp.inference.frame import predict_frame
 from hug_grasp.inference.heuristic import HeuristicPredictor
-from hug_grasp.inference.predictor import Predictor, predict_frame
+from hug_grasp.inference.loading import load_predictor
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
 from hug_grasp.weights import shipped_checkpoint
@@ -46,12 +48,13 @@ def median_seconds(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
-def command_seconds(frame: Path, repeats: int) -> float:
-    """Wall time of the headline command in a fresh interpreter, median of ``repeats``."""
+def command_seconds(frame: Path, repeats: int, *extra: str) -> float:
+    """Wall time of the headline command (with ``extra`` flags) in a fresh interpreter, median of
+    ``repeats``."""
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(repeats):
-            argv = ["--rgbd", str(frame), "--click", f"{CLICK[0]},{CLICK[1]}", "-o", f"{tmp}/{k}"]
+            argv = ["--rgbd", str(frame), "--click", f"{CLICK[0]},{CLICK[1]}", "-o", f"{tmp}/{k}", *extra]
             start = time.perf_counter()
             subprocess.run([HUG, "predict", *argv], check=True, capture_output=True)
             times.append(time.perf_counter() - start)
@@ -78,16 +81,18 @@ def main() -> None:
     if folder is None:
         sys.exit("bench_shipped: this build ships no model (hug_grasp/weights/hug_small)")
     frame = read_rgbd_frame(args.frame)
-    model = Predictor.from_checkpoint(folder)
-    heuristic = HeuristicPredictor(load_canonical_hand(folder / "hand.npz"))
+    predictors = {
+        "numpy": load_predictor(folder, engine="numpy"),
+        "torch": load_predictor(folder, engine="torch"),
+        "heuristic": HeuristicPredictor(load_canonical_hand(folder / "hand.npz")),
+    }
     inside = {
-        "model_k1": median_seconds(lambda: predict_frame(model, frame, CLICK, samples=1), args.repeats),
-        "model_k16": median_seconds(lambda: predict_frame(model, frame, CLICK, samples=16), args.repeats),
-        "heuristic_k16": median_seconds(
-            lambda: predict_frame(heuristic, frame, CLICK, samples=16), args.repeats
-        ),
+        f"{name}_k{k}": median_seconds(lambda p=p, k=k: predict_frame(p, frame, CLICK, k), args.repeats)
+        for name, p in predictors.items()
+        for k in ((16,) if name == "heuristic" else (1, 16))
     }
     command = command_seconds(args.frame, args.repeats)
+    command_torch = command_seconds(args.frame, args.repeats, "--engine", "torch")
     torch_import = import_torch_seconds(args.repeats)
     where = f"{platform.machine()}, {os.cpu_count()} cores"
     size_mb = (folder / "model.safetensors").stat().st_size / 1e6
@@ -97,20 +102,25 @@ def main() -> None:
         "",
         "| measurement | seconds |",
         "|---|---:|",
-        f"| `hug predict --rgbd {args.frame} --click 112,98`, fresh process, K = 16 | {command:.2f} |",
+        f"| `hug predict --rgbd {args.frame} --click 112,98`, fresh process, K = 16 (NumPy engine) "
+        f"| {command:.2f} |",
+        f"| the same with `--engine torch` (baseline) | {command_torch:.2f} |",
         f'| `python -c "import torch"`, fresh process | {torch_import:.2f} |',
-        f"| predict_frame, shipped model, K = 1 | {inside['model_k1']:.3f} |",
-        f"| predict_frame, shipped model, K = 16 | {inside['model_k16']:.3f} |",
-        f"| predict_frame, heuristic, K = 16 (baseline) | {inside['heuristic_k16']:.3f} |",
+        f"| predict_frame, shipped model, NumPy engine, K = 1 | {inside['numpy_k1']:.3f} |",
+        f"| predict_frame, shipped model, NumPy engine, K = 16 | {inside['numpy_k16']:.3f} |",
+        f"| predict_frame, shipped model, torch engine, K = 1 | {inside['torch_k1']:.3f} |",
+        f"| predict_frame, shipped model, torch engine, K = 16 | {inside['torch_k16']:.3f} |",
+        f"| predict_frame, heuristic, K = 16 | {inside['heuristic_k16']:.3f} |",
         "",
-        f"model / heuristic at K = 16: {inside['model_k16'] / inside['heuristic_k16']:.1f}x; "
-        f"headline command target <= 2 s: {'met' if command <= 2 else 'missed'}",
+        f"headline command, torch engine / NumPy engine: {command_torch / command:.1f}x; "
+        f"target <= 2 s: {'met' if command <= 2 else 'missed'}",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
     doc = {
         "machine": where,
         "model_mb": size_mb,
         "command_s": command,
+        "command_torch_engine_s": command_torch,
         "import_torch_s": torch_import,
         "predict_s": inside,
     }

@@ -23,10 +23,11 @@ def test_round_trip_is_bit_exact(tmp_path: Path) -> None:
     save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", "right", step=7)
     ckpt = load_checkpoint(tmp_path / "ckpt", hand_checksum="abc123")
     assert ckpt.config == cfg and ckpt.doc["step"] == 7
-    assert all(torch.equal(ckpt.weights[k], v) for k, v in flow.state_dict().items())
-    assert torch.equal(ckpt.normaliser.mean, norm.mean) and torch.equal(ckpt.normaliser.std, norm.std)
+    assert all(torch.equal(torch.from_numpy(ckpt.weights[k]), v) for k, v in flow.state_dict().items())
+    assert torch.equal(torch.from_numpy(ckpt.state_mean), norm.mean)
+    assert torch.equal(torch.from_numpy(ckpt.state_std), norm.std)
     again = FlowTransformer(ckpt.config)
-    again.load_state_dict(ckpt.weights)
+    again.load_state_dict({k: torch.from_numpy(v) for k, v in ckpt.weights.items()})
     x, t, scene = torch.randn(2, 99), torch.rand(2), torch.randn(2, 4, cfg.fusion_dim)
     assert torch.equal(again(x, t, scene), flow(x, t, scene))
     # Saving again replaces the folder atomically; no temporary folders are left behind.

@@ -312,6 +312,7 @@ def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -
     """``--method heuristic`` on the box scene: the palm faces the box along the view ray just in
     front of it, a power grasp (the box is 12 cm wide), fingers closed until they touch it, K
     rolls about the ray; a click on the table is refused in one line."""
+    from hug_grasp.inference.frame import view_inputs
     from hug_grasp.inference.heuristic import HeuristicPredictor
     from hug_grasp.inference.support import object_points
 
@@ -347,8 +348,8 @@ def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -
     assert np.ptp(np.arctan2(fingers[:, 1], fingers[:, 0])) > np.deg2rad(45)  # K distinct rolls
     assert len({tuple(np.round(w, 4)) for w in g.wrist_rotation.reshape(8, -1)}) == 8
     predictor = HeuristicPredictor(hand)
-    batch = predictor.inputs(model_view(read_rgbd_frame(frame), (160, 120)))
-    obj = object_points(batch["query"][0].double().numpy(), batch["points"][0].double().numpy(), 0)
+    inputs = view_inputs(model_view(read_rgbd_frame(frame), (160, 120)), predictor.sample_params, 0)
+    obj = object_points(inputs["query"].astype(np.float64), inputs["points"].astype(np.float64), 0)
     assert np.all(np.abs(obj[:, 2] - 0.6) < 0.01)  # the box face, not the table
     table = run(
         "predict",

@@ -8,6 +8,7 @@ import click
 
 from hug_grasp.cli_errors import CliError
 from hug_grasp.errors import InputError
+from hug_grasp.inference.loading import ENGINES
 
 
 def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[int, int] | None:
@@ -32,8 +33,11 @@ def method_option(f):
     )(f)
 
 
-def load_method(method: str, checkpoint, dinov2, device: str, precision: str, mano_file: Path | None):
-    """The predictor of ``method``: a checkpoint's model, or the heuristic for ``mano_file``'s hand."""
+def load_method(
+    method: str, checkpoint, dinov2, device: str, precision: str, mano_file: Path | None, engine: str = "auto"
+):
+    """The predictor of ``method``: a checkpoint's model on ``engine`` (``inference/loading.py``),
+    or the heuristic for ``mano_file``'s hand."""
     if method == "heuristic":
         from hug_grasp.inference.heuristic import HeuristicPredictor
         from hug_grasp.io.canonical_hand import load_canonical_hand
@@ -41,13 +45,22 @@ def load_method(method: str, checkpoint, dinov2, device: str, precision: str, ma
         if mano_file is None:
             raise InputError("--mano: --method heuristic needs the canonical hand (hand.npz) to grasp with")
         return HeuristicPredictor(load_canonical_hand(mano_file))
-    from hug_grasp.inference.predictor import Predictor
+    from hug_grasp.inference.loading import load_predictor
 
-    return Predictor.from_checkpoint(checkpoint, None if dinov2 is None else str(dinov2), device, precision)
+    return load_predictor(checkpoint, None if dinov2 is None else str(dinov2), device, precision, engine)
 
 
 def checkpoint_options(f):
-    """--checkpoint, --dinov2, --device and --precision, shared by predict and bench."""
+    """--checkpoint, --dinov2, --device, --precision and --engine, shared by predict, bench and execute."""
+    f = click.option(
+        "--engine",
+        type=click.Choice(ENGINES),
+        default="auto",
+        show_default=True,
+        help="What runs the model: numpy (CPU-sized configs on the CPU at fp32; never imports torch), "
+        "torch (any config, device and precision), or auto: numpy where it can, else torch. The two "
+        "draw their noise from different generators: the same --seed gives other samples.",
+    )(f)
     f = click.option(
         "--precision",
         type=click.Choice(["auto", "fp32", "bf16"]),

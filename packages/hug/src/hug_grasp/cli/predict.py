@@ -74,6 +74,7 @@ def predict(
     dinov2: Path | None,
     device: str,
     precision: str,
+    engine: str,
     samples: int,
     steps: int,
     seed: int,
@@ -85,8 +86,8 @@ def predict(
     Writes OUT/grasps.grasps.npz (hug.grasps, camera frame), OUT/prediction.json (scores,
     distances, timings) and OUT/overlay.png (the hands drawn on the image).
     """
+    from hug_grasp.inference.frame import predict_frame
     from hug_grasp.inference.outputs import save_prediction
-    from hug_grasp.inference.predictor import predict_frame
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     frame = read_rgbd_frame(rgbd)
@@ -99,7 +100,7 @@ def predict(
                 f"({', '.join(frame.clicks) or 'none'})"
             )
         click_uv = frame.clicks[object_name]
-    predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file)
+    predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
     result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
     out = output or Path("hug_predict") / rgbd.stem
     meta = {"method": method, "checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
@@ -151,6 +152,7 @@ def bench(
     dinov2: Path | None,
     device: str,
     precision: str,
+    engine: str,
     split: str,
     samples: int,
     keep: int | None,
@@ -166,7 +168,7 @@ def bench(
     """
     from hug_grasp.inference.bench import run_bench
 
-    predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz")
+    predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine)
     table = run_bench(predictor, bench, output, split, samples, steps, seed, workers, keep=keep)
     sr = table.get("success_rate_pct", {})
     click.echo(

@@ -220,6 +220,7 @@ def execute_cmd(
     dinov2: Path | None,
     device: str,
     precision: str,
+    engine: str,
     samples: int,
     T_file: Path | None,
     send: bool,
@@ -239,14 +240,14 @@ def execute_cmd(
     execution.json).
     """
     from hug_grasp.execution.session import RobotSetup, execute_prediction
+    from hug_grasp.inference.frame import predict_frame
     from hug_grasp.inference.outputs import save_prediction
-    from hug_grasp.inference.predictor import predict_frame
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     setup = RobotSetup(robot, sim_hand, send, port, ip, channel, _load_transform(T_file), force=force)
     setup.check()
     frame = read_rgbd_frame(rgbd)
-    predictor = load_method("model", checkpoint, dinov2, device, precision, None)
+    predictor = load_method("model", checkpoint, dinov2, device, precision, None, engine)
     prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
     record = execute_prediction(prediction, frame, predictor.hand, setup, output)
     save_prediction(

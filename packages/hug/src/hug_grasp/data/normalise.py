@@ -27,7 +27,7 @@ class Normaliser:
         for k, s in enumerate(samples):
             if k >= limit:
                 break
-            targets.append(s["target"].double())
+            targets.append(torch.as_tensor(s["target"]).double())
         if not targets:
             raise ValueError("no samples to compute normalisation statistics from")
         x = torch.stack(targets)

@@ -8,6 +8,9 @@ Per sample, in the camera frame of the 224 x 224 entry (metres):
   replacement when fewer), with their colours;
 - ``target`` (99,): the grasp state (``data/grasp_state.py``, conventions §8) relative to the
   query point, before normalisation.
+
+Every input is a NumPy array (the training stream's ``collate`` makes tensors of a batch), so
+prediction on the NumPy engine never imports torch.
 """
 
 from __future__ import annotations
@@ -15,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
 from hug_grasp.data.grasp_state import encode
 from hug_grasp.errors import InputError
@@ -81,12 +83,12 @@ def make_inputs(
         pick = inside[rng.integers(len(inside), size=params.n_points)]
     colours = image.reshape(-1, 3)[index[pick]].astype(np.float32) / 255.0
     return {
-        "image": torch.from_numpy(np.ascontiguousarray(image.transpose(2, 0, 1))),  # uint8
-        "points": torch.from_numpy(np.ascontiguousarray(xyz[:, pick].T)),
-        "colours": torch.from_numpy(colours),
-        "query": torch.from_numpy(query.astype(np.float32)),
-        "query_pixel": torch.tensor([float(u), float(v)]),
-        "K": torch.from_numpy(K.astype(np.float32)),
+        "image": np.ascontiguousarray(image.transpose(2, 0, 1)),  # uint8
+        "points": np.ascontiguousarray(xyz[:, pick].T),
+        "colours": colours,
+        "query": query.astype(np.float32),
+        "query_pixel": np.array([u, v], np.float32),
+        "K": K.astype(np.float32),
     }
 
 
@@ -108,7 +110,7 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
             rows, cols = np.divmod(flat, w)
             v, u = divmod(int(flat[np.argmin((rows - v) ** 2 + (cols - u) ** 2)]), w)
     sample = make_inputs(entry["image"], depth, K, (int(u), int(v)), params, rng, where, projected)
-    query = sample["query"].double().numpy()
-    sample["target"] = torch.from_numpy(grasp_target(record["grasp"], query).astype(np.float32))
+    query = sample["query"].astype(np.float64)
+    sample["target"] = grasp_target(record["grasp"], query).astype(np.float32)
     sample["key"] = record["key"]
     return sample

@@ -92,6 +92,6 @@ class _PyRandom:
 
 
 def collate(samples: list[dict]) -> dict:
-    out = {k: torch.stack([s[k] for s in samples]) for k in samples[0] if k != "key"}
+    out = {k: torch.from_numpy(np.stack([s[k] for s in samples])) for k in samples[0] if k != "key"}
     out["key"] = [s["key"] for s in samples]
     return out

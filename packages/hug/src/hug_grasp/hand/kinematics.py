@@ -3,7 +3,8 @@
 MANO's forward pass restricted to what landmarks need (docs/formats.md §2 "Posing"): the 16
 joints by forward kinematics from the rest joints, and the five fingertip vertices by linear
 blend skinning (with the pose blend shapes when the file has them). Landmarks come out in
-OpenPose order through the file's ``landmark_index``.
+OpenPose order through the file's ``landmark_index``. ``decode_state`` turns the model's 99-d
+grasp state (``data/grasp_state.py``, which decodes it in NumPy) into the rotations posed here.
 """
 
 from __future__ import annotations
@@ -11,10 +12,19 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from hug_grasp.geometry.rotations import rotation_6d_to_matrix
+from hug_grasp.hand.posing import TREE_LEVELS
 from hug_grasp.io.canonical_hand import CanonicalHand
 
-# Joints of each depth of the MANO tree below the root; level k+1's parents are level k.
-TREE_LEVELS = ((1, 4, 7, 10, 13), (2, 5, 8, 11, 14), (3, 6, 9, 12, 15))
+
+def decode_state(state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(B, 99) states -> wrist translation from the query point (B, 3), wrist rotation
+    (B, 3, 3) and finger rotations (B, 15, 3, 3): ``grasp_state.decode``, differentiably."""
+    return (
+        state[:, :3],
+        rotation_6d_to_matrix(state[:, 3:9]),
+        rotation_6d_to_matrix(state[:, 9:].reshape(-1, 15, 6)),
+    )
 
 
 class HandKinematics(nn.Module):

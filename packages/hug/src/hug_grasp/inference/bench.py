@@ -19,7 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
-from hug_grasp.inference.predictor import Predictor, predict_frame
+from hug_grasp.inference.frame import GraspPredictor, predict_frame
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
@@ -57,7 +57,7 @@ def concatenate(parts: list[Grasps]) -> Grasps:
 
 
 def predict_bench(
-    predictor: Predictor,
+    predictor: GraspPredictor,
     bench: Path,
     split: str = "val",
     samples: int = 4,
@@ -134,7 +134,7 @@ def score(bench: Path, records_file: Path, out: Path) -> dict:
 
 
 def run_bench(
-    predictor: Predictor,
+    predictor: GraspPredictor,
     bench: Path,
     out: Path,
     split: str = "val",

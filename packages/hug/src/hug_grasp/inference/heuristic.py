@@ -17,8 +17,9 @@ From the clicked point q and the observed points around it (the model's 0.3 m cr
 5. **K grasps.** The finger direction turns about a over ± ``roll_deg`` (and both ways round), so
    the K grasps differ in how the hand is rolled about the view ray.
 
-Its interface is the model predictor's (``inputs``, ``sample_grasps``), so ``hug predict`` and
-``hug bench`` run it on the same views, clicks and protocol (``--method heuristic``).
+Its interface is the model predictor's (``sample_params``, ``sample_grasps``; ``inference/frame.py``),
+so ``hug predict`` and ``hug bench`` run it on the same views, clicks and protocol
+(``--method heuristic``).
 """
 
 from __future__ import annotations
@@ -26,16 +27,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import torch
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.data.samples import SampleParams
-from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.inference.predictor import view_inputs
+from hug_grasp.hand.posing import HandPosing
 from hug_grasp.inference.support import SupportParams, points_to_grasp
 from hug_grasp.io.canonical_hand import CanonicalHand
-from hug_grasp.io.rgbd_frame import ModelView
 
 FINGERS = {
     "index": (1, 2, 3),
@@ -67,18 +65,13 @@ class HeuristicParams:
     closing_steps: int = 24
 
 
-def _tensor(x: np.ndarray) -> torch.Tensor:
-    return torch.from_numpy(np.ascontiguousarray(x))
-
-
 class HeuristicPredictor:
     """Geometric grasps of the canonical hand ``hand`` for a clicked object (module docstring)."""
 
     def __init__(self, hand: CanonicalHand, params: HeuristicParams | None = None) -> None:
         self.hand, self.params = hand, params or HeuristicParams()
-        self.kin = HandKinematics(hand, dtype=torch.float64)
+        self.posing = HandPosing(hand)
         self.hand_checksum, self.side = hand.checksum, hand.side
-        self.device = torch.device("cpu")
         frames = np.asarray(hand["anatomy_frames"], np.float64)  # (15, 3, 3), columns b, u, l
         self.bend_axes = frames[:, :, 2] / np.linalg.norm(frames[:, :, 2], axis=1, keepdims=True)
 
@@ -86,16 +79,12 @@ class HeuristicPredictor:
     def sample_params(self) -> SampleParams:
         return SampleParams(random_query=False)
 
-    def inputs(self, view: ModelView, seed: int = 0) -> dict:
-        return view_inputs(view, self.sample_params, seed, self.device)
-
-    @torch.no_grad()
     def sample_grasps(
-        self, batch: dict, samples: int, steps: int = 50, seed: int = 0
-    ) -> dict[str, torch.Tensor]:
+        self, inputs: dict[str, np.ndarray], samples: int, steps: int = 50, seed: int = 0
+    ) -> dict[str, np.ndarray]:
         p = self.params
-        query = batch["query"][0].double().numpy()
-        points = batch["points"][0].double().numpy()
+        query = inputs["query"].astype(np.float64)
+        points = inputs["points"].astype(np.float64)
         # A click on the support never gets here with predict_frame's support check on.
         obj = points_to_grasp(query, points, seed, self.params.support)
         a = query / np.linalg.norm(query)  # the view ray: the palm's outward normal
@@ -123,12 +112,11 @@ class HeuristicPredictor:
         wrist = np.stack(wrists)
         bends = self._close_to_contact(wrist, R, obj, power)
         fingers = self._finger_rotations(bends)
-        landmarks = self.kin(_tensor(wrist), _tensor(R), _tensor(fingers))
         return {
-            "wrist_position": _tensor(wrist),
-            "wrist_rotation": _tensor(R),
-            "finger_rotations": _tensor(fingers),
-            "landmarks": landmarks,
+            "wrist_position": wrist,
+            "wrist_rotation": R,
+            "finger_rotations": fingers,
+            "landmarks": self.posing(wrist, R, fingers),
         }
 
     def _finger_rotations(self, bends: np.ndarray) -> np.ndarray:
@@ -146,12 +134,10 @@ class HeuristicPredictor:
             full[[j - 1 for j in joints]] = FULL_BEND[name]
         trial = fractions[:, None] * full[None, :]  # (S, 15): all fingers at the same fraction
         bends = np.repeat(trial[None], k, 0).reshape(-1, 15)
-        posed = self.kin(
-            _tensor(np.repeat(wrist, steps + 1, 0)),
-            _tensor(np.repeat(R, steps + 1, 0)),
-            _tensor(self._finger_rotations(bends)),
+        posed = self.posing(
+            np.repeat(wrist, steps + 1, 0), np.repeat(R, steps + 1, 0), self._finger_rotations(bends)
         )
-        lm = posed.numpy().reshape(k, steps + 1, 21, 3)
+        lm = posed.reshape(k, steps + 1, 21, 3)
         tree = cKDTree(obj)
         out = np.zeros((k, 15))
         for name, joints in FINGERS.items():

@@ -13,8 +13,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from hug_grasp.inference.frame import Prediction
 from hug_grasp.inference.overlay import draw_overlay
-from hug_grasp.inference.predictor import Prediction
 from hug_grasp.inference.view3d import draw_3d_view
 from hug_grasp.io.atomic import atomic_path
 from hug_grasp.io.grasps import write_grasps

@@ -1,4 +1,5 @@
-"""A trained model ready to predict: checkpoint -> grasps of the canonical hand, camera frame.
+"""A trained model ready to predict on torch: checkpoint -> grasps of the canonical hand,
+camera frame (the torch engine, ``inference/loading.py``; any config, any device).
 
 The scene is encoded once per (frame, click) and the K flows run as one batch of 50 Euler steps
 (``HugModel.sample``); the 99-d states are denormalised with the checkpoint's statistics and
@@ -7,29 +8,18 @@ posed with the checkpoint's own hand to give landmarks.
 
 from __future__ import annotations
 
-import os
-import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import torch
 
-from hug_grasp.data.grasp_state import decode
 from hug_grasp.data.normalise import Normaliser
-from hug_grasp.data.samples import SampleParams, make_inputs
+from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
-from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.inference.ranking import GeometricScore, geometric_scores
-from hug_grasp.inference.support import object_points, points_to_grasp
-from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
-from hug_grasp.io.checkpoint import BACKBONE_PREFIX, load_checkpoint
-from hug_grasp.io.grasps import Grasps
-from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
+from hug_grasp.hand.kinematics import HandKinematics, decode_state
+from hug_grasp.io.canonical_hand import CanonicalHand
+from hug_grasp.io.checkpoint import BACKBONE_PREFIX, Checkpoint
 from hug_grasp.model.hug_model import HugModel
-from hug_grasp.weights import shipped_checkpoint
-
-CHECKPOINT_ENV = "HUG_CHECKPOINT"
 
 
 def native_bf16(device: torch.device) -> bool:
@@ -41,14 +31,6 @@ def native_bf16(device: torch.device) -> bool:
         and torch.backends.mkldnn.is_available()
         and bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
     )
-
-
-def view_inputs(view: ModelView, params: SampleParams, seed: int, device: torch.device) -> dict:
-    """A batch of one: the model inputs of ``view`` (the query at its click, the point crop)."""
-    sample = make_inputs(
-        view.image, view.depth, view.K, view.click, params, np.random.default_rng(seed), "--click"
-    )
-    return {k: v[None].to(device) for k, v in sample.items()}
 
 
 @dataclass
@@ -64,33 +46,23 @@ class Predictor:
     @classmethod
     def from_checkpoint(
         cls,
-        folder: str | os.PathLike[str] | None,
+        ckpt: Checkpoint,
+        hand: CanonicalHand,
         dinov2: str | None = None,
         device: str | torch.device = "cpu",
         precision: str = "auto",
     ) -> Predictor:
-        """Load ``folder`` (else ``$HUG_CHECKPOINT``, else the shipped model, ``hug_grasp.weights``);
-        the DINOv2 backbone comes from ``dinov2``.
-        ``precision`` "bf16" runs the flow transformer's weights in bfloat16 (the state stays
-        float32); "auto" picks it where the device computes bf16 natively."""
-        folder = folder or os.environ.get(CHECKPOINT_ENV) or shipped_checkpoint()
-        if not folder:
-            raise InputError(
-                f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV}); "
-                "this build ships no trained model"
-            )
-        ckpt = load_checkpoint(folder)
-        if ckpt.hand_file is None:
-            raise InputError(f"{Path(folder) / 'hand.npz'}: missing (the checkpoint must carry its hand)")
-        hand = load_canonical_hand(ckpt.hand_file)
-        if hand.checksum != ckpt.doc.get("hand_checksum"):
-            raise InputError(f"{ckpt.hand_file}: checksum differs from the checkpoint's hand_checksum")
+        """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``; the DINOv2
+        backbone comes from ``dinov2``. ``precision`` "bf16" runs the flow transformer's weights
+        in bfloat16 (the state stays float32); "auto" picks it where the device computes bf16
+        natively."""
         model = HugModel(ckpt.config, dinov2, load_dinov2=ckpt.config.image_encoder == "dinov2")
-        missing, unexpected = model.load_state_dict(ckpt.weights, strict=False)
+        weights = {k: torch.from_numpy(v) for k, v in ckpt.weights.items()}
+        missing, unexpected = model.load_state_dict(weights, strict=False)
         missing = [k for k in missing if not k.startswith(BACKBONE_PREFIX)]
         if missing or unexpected:
             raise InputError(
-                f"{Path(folder) / 'model.safetensors'}: weights do not match the config "
+                f"{ckpt.folder / 'model.safetensors'}: weights do not match the config "
                 f"({len(missing)} missing, {len(unexpected)} unexpected, e.g. "
                 f"{(missing + unexpected)[0]})"
             )
@@ -99,7 +71,7 @@ class Predictor:
             model.flow.to(torch.bfloat16)
         return cls(
             model.to(device).eval(),
-            ckpt.normaliser,
+            Normaliser(torch.from_numpy(ckpt.state_mean), torch.from_numpy(ckpt.state_std)),
             HandKinematics(hand).to(device),
             hand.checksum,
             hand.side,
@@ -109,83 +81,24 @@ class Predictor:
 
     @property
     def sample_params(self) -> SampleParams:
-        cfg = self.model.cfg
-        return SampleParams(n_points=cfg.num_points, radius_m=cfg.crop_radius_m, random_query=False)
-
-    def inputs(self, view: ModelView, seed: int = 0) -> dict:
-        return view_inputs(view, self.sample_params, seed, self.device)
+        return self.model.cfg.sample_params()
 
     @torch.no_grad()
     def sample_grasps(
-        self, batch: dict, samples: int, steps: int = 50, seed: int = 0
-    ) -> dict[str, torch.Tensor]:
-        """K grasps for one scene: camera-frame wrist positions, rotations and landmarks."""
+        self, inputs: dict[str, np.ndarray], samples: int, steps: int = 50, seed: int = 0
+    ) -> dict[str, np.ndarray]:
+        """K grasps for one view's inputs (``data.samples.make_inputs``): camera-frame wrist
+        positions, rotations and landmarks, float64."""
+        batch = {k: torch.from_numpy(v)[None].to(self.device) for k, v in inputs.items()}
         gen = torch.Generator(device=self.device).manual_seed(seed)
         z = self.model.sample(batch, samples=samples, steps=steps, generator=gen)[0]
         state = self.normaliser.denormalise(z.float())
-        translation, rot, fingers = decode(state)
+        translation, rot, fingers = decode_state(state)
         wrist = translation + batch["query"]
-        return {
+        out = {
             "wrist_position": wrist,
             "wrist_rotation": rot,
             "finger_rotations": fingers,
             "landmarks": self.kin(wrist, rot, fingers),
         }
-
-
-@dataclass
-class Prediction:
-    grasps: Grasps  # camera frame, best first when ranked
-    query_point: np.ndarray  # (3,) camera frame, metres
-    click: tuple[int, int]  # source-image pixel
-    scores: list[GeometricScore] | None
-    timing_s: dict[str, float]
-
-
-def predict_frame(
-    predictor: Predictor,
-    frame: RgbdFrame,
-    click: tuple[int, int],
-    samples: int = 16,
-    steps: int = 50,
-    seed: int = 0,
-    rank: bool = False,
-    check_support: bool = True,
-) -> Prediction:
-    """K grasps of the object under ``click`` in ``frame``; ``rank`` sorts them by the geometric
-    score against the observed depth (best first) instead of sampling order. A click on the
-    support surface is an ``InputError`` (``inference/support.py``), whatever the method, unless
-    ``check_support`` is off (benchmark clicks come from object masks)."""
-    start = time.perf_counter()
-    view = model_view(frame, click)
-    batch = predictor.inputs(view, seed)
-    query, points = (batch[key][0].double().cpu().numpy() for key in ("query", "points"))
-    # The clicked object's observed points: an InputError when the click is on the support.
-    target = object_points(query, points, seed) if check_support else None
-    prepared = time.perf_counter()
-    out = {
-        k: v.cpu().numpy().astype(np.float64)
-        for k, v in predictor.sample_grasps(batch, samples, steps, seed).items()
-    }
-    sampled = time.perf_counter()
-    scores = None
-    if rank:
-        if target is None:  # benchmark clicks: the support test may not refuse them
-            target = points_to_grasp(query, points, seed)
-        scores = geometric_scores(out["landmarks"], frame.depth, frame.K, target)
-        order = np.argsort([-s.score for s in scores], kind="stable")
-        out = {k: v[order] for k, v in out.items()}
-        scores = [scores[i] for i in order]
-    name = frame.object_at(*click)
-    grasps = Grasps(
-        **out,
-        frame="camera",
-        hand_checksum=predictor.hand_checksum,
-        side=predictor.side,
-        T_world_camera=frame.T_world_camera if frame.T_world_camera is not None else np.eye(4),
-        object_id=None if name is None else np.array([name] * samples),
-        view_id=np.array([frame.path.stem] * samples),
-        score=None if scores is None else np.array([s.score for s in scores]),
-    )
-    timing = {"prepare": prepared - start, "sample": sampled - prepared, "total": time.perf_counter() - start}
-    return Prediction(grasps, batch["query"][0].cpu().numpy().astype(np.float64), click, scores, timing)
+        return {k: v.cpu().numpy().astype(np.float64) for k, v in out.items()}

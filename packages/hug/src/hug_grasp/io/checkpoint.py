@@ -5,7 +5,9 @@ backbone is not stored (its file is given at run time). A checkpoint folder is w
 temporary name and renamed into place, so a crash never leaves one that looks complete; every
 file's sha256 is recorded in ``config.json`` and checked on loading. A training run's
 ``trainer_state.*`` (what ``--resume`` continues from) is read and written here too. Equal
-tensors give byte-identical safetensors files.
+tensors give byte-identical safetensors files. Nothing here imports torch: weights are read as
+NumPy arrays (the torch predictor and the trainer make tensors of them), so the NumPy engine
+loads a checkpoint through the same checks.
 """
 
 from __future__ import annotations
@@ -18,17 +20,21 @@ import struct
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 from safetensors import SafetensorError
-from safetensors.torch import load_file, save_file
+from safetensors.numpy import load_file, save_file
 
 from hug_grasp import __version__
-from hug_grasp.data.normalise import Normaliser
 from hug_grasp.errors import InputError
 from hug_grasp.io.atomic import atomic_dir, atomic_path, write_json
-from hug_grasp.model.hug_model import HugConfig
+from hug_grasp.model.config import HugConfig
+
+if TYPE_CHECKING:
+    import torch
+
+    from hug_grasp.data.normalise import Normaliser
 
 FORMAT, VERSION = "hug.checkpoint", 1
 BACKBONE_PREFIX = "scene.image.vit."  # frozen DINOv2 weights: not stored
@@ -37,8 +43,9 @@ BACKBONE_PREFIX = "scene.image.vit."  # frozen DINOv2 weights: not stored
 @dataclass(frozen=True)
 class Checkpoint:
     config: HugConfig
-    weights: dict[str, torch.Tensor]
-    normaliser: Normaliser
+    weights: dict[str, np.ndarray]
+    state_mean: np.ndarray  # (99,) float32: the normalisation statistics of the grasp state
+    state_std: np.ndarray  # (99,) float32
     doc: dict
     folder: Path
 
@@ -71,16 +78,14 @@ def save_checkpoint(
     so that prediction can pose the hand without the dataset; ``extra`` keys join config.json."""
     folder = Path(folder)
     with atomic_dir(folder) as tmp:  # the old checkpoint is replaced only once the new one is complete
-        stored = {
-            k: v.detach().contiguous().cpu() for k, v in weights.items() if not k.startswith(BACKBONE_PREFIX)
-        }
+        stored = {k: _array(v) for k, v in weights.items() if not k.startswith(BACKBONE_PREFIX)}
         write_safetensors(tmp / "model.safetensors", stored, "weights")
         if hand_file is not None:
             shutil.copyfile(hand_file, tmp / "hand.npz")
         header = json.dumps({"format": FORMAT, "version": VERSION, "part": "normalization"})
         stats = {
-            "state_mean": normaliser.mean.numpy().astype(np.float32),
-            "state_std": normaliser.std.numpy().astype(np.float32),
+            "state_mean": _array(normaliser.mean).astype(np.float32),
+            "state_std": _array(normaliser.std).astype(np.float32),
         }
         reference = np.array("query_point")  # the translation is the wrist minus the query point
         np.savez(tmp / "normalization.npz", header=np.array(header), translation_reference=reference, **stats)
@@ -128,11 +133,15 @@ def load_checkpoint(folder: str | os.PathLike[str], hand_checksum: str | None = 
     except (SafetensorError, OSError) as exc:
         raise InputError(f"{folder / 'model.safetensors'}: not a safetensors file ({exc})") from None
     with np.load(folder / "normalization.npz", allow_pickle=False) as z:
-        normaliser = Normaliser(torch.from_numpy(z["state_mean"]), torch.from_numpy(z["state_std"]))
-    return Checkpoint(HugConfig.from_json(doc["model"]), weights, normaliser, doc, folder)
+        mean, std = z["state_mean"], z["state_std"]
+    return Checkpoint(HugConfig.from_json(doc["model"]), weights, mean, std, doc, folder)
 
 
-def write_safetensors(path: Path, tensors: dict[str, torch.Tensor], part: str) -> None:
+def _array(tensor: torch.Tensor) -> np.ndarray:
+    return tensor.detach().contiguous().cpu().numpy()
+
+
+def write_safetensors(path: Path, tensors: dict[str, np.ndarray], part: str) -> None:
     """``tensors`` as a safetensors file marked as this format's ``part``, byte for byte the same
     for the same tensors: the library writes its JSON header's keys in hash order, which
     differs from process to process, so they are sorted afterwards (same length, same data)."""
@@ -151,16 +160,14 @@ def save_trainer_state(folder: Path, tensors: dict[str, torch.Tensor], doc: dict
     ``trainer_state.json`` (step, scheduler, optimiser settings, training config)."""
     folder.mkdir(parents=True, exist_ok=True)
     with atomic_path(folder / "trainer_state.safetensors") as tmp:
-        write_safetensors(
-            tmp, {k: v.detach().contiguous().cpu() for k, v in tensors.items()}, "trainer_state"
-        )
+        write_safetensors(tmp, {k: _array(v) for k, v in tensors.items()}, "trainer_state")
     write_json(
         folder / "trainer_state.json", {"format": FORMAT, "version": VERSION, "part": "trainer_state", **doc}
     )
 
 
-def load_trainer_state(folder: Path) -> tuple[dict[str, torch.Tensor], dict]:
-    """(tensors, document) of ``save_trainer_state``; an ``InputError`` naming the file when
+def load_trainer_state(folder: Path) -> tuple[dict[str, np.ndarray], dict]:
+    """(arrays, document) of ``save_trainer_state``; an ``InputError`` naming the file when
     either is not a trainer state."""
     path = folder / "trainer_state.json"
     try:

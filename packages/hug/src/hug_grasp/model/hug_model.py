@@ -15,65 +15,16 @@ c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output head
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
-
 import torch
 from torch import nn
 
 from hug_grasp.data.grasp_state import GROUPS
+from hug_grasp.model.config import HugConfig
 from hug_grasp.model.dit import DiTBlock, FinalLayer, zero_init
 from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
 from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
 from hug_grasp.model.painting import paint
-from hug_grasp.model.pointnext import PointNeXt, PointNeXtConfig
-
-
-@dataclass(frozen=True)
-class HugConfig:
-    """The default is the paper's model; ``HugConfig.small()`` is a CPU-sized variant."""
-
-    image_encoder: str = "dinov2"  # or "small"
-    crop_radius_m: float | None = 0.3  # ball around the query point; None: the whole view (ablation)
-    num_points: int = 4096  # sampled from the crop
-    small_image_dim: int = 128
-    # The decoder stops at the token level: the finer levels' features would go unused.
-    pointnext: PointNeXtConfig = field(default_factory=lambda: PointNeXtConfig(decode_to=2))
-    token_level: int = 2  # PointNeXt level whose points become the scene tokens (256 of 4096)
-    painting: bool = True
-    fourier_scale: float = 1.0
-    fourier_size: int = 256
-    fusion_dim: int = 1024
-    fusion_layers: int = 4
-    fusion_heads: int = 8
-    flow_dim: int = 512
-    flow_blocks: int = 6
-    flow_heads: int = 8
-    use_points: bool = True  # ablation "RGB only": False
-    use_image: bool = True  # ablation "point cloud only": False
-    point_colours: bool = True  # "point cloud only" also drops the points' RGB
-
-    @classmethod
-    def small(cls) -> HugConfig:
-        return cls(
-            image_encoder="small",
-            pointnext=PointNeXtConfig(width=16, decode_to=2),
-            fusion_dim=128,
-            fusion_layers=2,
-            fusion_heads=4,
-            flow_dim=128,
-            flow_blocks=2,
-            flow_heads=4,
-            fourier_size=64,
-        )
-
-    def to_json(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, doc: dict) -> HugConfig:
-        pn = doc["pointnext"]
-        pointnext = PointNeXtConfig(**{**pn, "blocks": tuple(pn["blocks"]), "strides": tuple(pn["strides"])})
-        return cls(**{**doc, "pointnext": pointnext})
+from hug_grasp.model.pointnext import PointNeXt
 
 
 class SceneEncoder(nn.Module):
@@ -83,7 +34,7 @@ class SceneEncoder(nn.Module):
         # Built only when something reads it (DDP wants every parameter used): the image feeds
         # the tokens through painting, or is the tokens in the "RGB only" ablation.
         self.image: nn.Module | None = None
-        if cfg.use_image and (cfg.painting or not cfg.use_points):
+        if cfg.runs_image_encoder:
             if cfg.image_encoder == "dinov2":
                 self.image = Dinov2Encoder(dinov2_weights, load=load_dinov2)
             else:

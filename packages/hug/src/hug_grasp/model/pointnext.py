@@ -19,10 +19,10 @@ channels this has 15,259,072 parameters (the notes' arithmetic; checked by the t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 from torch import nn
+
+from hug_grasp.model.config import PointNeXtConfig
 
 
 def farthest_point_sample(xyz: torch.Tensor, m: int) -> torch.Tensor:
@@ -121,24 +121,13 @@ class FeaturePropagation(nn.Module):
         return self.mlp(torch.cat([interp, fine], 1))
 
 
-@dataclass(frozen=True)
-class PointNeXtConfig:
-    in_channels: int = 6  # xyz + rgb
-    width: int = 64
-    blocks: tuple[int, ...] = (1, 2, 3, 2, 2)
-    strides: tuple[int, ...] = (1, 4, 4, 4, 4)
-    radius: float = 0.025  # the first set abstraction's; doubles per stage
-    nsample: int = 32
-    decode_to: int = 0  # the finest level the decoder reaches (0: all the way to the input points)
-
-
 class PointNeXt(nn.Module):
     """Encoder-decoder; returns the points and features of every level (finest first), decoded
     from the deepest level up to ``decode_to`` (finer levels keep their encoder features)."""
 
-    def __init__(self, cfg: PointNeXtConfig = PointNeXtConfig()) -> None:
+    def __init__(self, cfg: PointNeXtConfig | None = None) -> None:
         super().__init__()
-        self.cfg = cfg
+        self.cfg = cfg = cfg or PointNeXtConfig()
         widths = [cfg.width * 2**k for k in range(len(cfg.blocks))]
         self.stem = nn.Conv1d(cfg.in_channels, widths[0], 1, bias=True)
         self.stem_blocks = nn.ModuleList(

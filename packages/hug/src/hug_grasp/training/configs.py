@@ -19,7 +19,7 @@ from pathlib import Path
 
 from hug_grasp.errors import InputError
 from hug_grasp.io.train_config import read_train_config
-from hug_grasp.model.hug_model import HugConfig
+from hug_grasp.model.config import HugConfig
 from hug_grasp.training.trainer import TrainConfig
 
 # Each base: its model and the training settings it is meant for (the paper's; a CPU budget).

@@ -17,14 +17,13 @@ from dataclasses import dataclass
 
 import torch
 
-from hug_grasp.data.grasp_state import decode
 from hug_grasp.data.normalise import Normaliser
-from hug_grasp.hand.kinematics import HandKinematics
+from hug_grasp.hand.kinematics import HandKinematics, decode_state
 
 
 def state_landmarks(state: torch.Tensor, kin: HandKinematics) -> torch.Tensor:
     """Denormalised (B, 99) states -> (B, 21, 3) landmarks relative to the query point."""
-    return kin(*decode(state))
+    return kin(*decode_state(state))
 
 
 def interpolate(x0: torch.Tensor, noise: torch.Tensor, t: torch.Tensor) -> torch.Tensor:

@@ -143,7 +143,8 @@ class Trainer:
         save_trainer_state(folder, tensors, doc)
 
     def load_state(self, folder: Path) -> None:
-        tensors, doc = load_trainer_state(folder)
+        arrays, doc = load_trainer_state(folder)
+        tensors = {k: torch.from_numpy(v) for k, v in arrays.items()}
         self.model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model/")})
         for k in self.ema:
             self.ema[k].copy_(tensors[f"ema/{k}"])

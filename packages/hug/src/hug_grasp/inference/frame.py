@@ -1,0 +1,102 @@
+"""One RGB-D frame and a click -> K grasps of the clicked object, by any predictor.
+
+``predict_frame`` cuts the model's view around the click (``io/rgbd_frame.model_view``), builds
+the view's inputs (``data/samples.make_inputs``: the query point and the point crop), checks the
+click is on an object, asks the predictor for K grasps and ranks them (``inference/ranking``).
+
+A predictor is anything with
+- ``sample_params``: the ``SampleParams`` of its inputs;
+- ``sample_grasps(inputs, samples, steps, seed)``: camera-frame ``wrist_position`` (K, 3),
+  ``wrist_rotation`` (K, 3, 3), ``finger_rotations`` (K, 15, 3, 3) and ``landmarks`` (K, 21, 3),
+  float64 NumPy arrays, for one view's inputs;
+- ``hand_checksum`` and ``side``: the canonical hand its grasps are of.
+The model on NumPy (``numpy_predictor.py``) or on torch (``predictor.py``) and the heuristic
+(``heuristic.py``) are.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from hug_grasp.data.samples import SampleParams, make_inputs
+from hug_grasp.inference.ranking import GeometricScore, geometric_scores
+from hug_grasp.inference.support import object_points, points_to_grasp
+from hug_grasp.io.grasps import Grasps
+from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
+
+
+class GraspPredictor(Protocol):
+    hand_checksum: str
+    side: str
+
+    @property
+    def sample_params(self) -> SampleParams: ...
+
+    def sample_grasps(
+        self, inputs: dict[str, np.ndarray], samples: int, steps: int = 50, seed: int = 0
+    ) -> dict[str, np.ndarray]: ...
+
+
+def view_inputs(view: ModelView, params: SampleParams, seed: int) -> dict[str, np.ndarray]:
+    """The model inputs of ``view``: the query at its click, the point crop (one view, unbatched)."""
+    return make_inputs(
+        view.image, view.depth, view.K, view.click, params, np.random.default_rng(seed), "--click"
+    )
+
+
+@dataclass
+class Prediction:
+    grasps: Grasps  # camera frame, best first when ranked
+    query_point: np.ndarray  # (3,) camera frame, metres
+    click: tuple[int, int]  # source-image pixel
+    scores: list[GeometricScore] | None
+    timing_s: dict[str, float]
+
+
+def predict_frame(
+    predictor: GraspPredictor,
+    frame: RgbdFrame,
+    click: tuple[int, int],
+    samples: int = 16,
+    steps: int = 50,
+    seed: int = 0,
+    rank: bool = False,
+    check_support: bool = True,
+) -> Prediction:
+    """K grasps of the object under ``click`` in ``frame``; ``rank`` sorts them by the geometric
+    score against the observed depth (best first) instead of sampling order. A click on the
+    support surface is an ``InputError`` (``inference/support.py``), whatever the method, unless
+    ``check_support`` is off (benchmark clicks come from object masks)."""
+    start = time.perf_counter()
+    inputs = view_inputs(model_view(frame, click), predictor.sample_params, seed)
+    query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
+    # The clicked object's observed points: an InputError when the click is on the support.
+    target = object_points(query, points, seed) if check_support else None
+    prepared = time.perf_counter()
+    out = predictor.sample_grasps(inputs, samples, steps, seed)
+    sampled = time.perf_counter()
+    scores = None
+    if rank:
+        if target is None:  # benchmark clicks: the support test may not refuse them
+            target = points_to_grasp(query, points, seed)
+        scores = geometric_scores(out["landmarks"], frame.depth, frame.K, target)
+        order = np.argsort([-s.score for s in scores], kind="stable")
+        out = {k: v[order] for k, v in out.items()}
+        scores = [scores[i] for i in order]
+    name = frame.object_at(*click)
+    grasps = Grasps(
+        **out,
+        frame="camera",
+        hand_checksum=predictor.hand_checksum,
+        side=predictor.side,
+        T_world_camera=frame.T_world_camera if frame.T_world_camera is not None else np.eye(4),
+        object_id=None if name is None else np.array([name] * samples),
+        view_id=np.array([frame.path.stem] * samples),
+        score=None if scores is None else np.array([s.score for s in scores]),
+    )
+    timing = {"prepare": prepared - start, "sample": sampled - prepared, "total": time.perf_counter() - start}
+    return Prediction(grasps, query, click, scores, timing)

@@ -1,0 +1,79 @@
+"""Which checkpoint a prediction runs, and on which engine.
+
+The checkpoint: ``--checkpoint``, else ``$HUG_CHECKPOINT``, else the model that ships with hug
+(``hug_grasp.weights``), read and checked by ``io/checkpoint.load_checkpoint`` with the
+canonical hand it carries.
+
+The engine (``--engine``):
+- ``numpy`` (``numpy_predictor.py``): the model's forward pass in NumPy, float32. It runs the
+  CPU-sized configs (the small image encoder, or none) and never imports torch, whose import
+  alone takes 1.5-2 s on a 2-core CPU: the headline command's floor otherwise.
+- ``torch`` (``predictor.py``): any config, any device (``--device cuda``), bf16 (``--precision``).
+- ``auto`` (the default): numpy for a CPU-sized config on the CPU at fp32 or auto precision,
+  torch otherwise.
+The two engines compute the same velocities (a test runs both on the same noise); their noise
+comes from different generators, so the same ``--seed`` draws different samples.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from hug_grasp.errors import InputError
+from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
+from hug_grasp.io.checkpoint import Checkpoint, load_checkpoint
+from hug_grasp.model.config import HugConfig
+from hug_grasp.weights import shipped_checkpoint
+
+CHECKPOINT_ENV = "HUG_CHECKPOINT"
+ENGINES = ("auto", "numpy", "torch")
+
+
+def open_checkpoint(folder: str | os.PathLike[str] | None) -> tuple[Checkpoint, CanonicalHand]:
+    """The checkpoint a prediction runs (module docstring) and the hand it was trained for."""
+    folder = folder or os.environ.get(CHECKPOINT_ENV) or shipped_checkpoint()
+    if not folder:
+        raise InputError(
+            f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV}); "
+            "this build ships no trained model"
+        )
+    ckpt = load_checkpoint(folder)
+    if ckpt.hand_file is None:
+        raise InputError(f"{Path(folder) / 'hand.npz'}: missing (the checkpoint must carry its hand)")
+    hand = load_canonical_hand(ckpt.hand_file)
+    if hand.checksum != ckpt.doc.get("hand_checksum"):
+        raise InputError(f"{ckpt.hand_file}: checksum differs from the checkpoint's hand_checksum")
+    return ckpt, hand
+
+
+def numpy_runs(cfg: HugConfig) -> bool:
+    """Whether the NumPy engine implements ``cfg`` (every config but the DINOv2 backbone's)."""
+    return not (cfg.runs_image_encoder and cfg.image_encoder == "dinov2")
+
+
+def load_predictor(
+    folder: str | os.PathLike[str] | None,
+    dinov2: str | None = None,
+    device: str = "cpu",
+    precision: str = "auto",
+    engine: str = "auto",
+):
+    """The model predictor of a checkpoint on ``engine`` (module docstring)."""
+    if engine not in ENGINES:
+        raise InputError(f"--engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+    ckpt, hand = open_checkpoint(folder)
+    on_numpy = numpy_runs(ckpt.config) and device == "cpu" and precision in ("auto", "fp32")
+    if engine == "numpy" and not on_numpy:
+        raise InputError(
+            "--engine numpy: runs CPU-sized configs (not the DINOv2 backbone) on --device cpu at "
+            f"fp32; got image encoder {ckpt.config.image_encoder!r}, --device {device}, "
+            f"--precision {precision} (use --engine torch)"
+        )
+    if engine == "numpy" or (engine == "auto" and on_numpy):
+        from hug_grasp.inference.numpy_predictor import NumpyPredictor
+
+        return NumpyPredictor.from_checkpoint(ckpt, hand)
+    from hug_grasp.inference.predictor import Predictor
+
+    return Predictor.from_checkpoint(ckpt, hand, dinov2, device, precision)

@@ -1,0 +1,59 @@
+"""A trained model ready to predict on NumPy: checkpoint -> grasps of the canonical hand,
+camera frame, without importing torch (the numpy engine, ``inference/loading.py``).
+
+The scene is encoded once per (frame, click) and the K flows run as one batch of Euler steps
+(``model/numpy_forward.NumpyHugModel``) from noise drawn by NumPy's generator seeded with
+``seed``; the 99-d states are denormalised with the checkpoint's statistics, decoded
+(``data/grasp_state.decode``) and posed with the checkpoint's own hand (``hand/posing.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hug_grasp.data.grasp_state import STATE_DIM, decode
+from hug_grasp.data.samples import SampleParams
+from hug_grasp.hand.posing import HandPosing
+from hug_grasp.io.canonical_hand import CanonicalHand
+from hug_grasp.io.checkpoint import Checkpoint
+from hug_grasp.model.numpy_forward import NumpyHugModel
+
+
+@dataclass
+class NumpyPredictor:
+    model: NumpyHugModel
+    state_mean: np.ndarray  # (99,) float32
+    state_std: np.ndarray  # (99,) float32
+    posing: HandPosing
+    hand_checksum: str
+    side: str
+    hand: CanonicalHand | None = None  # the checkpoint's hand (for retargeting its grasps)
+
+    @classmethod
+    def from_checkpoint(cls, ckpt: Checkpoint, hand: CanonicalHand) -> NumpyPredictor:
+        """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``."""
+        model = NumpyHugModel(ckpt.config, ckpt.weights, str(ckpt.folder / "model.safetensors"))
+        return cls(model, ckpt.state_mean, ckpt.state_std, HandPosing(hand), hand.checksum, hand.side, hand)
+
+    @property
+    def sample_params(self) -> SampleParams:
+        return self.model.cfg.sample_params()
+
+    def sample_grasps(
+        self, inputs: dict[str, np.ndarray], samples: int, steps: int = 50, seed: int = 0
+    ) -> dict[str, np.ndarray]:
+        """K grasps for one view's inputs (``data.samples.make_inputs``): camera-frame wrist
+        positions, rotations and landmarks, float64."""
+        noise = np.random.default_rng(seed).standard_normal((samples, STATE_DIM), dtype=np.float32)
+        z = self.model.sample(inputs, noise, steps)
+        state = (z * self.state_std + self.state_mean).astype(np.float64)
+        translation, rot, fingers = decode(state)
+        wrist = translation + inputs["query"].astype(np.float64)
+        return {
+            "wrist_position": wrist,
+            "wrist_rotation": rot,
+            "finger_rotations": fingers,
+            "landmarks": self.posing(wrist, rot, fingers),
+        }

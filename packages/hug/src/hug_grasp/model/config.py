@@ -1,0 +1,79 @@
+"""The model's configuration, without torch: what a checkpoint's ``model`` section holds
+(docs/formats.md §10), read by the torch model (``hug_model.py``) and by the NumPy forward pass
+(``numpy_forward.py``) alike."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from hug_grasp.data.samples import SampleParams
+
+
+@dataclass(frozen=True)
+class PointNeXtConfig:
+    in_channels: int = 6  # xyz + rgb
+    width: int = 64
+    blocks: tuple[int, ...] = (1, 2, 3, 2, 2)
+    strides: tuple[int, ...] = (1, 4, 4, 4, 4)
+    radius: float = 0.025  # the first set abstraction's; doubles per stage
+    nsample: int = 32
+    decode_to: int = 0  # the finest level the decoder reaches (0: all the way to the input points)
+
+
+@dataclass(frozen=True)
+class HugConfig:
+    """The default is the paper's model; ``HugConfig.small()`` is a CPU-sized variant."""
+
+    image_encoder: str = "dinov2"  # or "small"
+    crop_radius_m: float | None = 0.3  # ball around the query point; None: the whole view (ablation)
+    num_points: int = 4096  # sampled from the crop
+    small_image_dim: int = 128
+    # The decoder stops at the token level: the finer levels' features would go unused.
+    pointnext: PointNeXtConfig = field(default_factory=lambda: PointNeXtConfig(decode_to=2))
+    token_level: int = 2  # PointNeXt level whose points become the scene tokens (256 of 4096)
+    painting: bool = True
+    fourier_scale: float = 1.0
+    fourier_size: int = 256
+    fusion_dim: int = 1024
+    fusion_layers: int = 4
+    fusion_heads: int = 8
+    flow_dim: int = 512
+    flow_blocks: int = 6
+    flow_heads: int = 8
+    use_points: bool = True  # ablation "RGB only": False
+    use_image: bool = True  # ablation "point cloud only": False
+    point_colours: bool = True  # "point cloud only" also drops the points' RGB
+
+    @classmethod
+    def small(cls) -> HugConfig:
+        return cls(
+            image_encoder="small",
+            pointnext=PointNeXtConfig(width=16, decode_to=2),
+            fusion_dim=128,
+            fusion_layers=2,
+            fusion_heads=4,
+            flow_dim=128,
+            flow_blocks=2,
+            flow_heads=4,
+            fourier_size=64,
+        )
+
+    @property
+    def runs_image_encoder(self) -> bool:
+        """Whether the image encoder feeds the tokens: through point painting, or as the tokens
+        themselves in the "RGB only" ablation."""
+        return self.use_image and (self.painting or not self.use_points)
+
+    def sample_params(self) -> SampleParams:
+        """The inputs the model takes at prediction: its crop radius and point count, the query
+        at the click."""
+        return SampleParams(n_points=self.num_points, radius_m=self.crop_radius_m, random_query=False)
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, doc: dict) -> HugConfig:
+        pn = doc["pointnext"]
+        pointnext = PointNeXtConfig(**{**pn, "blocks": tuple(pn["blocks"]), "strides": tuple(pn["strides"])})
+        return cls(**{**doc, "pointnext": pointnext})
