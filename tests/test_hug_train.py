@@ -177,6 +177,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
         "1",
         "--split",
         "all",
+        "--draws",
+        "2",
         "-o",
         str(results),
     )
@@ -184,8 +186,15 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     predicted = read_grasps(results / "predicted.grasps.npz")
     assert doc["split"] == "all" and len(doc["grasps"]) == len(predicted)
     clicked = sum(len(view["clicks"]) for view in bench["views"])
-    assert len(predicted) == clicked and np.isfinite(predicted.score).all()  # the best of 2 per click
-    assert done.stdout.startswith("SR ")
+    assert len(predicted) == 2 * clicked and np.isfinite(predicted.score).all()  # the best of 2, twice
+    first, second = predicted.select(np.arange(clicked)), predicted.select(np.arange(clicked, 2 * clicked))
+    assert list(first.object_id) == list(second.object_id)  # the same clicks in the same order
+    assert not np.allclose(first.wrist_position, second.wrist_position)  # other noise
+    draws = json.loads((results / "draws.json").read_text())
+    sr = doc["aggregates"]["all"]["success_rate_pct"]["mean"]
+    assert draws["seeds"] == [0, 1]
+    assert np.mean(draws["success_rate_pct_per_draw"]) == pytest.approx(sr, abs=0.01)
+    assert done.stdout.startswith("SR ") and "mean of 2 draws" in done.stdout
 
 
 def test_overfitting_eight_samples(processed) -> None:

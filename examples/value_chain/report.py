@@ -62,6 +62,23 @@ def _present(out: Path) -> list[str]:
     return [m for m in METHODS if any(_aggregates(out, m, split) for split in ("val", "test"))]
 
 
+def _draw_notes(out: Path, methods: list[str]) -> list[str]:
+    """A line per row that averages noise draws (``hug bench --draws``: OUT/.../draws.json)."""
+    notes = []
+    for name in methods:
+        for split in ("val", "test"):
+            file = out / METHODS[name].format(split=split) / "draws.json"
+            if file.exists():
+                d = json.loads(file.read_text())
+                per_draw = ", ".join(f"{v:.1f}" for v in d["success_rate_pct_per_draw"])
+                notes.append(
+                    f"- {name}, {split}: the mean of {len(d['seeds'])} noise draws (seeds "
+                    f"{', '.join(map(str, d['seeds']))}: {per_draw} %), "
+                    f"± {d['success_rate_pct']['se_over_views']:.1f} over its {d['views']} views"
+                )
+    return ["", *notes] if notes else []
+
+
 def build_report(out: Path) -> str:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout
     index = out / "dataset" / "index.csv"  # every entry's key, recording and rank: the data's identity
@@ -80,6 +97,7 @@ def build_report(out: Path) -> str:
             row = _aggregates(out, name, split).get("all")
             cells += [_cell(row), _cell(row, "strict_success_rate_pct")]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += _draw_notes(out, methods)
     lines += ["", "## Test split by category and size (SR %)", ""]
     lines += ["| method | " + " | ".join(g for _, g in GROUPS) + " |", "|---|" + "---:|" * len(GROUPS)]
     for name in methods:

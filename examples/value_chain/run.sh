@@ -12,7 +12,8 @@
 #   environment: WORKERS (2), STEPS (the small config's 2000), BENCH_EVERY (500), WORLD (reuse
 #   an existing benchmark world of the same SIZE), TRAIN_RECORDINGS (recordings per training
 #   object; the preset's), ABLATIONS ("no_3d_loss"; any of no_crop, no_painting, no_3d_loss,
-#   points_only, rgb_only; "" for none)
+#   points_only, rgb_only; "" for none), DRAWS (1: noise draws of the best-of-16 rows, averaged;
+#   one draw moves by 8-10 points on the experiment benchmark's 30 test views)
 #
 # Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
 set -euo pipefail
@@ -25,6 +26,7 @@ STEPS=${STEPS:-}           # training steps (default: the small config's)
 BENCH_EVERY=${BENCH_EVERY:-500}  # steps between validations on the bench's val split
 ABLATIONS=${ABLATIONS-no_3d_loss}  # the paper's ablations to train on the small config (each a full run)
 TRAIN_RECORDINGS=${TRAIN_RECORDINGS:-}  # recordings per training object (default: the preset's)
+DRAWS=${DRAWS:-1}          # noise draws of the best-of-16 rows (hug bench --draws)
 mkdir -p "$OUT/logs" "$OUT/oracle"
 OUT=$(cd "$OUT" && pwd)
 # WORLD=<folder>: use an existing benchmark world (made with the same SIZE) instead of making one.
@@ -91,10 +93,10 @@ for split in $SPLITS; do
     # The grasp a robot would execute: the best of 16 by the geometric ranking.
     [ -f "$OUT/results/model_keep1_$split/results.json" ] || step "bench_model_keep1_$split" hug bench \
         --bench "$OUT/world/bench" --checkpoint "$OUT/run/best" --split "$split" -k 16 --keep 1 \
-        -o "$OUT/results/model_keep1_$split"
+        --draws "$DRAWS" -o "$OUT/results/model_keep1_$split"
     [ -f "$OUT/results/heuristic_keep1_$split/results.json" ] || step "bench_heuristic_keep1_$split" hug bench \
         --bench "$OUT/world/bench" --method heuristic --split "$split" -k 16 --keep 1 \
-        -o "$OUT/results/heuristic_keep1_$split"
+        --draws "$DRAWS" -o "$OUT/results/heuristic_keep1_$split"
 done
 # K = 16 samples per view of the last split (test): how diverse they are.
 LAST=${SPLITS##* }

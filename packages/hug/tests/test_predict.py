@@ -13,10 +13,11 @@ from click.testing import CliRunner
 
 from hug_grasp.cli import main
 from hug_grasp.data.normalise import Normaliser
+from hug_grasp.inference.bench import draw_summary
 from hug_grasp.inference.ranking import geometric_scores
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
-from hug_grasp.io.grasps import read_grasps
+from hug_grasp.io.grasps import Grasps, read_grasps
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
 from hug_grasp.model.hug_model import HugModel
 
@@ -402,3 +403,28 @@ def test_a_click_on_the_table_is_refused_for_the_model(tmp_path: Path, checkpoin
         str(tmp_path / "o"),
     )
     assert ok.exit_code == 0, ok.output
+
+
+def test_draw_summary_known_answer() -> None:
+    """Two draws of one grasp on each of three (view, object) pairs: SR per draw, their mean, and
+    the SE over the pairs of each pair's mean over its draws."""
+    n = 6
+    views, objects = np.array(["v0", "v0", "v1"] * 2), np.array(["a", "b", "a"] * 2)
+    grasps = Grasps(
+        wrist_position=np.zeros((n, 3)),
+        wrist_rotation=np.tile(np.eye(3), (n, 1, 1)),
+        finger_rotations=np.tile(np.eye(3), (n, 15, 1, 1)),
+        landmarks=np.zeros((n, 21, 3)),
+        frame="world",
+        object_id=objects,
+        view_id=views,
+    )
+    success = [True, False, False, True, True, False]  # draw 0: 1 of 3, draw 1: 2 of 3
+    records = [{"grasp": i, "success": s} for i, s in enumerate(success)]
+    summary = draw_summary(grasps, records[::-1], [3, 4])  # records in any order
+    assert summary["seeds"] == [3, 4] and summary["views"] == 3
+    assert summary["success_rate_pct_per_draw"] == [33.33, 66.67]
+    assert summary["success_rate_pct"]["mean"] == pytest.approx(50.0)
+    per_pair = np.array([100.0, 50.0, 0.0])  # (v0, a) held twice, (v0, b) once, (v1, a) never
+    assert summary["success_rate_pct"]["se_over_views"] == pytest.approx(per_pair.std(ddof=1) / np.sqrt(3))
+    assert summary["sd_between_draws_pct"] == pytest.approx(np.std([100 / 3, 200 / 3], ddof=1))

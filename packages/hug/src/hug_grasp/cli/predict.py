@@ -141,6 +141,14 @@ def predict(
 @click.option("--steps", type=click.IntRange(1), default=50, show_default=True)
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option(
+    "--draws",
+    type=click.IntRange(1, 64),
+    default=1,
+    show_default=True,
+    help="Repeat with seeds SEED, SEED+1, ... and report the mean SR over the draws, each draw's "
+    "SR and the SE over views (OUT/draws.json): one draw moves by 8-10 points with its noise.",
+)
+@click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
@@ -158,20 +166,28 @@ def bench(
     keep: int | None,
     steps: int,
     seed: int,
+    draws: int,
     workers: int,
     output: Path,
 ) -> None:
     """Predict grasps on every view of a benchmark and evaluate them with 'aria2mesh bench eval'.
 
     Writes OUT/predicted.grasps.npz (world frame) and aria2mesh's OUT/results.json, report.md
-    and plot.
+    and plot; with --draws, OUT/draws.json too.
     """
     from hug_grasp.inference.bench import run_bench
 
     predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine)
-    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers, keep=keep)
+    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers, keep=keep, draws=draws)
     sr = table.get("success_rate_pct", {})
+    spread = ""
+    if "draws" in table:
+        d = table["draws"]
+        per_draw = ", ".join(f"{v:.1f}" for v in d["success_rate_pct_per_draw"])
+        se_views = d["success_rate_pct"]["se_over_views"]
+        spread = f" (mean of {draws} draws: {per_draw}; ± {se_views:.1f} over views)"
     click.echo(
-        f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps, "
+        f"SR {sr.get('mean') or 0:.1f} ± {sr.get('se') or 0:.1f} % over {table.get('grasps', 0)} grasps"
+        f"{spread}, "
         f"{table.get('objects_with_success', 0)}/{table.get('objects', 0)} objects with a success -> {output}"
     )

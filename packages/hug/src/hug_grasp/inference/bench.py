@@ -20,6 +20,7 @@ from tqdm import tqdm
 
 from hug_grasp.errors import InputError
 from hug_grasp.inference.frame import GraspPredictor, predict_frame
+from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
@@ -65,13 +66,20 @@ def predict_bench(
     seed: int = 0,
     progress: bool = True,
     keep: int | None = None,
+    draws: int = 1,
 ) -> Grasps:
     """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all"):
     ``samples`` per object in sampling order, or, with ``keep``, the ``keep`` best of them by
     the geometric score against the view's depth (``inference/ranking.py``; best first, with
-    their scores): ``keep=1`` is the grasp a robot would execute."""
+    their scores): ``keep=1`` is the grasp a robot would execute.
+
+    ``draws`` > 1 repeats it with seeds ``seed, seed + 1, ...`` (each the same as a run with
+    that ``seed``) and returns the draws one after the other: one draw's SR moves with its noise
+    by about as much as with its views (docs/results.md)."""
     if keep is not None and not 1 <= keep <= samples:
         raise InputError(f"--keep {keep}: expected 1..{samples} (the samples per object)")
+    if draws < 1:
+        raise InputError(f"--draws {draws}: expected at least 1")
     doc = read_bench(bench)
     if doc.get("hand_checksum") and doc["hand_checksum"] != predictor.hand_checksum:
         raise InputError(
@@ -88,10 +96,11 @@ def predict_bench(
     if not jobs:
         raise InputError(f"{Path(bench) / 'bench.json'}: no clicked object in split {split!r}")
     parts = []
-    for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
+    runs = [(d, k, job) for d in range(draws) for k, job in enumerate(jobs)]
+    for d, k, (file, name, click) in tqdm(runs, desc="bench predict", disable=not progress):
         frame = read_rgbd_frame(Path(bench) / file)
         pred = predict_frame(
-            predictor, frame, click, samples, steps, seed + k, rank=keep is not None, check_support=False
+            predictor, frame, click, samples, steps, seed + d + k, rank=keep is not None, check_support=False
         )
         g = to_world(pred.grasps)
         if keep is not None:
@@ -144,10 +153,40 @@ def run_bench(
     workers: int = 1,
     progress: bool = True,
     keep: int | None = None,
+    draws: int = 1,
 ) -> dict:
     """Predict (:func:`predict_bench`), write ``OUT/predicted.grasps.npz`` and evaluate it into
-    ``OUT/`` (results.json, report.md and the plot of aria2mesh); returns the ``all`` metric table."""
-    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress, keep)
+    ``OUT/`` (results.json, report.md and the plot of aria2mesh); returns the ``all`` metric table.
+    With ``draws`` > 1 the table's SR is the mean over the draws, and ``OUT/draws.json``
+    (:func:`draw_summary`) adds each draw's SR and the SE over views."""
+    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress, keep, draws)
     out.mkdir(parents=True, exist_ok=True)
     path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")
-    return evaluate(bench, path, out, split, workers)
+    table = evaluate(bench, path, out, split, workers)
+    if draws > 1:
+        records = json.loads((out / "results.json").read_text())["grasps"]
+        summary = draw_summary(grasps, records, [seed + d for d in range(draws)])
+        write_json(out / "draws.json", summary)
+        table = {**table, "draws": summary}
+    return table
+
+
+def draw_summary(grasps: Grasps, records: list[dict], seeds: list[int]) -> dict:
+    """SR per draw of a :func:`predict_bench` result (its draws one after the other, in
+    ``seeds`` order) from ``aria2mesh bench eval``'s per-grasp records, and the mean over draws
+    with its SE over the (view, object) pairs (each pair's success averaged over its draws and
+    samples first: the draws of one view are not independent of each other)."""
+    success = np.zeros(len(grasps))
+    for r in records:
+        success[r["grasp"]] = 100.0 * bool(r["success"])
+    per_draw = success.reshape(len(seeds), -1)
+    pairs = np.unique(np.stack([grasps.view_id, grasps.object_id], 1), axis=0, return_inverse=True)[1]
+    per_pair = np.bincount(pairs.ravel(), success) / np.bincount(pairs.ravel())
+    se = per_pair.std(ddof=1) / np.sqrt(len(per_pair)) if len(per_pair) > 1 else 0.0
+    return {
+        "seeds": seeds,
+        "success_rate_pct_per_draw": [round(float(v), 2) for v in per_draw.mean(1)],
+        "success_rate_pct": {"mean": float(success.mean()), "se_over_views": float(se)},
+        "sd_between_draws_pct": float(per_draw.mean(1).std(ddof=1)),
+        "views": len(per_pair),
+    }
