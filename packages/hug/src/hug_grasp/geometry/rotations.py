@@ -2,6 +2,8 @@
 
 6D = the first two *columns* of the rotation matrix, ``[R[:, 0], R[:, 1]]``, decoded by
 Gram-Schmidt (Zhou et al. 2019), the same convention as the rest of the toolkit.
+These are the torch forms (the loss, the torch engine); ``data/grasp_state.py`` holds the NumPy
+twins, off torch for the NumPy engine (``tests/test_numpy_engine.py`` checks that they decode alike).
 """
 
 from __future__ import annotations

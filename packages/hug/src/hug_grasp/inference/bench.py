@@ -95,20 +95,21 @@ def predict_bench(
     ]
     if not jobs:
         raise InputError(f"{Path(bench) / 'bench.json'}: no clicked object in split {split!r}")
-    parts = []
-    runs = [(d, k, job) for d in range(draws) for k, job in enumerate(jobs)]
-    for d, k, (file, name, click) in tqdm(runs, desc="bench predict", disable=not progress):
+    parts: list[list[Grasps]] = [[] for _ in range(draws)]  # per draw, in job order
+    rank = keep is not None
+    for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
         frame = read_rgbd_frame(Path(bench) / file)
-        pred = predict_frame(
-            predictor, frame, click, samples, steps, seed + d + k, rank=keep is not None, check_support=False
-        )
-        g = to_world(pred.grasps)
-        if keep is not None:
-            g = g.select(np.arange(keep))
-        g.object_id = np.array([name] * len(g))
-        g.view_id = np.array([file] * len(g))
-        parts.append(g)
-    return concatenate(parts)
+        for d in range(draws):
+            pred = predict_frame(
+                predictor, frame, click, samples, steps, seed + d + k, rank, check_support=False
+            )
+            g = to_world(pred.grasps)
+            if keep is not None:
+                g = g.select(np.arange(keep))
+            g.object_id = np.array([name] * len(g))
+            g.view_id = np.array([file] * len(g))
+            parts[d].append(g)
+    return concatenate([g for draw in parts for g in draw])
 
 
 def aria2mesh_command() -> str:
