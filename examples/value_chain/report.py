@@ -21,6 +21,7 @@ import click
 
 CATEGORIES = ("cylindrical", "spheroidal", "prismatic", "appendaged", "amorphous")
 SIZES = ("small", "medium", "large")
+ABLATIONS = ("no_crop", "no_painting", "no_3d_loss", "points_only", "rgb_only")  # the paper's five
 GROUPS = [("category", c) for c in CATEGORIES] + [("size", s) for s in SIZES]
 # Method -> its results folder for a split (aria2mesh bench eval's results.json).
 METHODS = {
@@ -31,8 +32,9 @@ METHODS = {
     "heuristic, the best of 16 by the ranking": "results/heuristic_keep1_{split}",
     "model, the best of 16 by the ranking (what hug execute runs)": "results/model_keep1_{split}",
     **{
-        f"ablation: {a}": f"results/{a}_{{split}}"
-        for a in ("no_crop", "no_painting", "no_3d_loss", "points_only", "rgb_only")
+        f"ablation: {a}{label}": f"results/{a}{suffix}_{{split}}"
+        for a in ABLATIONS
+        for label, suffix in (("", ""), (", the best of 16 by the ranking", "_keep1"))
     },
 }
 METRICS = [

@@ -113,6 +113,10 @@ for ablation in $ABLATIONS; do
         [ -f "$OUT/results/${ablation}_$split/results.json" ] || step "bench_${ablation}_$split" hug bench \
             --bench "$OUT/world/bench" --checkpoint "$OUT/ablations/$ablation/best" --split "$split" -k 4 \
             -o "$OUT/results/${ablation}_$split"
+        # The grasp it would execute, as for the model: the best of 16 by the ranking.
+        [ -f "$OUT/results/${ablation}_keep1_$split/results.json" ] || step "bench_${ablation}_keep1_$split" hug bench \
+            --bench "$OUT/world/bench" --checkpoint "$OUT/ablations/$ablation/best" --split "$split" -k 16 --keep 1 \
+            --draws "$DRAWS" -o "$OUT/results/${ablation}_keep1_$split"
     done
 done
 
