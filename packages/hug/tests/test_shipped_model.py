@@ -13,10 +13,20 @@ from click.testing import CliRunner
 from hug_grasp.cli import main
 from hug_grasp.io.checkpoint import load_checkpoint
 from hug_grasp.io.grasps import read_grasps
+from hug_grasp.io.rgbd_frame import read_rgbd_frame
 from hug_grasp.weights import shipped_checkpoint
 
 FRAME = Path(__file__).resolve().parents[3] / "examples" / "frame.npz"
 MAX_MB = 20  # the size the model may take in the wheel
+
+
+def _clicked_object_points(u: int, v: int) -> np.ndarray:
+    """(N, 3) camera-frame points of the shipped frame's object under pixel (u, v)."""
+    frame = read_rgbd_frame(FRAME)
+    rows, cols = np.nonzero(frame.labels == frame.labels[v, u])
+    z = frame.depth[rows, cols]
+    K = frame.K
+    return np.stack([(cols - K[0, 2]) * z / K[0, 0], (rows - K[1, 2]) * z / K[1, 1], z], axis=1)
 
 
 def test_the_shipped_checkpoint_is_a_small_checkpoint_for_its_own_hand() -> None:
@@ -44,12 +54,18 @@ def test_headline_command_predicts_valid_grasps_near_the_click(tmp_path: Path, m
     assert np.allclose(np.linalg.det(R), 1.0, atol=1e-4)
     span = np.linalg.norm(grasps.landmarks[:, 12] - grasps.landmarks[:, 0], axis=1)  # wrist to middle tip
     assert ((span > 0.10) & (span < 0.25)).all()
-    # Near the click (a 20 cm ball): every grasp's wrist within 25 cm of the clicked point and
-    # its nearest fingertip within a hand's length (12 cm); half of them within 6 cm.
+    # Near the click (a 20 cm ball): every grasp's wrist within 25 cm of the clicked point, half
+    # of the grasps with a fingertip within 6 cm of it, and every grasp on the clicked object:
+    # its nearest fingertip within a finger's length (8 cm) of the object's observed surface
+    # (the frame's label under the click, back-projected; its visible surface spans 20 cm).
     wrist = np.linalg.norm(grasps.wrist_position - query, axis=1)
     tips = grasps.landmarks[:, [4, 8, 12, 16, 20]]
     nearest_tip = np.linalg.norm(tips - query, axis=-1).min(axis=1)
-    assert wrist.max() < 0.25 and nearest_tip.max() < 0.12 and np.median(nearest_tip) < 0.06, nearest_tip
+    assert wrist.max() < 0.25 and np.median(nearest_tip) < 0.06, (wrist, nearest_tip)
+    tip_to_object = np.linalg.norm(tips[:, :, None] - _clicked_object_points(112, 98), axis=-1).min(
+        axis=(1, 2)
+    )
+    assert tip_to_object.max() < 0.08, tip_to_object
     for picture in ("overlay.png", "view3d.png"):
         assert (out / picture).stat().st_size > 1000
 
