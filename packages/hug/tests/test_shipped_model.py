@@ -11,6 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from hug_grasp.cli import main
+from hug_grasp.data.samples import back_project
 from hug_grasp.io.checkpoint import load_checkpoint
 from hug_grasp.io.grasps import read_grasps
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
@@ -23,10 +24,8 @@ MAX_MB = 20  # the size the model may take in the wheel
 def _clicked_object_points(u: int, v: int) -> np.ndarray:
     """(N, 3) camera-frame points of the shipped frame's object under pixel (u, v)."""
     frame = read_rgbd_frame(FRAME)
-    rows, cols = np.nonzero(frame.labels == frame.labels[v, u])
-    z = frame.depth[rows, cols]
-    K = frame.K
-    return np.stack([(cols - K[0, 2]) * z / K[0, 0], (rows - K[1, 2]) * z / K[1, 1], z], axis=1)
+    xyz, index = back_project(frame.depth, frame.K)
+    return xyz.T[frame.labels.reshape(-1)[index] == frame.labels[v, u]]
 
 
 def test_the_shipped_checkpoint_is_a_small_checkpoint_for_its_own_hand() -> None:
