@@ -57,10 +57,20 @@ def cli():
 
 def interrupt_when(args: list[str], ready: Callable[[], bool], sig: str, timeout: float = 300) -> int:
     """Start a command line, send it ``sig`` ("SIGINT": Ctrl-C, "SIGKILL": kill -9) as soon as
-    ``ready()`` holds, and return its exit code."""
+    ``ready()`` holds, and return its exit code.
+
+    The child gets SIGINT's default disposition back: a test run started in the background
+    (``pytest ... &`` from a script) ignores SIGINT, its children inherit that, and Ctrl-C
+    would then never reach the command under test."""
     bin_dir = Path(sys.executable).parent
     env = {"MUJOCO_GL": "egl", "PATH": f"{bin_dir}:/usr/bin:/bin"}
-    process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    process = subprocess.Popen(
+        args,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + timeout
     while not ready() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)

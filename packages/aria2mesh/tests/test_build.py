@@ -341,7 +341,14 @@ def test_a_killed_build_reruns_to_the_same_files(tmp_path: Path, sig: str) -> No
         str(out),
         "--no-sim-check",
     ]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # SIGINT's default disposition back: a test run started in the background ignores SIGINT
+    # and its children would inherit that.
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 300
     while not list(out.glob("scene/objects/*/meta.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
