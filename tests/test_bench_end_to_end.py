@@ -152,6 +152,8 @@ def test_far_and_random_grasps_fail(bench: Path, tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_offset_study(bench: Path, tmp_path: Path) -> None:
+    """SR falls as the oracle grasps move off by δ: three offsets (0, 3, 6 cm; half the rollouts
+    of the study's six, for CI's time) carry the same two checks."""
     cli(
         "aria2mesh",
         "bench",
@@ -159,7 +161,7 @@ def test_offset_study(bench: Path, tmp_path: Path) -> None:
         "--bench",
         str(bench),
         "--deltas",
-        "0,1,2,3,4,6",
+        "0,3,6",
         "-o",
         str(tmp_path / "off"),
         "--workers",
