@@ -152,8 +152,8 @@ def test_far_and_random_grasps_fail(bench: Path, tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_offset_study(bench: Path, tmp_path: Path) -> None:
-    """SR falls as the oracle grasps move off by δ: three offsets (0, 3, 6 cm; half the rollouts
-    of the study's six, for CI's time) carry the same two checks."""
+    """SR falls as the oracle grasps move off by δ. Three offsets (0, 3, 6 cm) carry both
+    checks; the six this test ran before cost twice the rollouts of CI's time."""
     cli(
         "aria2mesh",
         "bench",
