@@ -172,6 +172,13 @@ def _parse_shard(shard: str | None) -> tuple[int, int]:
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--recordings", type=click.IntRange(0), default=None, help="Override the preset's count.")
 @click.option(
+    "--per-cell",
+    type=click.IntRange(1),
+    default=None,
+    help="Override the preset's objects per category x size cell (a training world: more distinct "
+    "objects; each is still checked against the benchmark's).",
+)
+@click.option(
     "--camera-model",
     type=click.Choice(["fisheye624", "pinhole", "both"]),
     default=None,
@@ -188,6 +195,7 @@ def main(
     train_for: Path | None,
     seed: int,
     recordings: int | None,
+    per_cell: int | None,
     camera_model: str | None,
     fps: float,
     workers: int,
@@ -211,6 +219,8 @@ def main(
         )
     if recordings is not None:
         values = replace(values, recordings=recordings)
+    if per_cell is not None:
+        values = replace(values, per_cell=per_cell)
     shard_i, shard_n = _parse_shard(shard)
     output.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}

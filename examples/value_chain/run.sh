@@ -11,7 +11,8 @@
 #                                                SIZE to experiment (tiny: the smallest run)
 #   environment: WORKERS (2), STEPS (the small config's 2000), BENCH_EVERY (500), WORLD (reuse
 #   an existing benchmark world of the same SIZE), TRAIN_RECORDINGS (recordings per training
-#   object; the preset's), ABLATIONS ("no_3d_loss"; any of no_crop, no_painting, no_3d_loss,
+#   object; the preset's), TRAIN_PER_CELL (distinct training objects per category x size cell;
+#   the preset's 4), ABLATIONS ("no_3d_loss"; any of no_crop, no_painting, no_3d_loss,
 #   points_only, rgb_only; "" for none), DRAWS (1: noise draws of the best-of-16 rows, averaged;
 #   one draw moves by 8-10 points on the experiment benchmark's 30 test views)
 #
@@ -26,6 +27,7 @@ STEPS=${STEPS:-}           # training steps (default: the small config's)
 BENCH_EVERY=${BENCH_EVERY:-500}  # steps between validations on the bench's val split
 ABLATIONS=${ABLATIONS-no_3d_loss}  # the paper's ablations to train on the small config (each a full run)
 TRAIN_RECORDINGS=${TRAIN_RECORDINGS:-}  # recordings per training object (default: the preset's)
+TRAIN_PER_CELL=${TRAIN_PER_CELL:-}  # training objects per category x size cell (default: the preset's)
 DRAWS=${DRAWS:-1}          # noise draws of the best-of-16 rows (hug bench --draws)
 mkdir -p "$OUT/logs" "$OUT/oracle"
 OUT=$(cd "$OUT" && pwd)
@@ -71,7 +73,7 @@ for kind in recovered true; do
 done
 
 step train_world python "$GEN" -o "$OUT/train_world" --preset "$SIZE" --train-for "$OUT/world" --workers "$WORKERS" \
-    ${TRAIN_RECORDINGS:+--recordings "$TRAIN_RECORDINGS"}
+    ${TRAIN_RECORDINGS:+--recordings "$TRAIN_RECORDINGS"} ${TRAIN_PER_CELL:+--per-cell "$TRAIN_PER_CELL"}
 
 # Training data: the training world's recordings through the real pipeline only.
 step process_train aria2mano process "$OUT"/train_world/recordings/* --work "$OUT/train_work" \
