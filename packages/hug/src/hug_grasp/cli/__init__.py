@@ -7,7 +7,7 @@ import click
 
 from hug_grasp import __version__
 from hug_grasp.cli.info import hand_info, model_info, robot_info
-from hug_grasp.cli.predict import bench, predict
+from hug_grasp.cli.predict import bench, compare_cmd, predict
 from hug_grasp.cli.robot import execute_cmd, retarget_cmd, sim_cmd
 from hug_grasp.cli.train import main as train
 from hug_grasp.cli_errors import OneLineGroup
@@ -28,6 +28,7 @@ def main() -> None:
     train       train the grasp model on an aria2mano dataset (torchrun -m hug_grasp.train for DDP)
     predict     K grasps for the object under a click in an RGB-D frame, with an overlay picture
     bench       predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'
+    compare     two 'hug bench' results on the same views, paired view by view (B − A ± SE)
     retarget    MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses
     robot-info  describe a robot hand (shipped name or config): joints, limits, couplings, tips
     sim         a robot hand executes retargeted bench grasps in MuJoCo; results as bench eval's
@@ -35,5 +36,16 @@ def main() -> None:
     """
 
 
-for command in (hand_info, model_info, train, predict, bench, retarget_cmd, robot_info, sim_cmd, execute_cmd):
+for command in (
+    hand_info,
+    model_info,
+    train,
+    predict,
+    bench,
+    compare_cmd,
+    retarget_cmd,
+    robot_info,
+    sim_cmd,
+    execute_cmd,
+):
     main.add_command(command)

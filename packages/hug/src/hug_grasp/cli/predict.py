@@ -1,4 +1,5 @@
-"""``hug predict`` and ``hug bench``: grasps from RGB-D frames, and scored on a benchmark."""
+"""``hug predict``, ``hug bench`` and ``hug compare``: grasps from RGB-D frames, scored on a
+benchmark, and two scorings compared."""
 
 from __future__ import annotations
 
@@ -191,3 +192,39 @@ def bench(
         f"{spread}, "
         f"{table.get('objects_with_success', 0)}/{table.get('objects', 0)} objects with a success -> {output}"
     )
+
+
+@click.command("compare")
+@click.argument("a", type=click.Path(path_type=Path, file_okay=False))
+@click.argument("b", type=click.Path(path_type=Path, file_okay=False))
+@click.option(
+    "--json",
+    "json_out",
+    type=OutputPath(folder=False),
+    default=None,
+    help="Also write the comparison to this JSON file.",
+)
+@reports_input_errors
+def compare_cmd(a: Path, b: Path, json_out: Path | None) -> None:
+    """Compare two 'hug bench' results folders (A, B) on the same views, view by view.
+
+    Each (view, object) pair's success is averaged over its samples and draws in each folder;
+    the difference B − A is averaged over the pairs, with its SE over them. Views that are hard
+    for both cancel, so this SE is smaller than either SR's: it is the one to quote when saying
+    that B beats A.
+    """
+    from hug_grasp.inference.compare import compare
+    from hug_grasp.io.atomic import write_json
+
+    result = compare(a, b)
+    for key, name in (("success", "SR"), ("strict_success", "strict SR")):
+        r = result[key]
+        d = r["b_minus_a_points"]
+        click.echo(
+            f"{name:9s}  A {r['a_pct']['mean']:5.1f} ± {r['a_pct']['se']:.1f} %   "
+            f"B {r['b_pct']['mean']:5.1f} ± {r['b_pct']['se']:.1f} %   "
+            f"B − A {d['mean']:+.1f} ± {d['se']:.1f} points over {result['views']} views "
+            f"(B better on {r['b_better']}, worse on {r['b_worse']}, equal on {r['equal']})"
+        )
+    if json_out is not None:
+        write_json(json_out, result)

@@ -19,6 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
+from hug_grasp.inference.compare import pair_success
 from hug_grasp.inference.frame import GraspPredictor, predict_frame
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
@@ -181,8 +182,7 @@ def draw_summary(grasps: Grasps, records: list[dict], seeds: list[int]) -> dict:
     for r in records:
         success[r["grasp"]] = 100.0 * bool(r["success"])
     per_draw = success.reshape(len(seeds), -1)
-    pairs = np.unique(np.stack([grasps.view_id, grasps.object_id], 1), axis=0, return_inverse=True)[1]
-    per_pair = np.bincount(pairs.ravel(), success) / np.bincount(pairs.ravel())
+    per_pair = np.array(list(pair_success(grasps, records).values()))
     se = per_pair.std(ddof=1) / np.sqrt(len(per_pair)) if len(per_pair) > 1 else 0.0
     return {
         "seeds": seeds,
