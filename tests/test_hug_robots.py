@@ -26,6 +26,11 @@ def test_sim_reports_a_success_rate_per_hand(world: Path, cli, tmp_path: Path, h
     assert (out / f"{hand}.robot_grasps.npz").is_file()
     fingers = (out / "fingers.md").read_text()
     assert all(f"| {finger} |" in fingers for finger in ("thumb", "index", "middle", "ring", "pinky"))
+    records = json.loads((out / "records.json").read_text())["grasps"]
+    depths = [r["table_penetration_m"] for r in records]
+    assert all(0 <= d < 0.2 for d in depths)
+    deep = sum(d > 0.005 for d in depths)
+    assert f"more than 5 mm into the table: {deep} of {oracle} " in fingers
 
 
 def test_a_free_palm_holds_more_ability_grasps(world: Path, cli, tmp_path: Path) -> None:

@@ -47,6 +47,14 @@ class AttachedHand:
         if min(self.actuators) < 0:
             raise ValueError(f"{config.mjcf}: expected position actuators named {', '.join(config.joints)}")
         self.joint_qpos = [model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in self.actuators]
+        # Joints that follow an actuated one (qpos address, source column, multiplier, offset).
+        self.coupled_qpos = []
+        for c in config.coupled:
+            j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, PREFIX + c.name)
+            if j >= 0:
+                self.coupled_qpos.append(
+                    (model.jnt_qposadr[j], config.joints.index(c.source), c.multiplier, c.offset)
+                )
         self.free_qpos = model.jnt_qposadr[model.body_jntadr[self.palm]]
         self.tip_geoms = [
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, PREFIX + link)
@@ -75,6 +83,12 @@ class AttachedHand:
         data.qpos[adr : adr + 3] = T[:3, 3]
         data.qpos[adr + 3 : adr + 7] = data.mocap_quat[self.mocap]
         data.qvel[self.model.body_dofadr[self.palm] : self.model.body_dofadr[self.palm] + 6] = 0
+
+    def set_joints(self, data: mujoco.MjData, q: np.ndarray) -> None:
+        """Put the joints at ``q`` (actuated order) at once, the coupled ones with them."""
+        data.qpos[self.joint_qpos] = q
+        for adr, source, multiplier, offset in self.coupled_qpos:
+            data.qpos[adr] = multiplier * q[source] + offset
 
     def palm_pose(self, data: mujoco.MjData) -> np.ndarray:
         return pose(self.model, data, self.palm)

@@ -8,6 +8,9 @@ object's simulation frame by ``T_sim_object · T_world_object⁻¹`` (the settle
 the inverse of the object's pose in bench.json), planned and executed. ``contact_error_m``,
 ``penetration_depth_m`` and ``miss_distance_m`` are measured on the robot's own collision
 geometry at the end of the approach; ``penetration_volume_pct`` is not computed (null).
+``table_penetration_m`` is how deep the planned grasp pose, placed kinematically, puts the hand
+into the table: the retargeting does not know the table, and the simulation executes such a
+pose only because the table pushes the hand up.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ from hug_grasp.io.bench import read_bench
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import RobotHandConfig
 from hug_grasp.sim.grasp_sim import Protocol, RobotGraspSim
+
+TABLE_DEEP_M = 0.005  # a planned pose this far into the table is reported (fingers.md)
 
 
 def simulate_bench(
@@ -78,6 +83,7 @@ def simulate_bench(
                     "miss_distance_m": None if intersecting else outcome.miss_distance_m,
                     "penetration_volume_pct": None,
                     "reachable": bool(grasps.reachable[k]),
+                    "table_penetration_m": outcome.table_penetration_m,
                 }
             )
             bar.update()
@@ -136,4 +142,23 @@ def finger_breakdown(records: list[dict], grasps: RobotGrasps, config: RobotHand
         "|---|---:|",
     ]
     lines += [f"| {stage} | {n} |" for stage, n in sorted(stages.items())] or ["| – | 0 |"]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + table_lines(records)) + "\n"
+
+
+def table_lines(records: list[dict], deep_m: float = TABLE_DEEP_M) -> list[str]:
+    """Markdown lines: how many planned grasp poses put the hand deeper than ``deep_m`` into the
+    table, and the SR of those and of the rest. Such a pose is not what the simulation executes
+    (the table and the palm's soft weld push the hand up), nor what an arm could reach."""
+    depth = np.array([r.get("table_penetration_m", 0.0) for r in records])
+    success = np.array([r["success"] for r in records], bool)
+    deep = depth > deep_m
+
+    def sr(mask: np.ndarray) -> str:
+        return f"{100 * success[mask].mean():.1f}" if mask.any() else "–"
+
+    return [
+        "",
+        f"Planned grasp poses that put the hand more than {deep_m * 1000:.0f} mm into the table: "
+        f"{int(deep.sum())} of {len(records)} (SR {sr(deep)} %; the rest {sr(~deep)} %). "
+        + (f"Median depth of those: {1000 * np.median(depth[deep]):.1f} mm." if deep.any() else ""),
+    ]

@@ -8,7 +8,9 @@ the hand parked a metre above; then, per grasp, from the settled state, the floa
 (its MJCF: palm welded to the mocap body ``target``, position actuators named after the
 actuated joints) follows the execution plan (``hug_grasp.execution.plan``): pre-grasp,
 approach, force-close, lift. Success iff at the end the object touches the hand and not the
-table and has risen ``lifted_m``; failures are named by the protocol's thresholds.
+table and has risen ``lifted_m``; failures are named by the protocol's thresholds. Before the
+run, the planned grasp pose is placed kinematically to measure how deep it would put the hand
+into the table (``table_penetration_m``).
 """
 
 from __future__ import annotations
@@ -48,6 +50,22 @@ class Protocol:
         return cls(**values)
 
 
+def lowest_z(model: mujoco.MjModel, data: mujoco.MjData, geom: int) -> float:
+    """World height of the lowest point of a geom (spheres, capsules, cylinders and boxes
+    exactly; any other shape by its bounding sphere)."""
+    c, R, size = data.geom_xpos[geom], data.geom_xmat[geom].reshape(3, 3), model.geom_size[geom]
+    kind = model.geom_type[geom]
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return float(c[2] - size[0])
+    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        return float(c[2] - abs(R[2, 2]) * size[1] - size[0])
+    if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return float(c[2] - abs(R[2, 2]) * size[1] - np.sqrt(max(0.0, 1 - R[2, 2] ** 2)) * size[0])
+    if kind == mujoco.mjtGeom.mjGEOM_BOX:
+        return float(c[2] - np.abs(R[2]) @ size)
+    return float(c[2] - model.geom_rbound[geom])
+
+
 @dataclass
 class SimOutcome:
     success: bool
@@ -56,6 +74,7 @@ class SimOutcome:
     contact_error_m: float  # ½ (|d_thumb| + min_f |d_f|), robot fingertips to the object, at the grasp
     penetration_depth_m: float  # deepest hand-object penetration at the grasp (0 when none)
     miss_distance_m: float  # closest hand-object distance at the grasp when not touching (0 otherwise)
+    table_penetration_m: float = 0.0  # how deep the planned grasp pose puts the hand into the table
 
 
 class RobotGraspSim:
@@ -124,11 +143,26 @@ class RobotGraspSim:
             for o in self.object_geoms
         )
 
+    def planned_table_penetration(self, T: np.ndarray, q: np.ndarray) -> float:
+        """How deep (m, 0 when clear) the hand at pose ``T`` with joints ``q`` reaches below the
+        table's top (z = 0), placed there kinematically: what the plan asks for, before the table
+        (and the soft weld of the palm) push the hand elsewhere. Measured against the top's plane,
+        not the table box: a geom deeper than half the box would be nearer its bottom face."""
+        m, d = self.model, self.data
+        mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.hand.place(d, T, q)
+        self.hand.set_joints(d, q)
+        mujoco.mj_kinematics(m, d)
+        lowest = min(lowest_z(m, d, g) for g in self.hand.geoms)
+        return max(-lowest, 0.0)
+
     def run(self, plan: Plan) -> SimOutcome:
         """Execute one plan (poses in this simulation's frame) from the settled scene, then hold
         it for the protocol's ``final_hold_s``."""
         p = self.protocol
         m, d = self.model, self.data
+        k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
+        in_table = self.planned_table_penetration(plan.T_robot[k_grasp], plan.q[k_grasp])
         mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         self.hand.place(d, plan.T_robot[0], plan.q[0])
         d.qvel[:] = 0
@@ -142,7 +176,7 @@ class RobotGraspSim:
             self.hand.drive(d, plan.T_robot[k], plan.q[k])
             mujoco.mj_step(m, d, max(1, round(dt[k] / SUBSTEPS_DT)))
             if not np.isfinite(d.qpos).all():
-                return SimOutcome(False, "unstable", 0.0, float("nan"), 0.0, 0.0)
+                return SimOutcome(False, "unstable", 0.0, float("nan"), 0.0, 0.0, in_table)
             t = plan.t[k]
             if metrics is None and t >= plan.phases["approach"][1]:
                 tips = [self._distance([g]) for g in self.hand.tip_geoms]
@@ -172,4 +206,4 @@ class RobotGraspSim:
             stage = "closing_collision"
         else:
             stage = "drop"
-        return SimOutcome(stage == "success", stage, rise, *metrics)
+        return SimOutcome(stage == "success", stage, rise, *metrics, in_table)

@@ -1,0 +1,48 @@
+"""The robot-hand simulation's kinematic check of a planned grasp pose against the table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from hug_grasp.robots.config import load_robot_hand
+from hug_grasp.sim.grasp_sim import RobotGraspSim
+
+BOX = """<mujoco><worldbody><body name="box" pos="0 0 0.03"><freejoint/>
+<geom type="box" size="0.03 0.03 0.03" mass="0.1"/></body></worldbody></mujoco>
+"""
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_table_penetration_grows_one_to_one_as_the_hand_is_lowered(tmp_path: Path, name: str) -> None:
+    """Far above the table the planned pose is clear (0); once in, lowering the hand by 1 cm
+    puts it 1 cm deeper, whatever the pose (a rotated palm, half-closed fingers), and no
+    shallower past the table box's middle (MuJoCo's signed distance would turn there)."""
+    (tmp_path / "object.xml").write_text(BOX)
+    config = load_robot_hand(name)
+    sim = RobotGraspSim(tmp_path / "object.xml", config, None)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm turned over, away from the box
+    T[:3, 3] = [0.3, 0.0, 0.5]
+    q = 0.5 * (config.lower + config.upper)
+    assert sim.planned_table_penetration(T, q) == 0.0
+    depths = []
+    for z in (0.0, -0.01, -0.02):
+        T[2, 3] = z
+        depths.append(sim.planned_table_penetration(T, q))
+    assert depths[0] > 0
+    assert np.diff(depths) == pytest.approx([0.01, 0.01], abs=1e-4)
+    # Shallow (well within the 4 cm table), MuJoCo's own signed distance agrees.
+    T[2, 3] = depths[0] - 0.005  # raised to 5 mm deep
+    depth = sim.planned_table_penetration(T, q)
+    assert depth == pytest.approx(0.005, abs=1e-4)
+    fromto = np.zeros(6)
+    closest = min(
+        mujoco.mj_geomDistance(sim.model, sim.data, g, sim.table, 0.2, fromto) for g in sim.hand.geoms
+    )
+    assert depth == pytest.approx(-closest, abs=1e-4)
+    # The check leaves the simulation as it found it: the next run starts from the settled scene.
+    assert sim.object_rest_pose[2, 3] == pytest.approx(0.03, abs=2e-3)
