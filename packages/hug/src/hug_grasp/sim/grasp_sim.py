@@ -153,7 +153,10 @@ class RobotGraspSim:
         self.hand.place(d, T, q)
         self.hand.set_joints(d, q)
         mujoco.mj_kinematics(m, d)
-        lowest = min(lowest_z(m, d, g) for g in self.hand.geoms)
+        colliding = [
+            g for g in self.hand.geoms if m.geom_contype[g] or m.geom_conaffinity[g]
+        ]  # not visual-only
+        lowest = min(lowest_z(m, d, g) for g in colliding)
         return max(-lowest, 0.0)
 
     def run(self, plan: Plan) -> SimOutcome:
