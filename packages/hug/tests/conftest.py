@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hug_grasp.io.canonical_hand import REQUIRED, array_checksum
+from hug_grasp.io.grasps import Grasps
 from hug_grasp.model.hug_model import HugConfig
 from hug_grasp.model.pointnext import PointNeXtConfig
 
@@ -73,3 +74,23 @@ def tiny_config() -> HugConfig:
 @pytest.fixture(name="tiny_config")
 def tiny_config_fixture():
     return tiny_config
+
+
+def bench_grasps(views: list[str], objects: list[str]) -> Grasps:
+    """World-frame grasps (identity poses) that name a view and an object each, as 'hug bench'
+    writes them: what the scoring code reads besides the outcomes."""
+    n = len(views)
+    return Grasps(
+        wrist_position=np.zeros((n, 3)),
+        wrist_rotation=np.tile(np.eye(3), (n, 1, 1)),
+        finger_rotations=np.tile(np.eye(3), (n, 15, 1, 1)),
+        landmarks=np.zeros((n, 21, 3)),
+        frame="world",
+        object_id=np.array(objects),
+        view_id=np.array(views),
+    )
+
+
+@pytest.fixture(name="bench_grasps")
+def bench_grasps_fixture():
+    return bench_grasps

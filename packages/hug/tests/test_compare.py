@@ -12,29 +12,27 @@ from click.testing import CliRunner
 
 from hug_grasp.cli import main
 from hug_grasp.inference.compare import compare
-from hug_grasp.io.grasps import Grasps, write_grasps
+from hug_grasp.io.grasps import write_grasps
 
 
-def results_folder(folder: Path, views: list[str], objects: list[str], success: list[bool]) -> Path:
+@pytest.fixture
+def results_folder(bench_grasps):
     """A 'hug bench -o' folder: grasps naming their view and object, and their records."""
-    n = len(views)
-    grasps = Grasps(
-        wrist_position=np.zeros((n, 3)),
-        wrist_rotation=np.tile(np.eye(3), (n, 1, 1)),
-        finger_rotations=np.tile(np.eye(3), (n, 15, 1, 1)),
-        landmarks=np.zeros((n, 21, 3)),
-        frame="world",
-        object_id=np.array(objects),
-        view_id=np.array(views),
-    )
-    folder.mkdir()
-    write_grasps(folder / "predicted.grasps.npz", grasps)
-    records = [{"grasp": i, "success": s, "strict_success": s and i % 2 == 0} for i, s in enumerate(success)]
-    (folder / "results.json").write_text(json.dumps({"format": "hug.bench_results", "grasps": records[::-1]}))
-    return folder
+
+    def make(folder: Path, views: list[str], objects: list[str], success: list[bool]) -> Path:
+        folder.mkdir()
+        write_grasps(folder / "predicted.grasps.npz", bench_grasps(views, objects))
+        records = [
+            {"grasp": i, "success": s, "strict_success": s and i % 2 == 0} for i, s in enumerate(success)
+        ]
+        doc = {"format": "hug.bench_results", "grasps": records[::-1]}
+        (folder / "results.json").write_text(json.dumps(doc))
+        return folder
+
+    return make
 
 
-def test_paired_difference_known_answer(tmp_path: Path) -> None:
+def test_paired_difference_known_answer(tmp_path: Path, results_folder) -> None:
     """A: two draws of one grasp on three pairs, B: one grasp each. Per pair A = 100, 50, 0 and
     B = 100, 100, 0, so B − A = 0, +50, 0: mean 16.7, SE 16.7, better on one, equal on two."""
     a = results_folder(
@@ -56,7 +54,7 @@ def test_paired_difference_known_answer(tmp_path: Path) -> None:
     assert same["b_minus_a_points"] == {"mean": 0.0, "se": 0.0} and same["equal"] == 3
 
 
-def test_cli_prints_and_writes_json(tmp_path: Path) -> None:
+def test_cli_prints_and_writes_json(tmp_path: Path, results_folder) -> None:
     a = results_folder(tmp_path / "a", ["v0", "v1"], ["x", "x"], [False, True])
     b = results_folder(tmp_path / "b", ["v0", "v1"], ["x", "x"], [True, True])
     out = CliRunner().invoke(main, ["compare", str(a), str(b), "--json", str(tmp_path / "c.json")])
@@ -66,7 +64,7 @@ def test_cli_prints_and_writes_json(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("problem", ["other_views", "missing"])
-def test_bad_input_is_one_line_exit_2(tmp_path: Path, problem: str) -> None:
+def test_bad_input_is_one_line_exit_2(tmp_path: Path, problem: str, results_folder) -> None:
     a = results_folder(tmp_path / "a", ["v0", "v1"], ["x", "x"], [False, True])
     if problem == "other_views":
         b = results_folder(tmp_path / "b", ["v0", "v2"], ["x", "x"], [True, True])

@@ -405,20 +405,10 @@ def test_a_click_on_the_table_is_refused_for_the_model(tmp_path: Path, checkpoin
     assert ok.exit_code == 0, ok.output
 
 
-def test_draw_summary_known_answer() -> None:
+def test_draw_summary_known_answer(bench_grasps) -> None:
     """Two draws of one grasp on each of three (view, object) pairs: SR per draw, their mean, and
     the SE over the pairs of each pair's mean over its draws."""
-    n = 6
-    views, objects = np.array(["v0", "v0", "v1"] * 2), np.array(["a", "b", "a"] * 2)
-    grasps = Grasps(
-        wrist_position=np.zeros((n, 3)),
-        wrist_rotation=np.tile(np.eye(3), (n, 1, 1)),
-        finger_rotations=np.tile(np.eye(3), (n, 15, 1, 1)),
-        landmarks=np.zeros((n, 21, 3)),
-        frame="world",
-        object_id=objects,
-        view_id=views,
-    )
+    grasps = bench_grasps(["v0", "v0", "v1"] * 2, ["a", "b", "a"] * 2)
     success = [True, False, False, True, True, False]  # draw 0: 1 of 3, draw 1: 2 of 3
     records = [{"grasp": i, "success": s} for i, s in enumerate(success)]
     summary = draw_summary(grasps, records[::-1], [3, 4])  # records in any order
