@@ -219,6 +219,7 @@ CASES = {
         "-o",
         "{root}/out_hkeep",
     ),
+    "compare: not a results folder": ("hug", "compare", "{root}/a_folder", "{root}/a_folder"),
     "robot-info: unknown hand": ("hug", "robot-info", "{root}/a_file"),
     "sim: malformed bench.json": (
         "hug",
@@ -247,6 +248,7 @@ CASES = {
 BATCH = {"validate: not a recording", "process: not a recording"}
 # What the error line must name (the file or option at fault), where the case is about that.
 NAMES = {
+    "compare: not a results folder": "a_folder/predicted.grasps.npz: not found",
     "output under a file": "a_file",
     "output is a folder": "a_folder",
     "retarget output under a file": "a_file",
