@@ -33,12 +33,11 @@ def pair_success(grasps: Grasps, records: list[dict], key: str = "success") -> d
     success = np.full(len(grasps), np.nan)
     for r in records:
         success[r["grasp"]] = 100.0 * bool(r[key])
-    pairs = list(zip(grasps.view_id.tolist(), grasps.object_id.tolist(), strict=True))
-    sums: dict[tuple[str, str], list[float]] = {}
-    for pair, s in zip(pairs, success, strict=True):
-        if not np.isnan(s):
-            sums.setdefault(pair, []).append(s)
-    return {pair: float(np.mean(v)) for pair, v in sums.items()}
+    scored = ~np.isnan(success)
+    pairs = np.stack([grasps.view_id, grasps.object_id], 1)[scored]
+    keys, inverse = np.unique(pairs, axis=0, return_inverse=True)
+    means = np.bincount(inverse.ravel(), success[scored]) / np.bincount(inverse.ravel())
+    return {(str(v), str(o)): float(m) for (v, o), m in zip(keys, means, strict=True)}
 
 
 def read_results(folder: Path) -> tuple[Grasps, list[dict]]:
@@ -49,10 +48,11 @@ def read_results(folder: Path) -> tuple[Grasps, list[dict]]:
             raise InputError(f"{f}: not found; expected a 'hug bench -o' results folder")
     try:
         records = json.loads(results_file.read_text())["grasps"]
+        rows = [int(r["grasp"]) for r in records]
     except (ValueError, KeyError, TypeError) as e:
         raise InputError(f"{results_file}: expected hug.bench_results with a 'grasps' list ({e})") from None
     grasps = read_grasps(grasps_file)
-    if records and max(r["grasp"] for r in records) >= len(grasps):
+    if rows and max(rows) >= len(grasps):
         raise InputError(f"{results_file}: records name grasp rows beyond the {len(grasps)} of {grasps_file}")
     return grasps, records
 

@@ -98,6 +98,10 @@ class RobotGraspSim:
         self.object_body = 1
         self.table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
         self.object_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self.object_body]
+        # The hand's geoms that collide (not visual-only): what the table check measures.
+        self.hand_colliding = [
+            g for g in sorted(self.hand.geoms) if m.geom_contype[g] or m.geom_conaffinity[g]
+        ]
         self.data = mujoco.MjData(m)
         self._park()
         mujoco.mj_step(m, self.data, round(self.protocol.settle_s / SUBSTEPS_DT))
@@ -153,10 +157,7 @@ class RobotGraspSim:
         self.hand.place(d, T, q)
         self.hand.set_joints(d, q)
         mujoco.mj_kinematics(m, d)
-        colliding = [
-            g for g in self.hand.geoms if m.geom_contype[g] or m.geom_conaffinity[g]
-        ]  # not visual-only
-        lowest = min(lowest_z(m, d, g) for g in colliding)
+        lowest = min(lowest_z(m, d, g) for g in self.hand_colliding)
         return max(-lowest, 0.0)
 
     def run(self, plan: Plan) -> SimOutcome:
