@@ -106,3 +106,35 @@ def test_the_window_is_the_grown_bounding_box_of_the_mask() -> None:
             slice(max(xs.min() - k, 0), min(xs.max() + k + 1, w)),
         )
         assert window_around(mask, k) == box
+
+
+def test_an_object_that_depth_barely_sees_is_rejected_not_masked_as_a_speck() -> None:
+    """Where depth holds only a few of the object's pixels (stereo on a flat or textureless
+    object), the annotation mask cannot be propagated: the stage rejects the recording with
+    ``tiny_mask`` instead of writing specks. The same object with its depth passes."""
+    from aria2mano.pipeline.masks import check_object_region
+    from aria2mano.pipeline.status import Rejected
+
+    K, T = camera()
+    depth, label = render(K, T)
+    colours = np.array([[0, 0, 0], [90, 90, 90], [150, 100, 60], [200, 30, 30]], np.uint8)
+    image = colours[label]
+    p = np.linalg.inv(T) @ np.array([0.3, 0.05, 0.3, 1.0])
+    u, v = K[0, 0] * p[0] / p[2] + K[0, 2], K[1, 1] * p[1] / p[2] + K[1, 2]
+    params = MaskParams()
+    seen = annotate(image, depth, K, T, np.array([[u, v]]), np.zeros((0, 2)), params)
+    check_object_region(seen, depth, params)  # the whole box has depth: no rejection
+
+    sparse = depth.copy()
+    ys, xs = np.nonzero(label == BOX[2])
+    sparse[ys, xs] = 0.0
+    iu, iv = round(u), round(v)
+    sparse[iv - 1 : iv + 2, iu - 1 : iu + 2] = depth[iv - 1 : iv + 2, iu - 1 : iu + 2]  # 9 pixels left
+    speck = annotate(image, sparse, K, T, np.array([[u, v]]), np.zeros((0, 2)), params)
+    assert speck.any()
+    with pytest.raises(Rejected, match="only 9 pixels") as caught:
+        check_object_region(speck, sparse, params)
+    assert caught.value.reason == "tiny_mask"
+    with pytest.raises(Rejected) as caught:
+        check_object_region(np.zeros_like(speck), sparse, params)
+    assert caught.value.reason == "empty_mask"

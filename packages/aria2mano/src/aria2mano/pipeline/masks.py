@@ -47,6 +47,11 @@ class MaskParams:
     depth_tolerance_m: float = 0.02
     grabcut_iterations: int = 3
     margin_px: int = 12
+    # Fewer of the annotated object's pixels with depth than this: the object barely rises out of
+    # the support's depth noise (a flat bar or brush lying on a table), so depth outlines a few
+    # of its highest pixels and every propagated mask is a speck. The recording is rejected here
+    # rather than exported as empty masks.
+    min_object_points: int = 20
 
 
 def window_around(mask: np.ndarray, margin_px: int) -> tuple[slice, slice]:
@@ -230,6 +235,22 @@ def propagate(
     return grabcut(image, filled, params, window) if image.ndim == 3 else filled
 
 
+def check_object_region(mask: np.ndarray, depth: np.ndarray, params: MaskParams) -> None:
+    """Reject an annotation mask that cannot outline the object in other frames: none at all, or
+    fewer than ``min_object_points`` of its pixels with measured depth (the 3-D points that
+    propagation projects into every other frame)."""
+    if not mask.any():
+        raise Rejected("empty_mask", "no object region at the positive prompt in the annotation frame")
+    n = int((mask & (depth > 0)).sum())
+    if n < params.min_object_points:
+        raise Rejected(
+            "tiny_mask",
+            f"only {n} pixels of the object at the positive prompt have depth (expected at least "
+            f"{params.min_object_points}): it stands too little above its support "
+            f"(> {params.above_table_m * 1000:.0f} mm) for the depth to outline it",
+        )
+
+
 def _to_view(view: PinholeView, prompts: list[Prompt]) -> np.ndarray:
     return view.from_raw(np.array([[p.u, p.v] for p in prompts]))
 
@@ -265,8 +286,7 @@ def run_masks(
         _to_view(view, [p for p in same if not p.positive]),
         params,
     )
-    if not mask_ann.any():
-        raise Rejected("empty_mask", "no object region at the positive prompt in the annotation frame")
+    check_object_region(mask_ann, depth_ann, params)
     points = world_points(depth_ann, view.K, T_ann)[mask_ann & (depth_ann > 0)]
     result = StageResult()
     # The object's surface points (world frame): later stages project them where the object is
