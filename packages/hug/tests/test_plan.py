@@ -53,7 +53,7 @@ def test_plan_phases_limits_and_lift() -> None:
     assert (plan.q >= config.lower - 1e-12).all() and (plan.q <= config.upper + 1e-12).all()
 
 
-def test_the_best_ranked_reachable_grasp_is_executed_and_none_reachable_is_refused() -> None:
+def test_the_best_ranked_reachable_grasp_clear_of_the_support_is_executed_else_refused() -> None:
     import dataclasses
 
     import pytest
@@ -72,3 +72,9 @@ def test_the_best_ranked_reachable_grasp_is_executed_and_none_reachable_is_refus
     with pytest.raises(InputError, match=r"smallest worst-fingertip residual 0\.0 mm over 3 grasps"):
         choose_grasp(none)
     assert choose_grasp(none, force=True) == 0
+    # Measured against the support: the best-ranked reachable grasp clear of it (5 mm allowed).
+    assert choose_grasp(three, support_depth_m=np.array([0.0, 0.02, 0.004])) == 2
+    deep = np.array([0.0, 0.02, 0.031])
+    with pytest.raises(InputError, match=r"shallowest of 2 puts the hand 20\.0 mm into it"):
+        choose_grasp(three, support_depth_m=deep)
+    assert choose_grasp(three, force=True, support_depth_m=deep) == 1  # forced: the best reachable

@@ -207,7 +207,8 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @click.option(
     "--force",
     is_flag=True,
-    help="Execute the best-ranked grasp even when the hand reaches none of them (default: refuse).",
+    help="Execute a grasp even when none is reachable and clear of the table: the best-ranked "
+    "reachable one, else the best-ranked (default: refuse).",
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
@@ -233,8 +234,9 @@ def execute_cmd(
     """Predict a grasp in a frame, retarget it, plan it and execute it.
 
     The K predictions are retargeted to the robot's hand; the best-ranked one it reaches (every
-    fingertip within 20 mm; none reached: refused unless --force) is planned (pre-grasp,
-    approach, force-close, lift) and sent through the safety layer (joint, velocity and
+    fingertip within 20 mm) without putting the hand more than 5 mm into the support surface
+    (the table, estimated from the frame's depth) is planned (none: refused unless --force;
+    pre-grasp, approach, force-close, lift) and sent through the safety layer (joint, velocity and
     workspace limits, heartbeat watchdog, stop on any error or a reply that does not parse).
     Real robots stay in dry-run unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz,
     execution.json).

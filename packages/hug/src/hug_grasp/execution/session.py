@@ -20,6 +20,7 @@ import numpy as np
 from hug_grasp.drivers.interfaces import Arm, Hand
 from hug_grasp.drivers.safety import Limits, Safety
 from hug_grasp.errors import InputError
+from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.run import execute
 from hug_grasp.io.execution import write_execution, write_plan
@@ -44,7 +45,7 @@ class RobotSetup:
     channel: str = "can0"  # NERO CAN channel
     T_base_camera: np.ndarray | None = None  # 4x4; required to send to a real arm
     workspace_m: float = 1.5  # the wrist stays inside this cube (half side) around the base
-    force: bool = False  # execute the best-ranked grasp even when the hand cannot reach it
+    force: bool = False  # execute a grasp even when none is reachable and clear of the support
 
     @property
     def hand_name(self) -> str:
@@ -94,14 +95,29 @@ def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float) -> tu
     return arm, hand
 
 
-def choose_grasp(retargeted, force: bool = False) -> int:
-    """The row to execute: the best-ranked grasp the hand reaches (rows are in rank order). When
-    it reaches none, an ``InputError`` with the smallest residual, unless ``force`` (then row 0)."""
-    reachable = np.flatnonzero(retargeted.reachable)
-    if reachable.size:
-        return int(reachable[0])
+def choose_grasp(
+    retargeted,
+    force: bool = False,
+    support_depth_m: np.ndarray | None = None,
+    max_depth_m: float = MAX_DEPTH_M,
+) -> int:
+    """The row to execute: the best-ranked grasp (rows are in rank order) that the hand reaches
+    and, when ``support_depth_m`` is given, that puts the hand at most ``max_depth_m`` through
+    the support surface. When none qualifies, an ``InputError`` that says which test failed,
+    unless ``force``: then the best-ranked reachable one, or row 0 when none is reachable."""
+    reachable = np.asarray(retargeted.reachable, bool)
+    depth = np.zeros(len(reachable)) if support_depth_m is None else np.asarray(support_depth_m)
+    chosen = np.flatnonzero(reachable & (depth <= max_depth_m))
+    if chosen.size:
+        return int(chosen[0])
     if force:
-        return 0
+        return int(np.flatnonzero(reachable)[0]) if reachable.any() else 0
+    if reachable.any():
+        raise InputError(
+            f"no reachable grasp stays clear of the support surface (the shallowest of "
+            f"{int(reachable.sum())} puts the hand {depth[reachable].min() * 1000:.1f} mm into it, "
+            f"{max_depth_m * 1000:.0f} mm allowed); --force executes the best-ranked reachable one anyway"
+        )
     worst_tip = retargeted.tip_error_m.max(axis=1)
     raise InputError(
         f"no predicted grasp is reachable by this hand (smallest worst-fingertip residual "
@@ -111,14 +127,21 @@ def choose_grasp(retargeted, force: bool = False) -> int:
 
 
 def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: Path) -> dict:
-    """Retarget ``prediction``'s grasps to the setup's hand, plan the best-ranked reachable one
-    (pre-grasp, approach, force-close, lift), run it through the safety layer and write
-    OUT/robot_grasps.npz, OUT/plan.npz and OUT/execution.json; returns the execution record."""
+    """Retarget ``prediction``'s grasps to the setup's hand, plan the best-ranked one it reaches
+    clear of the support surface (pre-grasp, approach, force-close, lift), run it through the
+    safety layer and write OUT/robot_grasps.npz, OUT/plan.npz and OUT/execution.json; returns
+    the execution record."""
     setup.check()
     hand = RobotHand(load_robot_hand(setup.hand_name))
     config = hand.config
     retargeted = retarget_grasps(prediction.grasps, mano_hand, hand)
-    row = choose_grasp(retargeted, setup.force)
+    # Both in the camera frame: the grasps (prediction.grasps.frame) and the estimated support.
+    depth = (
+        None
+        if prediction.support is None
+        else SupportClearance(config).depths_m(retargeted, *prediction.support)
+    )
+    row = choose_grasp(retargeted, setup.force, depth)
     limits = PlanLimits()
     plan = plan_grasp(retargeted, row, config, limits)
     arm, hand_device = connect_devices(setup, config, limits.dt)
@@ -156,6 +179,7 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         "grasp": row,
         "reachable": bool(retargeted.reachable[row]),
         "tip_error_m": retargeted.tip_error_m[row].tolist(),
+        "support_depth_m": None if depth is None else float(depth[row]),
         "max_joint_clamp_rad": report.max_joint_clamp_rad,
         "max_tracking_error_rad": report.max_tracking_error_rad,
         "max_position_clamp_m": report.max_position_clamp_m,

@@ -23,8 +23,9 @@ from typing import Protocol
 import numpy as np
 
 from hug_grasp.data.samples import SampleParams, make_inputs
+from hug_grasp.errors import InputError
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
-from hug_grasp.inference.support import object_points, points_to_grasp
+from hug_grasp.inference.support import object_points, points_to_grasp, support_of
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
 
@@ -55,6 +56,9 @@ class Prediction:
     click: tuple[int, int]  # source-image pixel
     scores: list[GeometricScore] | None
     timing_s: dict[str, float]
+    # The support surface under the object, camera frame: (normal toward the camera, offset),
+    # n·x − d the height above it; None when the crop shows none (``check_support`` off).
+    support: tuple[np.ndarray, float] | None = None
 
 
 def predict_frame(
@@ -76,6 +80,10 @@ def predict_frame(
     query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
     # The clicked object's observed points: an InputError when the click is on the support.
     target = object_points(query, points, seed) if check_support else None
+    try:
+        support = support_of(query, points, seed)
+    except InputError:  # only without check_support: object_points raised it otherwise
+        support = None
     prepared = time.perf_counter()
     out = predictor.sample_grasps(inputs, samples, steps, seed)
     sampled = time.perf_counter()
@@ -99,4 +107,4 @@ def predict_frame(
         score=None if scores is None else np.array([s.score for s in scores]),
     )
     timing = {"prepare": prepared - start, "sample": sampled - prepared, "total": time.perf_counter() - start}
-    return Prediction(grasps, query, click, scores, timing)
+    return Prediction(grasps, query, click, scores, timing, support)

@@ -42,18 +42,29 @@ def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 20
     return best
 
 
-def object_points(
+def support_of(
     query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
-) -> np.ndarray:
-    """The crop's points on the clicked object (camera frame); an ``InputError`` when the click
-    is on the support surface or there is no surface around it to tell."""
+) -> tuple[np.ndarray, float]:
+    """(normal, offset) of the support under the object at ``query`` (camera frame, n·x = d), the
+    normal toward the camera, so that n·x − d is the height above the support; an
+    ``InputError`` when there is no surface around the object to stand on."""
     near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
     if (~near).sum() < 3:
         raise InputError("--click: no observed surface around the object to stand on")
     n, d = support_plane(points[~near], np.random.default_rng(seed))
     if d > 0:  # orient the normal toward the camera (the origin): n·0 - d > 0
         n, d = -n, -d
+    return n, d
+
+
+def object_points(
+    query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
+) -> np.ndarray:
+    """The crop's points on the clicked object (camera frame); an ``InputError`` when the click
+    is on the support surface or there is no surface around it to tell."""
+    n, d = support_of(query, points, seed, p)
     height = points @ n - d  # above the support, toward the camera
+    near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
     obj = points[near & (height > p.above_support_m)]
     raised = (np.linalg.norm(points - query, axis=1) < p.click_radius_m) & (height > p.click_above_m)
     if len(obj) < 10 or not raised.any():

@@ -23,6 +23,23 @@ def attach_hand(spec: mujoco.MjSpec, config: RobotHandConfig) -> None:
     spec.attach(mujoco.MjSpec.from_file(str(config.mjcf)), frame=spec.worldbody.add_frame(), prefix=PREFIX)
 
 
+def lowest_along(model: mujoco.MjModel, data: mujoco.MjData, geom: int, up: np.ndarray) -> float:
+    """min over the geom's points p of up·p (``up`` a unit vector, world frame): spheres,
+    capsules, cylinders and boxes exactly, any other shape by its bounding sphere."""
+    c, R, size = data.geom_xpos[geom], data.geom_xmat[geom].reshape(3, 3), model.geom_size[geom]
+    kind, centre = model.geom_type[geom], float(up @ c)
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return centre - size[0]
+    axis = abs(float(up @ R[:, 2]))  # |cos| of the angle between up and the geom's z axis
+    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        return centre - axis * size[1] - size[0]
+    if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return centre - axis * size[1] - np.sqrt(max(0.0, 1 - axis**2)) * size[0]
+    if kind == mujoco.mjtGeom.mjGEOM_BOX:
+        return centre - float(np.abs(up @ R) @ size)
+    return centre - float(model.geom_rbound[geom])
+
+
 def pose(model: mujoco.MjModel, data: mujoco.MjData, body: int) -> np.ndarray:
     """4 x 4 world pose of ``body``."""
     T = np.eye(4)
@@ -61,6 +78,8 @@ class AttachedHand:
             for link in config.tip_links.values()
         ]
         self.geoms = {g for g in range(model.ngeom) if self._below_palm(model.geom_bodyid[g])}
+        # The geoms that collide (not visual-only): what can touch a table.
+        self.colliding = [g for g in sorted(self.geoms) if model.geom_contype[g] or model.geom_conaffinity[g]]
 
     def _below_palm(self, body: int) -> bool:
         while body > 0:
@@ -92,3 +111,15 @@ class AttachedHand:
 
     def palm_pose(self, data: mujoco.MjData) -> np.ndarray:
         return pose(self.model, data, self.palm)
+
+    def depth_below(
+        self, data: mujoco.MjData, T: np.ndarray, q: np.ndarray, normal: np.ndarray, offset: float
+    ) -> float:
+        """How far (m, 0 when clear) the hand at pose ``T`` (world frame) with joints ``q``, placed
+        kinematically, reaches through the plane normal·p = offset from its ``normal`` side. The
+        hand is left placed there; the caller restores its scene."""
+        self.place(data, T, q)
+        self.set_joints(data, q)
+        mujoco.mj_kinematics(self.model, data)
+        lowest = min(lowest_along(self.model, data, g, normal) for g in self.colliding)
+        return max(offset - lowest, 0.0)

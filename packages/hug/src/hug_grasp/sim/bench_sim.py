@@ -23,6 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
+from hug_grasp.execution.clearance import MAX_DEPTH_M
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.inference.bench import score
 from hug_grasp.io.atomic import write_json
@@ -31,7 +32,8 @@ from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import RobotHandConfig
 from hug_grasp.sim.grasp_sim import Protocol, RobotGraspSim
 
-TABLE_DEEP_M = 0.005  # a planned pose this far into the table is reported (fingers.md)
+TABLE_DEEP_M = MAX_DEPTH_M  # a planned pose this far into the table is reported (fingers.md),
+# and is one `hug execute` would not run
 
 
 def simulate_bench(

@@ -50,22 +50,6 @@ class Protocol:
         return cls(**values)
 
 
-def lowest_z(model: mujoco.MjModel, data: mujoco.MjData, geom: int) -> float:
-    """World height of the lowest point of a geom (spheres, capsules, cylinders and boxes
-    exactly; any other shape by its bounding sphere)."""
-    c, R, size = data.geom_xpos[geom], data.geom_xmat[geom].reshape(3, 3), model.geom_size[geom]
-    kind = model.geom_type[geom]
-    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-        return float(c[2] - size[0])
-    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
-        return float(c[2] - abs(R[2, 2]) * size[1] - size[0])
-    if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
-        return float(c[2] - abs(R[2, 2]) * size[1] - np.sqrt(max(0.0, 1 - R[2, 2] ** 2)) * size[0])
-    if kind == mujoco.mjtGeom.mjGEOM_BOX:
-        return float(c[2] - np.abs(R[2]) @ size)
-    return float(c[2] - model.geom_rbound[geom])
-
-
 @dataclass
 class SimOutcome:
     success: bool
@@ -98,10 +82,6 @@ class RobotGraspSim:
         self.object_body = 1
         self.table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
         self.object_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self.object_body]
-        # The hand's geoms that collide (not visual-only): what the table check measures.
-        self.hand_colliding = [
-            g for g in sorted(self.hand.geoms) if m.geom_contype[g] or m.geom_conaffinity[g]
-        ]
         self.data = mujoco.MjData(m)
         self._park()
         mujoco.mj_step(m, self.data, round(self.protocol.settle_s / SUBSTEPS_DT))
@@ -152,13 +132,8 @@ class RobotGraspSim:
         table's top (z = 0), placed there kinematically: what the plan asks for, before the table
         (and the soft weld of the palm) push the hand elsewhere. Measured against the top's plane,
         not the table box: a geom deeper than half the box would be nearer its bottom face."""
-        m, d = self.model, self.data
-        mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        self.hand.place(d, T, q)
-        self.hand.set_joints(d, q)
-        mujoco.mj_kinematics(m, d)
-        lowest = min(lowest_z(m, d, g) for g in self.hand_colliding)
-        return max(-lowest, 0.0)
+        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        return self.hand.depth_below(self.data, T, q, np.array([0.0, 0.0, 1.0]), 0.0)
 
     def run(self, plan: Plan) -> SimOutcome:
         """Execute one plan (poses in this simulation's frame) from the settled scene, then hold
