@@ -15,6 +15,11 @@ the same rows retargeted (`hug retarget`) and simulated (`hug sim`, its `records
   support estimate), to show what the estimate costs;
 - any: the view holds if any of its K samples does (an upper bound no policy reaches).
 
+Next to each SR, the strict SR: the chosen grasp holds *and* its planned pose keeps the hand
+within 5 mm of the table top (the simulation's `table_penetration_m`). A plan deeper than
+that holds in simulation only because the table pushes the hand up; an arm would drive into
+the table. Also: the views where the policy refuses, and the chosen rows planned into the table.
+
     python execute_policy.py BENCH --grasps K16/predicted.grasps.npz --robot-grasps R.npz \
         --sim SIM_OUT [--json OUT.json]
 """
@@ -31,7 +36,7 @@ from tqdm import tqdm
 
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
-from hug_grasp.execution.clearance import SupportClearance
+from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.inference.frame import view_inputs
 from hug_grasp.inference.support import support_of
@@ -62,6 +67,12 @@ def support_in_world(frame, click: tuple[int, int]) -> tuple[np.ndarray, float] 
     return R @ n, d + float((R @ n) @ t)
 
 
+def outcome(success: np.ndarray, depth_m: np.ndarray, row: int) -> tuple[bool, bool, bool, bool]:
+    """(holds, holds with the plan clear of the table, refused, planned into the table) of ``row``."""
+    deep = bool(depth_m[row] > MAX_DEPTH_M)
+    return bool(success[row]), bool(success[row]) and not deep, False, deep
+
+
 @click.command()
 @click.argument("bench", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--grasps", "grasps_file", type=click.Path(exists=True, path_type=Path), required=True)
@@ -83,7 +94,7 @@ def main(bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_o
     for k in range(len(grasps)):
         if k in records:  # rows of the simulated split
             pairs.setdefault((str(grasps.view_id[k]), str(grasps.object_id[k])), []).append(k)
-    held = {p: [] for p in POLICIES}
+    held = {p: [] for p in POLICIES}  # per view: (holds, holds clear of the table, refused, deep)
     frames: dict[str, object] = {}
     for (file, name), rows in tqdm(pairs.items(), desc="views"):
         frame = frames.setdefault(file, read_rgbd_frame(bench / file))
@@ -104,17 +115,40 @@ def main(bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_o
             ("... clear of the true table", true),
         ):
             try:
-                held[policy].append(bool(success[choose_grasp(part, False, depth)]))
+                held[policy].append(outcome(success, true, choose_grasp(part, False, depth)))
             except InputError:  # refused: nothing is executed
-                held[policy].append(False)
-        held["best-ranked"].append(bool(success[0]))
-        held["any"].append(bool(success.any()))
+                held[policy].append((False, False, True, False))
+        held["best-ranked"].append(outcome(success, true, 0))
+        clear = true <= MAX_DEPTH_M
+        held["any"].append((bool(success.any()), bool((success & clear).any()), False, False))
     table = {}
     for policy, values in held.items():
         x = np.array(values, float)
-        table[policy] = {"sr": 100 * x.mean(), "se": 100 * x.std(ddof=1) / np.sqrt(len(x)), "views": len(x)}
-        click.echo(f"{robot.robot:8s} {policy:34s} {table[policy]['sr']:5.1f} ± {table[policy]['se']:.1f} % "
-                   f"over {len(x)} views")  # fmt: skip
+        sr, strict = 100 * x[:, 0].mean(), 100 * x[:, 1].mean()
+        se, strict_se = (100 * x[:, i].std(ddof=1) / np.sqrt(len(x)) for i in (0, 1))
+        table[policy] = {
+            "sr": sr, "se": se, "strict_sr": strict, "strict_se": strict_se, "views": len(x),
+            "refused": int(x[:, 2].sum()), "into_table": int(x[:, 3].sum()),
+        }  # fmt: skip
+        click.echo(
+            f"{robot.robot:8s} {policy:34s} SR {sr:5.1f} ± {se:.1f} %, clear of the table {strict:5.1f} ± "
+            f"{strict_se:.1f} % over {len(x)} views; refused {int(x[:, 2].sum())}, into the table "
+            f"{int(x[:, 3].sum())}"
+        )
+    # What the support check changes, view by view (paired): the policy now against before.
+    now, before = (np.array(held[p], float) for p in ("reachable, clear of the support", "reachable"))
+    diff = now[:, :2] - before[:, :2]
+    se = diff.std(axis=0, ddof=1) / np.sqrt(len(diff))
+    table["paired_clear_minus_reachable"] = {
+        "sr": 100 * diff[:, 0].mean(),
+        "se": 100 * se[0],
+        "strict_sr": 100 * diff[:, 1].mean(),
+        "strict_se": 100 * se[1],
+    }
+    click.echo(
+        f"{robot.robot:8s} clear of the support − reachable, paired: SR {100 * diff[:, 0].mean():+.1f} ± "
+        f"{100 * se[0]:.1f}, clear of the table {100 * diff[:, 1].mean():+.1f} ± {100 * se[1]:.1f} points"
+    )
     if json_out is not None:
         json_out.write_text(json.dumps({"robot": robot.robot, "policies": table}, indent=2) + "\n")
 
