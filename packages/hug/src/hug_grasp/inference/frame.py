@@ -78,12 +78,15 @@ def predict_frame(
     start = time.perf_counter()
     inputs = view_inputs(model_view(frame, click), predictor.sample_params, seed)
     query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
-    # The clicked object's observed points: an InputError when the click is on the support.
-    target = object_points(query, points, seed) if check_support else None
+    # The support under the object, then the clicked object's observed points: an InputError
+    # when there is no support or the click is on it, unless check_support is off.
     try:
         support = support_of(query, points, seed)
-    except InputError:  # only without check_support: object_points raised it otherwise
+    except InputError:
+        if check_support:
+            raise
         support = None
+    target = object_points(query, points, seed, support=support) if check_support else None
     prepared = time.perf_counter()
     out = predictor.sample_grasps(inputs, samples, steps, seed)
     sampled = time.perf_counter()

@@ -58,11 +58,16 @@ def support_of(
 
 
 def object_points(
-    query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
+    query: np.ndarray,
+    points: np.ndarray,
+    seed: int,
+    p: SupportParams = SupportParams(),
+    support: tuple[np.ndarray, float] | None = None,
 ) -> np.ndarray:
     """The crop's points on the clicked object (camera frame); an ``InputError`` when the click
-    is on the support surface or there is no surface around it to tell."""
-    n, d = support_of(query, points, seed, p)
+    is on the support surface or there is no surface around it to tell. ``support``: the plane
+    ``support_of`` already found for these points (else it is found here)."""
+    n, d = support if support is not None else support_of(query, points, seed, p)
     height = points @ n - d  # above the support, toward the camera
     near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
     obj = points[near & (height > p.above_support_m)]

@@ -32,9 +32,6 @@ from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import RobotHandConfig
 from hug_grasp.sim.grasp_sim import Protocol, RobotGraspSim
 
-TABLE_DEEP_M = MAX_DEPTH_M  # a planned pose this far into the table is reported (fingers.md),
-# and is one `hug execute` would not run
-
 
 def simulate_bench(
     bench: Path,
@@ -147,10 +144,11 @@ def finger_breakdown(records: list[dict], grasps: RobotGrasps, config: RobotHand
     return "\n".join(lines + table_lines(records)) + "\n"
 
 
-def table_lines(records: list[dict], deep_m: float = TABLE_DEEP_M) -> list[str]:
+def table_lines(records: list[dict], deep_m: float = MAX_DEPTH_M) -> list[str]:
     """Markdown lines: how many planned grasp poses put the hand deeper than ``deep_m`` into the
     table, and the SR of those and of the rest. Such a pose is not what the simulation executes
-    (the table and the palm's soft weld push the hand up), nor what an arm could reach."""
+    (the table and the palm's soft weld push the hand up), nor what an arm could reach, nor one
+    `hug execute` would run (the same ``MAX_DEPTH_M``)."""
     depth = np.array([r.get("table_penetration_m", 0.0) for r in records])
     success = np.array([r["success"] for r in records], bool)
     deep = depth > deep_m
