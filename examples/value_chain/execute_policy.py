@@ -13,6 +13,9 @@ the same rows retargeted (`hug retarget`) and simulated (`hug sim`, its `records
   from the view's depth, exactly as `hug execute` chooses now (`session.choose_grasp`);
 - ... clear of the true table: the same with the simulation's own table depth (a perfect
   support estimate), to show what the estimate costs;
+- ... and holds on the observed object: of those clear of the estimated support, the first that
+  lifts the object as the view sees it in simulation (`execution/verify.py`), else the first
+  of them, as `hug execute` chooses since 2026-12-22 (later; `--no-verify` skips it);
 - any: the view holds if any of its K samples does (an upper bound no policy reaches).
 
 Next to each SR, the strict SR: the chosen grasp holds *and* its planned pose keeps the hand
@@ -37,9 +40,11 @@ from tqdm import tqdm
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
+from hug_grasp.execution.observed_object import observe_object
 from hug_grasp.execution.session import choose_grasp
+from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.inference.frame import view_inputs
-from hug_grasp.inference.support import support_of
+from hug_grasp.inference.support import object_points, support_of
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import read_grasps
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
@@ -51,18 +56,29 @@ POLICIES = (
     "reachable",
     "reachable, clear of the support",
     "... clear of the true table",
+    "... and holds on the observed object",
     "any",
 )
 
 
-def support_in_world(frame, click: tuple[int, int]) -> tuple[np.ndarray, float] | None:
-    """The support plane `hug predict` estimates under ``click`` (``inference/support.py``),
-    moved from the camera frame into the world frame of the benchmark's grasps."""
+def observed(frame, click: tuple[int, int]):
+    """What `hug predict` sees under ``click``: the support plane (``inference/support.py``) and
+    the object's points off it, camera frame; (None, None) when it finds no support or object."""
     inputs = view_inputs(model_view(frame, click), SampleParams(random_query=False), 0)
+    query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
     try:
-        n, d = support_of(inputs["query"].astype(np.float64), inputs["points"].astype(np.float64), 0)
+        support = support_of(query, points, 0)
     except InputError:
-        return None
+        return None, None
+    try:
+        return support, object_points(query, points, 0, support=support)
+    except InputError:
+        return support, None
+
+
+def in_world(frame, support: tuple[np.ndarray, float]) -> tuple[np.ndarray, float]:
+    """A camera-frame plane (n, d) in the world frame of the benchmark's grasps."""
+    n, d = support
     R, t = frame.T_world_camera[:3, :3], frame.T_world_camera[:3, 3]
     return R @ n, d + float((R @ n) @ t)
 
@@ -81,12 +97,16 @@ def outcome(success: np.ndarray, depth_m: np.ndarray, row: int) -> tuple[bool, b
     "--sim", "sim_dir", type=click.Path(exists=True, file_okay=False, path_type=Path), required=True
 )
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
-def main(bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_out: Path | None) -> None:
+@click.option("--verify/--no-verify", default=True, help="Score the policy that simulates first (slow).")
+def main(
+    bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_out: Path | None, verify: bool
+) -> None:
     grasps, robot = read_grasps(grasps_file), read_robot_grasps(robot_file)
     records = {r["grasp"]: r for r in json.loads((sim_dir / "records.json").read_text())["grasps"]}
     if len(grasps) != len(robot) or grasps.view_id is None:
         raise click.UsageError("--grasps and --robot-grasps: expected the same rows, with view_id")
-    clearance = SupportClearance(load_robot_hand(robot.robot))
+    config = load_robot_hand(robot.robot)
+    clearance = SupportClearance(config)
     clicks = {
         (v["file"], name): tuple(c) for v in read_bench(bench)["views"] for name, c in v["clicks"].items()
     }
@@ -101,13 +121,15 @@ def main(bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_o
         part = replace(
             robot,
             q=robot.q[rows],
+            q_pregrasp=robot.q_pregrasp[rows],
             T_robot=robot.T_robot[rows],
+            T_pregrasp=robot.T_pregrasp[rows],
             tip_error_m=robot.tip_error_m[rows],
             reachable=robot.reachable[rows],
         )
         success = np.array([records[k]["success"] for k in rows], bool)
-        plane = support_in_world(frame, clicks[(file, name)])
-        estimated = None if plane is None else clearance.depths_m(part, *plane)
+        support, points = observed(frame, clicks[(file, name)])
+        estimated = None if support is None else clearance.depths_m(part, *in_world(frame, support))
         true = np.array([records[k].get("table_penetration_m", 0.0) for k in rows])
         for policy, depth in (
             ("reachable", None),
@@ -118,11 +140,30 @@ def main(bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_o
                 held[policy].append(outcome(success, true, choose_grasp(part, False, depth)))
             except InputError:  # refused: nothing is executed
                 held[policy].append((False, False, True, False))
+        if verify:
+            verifier = None
+            if points is not None:
+                T_camera_world = np.linalg.inv(frame.T_world_camera)
+                in_camera = replace(
+                    part,
+                    T_robot=T_camera_world @ part.T_robot,
+                    T_pregrasp=T_camera_world @ part.T_pregrasp,
+                    frame="camera",
+                    T_world_camera=frame.T_world_camera,
+                )
+                verifier = GraspVerifier(in_camera, observe_object(points, support), config)
+            try:
+                row = choose_grasp(part, False, estimated, holds=verifier)
+                held["... and holds on the observed object"].append(outcome(success, true, row))
+            except InputError:
+                held["... and holds on the observed object"].append((False, False, True, False))
         held["best-ranked"].append(outcome(success, true, 0))
         clear = true <= MAX_DEPTH_M
         held["any"].append((bool(success.any()), bool((success & clear).any()), False, False))
     table = {}
     for policy, values in held.items():
+        if not values:
+            continue
         x = np.array(values, float)
         sr, strict = 100 * x[:, 0].mean(), 100 * x[:, 1].mean()
         se, strict_se = (100 * x[:, i].std(ddof=1) / np.sqrt(len(x)) for i in (0, 1))
@@ -135,20 +176,21 @@ def main(bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_o
             f"{strict_se:.1f} % over {len(x)} views; refused {int(x[:, 2].sum())}, into the table "
             f"{int(x[:, 3].sum())}"
         )
-    # What the support check changes, view by view (paired): the policy now against before.
-    now, before = (np.array(held[p], float) for p in ("reachable, clear of the support", "reachable"))
-    diff = now[:, :2] - before[:, :2]
-    se = diff.std(axis=0, ddof=1) / np.sqrt(len(diff))
-    table["paired_clear_minus_reachable"] = {
-        "sr": 100 * diff[:, 0].mean(),
-        "se": 100 * se[0],
-        "strict_sr": 100 * diff[:, 1].mean(),
-        "strict_se": 100 * se[1],
-    }
-    click.echo(
-        f"{robot.robot:8s} clear of the support − reachable, paired: SR {100 * diff[:, 0].mean():+.1f} ± "
-        f"{100 * se[0]:.1f}, clear of the table {100 * diff[:, 1].mean():+.1f} ± {100 * se[1]:.1f} points"
-    )
+    # What each check changes, view by view (paired): a policy against the one before it.
+    clear_policy, verified = "reachable, clear of the support", "... and holds on the observed object"
+    for key, (new, old) in {
+        "paired_clear_minus_reachable": (clear_policy, "reachable"),
+        "paired_verified_minus_clear": (verified, clear_policy),
+    }.items():
+        if not held[new]:
+            continue
+        diff = np.array(held[new], float)[:, :2] - np.array(held[old], float)[:, :2]
+        mean, se = 100 * diff.mean(axis=0), 100 * diff.std(axis=0, ddof=1) / np.sqrt(len(diff))
+        table[key] = {"sr": mean[0], "se": se[0], "strict_sr": mean[1], "strict_se": se[1]}
+        click.echo(
+            f"{robot.robot:8s} {new!r} − {old!r}, paired: SR {mean[0]:+.1f} ± {se[0]:.1f}, "
+            f"clear of the table {mean[1]:+.1f} ± {se[1]:.1f} points"
+        )
     if json_out is not None:
         json_out.write_text(json.dumps({"robot": robot.robot, "policies": table}, indent=2) + "\n")
 

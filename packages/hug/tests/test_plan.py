@@ -78,3 +78,19 @@ def test_the_best_ranked_reachable_grasp_clear_of_the_support_is_executed_else_r
     with pytest.raises(InputError, match=r"shallowest of 2 puts the hand 20\.0 mm into it"):
         choose_grasp(three, support_depth_m=deep)
     assert choose_grasp(three, force=True, support_depth_m=deep) == 1  # forced: the best reachable
+    # Verified in simulation: the first candidate that holds, simulated in rank order and no
+    # further; when none holds, still the best-ranked candidate.
+    four = dataclasses.replace(
+        rg, tip_error_m=np.zeros((4, 5)), reachable=np.array([False, True, True, True])
+    )
+    tried: list[int] = []
+
+    def holds_from_row_2(row: int) -> bool:
+        tried.append(row)
+        return row >= 2
+
+    assert choose_grasp(four, holds=holds_from_row_2) == 2
+    assert tried == [1, 2]  # the unreachable row 0 is not simulated, row 3 is not needed
+    assert choose_grasp(four, holds=lambda row: False) == 1
+    clear_of_1 = np.array([0.0, 0.02, 0.0, 0.0])  # row 1 goes into the table: not a candidate
+    assert choose_grasp(four, support_depth_m=clear_of_1, holds=lambda row: row == 1) == 2

@@ -210,6 +210,13 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     help="Execute a grasp even when none is reachable and clear of the table: the best-ranked "
     "reachable one, else the best-ranked (default: refuse).",
 )
+@click.option(
+    "--verify/--no-verify",
+    default=True,
+    show_default=True,
+    help="First simulate the candidates, best-ranked first, on the object as the frame sees it "
+    "(its completed convex hull) and execute the first that lifts it (none: the best-ranked one).",
+)
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
 def execute_cmd(
@@ -229,14 +236,17 @@ def execute_cmd(
     ip: str | None,
     channel: str,
     force: bool,
+    verify: bool,
     output: Path,
 ) -> None:
     """Predict a grasp in a frame, retarget it, plan it and execute it.
 
-    The K predictions are retargeted to the robot's hand; the best-ranked one it reaches (every
-    fingertip within 20 mm) without putting the hand more than 5 mm into the support surface
-    (the table, estimated from the frame's depth) is planned (none: refused unless --force;
-    pre-grasp, approach, force-close, lift) and sent through the safety layer (joint, velocity and
+    The K predictions are retargeted to the robot's hand. The candidates are those it reaches
+    (every fingertip within 20 mm) without putting the hand more than 5 mm into the support
+    surface (the table, estimated from the frame's depth); none: refused unless --force. With
+    --verify (the default) they are simulated, best-ranked first, on the observed object, and
+    the first that lifts it is planned, else the best-ranked one (pre-grasp, approach,
+    force-close, lift) and sent through the safety layer (joint, velocity and
     workspace limits, heartbeat watchdog, stop on any error or a reply that does not parse).
     Real robots stay in dry-run unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz,
     execution.json).
@@ -246,7 +256,9 @@ def execute_cmd(
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
-    setup = RobotSetup(robot, sim_hand, send, port, ip, channel, _load_transform(T_file), force=force)
+    setup = RobotSetup(
+        robot, sim_hand, send, port, ip, channel, _load_transform(T_file), force=force, verify=verify
+    )
     setup.check()
     frame = read_rgbd_frame(rgbd)
     predictor = load_method("model", checkpoint, dinov2, device, precision, None, engine)

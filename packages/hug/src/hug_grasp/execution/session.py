@@ -12,6 +12,8 @@ and the workspace, and stops on any exception or a missed heartbeat (``drivers/s
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,8 +23,10 @@ from hug_grasp.drivers.interfaces import Arm, Hand
 from hug_grasp.drivers.safety import Limits, Safety
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
+from hug_grasp.execution.observed_object import observe_object
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.run import execute
+from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.io.execution import write_execution, write_plan
 from hug_grasp.io.robot_grasps import write_robot_grasps
 from hug_grasp.retarget.grasps import retarget_grasps
@@ -46,6 +50,7 @@ class RobotSetup:
     T_base_camera: np.ndarray | None = None  # 4x4; required to send to a real arm
     workspace_m: float = 1.5  # the wrist stays inside this cube (half side) around the base
     force: bool = False  # execute a grasp even when none is reachable and clear of the support
+    verify: bool = True  # simulate the candidates on the observed object first (execution/verify.py)
 
     @property
     def hand_name(self) -> str:
@@ -100,16 +105,20 @@ def choose_grasp(
     force: bool = False,
     support_depth_m: np.ndarray | None = None,
     max_depth_m: float = MAX_DEPTH_M,
+    holds: Callable[[int], bool] | None = None,
 ) -> int:
     """The row to execute: the best-ranked grasp (rows are in rank order) that the hand reaches
     and, when ``support_depth_m`` is given, that puts the hand at most ``max_depth_m`` through
-    the support surface. When none qualifies, an ``InputError`` that says which test failed,
-    unless ``force``: then the best-ranked reachable one, or row 0 when none is reachable."""
+    the support surface; with ``holds`` (a ``verify.GraspVerifier``), the first of those that
+    holds in simulation, else still the first of them. When none qualifies, an ``InputError``
+    that says which test failed, unless ``force``: then the best-ranked reachable one, or row 0
+    when none is reachable."""
     reachable = np.asarray(retargeted.reachable, bool)
     depth = np.zeros(len(reachable)) if support_depth_m is None else np.asarray(support_depth_m)
     chosen = np.flatnonzero(reachable & (depth <= max_depth_m))
     if chosen.size:
-        return int(chosen[0])
+        held = None if holds is None else next((int(r) for r in chosen if holds(int(r))), None)
+        return int(chosen[0]) if held is None else held
     if force:
         return int(np.flatnonzero(reachable)[0]) if reachable.any() else 0
     if reachable.any():
@@ -127,10 +136,11 @@ def choose_grasp(
 
 
 def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: Path) -> dict:
-    """Retarget ``prediction``'s grasps to the setup's hand, plan the best-ranked one it reaches
-    clear of the support surface (pre-grasp, approach, force-close, lift), run it through the
-    safety layer and write OUT/robot_grasps.npz, OUT/plan.npz and OUT/execution.json; returns
-    the execution record."""
+    """Retarget ``prediction``'s grasps to the setup's hand; plan the best-ranked one it reaches
+    clear of the support surface that lifts the observed object in simulation (with
+    ``setup.verify``; else, or when none does, the best-ranked clear one): pre-grasp, approach,
+    force-close, lift; run it through the safety layer and write OUT/robot_grasps.npz,
+    OUT/plan.npz and OUT/execution.json; returns the execution record."""
     setup.check()
     hand = RobotHand(load_robot_hand(setup.hand_name))
     config = hand.config
@@ -141,7 +151,14 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         if prediction.support is None
         else SupportClearance(config).depths_m(retargeted, *prediction.support)
     )
-    row = choose_grasp(retargeted, setup.force, depth)
+    verifier = None
+    if setup.verify and prediction.support is not None and prediction.object_points is not None:
+        # No volume to simulate: choose without it (execution.json: verified null).
+        with contextlib.suppress(InputError):
+            observed = observe_object(prediction.object_points, prediction.support)
+            verifier = GraspVerifier(retargeted, observed, config)
+    row = choose_grasp(retargeted, setup.force, depth, holds=verifier)
+    tried = None if verifier is None else verifier.outcomes.get(row)
     limits = PlanLimits()
     plan = plan_grasp(retargeted, row, config, limits)
     arm, hand_device = connect_devices(setup, config, limits.dt)
@@ -180,6 +197,11 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         "reachable": bool(retargeted.reachable[row]),
         "tip_error_m": retargeted.tip_error_m[row].tolist(),
         "support_depth_m": None if depth is None else float(depth[row]),
+        # Simulated on the observed object before: whether it held (None: not simulated), how
+        # many candidates were tried.
+        "verified": None if tried is None else tried.success,
+        "verify_stage": None if tried is None else tried.stage,
+        "verified_candidates": 0 if verifier is None else len(verifier.outcomes),
         "max_joint_clamp_rad": report.max_joint_clamp_rad,
         "max_tracking_error_rad": report.max_tracking_error_rad,
         "max_position_clamp_m": report.max_position_clamp_m,

@@ -59,6 +59,8 @@ class Prediction:
     # The support surface under the object, camera frame: (normal toward the camera, offset),
     # n·x − d the height above it; None when the crop shows none (``check_support`` off).
     support: tuple[np.ndarray, float] | None = None
+    # The clicked object's observed points (P, 3), camera frame, off the support; None without it.
+    object_points: np.ndarray | None = None
 
 
 def predict_frame(
@@ -86,14 +88,14 @@ def predict_frame(
         if check_support:
             raise
         support = None
-    target = object_points(query, points, seed, support=support) if check_support else None
+    observed = object_points(query, points, seed, support=support) if check_support else None
     prepared = time.perf_counter()
     out = predictor.sample_grasps(inputs, samples, steps, seed)
     sampled = time.perf_counter()
     scores = None
     if rank:
-        if target is None:  # benchmark clicks: the support test may not refuse them
-            target = points_to_grasp(query, points, seed)
+        # benchmark clicks: the support test may not refuse them
+        target = observed if observed is not None else points_to_grasp(query, points, seed)
         scores = geometric_scores(out["landmarks"], frame.depth, frame.K, target)
         order = np.argsort([-s.score for s in scores], kind="stable")
         out = {k: v[order] for k, v in out.items()}
@@ -110,4 +112,4 @@ def predict_frame(
         score=None if scores is None else np.array([s.score for s in scores]),
     )
     timing = {"prepare": prepared - start, "sample": sampled - prepared, "total": time.perf_counter() - start}
-    return Prediction(grasps, query, click, scores, timing, support)
+    return Prediction(grasps, query, click, scores, timing, support, observed)

@@ -62,9 +62,16 @@ class SimOutcome:
 
 
 class RobotGraspSim:
-    def __init__(self, object_xml: Path, config: RobotHandConfig, protocol: Protocol | None = None) -> None:
+    def __init__(
+        self, object_xml: Path | mujoco.MjSpec, config: RobotHandConfig, protocol: Protocol | None = None
+    ) -> None:
+        """``object_xml``: the object's MJCF file, or its spec (one free body, built in memory:
+        ``execution/verify.py``'s estimate of an observed object)."""
         self.config, self.protocol = config, protocol or Protocol()
-        spec = mujoco.MjSpec.from_file(str(object_xml))
+        if isinstance(object_xml, mujoco.MjSpec):
+            spec = object_xml
+        else:
+            spec = mujoco.MjSpec.from_file(str(object_xml))
         hx, hy, hz = self.protocol.table_half_m
         spec.worldbody.add_geom(
             name="table",
