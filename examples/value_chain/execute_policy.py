@@ -40,10 +40,10 @@ from tqdm import tqdm
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
-from hug_grasp.execution.observed_object import observe_object
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.inference.frame import view_inputs
+from hug_grasp.inference.observed_object import observe_object
 from hug_grasp.inference.support import object_points, support_of
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import read_grasps

@@ -11,10 +11,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.execution.clearance import SupportClearance
+from hug_grasp.execution.grasp_sim import RobotGraspSim
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import load_robot_hand
-from hug_grasp.sim.grasp_sim import RobotGraspSim
 
 FRAME = Path(__file__).resolve().parents[3] / "examples" / "frame.npz"
 BOX = """<mujoco><worldbody><body name="box" pos="0 0 0.03"><freejoint/>

@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from hug_grasp.execution.grasp_sim import RobotGraspSim
 from hug_grasp.robots.config import load_robot_hand
-from hug_grasp.sim.grasp_sim import RobotGraspSim
 
 BOX = """<mujoco><worldbody><body name="box" pos="0 0 0.03"><freejoint/>
 <geom type="box" size="0.03 0.03 0.03" mass="0.1"/></body></worldbody></mujoco>

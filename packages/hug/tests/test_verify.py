@@ -9,8 +9,8 @@ from scipy.spatial.transform import Rotation
 
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import SupportClearance
-from hug_grasp.execution.observed_object import observe_object
 from hug_grasp.execution.verify import GraspVerifier
+from hug_grasp.inference.observed_object import observe_object
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import load_robot_hand
 
@@ -102,3 +102,26 @@ def test_the_verifier_simulates_where_the_camera_sees_the_grasps(name: str) -> N
     depths = [verifier.sim.planned_table_penetration(verifier.grasps.T_robot[k], q[k]) for k in range(6)]
     assert depths == pytest.approx(expected, abs=0.001)
     assert verifier(0) in (True, False) and list(verifier.outcomes) == [0]
+
+
+def test_the_observed_object_files_are_a_closed_hull_of_the_right_mass() -> None:
+    """The files `hug bench --verify` writes and `hug execute` simulates: the OBJ's triangles
+    are wound outward (their signed volume is the hull's), and the MJCF compiles to one free
+    body of density × volume."""
+    import mujoco
+
+    from hug_grasp.io.observed_bench import ObservedContact, entry_name, object_files
+
+    T = camera_looking_at(np.array([0.0, 0.0, 0.05]), 0.5, 45.0)
+    points, normals = cylinder_surface(0.03, 0.10)
+    observed = observe_object(seen(points, normals, T), table_in_camera(T))
+    files = object_files("cyl", observed.vertices_support, ObservedContact(density_kg_m3=800.0))
+    lines = files["visual.obj"].decode().split("\n")
+    v = np.array([[float(x) for x in line.split()[1:]] for line in lines if line.startswith("v ")])
+    f = np.array([[int(x) - 1 for x in line.split()[1:]] for line in lines if line.startswith("f ")])
+    signed = np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6
+    assert signed == pytest.approx(observed.volume_m3, rel=1e-6)
+    spec = mujoco.MjSpec.from_string(files["object.xml"].decode(), assets={"visual.obj": files["visual.obj"]})
+    model = spec.compile()
+    assert model.nbody == 2 and model.body_mass[1] == pytest.approx(800.0 * observed.volume_m3, rel=1e-3)
+    assert entry_name("d0_", "../a b/c") == "d0_.._a_b_c"  # a name from a file: one path component

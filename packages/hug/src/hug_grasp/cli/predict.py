@@ -150,6 +150,13 @@ def predict(
     "SR and the SE over views (OUT/draws.json): one draw moves by 8-10 points with its noise.",
 )
 @click.option(
+    "--verify",
+    is_flag=True,
+    help="With --keep: first run every ranked sample by the protocol on the object as its view sees "
+    "it (the clicked object's points completed into a convex hull) and put those that lift it "
+    "first (OUT/verify/: that benchmark and its results). Needs aria2mesh, as the scoring does.",
+)
+@click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
@@ -168,6 +175,7 @@ def bench(
     steps: int,
     seed: int,
     draws: int,
+    verify: bool,
     workers: int,
     output: Path,
 ) -> None:
@@ -179,7 +187,9 @@ def bench(
     from hug_grasp.inference.bench import run_bench
 
     predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine)
-    table = run_bench(predictor, bench, output, split, samples, steps, seed, workers, keep=keep, draws=draws)
+    table = run_bench(
+        predictor, bench, output, split, samples, steps, seed, workers, keep=keep, draws=draws, verify=verify
+    )
     sr = table.get("success_rate_pct", {})
     spread = ""
     if "draws" in table:

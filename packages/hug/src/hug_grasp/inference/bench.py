@@ -21,9 +21,11 @@ from tqdm import tqdm
 from hug_grasp.errors import InputError
 from hug_grasp.inference.compare import pair_success
 from hug_grasp.inference.frame import GraspPredictor, predict_frame
+from hug_grasp.inference.observed_object import observe_object
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
+from hug_grasp.io.observed_bench import ObservedEntry, entry_name, write_observed_bench
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
 ARIA2MESH_ENV = "HUG_ARIA2MESH"  # the aria2mesh executable, when it is not on PATH
@@ -68,11 +70,15 @@ def predict_bench(
     progress: bool = True,
     keep: int | None = None,
     draws: int = 1,
+    verify: Path | None = None,
+    workers: int = 1,
 ) -> Grasps:
     """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all"):
     ``samples`` per object in sampling order, or, with ``keep``, the ``keep`` best of them by
     the geometric score against the view's depth (``inference/ranking.py``; best first, with
-    their scores): ``keep=1`` is the grasp a robot would execute.
+    their scores): ``keep=1`` is the grasp a robot would execute. With ``verify`` (a work
+    folder; needs ``keep``), the ranked samples that lift the object as its view sees it in
+    simulation come first, each group in rank order (:func:`verified_orders`).
 
     ``draws`` > 1 repeats it with seeds ``seed, seed + 1, ...`` (each the same as a run with
     that ``seed``) and returns the draws one after the other: one draw's SR moves with its noise
@@ -96,7 +102,11 @@ def predict_bench(
     ]
     if not jobs:
         raise InputError(f"{Path(bench) / 'bench.json'}: no clicked object in split {split!r}")
+    if verify is not None and keep is None:
+        raise InputError("--verify: needs --keep (it re-orders the ranked samples before keeping them)")
+    objects = {o["name"]: o for o in doc["objects"]}
     parts: list[list[Grasps]] = [[] for _ in range(draws)]  # per draw, in job order
+    seen: list[ObservedEntry | None] = []  # per draw and job, in the order of ``parts``' flattening
     rank = keep is not None
     for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
         frame = read_rgbd_frame(Path(bench) / file)
@@ -105,12 +115,67 @@ def predict_bench(
                 predictor, frame, click, samples, steps, seed + d + k, rank, check_support=False
             )
             g = to_world(pred.grasps)
-            if keep is not None:
-                g = g.select(np.arange(keep))
             g.object_id = np.array([name] * len(g))
             g.view_id = np.array([file] * len(g))
             parts[d].append(g)
-    return concatenate([g for draw in parts for g in draw])
+            if verify is not None:
+                seen.append(observed_entry(pred, frame, f"d{d}_v{k:04d}_", objects[name]))
+    flat = [g for draw in parts for g in draw]
+    if verify is not None:  # ``seen`` is in (job, draw) order: put it in (draw, job) order
+        seen = [seen[k * draws + d] for d in range(draws) for k in range(len(jobs))]
+        orders = verified_orders(Path(bench), doc, flat, seen, verify, workers)
+        flat = [g.select(order) for g, order in zip(flat, orders, strict=True)]
+    if keep is not None:
+        flat = [g.select(np.arange(keep)) for g in flat]
+    return concatenate(flat)
+
+
+def observed_entry(pred, frame, prefix: str, source: dict) -> ObservedEntry | None:
+    """The clicked object of a prediction as its view sees it (``inference/observed_object.py``),
+    for the observed benchmark; None when the view shows too little of it."""
+    if pred.support is None or pred.object_points is None:
+        return None
+    try:
+        observed = observe_object(pred.object_points, pred.support)
+    except InputError:
+        return None
+    T_world_object = frame.T_world_camera @ np.linalg.inv(observed.T_support_camera)
+    name = entry_name(prefix, source["name"])
+    return ObservedEntry(name, observed.vertices_support, T_world_object, observed.volume_m3, source)
+
+
+def verified_orders(
+    bench: Path,
+    doc: dict,
+    grasps: list[Grasps],
+    seen: list[ObservedEntry | None],
+    work: Path,
+    workers: int = 1,
+) -> list[np.ndarray]:
+    """Per (view, object): its ranked samples' order with those that lift the observed object
+    first. Every sample is run by ``aria2mesh bench eval`` on a benchmark of the estimates
+    (``io/observed_bench.py``, written to ``work/bench``, results in ``work/results``); a view
+    without an estimate keeps its rank order."""
+    orders = [np.arange(len(g)) for g in grasps]
+    kept = [i for i, e in enumerate(seen) if e is not None]
+    if not kept:
+        return orders
+    observed_bench = write_observed_bench(work / "bench", bench, doc, [seen[i] for i in kept])
+    parts = []
+    for i in kept:
+        part = grasps[i].select(np.arange(len(grasps[i])))
+        part.object_id = np.array([seen[i].name] * len(part))
+        parts.append(part)
+    path = write_grasps(work / "samples.grasps.npz", concatenate(parts), source="hug bench --verify")
+    evaluate(observed_bench, path, work / "results", "all", workers)
+    owner = np.concatenate([np.full(len(p), i) for i, p in zip(kept, parts, strict=True)])
+    holds = np.zeros(len(owner), bool)
+    for r in json.loads((work / "results" / "results.json").read_text())["grasps"]:
+        holds[r["grasp"]] = bool(r["success"])
+    for i in kept:
+        h = holds[owner == i]
+        orders[i] = np.concatenate([np.flatnonzero(h), np.flatnonzero(~h)])
+    return orders
 
 
 def aria2mesh_command() -> str:
@@ -156,12 +221,17 @@ def run_bench(
     progress: bool = True,
     keep: int | None = None,
     draws: int = 1,
+    verify: bool = False,
 ) -> dict:
     """Predict (:func:`predict_bench`), write ``OUT/predicted.grasps.npz`` and evaluate it into
     ``OUT/`` (results.json, report.md and the plot of aria2mesh); returns the ``all`` metric table.
     With ``draws`` > 1 the table's SR is the mean over the draws, and ``OUT/draws.json``
-    (:func:`draw_summary`) adds each draw's SR and the SE over views."""
-    grasps = predict_bench(predictor, bench, split, samples, steps, seed, progress, keep, draws)
+    (:func:`draw_summary`) adds each draw's SR and the SE over views. With ``verify`` the
+    observed benchmark and its results go to ``OUT/verify/``."""
+    work = out / "verify" if verify else None
+    grasps = predict_bench(
+        predictor, bench, split, samples, steps, seed, progress, keep, draws, work, workers
+    )
     out.mkdir(parents=True, exist_ok=True)
     path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")
     table = evaluate(bench, path, out, split, workers)

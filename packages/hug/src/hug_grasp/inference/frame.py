@@ -88,7 +88,13 @@ def predict_frame(
         if check_support:
             raise
         support = None
-    observed = object_points(query, points, seed, support=support) if check_support else None
+    if check_support:
+        observed = object_points(query, points, seed, support=support)
+    else:  # benchmark clicks: no refusal, and the object's points only where the test finds them
+        try:
+            observed = None if support is None else object_points(query, points, seed, support=support)
+        except InputError:
+            observed = None
     prepared = time.perf_counter()
     out = predictor.sample_grasps(inputs, samples, steps, seed)
     sampled = time.perf_counter()

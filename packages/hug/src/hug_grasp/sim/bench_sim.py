@@ -24,13 +24,13 @@ from tqdm import tqdm
 
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import MAX_DEPTH_M
+from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.inference.bench import score
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import RobotHandConfig
-from hug_grasp.sim.grasp_sim import Protocol, RobotGraspSim
 
 
 def simulate_bench(
