@@ -219,6 +219,15 @@ CASES = {
         "-o",
         "{root}/out_hkeep",
     ),
+    "bench: --verify without --keep": (
+        "hug",
+        "bench",
+        "--bench",
+        "{root}/bench",
+        "--verify",
+        "-o",
+        "{root}/out_hverify",
+    ),
     "compare: not a results folder": ("hug", "compare", "{root}/a_folder", "{root}/a_folder"),
     "robot-info: unknown hand": ("hug", "robot-info", "{root}/a_file"),
     "sim: malformed bench.json": (
@@ -268,6 +277,7 @@ NAMES = {
     "truncated npz (hug)": "truncated.npz",
     "malformed scene.json": "scene.json",
     "bench: --keep above --samples": "--keep 3: expected 1..2",
+    "bench: --verify without --keep": "--verify: needs --keep",
 }
 
 

@@ -87,6 +87,8 @@ def predict_bench(
         raise InputError(f"--keep {keep}: expected 1..{samples} (the samples per object)")
     if draws < 1:
         raise InputError(f"--draws {draws}: expected at least 1")
+    if verify is not None and keep is None:
+        raise InputError("--verify: needs --keep (it re-orders the ranked samples before keeping them)")
     doc = read_bench(bench)
     if doc.get("hand_checksum") and doc["hand_checksum"] != predictor.hand_checksum:
         raise InputError(
@@ -102,8 +104,6 @@ def predict_bench(
     ]
     if not jobs:
         raise InputError(f"{Path(bench) / 'bench.json'}: no clicked object in split {split!r}")
-    if verify is not None and keep is None:
-        raise InputError("--verify: needs --keep (it re-orders the ranked samples before keeping them)")
     objects = {o["name"]: o for o in doc["objects"]}
     parts: list[list[Grasps]] = [[] for _ in range(draws)]  # per draw, in job order
     seen: list[ObservedEntry | None] = []  # per draw and job, in the order of ``parts``' flattening
