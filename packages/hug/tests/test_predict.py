@@ -291,6 +291,10 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     plan = np.load(tmp_path / "sim" / "plan.npz")
     assert doc["completed"] and doc["commands"] == len(plan["t"]) and doc["final_palm_error_m"] < 0.02
     assert doc["support_depth_m"] >= 0.0  # the box stands on a table: the grasp was measured against it
+    # Simulated on the observed box first: the executed row was tried exactly when any was.
+    assert (doc["verified"] is None) == (doc["verified_candidates"] == 0)
+    stages = (None, "success", "pregrasp_contact", "closing_collision", "slip", "drop", "unstable")
+    assert doc["verified_candidates"] <= 2 and doc["verify_stage"] in stages
     result = run(*base, "--robot", "xarm-ability", "-o", str(tmp_path / "dry"))
     doc = json.loads((tmp_path / "dry" / "execution.json").read_text())
     assert result.exit_code == 0 and doc["dry_run"] and doc["completed"]
