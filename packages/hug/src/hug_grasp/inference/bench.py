@@ -119,7 +119,7 @@ def predict_bench(
             g.view_id = np.array([file] * len(g))
             parts[d].append(g)
             if verify is not None:
-                seen.append(observed_entry(pred, frame, f"d{d}_v{k:04d}_", objects[name]))
+                seen.append(observed_entry(pred, f"d{d}_v{k:04d}_", objects[name]))
     flat = [g for draw in parts for g in draw]
     if verify is not None:  # ``seen`` is in (job, draw) order: put it in (draw, job) order
         seen = [seen[k * draws + d] for d in range(draws) for k in range(len(jobs))]
@@ -130,7 +130,7 @@ def predict_bench(
     return concatenate(flat)
 
 
-def observed_entry(pred, frame, prefix: str, source: dict) -> ObservedEntry | None:
+def observed_entry(pred, prefix: str, source: dict) -> ObservedEntry | None:
     """The clicked object of a prediction as its view sees it (``inference/observed_object.py``),
     for the observed benchmark; None when the view shows too little of it."""
     if pred.support is None or pred.object_points is None:
@@ -139,7 +139,7 @@ def observed_entry(pred, frame, prefix: str, source: dict) -> ObservedEntry | No
         observed = observe_object(pred.object_points, pred.support)
     except InputError:
         return None
-    T_world_object = frame.T_world_camera @ np.linalg.inv(observed.T_support_camera)
+    T_world_object = pred.grasps.T_world_camera @ np.linalg.inv(observed.T_support_camera)
     name = entry_name(prefix, source["name"])
     return ObservedEntry(name, observed.vertices_support, T_world_object, observed.volume_m3, source)
 
