@@ -1,4 +1,5 @@
-"""A robot hand executing retargeted grasps on one benchmark object in MuJoCo.
+"""A robot hand executing retargeted grasps on one object in MuJoCo: a benchmark object
+(``hug sim``) or the estimate of an observed one (``hug execute``, ``execution/verify.py``).
 
 The scene follows the benchmark's protocol (docs/formats.md §9, conventions.md §12), read from
 files only: its numbers come from ``bench.json``'s ``protocol`` (aria2mesh's ``ProtocolParams``,
