@@ -125,3 +125,13 @@ def test_the_observed_object_files_are_a_closed_hull_of_the_right_mass() -> None
     model = spec.compile()
     assert model.nbody == 2 and model.body_mass[1] == pytest.approx(800.0 * observed.volume_m3, rel=1e-3)
     assert entry_name("d0_", "../a b/c") == "d0_.._a_b_c"  # a name from a file: one path component
+
+
+def test_an_observed_benchmark_needs_the_source_benchmarks_hand(tmp_path) -> None:
+    from hug_grasp.io.observed_bench import write_observed_bench
+
+    (tmp_path / "bench").mkdir()
+    (tmp_path / "bench" / "hand.npz").write_bytes(b"")
+    with pytest.raises(InputError, match=r"sim_hand/hand\.json: not found"):
+        write_observed_bench(tmp_path / "out", tmp_path / "bench", {"hand": "hand.npz", "protocol": {}}, [])
+    assert not (tmp_path / "out").exists()

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hug_grasp.errors import InputError
 from hug_grasp.io.atomic import write_json
 
 SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]")
@@ -99,9 +100,13 @@ def write_observed_bench(
     contact: ObservedContact | None = None,
 ) -> Path:
     """Write the observed benchmark of ``entries`` into ``out`` (a folder it owns); returns it."""
+    hand, sim_hand = Path(source) / source_doc.get("hand", "hand.npz"), Path(source) / "sim_hand"
+    for path in (hand, sim_hand / "hand.json"):
+        if not path.is_file():
+            raise InputError(f"{path}: not found (--verify simulates with the benchmark's hand)")
     out.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(Path(source) / source_doc["hand"], out / "hand.npz")
-    shutil.copytree(Path(source) / "sim_hand", out / "sim_hand", dirs_exist_ok=True)
+    shutil.copy2(hand, out / "hand.npz")
+    shutil.copytree(sim_hand, out / "sim_hand", dirs_exist_ok=True)
     objects = []
     for e in entries:
         folder = out / "objects" / e.name
