@@ -52,20 +52,25 @@ def cylinder_surface(radius_m: float, height_m: float, n: int = 4000):
     return np.r_[side, top], np.r_[side_n, np.tile([0.0, 0.0, 1.0], (n // 2, 1))]
 
 
-@pytest.mark.parametrize("elevation_deg", [5.0, 45.0])
-def test_a_cylinder_seen_from_one_side_is_completed_to_its_volume(elevation_deg: float) -> None:
-    """A 3 cm-radius, 10 cm-tall cylinder seen from the side (its top hidden) or from 45° above:
-    the front half mirrored, dropped onto the table and hulled is the cylinder within 10 % of
-    its volume and 3 mm of its extent."""
-    T = camera_looking_at(np.array([0.0, 0.0, 0.05]), 0.5, elevation_deg)
-    points, normals = cylinder_surface(0.03, 0.10)
-    observed = observe_object(seen(points, normals, T), table_in_camera(T))
-    assert observed.volume_m3 == pytest.approx(np.pi * 0.03**2 * 0.10, rel=0.10)
-    v = observed.vertices_support
-    assert v[:, 2].min() == pytest.approx(0.0, abs=1e-9)
-    assert v[:, 2].max() == pytest.approx(0.10, abs=0.003)
-    extent = v[:, :2].max(0) - v[:, :2].min(0)
-    assert extent == pytest.approx([0.06, 0.06], abs=0.003)
+def test_a_cylinder_seen_from_above_comes_back_whole_and_from_the_side_as_its_front() -> None:
+    """A 3 cm-radius, 10 cm-tall cylinder. Seen from 45° above, its whole top is in view: the
+    hull of the seen points and their shadows on the table is the cylinder (volume within 5 %,
+    extent within 3 mm). Seen from the side (5°, its top hidden), it is the part of the
+    cylinder in front of the chord between the two tangent lines from the camera: a circular
+    segment of angle 2·acos(r / ρ), ρ the camera's horizontal distance to the axis, times the
+    height."""
+    r, h = 0.03, 0.10
+    points, normals = cylinder_surface(r, h)
+    T = camera_looking_at(np.array([0.0, 0.0, 0.05]), 0.5, 45.0)
+    whole = observe_object(seen(points, normals, T), table_in_camera(T))
+    assert whole.volume_m3 == pytest.approx(np.pi * r**2 * h, rel=0.05)
+    v = whole.vertices_support
+    assert v[:, 2].min() == pytest.approx(0.0, abs=1e-9) and v[:, 2].max() == pytest.approx(h, abs=0.003)
+    assert v[:, :2].max(0) - v[:, :2].min(0) == pytest.approx([2 * r, 2 * r], abs=0.003)
+    T = camera_looking_at(np.array([0.0, 0.0, 0.05]), 0.5, 5.0)
+    front = observe_object(seen(points, normals, T), table_in_camera(T))
+    theta = 2 * np.arccos(r / np.linalg.norm(T[:2, 3]))
+    assert front.volume_m3 == pytest.approx(r**2 / 2 * (theta - np.sin(theta)) * h, rel=0.05)
 
 
 def test_too_few_points_are_a_clear_error() -> None:

@@ -1,22 +1,18 @@
-"""The clicked object as one depth frame sees it, completed into a solid that can be simulated.
+"""The clicked object as one depth frame sees it, made a solid that can be simulated.
 
 A camera sees the front of an object, not its back or its underside. From the object's
 observed points (``inference/support.object_points``: the crop's points off the support plane)
 and the support plane n·x = d (normal toward the camera), the estimate is built in the
 **support frame** S: z along n, the origin on the plane under the points' centroid, x and y
-in the plane. In S, with v the horizontal direction from the camera to the centroid and u ⟂ v:
+in the plane. It is the convex hull of the observed points and of their shadows, each point
+dropped onto the support (z = 0): the object as far as it is seen, standing on the table.
 
-1. behind: the points mirrored across the vertical plane s = s_m along v, where
-   s_m = max(front + width / 2, (front + back) / 2), front / back the 2nd / 98th percentile of
-   the points' s = p·v and width the 2nd–98th percentile span of their u·p. A round object
-   seen from the side has its axis half its width behind its front; one whose top is in view
-   shows its back edge, and the middle of the seen extent is its centre;
-2. below: every point (observed and mirrored) dropped onto the support (z = 0);
-3. the convex hull of all of them.
-
-A symmetric, convex object is recovered closely (a small bottle on the benchmark: 86 ml against
-its 88 ml); a handle, a concavity or an object longer behind than it is wide is not. The hull is
-what ``execution/verify.py`` simulates the robot's grasps on.
+An object whose top is in view comes back whole (a cylinder seen from 45° above: its volume
+within 10 %); one seen from the side comes back as its front half, and its hidden back is not
+guessed. Completing the back by mirroring the points across the object's estimated centre
+plane was tried and replaced: the fuller estimate lifted fewer of the grasps that hold on the
+true objects (docs/results.md, "`hug bench --verify`"). The hull is what ``execution/verify.py``
+and ``hug bench --verify`` simulate the grasps on.
 """
 
 from __future__ import annotations
@@ -53,29 +49,16 @@ def support_frame(normal: np.ndarray, offset: float, points: np.ndarray) -> np.n
     return T
 
 
-def completed_points(points_support: np.ndarray, camera_support: np.ndarray) -> np.ndarray:
-    """The observed points (support frame, above the plane), their mirror behind the object
-    and both dropped onto the support: steps 1 and 2 of the module's docstring."""
+def with_shadows(points_support: np.ndarray) -> np.ndarray:
+    """The points above the support (support frame) and each of them dropped onto it."""
     p = points_support[points_support[:, 2] > 0]
-    v = p[:, :2].mean(0) - camera_support[:2]
-    if np.linalg.norm(v) < 1e-6:  # looking straight down: nothing hidden behind
-        mirrored = p[:0]
-    else:
-        v /= np.linalg.norm(v)
-        s, across = p[:, :2] @ v, p[:, :2] @ np.array([-v[1], v[0]])
-        front, back = np.percentile(s, [2, 98])
-        width = float(np.subtract(*np.percentile(across, [98, 2])))
-        s_mirror = max(front + width / 2, (front + back) / 2)
-        mirrored = p.copy()
-        mirrored[:, :2] += np.outer(2 * (s_mirror - s), v)
-    solid = np.concatenate([p, mirrored])
-    floor = solid.copy()
+    floor = p.copy()
     floor[:, 2] = 0.0
-    return np.concatenate([solid, floor])
+    return np.concatenate([p, floor])
 
 
 def observe_object(points_camera: np.ndarray, support: tuple[np.ndarray, float]) -> ObservedObject:
-    """The completed estimate of the object whose observed points (camera frame) stand on
+    """The estimate of the object whose observed points (camera frame) stand on
     ``support`` (camera frame, normal toward the camera); an ``InputError`` when the points are
     too few or span no volume."""
     from scipy.spatial import ConvexHull, QhullError  # kept off hug predict's import path
@@ -88,7 +71,7 @@ def observe_object(points_camera: np.ndarray, support: tuple[np.ndarray, float])
             f"--click: {int((inside[:, 2] > 0).sum())} observed points of the object stand above its "
             f"support, expected at least {MIN_POINTS} to estimate its shape"
         )
-    solid = completed_points(inside, T[:3, 3])
+    solid = with_shadows(inside)
     try:
         hull = ConvexHull(solid)
     except QhullError as error:
