@@ -44,7 +44,7 @@ from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.inference.frame import view_inputs
 from hug_grasp.inference.observed_object import observe_object
-from hug_grasp.inference.support import object_points, support_of
+from hug_grasp.inference.support import observe_support
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import read_grasps
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
@@ -65,15 +65,7 @@ def observed(frame, click: tuple[int, int]):
     """What `hug predict` sees under ``click``: the support plane (``inference/support.py``) and
     the object's points off it, camera frame; (None, None) when it finds no support or object."""
     inputs = view_inputs(model_view(frame, click), SampleParams(random_query=False), 0)
-    query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
-    try:
-        support = support_of(query, points, 0)
-    except InputError:
-        return None, None
-    try:
-        return support, object_points(query, points, 0, support=support)
-    except InputError:
-        return support, None
+    return observe_support(*(inputs[key].astype(np.float64) for key in ("query", "points")), 0)
 
 
 def in_world(frame, support: tuple[np.ndarray, float]) -> tuple[np.ndarray, float]:

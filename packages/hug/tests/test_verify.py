@@ -120,7 +120,9 @@ def test_the_observed_object_files_are_a_closed_hull_of_the_right_mass() -> None
     T = camera_looking_at(np.array([0.0, 0.0, 0.05]), 0.5, 45.0)
     points, normals = cylinder_surface(0.03, 0.10)
     observed = observe_object(seen(points, normals, T), table_in_camera(T))
-    files = object_files("cyl", observed.vertices_support, ObservedContact(density_kg_m3=800.0))
+    files = object_files(
+        "cyl", observed.vertices_support, observed.faces, ObservedContact(density_kg_m3=800.0)
+    )
     lines = files["visual.obj"].decode().split("\n")
     v = np.array([[float(x) for x in line.split()[1:]] for line in lines if line.startswith("v ")])
     f = np.array([[int(x) - 1 for x in line.split()[1:]] for line in lines if line.startswith("f ")])

@@ -33,7 +33,7 @@ from hug_grasp.robots.config import RobotHandConfig
 
 def object_spec(observed: ObservedObject, contact: ObservedContact | None = None) -> mujoco.MjSpec:
     """The estimate's MJCF (``io/observed_bench.object_files``) as a spec, built in memory."""
-    files = object_files("observed", observed.vertices_support, contact)
+    files = object_files("observed", observed.vertices_support, observed.faces, contact)
     return mujoco.MjSpec.from_string(files["object.xml"].decode(), assets={"visual.obj": files["visual.obj"]})
 
 

@@ -106,7 +106,7 @@ def predict_bench(
         raise InputError(f"{Path(bench) / 'bench.json'}: no clicked object in split {split!r}")
     objects = {o["name"]: o for o in doc["objects"]}
     parts: list[list[Grasps]] = [[] for _ in range(draws)]  # per draw, in job order
-    seen: list[ObservedEntry | None] = []  # per draw and job, in the order of ``parts``' flattening
+    seen: list[list[ObservedEntry | None]] = [[] for _ in range(draws)]  # with --verify, as parts
     rank = keep is not None
     for k, (file, name, click) in enumerate(tqdm(jobs, desc="bench predict", disable=not progress)):
         frame = read_rgbd_frame(Path(bench) / file)
@@ -119,11 +119,11 @@ def predict_bench(
             g.view_id = np.array([file] * len(g))
             parts[d].append(g)
             if verify is not None:
-                seen.append(observed_entry(pred, f"d{d}_v{k:04d}_", objects[name]))
+                seen[d].append(observed_entry(pred, f"d{d}_v{k:04d}_", objects[name]))
     flat = [g for draw in parts for g in draw]
-    if verify is not None:  # ``seen`` is in (job, draw) order: put it in (draw, job) order
-        seen = [seen[k * draws + d] for d in range(draws) for k in range(len(jobs))]
-        orders = verified_orders(Path(bench), doc, flat, seen, verify, workers)
+    if verify is not None:
+        estimates = [e for draw in seen for e in draw]
+        orders = verified_orders(Path(bench), doc, flat, estimates, verify, workers)
         flat = [g.select(order) for g, order in zip(flat, orders, strict=True)]
     if keep is not None:
         flat = [g.select(np.arange(keep)) for g in flat]
@@ -141,7 +141,9 @@ def observed_entry(pred, prefix: str, source: dict) -> ObservedEntry | None:
         return None
     T_world_object = pred.grasps.T_world_camera @ np.linalg.inv(observed.T_support_camera)
     name = entry_name(prefix, source["name"])
-    return ObservedEntry(name, observed.vertices_support, T_world_object, observed.volume_m3, source)
+    return ObservedEntry(
+        name, observed.vertices_support, observed.faces, T_world_object, observed.volume_m3, source
+    )
 
 
 def verified_orders(

@@ -23,9 +23,8 @@ from typing import Protocol
 import numpy as np
 
 from hug_grasp.data.samples import SampleParams, make_inputs
-from hug_grasp.errors import InputError
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
-from hug_grasp.inference.support import object_points, points_to_grasp, support_of
+from hug_grasp.inference.support import object_points, observe_support, points_near, support_of
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
 
@@ -80,28 +79,19 @@ def predict_frame(
     start = time.perf_counter()
     inputs = view_inputs(model_view(frame, click), predictor.sample_params, seed)
     query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
-    # The support under the object, then the clicked object's observed points: an InputError
-    # when there is no support or the click is on it, unless check_support is off.
-    try:
+    # The support under the object, then the clicked object's observed points.
+    if check_support:  # an InputError when there is no support or the click is on it
         support = support_of(query, points, seed)
-    except InputError:
-        if check_support:
-            raise
-        support = None
-    if check_support:
         observed = object_points(query, points, seed, support=support)
-    else:  # benchmark clicks: no refusal, and the object's points only where the test finds them
-        try:
-            observed = None if support is None else object_points(query, points, seed, support=support)
-        except InputError:
-            observed = None
+    else:  # benchmark clicks: never refused; the object's points where the test finds them
+        support, observed = observe_support(query, points, seed)
     prepared = time.perf_counter()
     out = predictor.sample_grasps(inputs, samples, steps, seed)
     sampled = time.perf_counter()
     scores = None
     if rank:
-        # benchmark clicks: the support test may not refuse them
-        target = observed if observed is not None else points_to_grasp(query, points, seed)
+        # benchmark clicks the support test cannot tell from the table: the points near them
+        target = observed if observed is not None else points_near(query, points)
         scores = geometric_scores(out["landmarks"], frame.depth, frame.K, target)
         order = np.argsort([-s.score for s in scores], kind="stable")
         out = {k: v[order] for k, v in out.items()}

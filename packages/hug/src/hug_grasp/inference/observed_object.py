@@ -8,7 +8,7 @@ in the plane. It is the convex hull of the observed points and of their shadows,
 dropped onto the support (z = 0): the object as far as it is seen, standing on the table.
 
 An object whose top is in view comes back whole (a cylinder seen from 45° above: its volume
-within 10 %); one seen from the side comes back as its front half, and its hidden back is not
+within 5 %); one seen from the side comes back as its front half, and its hidden back is not
 guessed. Completing the back by mirroring the points across the object's estimated centre
 plane was tried and replaced: the fuller estimate lifted fewer of the grasps that hold on the
 true objects (docs/results.md, "`hug bench --verify`"). The hull is what ``execution/verify.py``
@@ -29,7 +29,8 @@ MIN_POINTS = 10  # fewer observed points: no estimate
 @dataclass(frozen=True)
 class ObservedObject:
     T_support_camera: np.ndarray  # (4, 4) camera frame -> support frame S (z up, table top z = 0)
-    vertices_support: np.ndarray  # (V, 3) the completed convex hull's vertices in S, metres
+    vertices_support: np.ndarray  # (V, 3) the convex hull's vertices in S, metres
+    faces: np.ndarray  # (F, 3) its triangles, indices into vertices_support, wound outward
     volume_m3: float
 
 
@@ -76,4 +77,10 @@ def observe_object(points_camera: np.ndarray, support: tuple[np.ndarray, float])
         hull = ConvexHull(solid)
     except QhullError as error:
         raise InputError(f"--click: the object's observed points span no volume ({error})") from None
-    return ObservedObject(T, solid[hull.vertices], float(hull.volume))
+    index = np.full(len(solid), -1)
+    index[hull.vertices] = np.arange(len(hull.vertices))
+    faces = index[hull.simplices]
+    a, b, c = (solid[hull.simplices[:, i]] for i in range(3))
+    inward = (np.cross(b - a, c - a) * hull.equations[:, :3]).sum(1) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    return ObservedObject(T, solid[hull.vertices], faces, float(hull.volume))

@@ -77,14 +77,34 @@ def object_points(
     return obj
 
 
+def observe_support(
+    query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
+) -> tuple[tuple[np.ndarray, float] | None, np.ndarray | None]:
+    """``support_of`` and ``object_points`` without refusing: (the support, the object's
+    points), the support None where the crop shows none, the points None where there is no
+    support or the click is on it."""
+    try:
+        support = support_of(query, points, seed, p)
+    except InputError:
+        return None, None
+    try:
+        return support, object_points(query, points, seed, p, support)
+    except InputError:
+        return support, None
+
+
+def points_near(query: np.ndarray, points: np.ndarray, p: SupportParams = SupportParams()) -> np.ndarray:
+    """The points within ``object_radius_m`` of the query: what a grasp aims at when the support
+    test cannot tell the clicked object from the table."""
+    return points[np.linalg.norm(points - query, axis=1) < p.object_radius_m]
+
+
 def points_to_grasp(
     query: np.ndarray, points: np.ndarray, seed: int, p: SupportParams = SupportParams()
 ) -> np.ndarray:
     """What a grasp of the clicked object aims at: ``object_points``, or, for a click the support
-    test refuses, the points within ``object_radius_m`` of it. Only for callers whose clicks are
-    known to be on an object (benchmark clicks come from object masks): a thin object the
-    support test cannot tell from the table still gets grasped."""
-    try:
-        return object_points(query, points, seed, p)
-    except InputError:
-        return points[np.linalg.norm(points - query, axis=1) < p.object_radius_m]
+    test refuses, ``points_near`` it. Only for callers whose clicks are known to be on an object
+    (benchmark clicks come from object masks): a thin object the support test cannot tell from
+    the table still gets grasped."""
+    observed = observe_support(query, points, seed, p)[1]
+    return observed if observed is not None else points_near(query, points, p)

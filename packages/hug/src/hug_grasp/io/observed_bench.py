@@ -47,6 +47,7 @@ class ObservedContact:
 class ObservedEntry:
     name: str  # the estimate's object id in the observed benchmark (``entry_name``)
     vertices_support: np.ndarray  # (V, 3) its convex hull's points, support frame (z = 0 the table)
+    faces: np.ndarray  # (F, 3) the hull's triangles into vertices_support, wound outward
     T_world_object: np.ndarray  # (4, 4) the support frame in the source benchmark's world
     volume_m3: float
     source: dict  # the source object's bench.json entry (split, category, size)
@@ -58,25 +59,16 @@ def entry_name(prefix: str, object_name: str) -> str:
     return SAFE_NAME.sub("_", f"{prefix}{object_name}").lstrip(".")
 
 
-def hull_faces(vertices: np.ndarray) -> np.ndarray:
-    """(F, 3) triangles of the convex hull of ``vertices`` (its hull points), wound outward."""
-    from scipy.spatial import ConvexHull
-
-    hull = ConvexHull(vertices)
-    faces = hull.simplices.copy()
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
-    inward = (np.cross(b - a, c - a) * hull.equations[:, :3]).sum(1) < 0
-    faces[inward] = faces[inward][:, ::-1]
-    return faces
-
-
-def object_files(name: str, vertices: np.ndarray, contact: ObservedContact | None = None) -> dict[str, bytes]:
-    """``{"object.xml": ..., "visual.obj": ...}`` of one estimate: its hull as an OBJ, and an
+def object_files(
+    name: str, vertices: np.ndarray, faces: np.ndarray, contact: ObservedContact | None = None
+) -> dict[str, bytes]:
+    """``{"object.xml": ..., "visual.obj": ...}`` of one estimate: its hull (``vertices`` and
+    outward ``faces``) as an OBJ, and an
     MJCF (written with ElementTree, docs/architecture.md) of one free body whose collision geom
     is that mesh."""
     c = contact or ObservedContact()
     obj = [f"v {x:.7f} {y:.7f} {z:.7f}" for x, y, z in vertices]
-    obj += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in hull_faces(vertices)]
+    obj += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
     join = lambda values: " ".join(f"{v:g}" for v in values)
     root = ET.Element("mujoco", model=name)
     ET.SubElement(root, "compiler", meshdir=".", autolimits="true")
@@ -111,7 +103,7 @@ def write_observed_bench(
     for e in entries:
         folder = out / "objects" / e.name
         folder.mkdir(parents=True, exist_ok=True)
-        for file, data in object_files(e.name, e.vertices_support, contact).items():
+        for file, data in object_files(e.name, e.vertices_support, e.faces, contact).items():
             (folder / file).write_bytes(data)
         objects.append(
             {
