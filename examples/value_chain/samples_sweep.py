@@ -1,0 +1,155 @@
+"""How the executed grasp's SR grows with the samples drawn: a ``hug bench -k K --keep K
+--verify`` results folder -> SR of the first grasp by each policy, for every k ≤ K.
+
+    python examples/value_chain/samples_sweep.py RUN/model_val_k64 [RUN/heuristic_val_k64 ...] \
+        --ks 4,8,16,32,64 --json SWEEP.json --plot sr_by_samples.png
+
+Such a folder holds, per (draw, view, object) pair, all K samples simulated twice: on the true
+object (``results.json``, the rows in verified order) and on the view's estimate
+(``verify/results/results.json``, the rows in rank order; ``hug bench --verify``). Drawing k of
+the K samples at random keeps both orders among them, so each policy's choice with k samples
+is known without simulating again:
+
+- ranked: the best-ranked of the k (``hug bench --keep 1``);
+- verified: the best-ranked of those that lift the estimate, else the best-ranked
+  (``hug bench --keep 1 --verify``);
+- any: the pair holds if any of the k does (what no policy exceeds).
+
+SR is the mean over pairs of the chosen sample's success, each pair averaged over ``--subsets``
+random k-subsets (k = K: the one set). ± SE over the pairs (draws of one view count as pairs of
+their own here, so the SE is slightly optimistic next to ``hug bench --draws``' SE over views).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from hug_grasp.io.grasps import read_grasps
+
+POLICIES = ("ranked", "verified", "any")
+
+
+def _outcomes(results_file: Path) -> np.ndarray:
+    records = json.loads(results_file.read_text())["grasps"]
+    success = np.zeros(len(records), bool)
+    for r in records:
+        success[r["grasp"]] = bool(r["success"])
+    return success
+
+
+def pairs(folder: Path) -> list[tuple[np.ndarray, np.ndarray | None]]:
+    """Per pair, (true success, estimate success) of its K samples in rank order; the estimate
+    None where the view gave none (the pair's samples then stay in rank order)."""
+    main = read_grasps(folder / "predicted.grasps.npz")
+    true = _outcomes(folder / "results.json")
+    verify = read_grasps(folder / "verify" / "samples.grasps.npz")
+    lifted = _outcomes(folder / "verify" / "results" / "results.json")
+    if main.score is None or verify.score is None:
+        raise click.UsageError(f"{folder}: expected ranked samples (hug bench --keep K --verify)")
+    view, obj = main.view_id, main.object_id
+    starts = np.flatnonzero(np.r_[True, (view[1:] != view[:-1]) | (obj[1:] != obj[:-1])])
+    K = int(np.diff(np.r_[starts, len(main)]).min())
+    if len(main) % K or (len(verify) % K):
+        raise click.UsageError(f"{folder}: expected blocks of K = {K} samples per pair")
+    # The estimate blocks follow the pairs that got one, in pair order; each pair's rows are the
+    # same samples in both files, in rank order there (by score) and in verified order here.
+    out, v = [], 0
+    for b in range(len(main) // K):
+        rows = np.arange(b * K, (b + 1) * K)
+        rows = rows[np.argsort(-main.score[rows], kind="stable")]
+        est = None
+        if v < len(verify) // K:
+            block = np.arange(v * K, (v + 1) * K)
+            if np.allclose(verify.wrist_position[block], main.wrist_position[rows], atol=1e-6):
+                est, v = lifted[block], v + 1
+        out.append((true[rows], est))
+    if v != len(verify) // K:
+        raise click.UsageError(f"{folder}: {len(verify) // K - v} estimate blocks match no pair")
+    return out
+
+
+def choice(true: np.ndarray, est: np.ndarray | None, policy: str) -> bool:
+    if policy == "any":
+        return bool(true.any())
+    if policy == "verified" and est is not None and est.any():
+        return bool(true[np.argmax(est)])
+    return bool(true[0])
+
+
+def sweep(folder: Path, ks: list[int], subsets: int, seed: int = 0) -> dict:
+    rng = np.random.default_rng(seed)
+    data = pairs(folder)
+    K = len(data[0][0])
+    table = {}
+    for k in [k for k in ks if k <= K]:
+        per_pair = {p: [] for p in POLICIES}
+        for true, est in data:
+            draws = (
+                [np.arange(K)]
+                if k == K
+                else [np.sort(rng.choice(K, k, replace=False)) for _ in range(subsets)]
+            )
+            for p in POLICIES:
+                per_pair[p].append(
+                    np.mean([choice(true[s], None if est is None else est[s], p) for s in draws])
+                )
+        table[k] = {
+            p: {"mean": 100 * float(np.mean(v)), "se": 100 * float(np.std(v, ddof=1) / np.sqrt(len(v)))}
+            for p, v in per_pair.items()
+        }
+    return {"folder": str(folder), "pairs": len(data), "K": K, "sr_pct": table}
+
+
+@click.command()
+@click.argument(
+    "folders", nargs=-1, required=True, type=click.Path(exists=True, file_okay=False, path_type=Path)
+)
+@click.option("--ks", default="4,8,16,32,64", show_default=True, help="Sample counts k to report (≤ K).")
+@click.option("--subsets", default=20, show_default=True, help="Random k-subsets per pair (k < K).")
+@click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
+@click.option("--plot", type=click.Path(path_type=Path), default=None, help="SR against k (PNG).")
+def main(folders: tuple[Path, ...], ks: str, subsets: int, json_out: Path | None, plot: Path | None) -> None:
+    """The executed grasp's SR against the samples drawn, per policy (module docstring)."""
+    results = [sweep(f, [int(k) for k in ks.split(",")], subsets) for f in folders]
+    for r in results:
+        click.echo(f"{r['folder']} ({r['pairs']} pairs, K = {r['K']})")
+        click.echo("| k | " + " | ".join(POLICIES) + " |")
+        for k, row in r["sr_pct"].items():
+            click.echo(
+                f"| {k} | "
+                + " | ".join(f"{row[p]['mean']:.1f} ± {row[p]['se']:.1f}" for p in POLICIES)
+                + " |"
+            )
+    if json_out:
+        json_out.write_text(json.dumps(results, indent=1))
+    if plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for r in results:
+            ks_ = list(r["sr_pct"])
+            for p, style in (("verified", "-o"), ("ranked", "--s")):
+                ax.plot(
+                    ks_,
+                    [r["sr_pct"][k][p]["mean"] for k in ks_],
+                    style,
+                    label=f"{Path(r['folder']).name}: {p}",
+                )
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("samples drawn (k)")
+        ax.set_ylabel("SR of the executed grasp, %")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(plot, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
