@@ -112,7 +112,15 @@ def sweep(folder: Path, ks: list[int], subsets: int, seed: int = 0) -> dict:
 @click.option("--subsets", default=20, show_default=True, help="Random k-subsets per pair (k < K).")
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
 @click.option("--plot", type=click.Path(path_type=Path), default=None, help="SR against k (PNG).")
-def main(folders: tuple[Path, ...], ks: str, subsets: int, json_out: Path | None, plot: Path | None) -> None:
+@click.option("--labels", default=None, help="Comma-separated names of the folders in the plot.")
+def main(
+    folders: tuple[Path, ...],
+    ks: str,
+    subsets: int,
+    json_out: Path | None,
+    plot: Path | None,
+    labels: str | None,
+) -> None:
     """The executed grasp's SR against the samples drawn, per policy (module docstring)."""
     results = [sweep(f, [int(k) for k in ks.split(",")], subsets) for f in folders]
     for r in results:
@@ -132,15 +140,18 @@ def main(folders: tuple[Path, ...], ks: str, subsets: int, json_out: Path | None
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
+        names = labels.split(",") if labels else [Path(r["folder"]).name for r in results]
+        if len(names) != len(results):
+            raise click.UsageError(f"--labels: expected {len(results)} names, got {len(names)}")
         fig, ax = plt.subplots(figsize=(6, 4))
-        for r in results:
+        for r, name in zip(results, names, strict=True):
             ks_ = list(r["sr_pct"])
             for p, style in (("verified", "-o"), ("ranked", "--s")):
                 ax.plot(
                     ks_,
                     [r["sr_pct"][k][p]["mean"] for k in ks_],
                     style,
-                    label=f"{Path(r['folder']).name}: {p}",
+                    label=f"{name}: {p}",
                 )
         ax.set_xscale("log", base=2)
         ax.set_xlabel("samples drawn (k)")
