@@ -21,6 +21,13 @@ def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -
     return u, v
 
 
+def samples_option(default: int, help: str):
+    """``--samples``/``-k``: how many grasps to draw, 1..1024."""
+    return click.option(
+        "--samples", "-k", type=click.IntRange(1, 1024), default=default, show_default=True, help=help
+    )
+
+
 def method_option(f):
     """``--method``: the trained model, or the geometric baseline on the same inputs."""
     return click.option(

@@ -7,7 +7,13 @@ from pathlib import Path
 
 import click
 
-from hug_grasp.cli.options import checkpoint_options, load_method, method_option, parse_click
+from hug_grasp.cli.options import (
+    checkpoint_options,
+    load_method,
+    method_option,
+    parse_click,
+    samples_option,
+)
 from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
 
@@ -38,14 +44,7 @@ from hug_grasp.errors import InputError
     help="With --method heuristic: the canonical hand (hand.npz) to grasp with.",
 )
 @checkpoint_options
-@click.option(
-    "--samples",
-    "-k",
-    type=click.IntRange(1, 1024),
-    default=16,
-    show_default=True,
-    help="Grasps to sample (one batch).",
-)
+@samples_option(16, "Grasps to sample (one batch).")
 @click.option(
     "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
 )
@@ -124,14 +123,7 @@ def predict(
 @method_option
 @checkpoint_options
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="val", show_default=True)
-@click.option(
-    "--samples",
-    "-k",
-    type=click.IntRange(1, 1024),
-    default=4,
-    show_default=True,
-    help="Grasps per object and view.",
-)
+@samples_option(4, "Grasps per object and view.")
 @click.option(
     "--keep",
     type=click.IntRange(1),

@@ -9,7 +9,13 @@ from pathlib import Path
 import click
 import numpy as np
 
-from hug_grasp.cli.options import checkpoint_options, load_method, parse_click, robot_hand_option
+from hug_grasp.cli.options import (
+    checkpoint_options,
+    load_method,
+    parse_click,
+    robot_hand_option,
+    samples_option,
+)
 from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
 
@@ -192,13 +198,9 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @click.option("--rgbd", "rgbd", type=click.Path(path_type=Path), required=True, help="RGB-D frame npz.")
 @click.option("--click", "click_uv", callback=parse_click, required=True, metavar="U,V")
 @checkpoint_options
-@click.option(
-    "--samples",
-    "-k",
-    type=click.IntRange(1, 1024),
-    default=32,
-    show_default=True,
-    help="Grasps to sample and rank; with --verify, more samples give more candidates that lift the "
+@samples_option(
+    32,
+    "Grasps to sample and rank; with --verify, more samples give more candidates that lift the "
     "observed object (docs/results.md: 32 held more often than 16 for the WUJI hand and the MANO hand).",
 )
 @click.option(
