@@ -28,14 +28,14 @@ from pathlib import Path
 import click
 import numpy as np
 
+from hug_grasp.inference.compare import read_results
 from hug_grasp.io.grasps import read_grasps
 
 POLICIES = ("ranked", "verified", "any")
 
 
-def _outcomes(results_file: Path) -> np.ndarray:
-    records = json.loads(results_file.read_text())["grasps"]
-    success = np.zeros(len(records), bool)
+def _success(records: list[dict], rows: int) -> np.ndarray:
+    success = np.zeros(rows, bool)
     for r in records:
         success[r["grasp"]] = bool(r["success"])
     return success
@@ -44,10 +44,12 @@ def _outcomes(results_file: Path) -> np.ndarray:
 def pairs(folder: Path) -> list[tuple[np.ndarray, np.ndarray | None]]:
     """Per pair, (true success, estimate success) of its K samples in rank order; the estimate
     None where the view gave none (the pair's samples then stay in rank order)."""
-    main = read_grasps(folder / "predicted.grasps.npz")
-    true = _outcomes(folder / "results.json")
+    main, records = read_results(folder)
+    true = _success(records, len(main))
     verify = read_grasps(folder / "verify" / "samples.grasps.npz")
-    lifted = _outcomes(folder / "verify" / "results" / "results.json")
+    lifted = _success(
+        json.loads((folder / "verify" / "results" / "results.json").read_text())["grasps"], len(verify)
+    )
     if main.score is None or verify.score is None:
         raise click.UsageError(f"{folder}: expected ranked samples (hug bench --keep K --verify)")
     view, obj = main.view_id, main.object_id
