@@ -68,21 +68,31 @@ def test_bad_beta(right: ManoModel, beta: np.ndarray, match: str) -> None:
 
 
 def test_the_same_hand_on_every_blas_kernel(tmp_path: Path) -> None:
-    """``hand export`` under three of OpenBLAS's CPU kernels (whose matrix products differ in the
-    last bits: the joints of this beta do) writes the same arrays and checksum: a hand baked on
-    one machine is the hand of grasps recovered on another."""
+    """``hand export`` under OpenBLAS's CPU kernels (whose matrix products differ in the last
+    bits: the joints of this beta do) writes the same arrays and checksum: a hand baked on one
+    machine is the hand of grasps recovered on another.
+
+    A kernel whose instructions this CPU lacks dies with SIGILL (the AVX-512 ``SkylakeX`` on a
+    CPU without it, on some OpenBLAS builds); it is left out, and at least two must run."""
     import os
+    import signal
     import subprocess
     import sys
 
     exe = Path(sys.executable).parent / "aria2mano"
-    files = []
+    beta = ",".join(f"{b:.2f}" for b in np.linspace(-1, 1, 10))
+    files, unsupported = [], []
     for kernel in ("Prescott", "Haswell", "SkylakeX"):
         out = tmp_path / f"{kernel}.npz"
         env = {"PATH": os.environ["PATH"], "OPENBLAS_CORETYPE": kernel}
-        beta = ",".join(f"{b:.2f}" for b in np.linspace(-1, 1, 10))
-        subprocess.run([str(exe), "hand", "export", "--beta", beta, "-o", str(out)], check=True, env=env)
+        run = subprocess.run([str(exe), "hand", "export", "--beta", beta, "-o", str(out)], env=env)
+        if run.returncode == -signal.SIGILL:
+            unsupported.append(kernel)
+            continue
+        assert run.returncode == 0, f"hand export under {kernel} exited {run.returncode}"
         files.append(load_canonical_hand(out))
+    if len(files) < 2:
+        pytest.skip(f"this CPU runs fewer than two OpenBLAS kernels (not: {', '.join(unsupported)})")
     assert len({h.checksum for h in files}) == 1
     for name, array in files[0].arrays.items():
         assert all(np.array_equal(array, h.arrays[name]) for h in files[1:]), name
