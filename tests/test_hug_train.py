@@ -197,7 +197,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     assert done.stdout.startswith("SR ") and "mean of 2 draws" in done.stdout
 
     # --verify: every ranked sample first runs on the object as its view sees it (an observed
-    # benchmark of hull estimates, scored by aria2mesh); the kept one is the first that holds.
+    # benchmark of hull estimates, scored by aria2mesh); the kept one is, of those that hold,
+    # the least inside the estimate (the first of equals), else the best-ranked.
     verified = tmp_path / "verified"
     cli("hug", "bench", "--bench", str(world / "bench"), "--checkpoint", str(run / "last"),
         "-k", "2", "--keep", "1", "--split", "all", "--verify", "-o", str(verified))  # fmt: skip
@@ -208,9 +209,11 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     assert 0 < len(observed["objects"]) <= clicked and len(samples) == 2 * len(observed["objects"])
     assert all(Path(o["asset"]).parent.parent == verified / "verify" / "bench" for o in observed["objects"])
     holds = {r["grasp"]: r["success"] for r in tried}
+    depth = {r["grasp"]: r["penetration_depth_m"] or 0.0 for r in tried}
     for estimate in (o["name"] for o in observed["objects"]):
         rows = np.flatnonzero(samples.object_id == estimate)
-        first = next((r for r in rows if holds[int(r)]), rows[0])  # else the best-ranked
+        lifters = [int(r) for r in rows if holds[int(r)]]
+        first = min(lifters, key=lambda r: depth[r]) if lifters else rows[0]  # else the best-ranked
         view = str(samples.view_id[first])
         mine = np.flatnonzero((kept.view_id == view) & (kept.object_id == estimate.split("_", 2)[2]))
         assert len(mine) == 1 and np.allclose(kept.wrist_position[mine[0]], samples.wrist_position[first])

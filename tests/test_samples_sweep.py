@@ -31,21 +31,26 @@ def _grasps(positions: np.ndarray, scores: np.ndarray, names: list[str], view: s
     )
 
 
-def _results(path: Path, success: list[bool]) -> None:
+def _results(path: Path, success: list[bool], depth_m: list[float | None] | None = None) -> None:
     path.mkdir(parents=True, exist_ok=True)
-    grasps = [{"grasp": i, "success": s} for i, s in enumerate(success)]
+    depth_m = depth_m or [None] * len(success)
+    grasps = [
+        {"grasp": i, "success": s, "penetration_depth_m": d}
+        for i, (s, d) in enumerate(zip(success, depth_m, strict=True))
+    ]
     (path / "results.json").write_text(json.dumps({"grasps": grasps}))
 
 
 def test_the_policies_on_a_known_folder(tmp_path: Path) -> None:
     """Two pairs of K = 4. Rank order is by score (high first). Pair a: the estimate lifts rank
-    1 and 3, the true object holds rank 1 only; pair b got no estimate, and holds at rank 2."""
+    1 and 3, rank 1 from deeper inside it; the true object holds rank 3 only. Pair b got no
+    estimate, and holds at rank 2."""
     K = 4
     rank_a = np.array([[0.0, 0, 0], [0.1, 0, 0], [0.2, 0, 0], [0.3, 0, 0]])
     rank_b = rank_a + np.array([0, 1.0, 0])
     scores = np.array([-0.01, -0.02, -0.03, -0.04])
-    # predicted.grasps.npz: pair a in verified order (ranks 1, 3, 0, 2), pair b in rank order.
-    order_a = [1, 3, 0, 2]
+    # predicted.grasps.npz: pair a in verified order (ranks 3, 1, 0, 2), pair b in rank order.
+    order_a = [3, 1, 0, 2]
     main = _grasps(
         np.concatenate([rank_a[order_a], rank_b]),
         np.concatenate([scores[order_a], scores]),
@@ -53,20 +58,22 @@ def test_the_policies_on_a_known_folder(tmp_path: Path) -> None:
         "v0",
     )
     write_grasps(tmp_path / "predicted.grasps.npz", main)
-    true_rank_a, true_rank_b = [False, True, False, False], [False, False, True, False]
+    true_rank_a, true_rank_b = [False, False, False, True], [False, False, True, False]
     _results(tmp_path, [true_rank_a[r] for r in order_a] + true_rank_b)
     verify = tmp_path / "verify"
     verify.mkdir()
     write_grasps(verify / "samples.grasps.npz", _grasps(rank_a, scores, ["d0_v0000_a"] * K, "v0"))
-    _results(verify / "results", [False, True, False, True])
+    _results(verify / "results", [False, True, False, True], [0.02, 0.009, None, 0.004])
 
     pairs = sweep_module.pairs(tmp_path)
     assert [list(t) for t, _ in pairs] == [true_rank_a, true_rank_b]
-    assert list(pairs[0][1]) == [False, True, False, True] and pairs[1][1] is None
+    lifts, depth_m = pairs[0][1]
+    assert list(lifts) == [False, True, False, True] and list(depth_m) == [0.02, 0.009, 0.0, 0.004]
+    assert pairs[1][1] is None
 
     table = sweep_module.sweep(tmp_path, [K], subsets=1)["sr_pct"][K]
     assert table["ranked"]["mean"] == 0.0  # rank 0 holds in neither pair
-    assert table["verified"]["mean"] == 50.0  # pair a: rank 1, the first lifter, holds
+    assert table["verified"]["mean"] == 50.0  # pair a: rank 3, the shallower lifter, holds
     assert table["any"]["mean"] == 100.0
     # With k = 1 every policy is the one sample drawn: the mean of all samples.
     one = sweep_module.sweep(tmp_path, [1], subsets=200)["sr_pct"][1]

@@ -2,7 +2,7 @@
 --verify`` results folder -> SR of the first grasp by each policy, for every k ≤ K.
 
     python examples/value_chain/samples_sweep.py RUN/model_val_k64 [RUN/heuristic_val_k64 ...] \
-        --ks 4,8,16,32,64 --json SWEEP.json --plot sr_by_samples.png
+        --ks 4,8,16,32,64 --json SWEEP.json --plot sr_by_samples.png [--strict]
 
 Such a folder holds, per (draw, view, object) pair, all K samples simulated twice: on the true
 object (``results.json``, the rows in verified order) and on the view's estimate
@@ -11,8 +11,8 @@ the K samples at random keeps both orders among them, so each policy's choice wi
 is known without simulating again:
 
 - ranked: the best-ranked of the k (``hug bench --keep 1``);
-- verified: the best-ranked of those that lift the estimate, else the best-ranked
-  (``hug bench --keep 1 --verify``);
+- verified: of those that lift the estimate, the one least inside it (ties by rank), else
+  the best-ranked (``hug bench --keep 1 --verify``, ``inference.bench.lifters_first``);
 - any: the pair holds if any of the k does (what no policy exceeds).
 
 SR is the mean over pairs of the chosen sample's success, each pair averaged over ``--subsets``
@@ -28,28 +28,40 @@ from pathlib import Path
 import click
 import numpy as np
 
+from hug_grasp.inference.bench import lifters_first
 from hug_grasp.inference.compare import read_results
 from hug_grasp.io.grasps import read_grasps
 
 POLICIES = ("ranked", "verified", "any")
 
 
-def _success(records: list[dict], rows: int) -> np.ndarray:
+def _success(records: list[dict], rows: int, key: str = "success") -> np.ndarray:
     success = np.zeros(rows, bool)
     for r in records:
-        success[r["grasp"]] = bool(r["success"])
+        success[r["grasp"]] = bool(r[key])
     return success
 
 
-def pairs(folder: Path) -> list[tuple[np.ndarray, np.ndarray | None]]:
-    """Per pair, (true success, estimate success) of its K samples in rank order; the estimate
-    None where the view gave none (the pair's samples then stay in rank order)."""
+def _depth_m(records: list[dict], rows: int) -> np.ndarray:
+    depth = np.zeros(rows)
+    for r in records:
+        depth[r["grasp"]] = r.get("penetration_depth_m") or 0.0  # None: not intersecting
+    return depth
+
+
+Estimate = tuple[np.ndarray, np.ndarray]  # (lifts, depth_m) of a pair's samples on its estimate
+
+
+def pairs(folder: Path, strict: bool = False) -> list[tuple[np.ndarray, Estimate | None]]:
+    """Per pair, the true success of its K samples in rank order and, on the view's estimate,
+    whether each lifts it and how deep it starts inside it; None where the view gave no
+    estimate (the pair's samples then stay in rank order). ``strict``: the true success by the
+    strict SR (``strict_success``), the estimate's as the choice uses it."""
     main, records = read_results(folder)
-    true = _success(records, len(main))
+    true = _success(records, len(main), "strict_success" if strict else "success")
     verify = read_grasps(folder / "verify" / "samples.grasps.npz")
-    lifted = _success(
-        json.loads((folder / "verify" / "results" / "results.json").read_text())["grasps"], len(verify)
-    )
+    tried = json.loads((folder / "verify" / "results" / "results.json").read_text())["grasps"]
+    lifted, depth_m = _success(tried, len(verify)), _depth_m(tried, len(verify))
     if main.score is None or verify.score is None:
         raise click.UsageError(f"{folder}: expected ranked samples (hug bench --keep K --verify)")
     view, obj = main.view_id, main.object_id
@@ -67,24 +79,28 @@ def pairs(folder: Path) -> list[tuple[np.ndarray, np.ndarray | None]]:
         if v < len(verify) // K:
             block = np.arange(v * K, (v + 1) * K)
             if np.allclose(verify.wrist_position[block], main.wrist_position[rows], atol=1e-6):
-                est, v = lifted[block], v + 1
+                est, v = (lifted[block], depth_m[block]), v + 1
         out.append((true[rows], est))
     if v != len(verify) // K:
         raise click.UsageError(f"{folder}: {len(verify) // K - v} estimate blocks match no pair")
     return out
 
 
-def choice(true: np.ndarray, est: np.ndarray | None, policy: str) -> bool:
+def _subset(est: Estimate | None, rows: np.ndarray) -> Estimate | None:
+    return None if est is None else (est[0][rows], est[1][rows])
+
+
+def choice(true: np.ndarray, est: Estimate | None, policy: str) -> bool:
     if policy == "any":
         return bool(true.any())
-    if policy == "verified" and est is not None and est.any():
-        return bool(true[np.argmax(est)])
+    if policy == "verified" and est is not None:
+        return bool(true[lifters_first(*est)[0]])
     return bool(true[0])
 
 
-def sweep(folder: Path, ks: list[int], subsets: int, seed: int = 0) -> dict:
+def sweep(folder: Path, ks: list[int], subsets: int, seed: int = 0, strict: bool = False) -> dict:
     rng = np.random.default_rng(seed)
-    data = pairs(folder)
+    data = pairs(folder, strict)
     K = len(data[0][0])
     table = {}
     for k in [k for k in ks if k <= K]:
@@ -96,14 +112,12 @@ def sweep(folder: Path, ks: list[int], subsets: int, seed: int = 0) -> dict:
                 else [np.sort(rng.choice(K, k, replace=False)) for _ in range(subsets)]
             )
             for p in POLICIES:
-                per_pair[p].append(
-                    np.mean([choice(true[s], None if est is None else est[s], p) for s in draws])
-                )
+                per_pair[p].append(np.mean([choice(true[s], _subset(est, s), p) for s in draws]))
         table[k] = {
             p: {"mean": 100 * float(np.mean(v)), "se": 100 * float(np.std(v, ddof=1) / np.sqrt(len(v)))}
             for p, v in per_pair.items()
         }
-    return {"folder": str(folder), "pairs": len(data), "K": K, "sr_pct": table}
+    return {"folder": str(folder), "pairs": len(data), "K": K, "strict": strict, "sr_pct": table}
 
 
 @click.command()
@@ -115,6 +129,7 @@ def sweep(folder: Path, ks: list[int], subsets: int, seed: int = 0) -> dict:
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
 @click.option("--plot", type=click.Path(path_type=Path), default=None, help="SR against k (PNG).")
 @click.option("--labels", default=None, help="Comma-separated names of the folders in the plot.")
+@click.option("--strict", is_flag=True, help="Score the chosen samples by the strict SR.")
 def main(
     folders: tuple[Path, ...],
     ks: str,
@@ -122,9 +137,10 @@ def main(
     json_out: Path | None,
     plot: Path | None,
     labels: str | None,
+    strict: bool,
 ) -> None:
     """The executed grasp's SR against the samples drawn, per policy (module docstring)."""
-    results = [sweep(f, [int(k) for k in ks.split(",")], subsets) for f in folders]
+    results = [sweep(f, [int(k) for k in ks.split(",")], subsets, strict=strict) for f in folders]
     for r in results:
         click.echo(f"{r['folder']} ({r['pairs']} pairs, K = {r['K']})")
         click.echo("| k | " + " | ".join(POLICIES) + " |")

@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from hug_grasp.cli import main
 from hug_grasp.data.normalise import Normaliser
-from hug_grasp.inference.bench import draw_summary
+from hug_grasp.inference.bench import draw_summary, lifters_first
 from hug_grasp.inference.ranking import geometric_scores
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
@@ -423,3 +423,12 @@ def test_draw_summary_known_answer(bench_grasps) -> None:
     per_pair = np.array([100.0, 50.0, 0.0])  # (v0, a) held twice, (v0, b) once, (v1, a) never
     assert summary["success_rate_pct"]["se_over_views"] == pytest.approx(per_pair.std(ddof=1) / np.sqrt(3))
     assert summary["sd_between_draws_pct"] == pytest.approx(np.std([100 / 3, 200 / 3], ddof=1))
+
+
+def test_lifters_first_known_answer() -> None:
+    """Five ranked samples; ranks 1, 2 and 4 lift the estimate, rank 4 from the shallowest pose
+    and ranks 1 and 2 equally deep: 4, then 1 before 2 (rank breaks the tie), then 0 and 3."""
+    lifts = np.array([False, True, True, False, True])
+    depth_m = np.array([0.0, 0.012, 0.012, 0.001, 0.003])
+    assert lifters_first(lifts, depth_m).tolist() == [4, 1, 2, 0, 3]
+    assert lifters_first(np.zeros(3, bool), np.zeros(3)).tolist() == [0, 1, 2]  # none: rank order

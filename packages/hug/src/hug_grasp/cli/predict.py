@@ -146,7 +146,8 @@ def predict(
     is_flag=True,
     help="With --keep: first run every ranked sample by the protocol on the object as its view sees "
     "it (the clicked object's points completed into a convex hull) and put those that lift it "
-    "first (OUT/verify/: that benchmark and its results). Needs aria2mesh, as the scoring does.",
+    "first, the least inside it first (OUT/verify/: that benchmark and its results). Needs "
+    "aria2mesh, as the scoring does.",
 )
 @click.option(
     "--workers", type=click.IntRange(1), default=1, show_default=True, help="aria2mesh eval workers."

@@ -78,7 +78,8 @@ def predict_bench(
     the geometric score against the view's depth (``inference/ranking.py``; best first, with
     their scores): ``keep=1`` is the grasp a robot would execute. With ``verify`` (a work
     folder; needs ``keep``), the ranked samples that lift the object as its view sees it in
-    simulation come first, each group in rank order (:func:`verified_orders`).
+    simulation come first, those least inside the estimate first, then the rest in rank order
+    (:func:`verified_orders`).
 
     ``draws`` > 1 repeats it with seeds ``seed, seed + 1, ...`` (each the same as a run with
     that ``seed``) and returns the draws one after the other: one draw's SR moves with its noise
@@ -155,9 +156,16 @@ def verified_orders(
     workers: int = 1,
 ) -> list[np.ndarray]:
     """Per (view, object): its ranked samples' order with those that lift the observed object
-    first. Every sample is run by ``aria2mesh bench eval`` on a benchmark of the estimates
-    (``io/observed_bench.py``, written to ``work/bench``, results in ``work/results``); a view
-    without an estimate keeps its rank order."""
+    first, the shallowest first (the least penetration of the estimate at the grasp pose; ties
+    in rank order), then the others in rank order (:func:`lifters_first`). Every sample is run
+    by ``aria2mesh bench eval`` on a benchmark of the estimates (``io/observed_bench.py``,
+    written to ``work/bench``, results in ``work/results``); a view without an estimate keeps
+    its rank order.
+
+    Why the shallowest: a hand that starts deep inside an object is pushed out by the contact
+    solver and may still lift it, a success by the paper's protocol that the strict SR rejects.
+    Among 64 samples that lift the estimate, the shallowest holds as often as the best-ranked
+    on the true objects and far more of its successes are strict (docs/results.md)."""
     orders = [np.arange(len(g)) for g in grasps]
     kept = [i for i, e in enumerate(seen) if e is not None]
     if not kept:
@@ -171,13 +179,22 @@ def verified_orders(
     path = write_grasps(work / "samples.grasps.npz", concatenate(parts), source="hug bench --verify")
     evaluate(observed_bench, path, work / "results", "all", workers)
     owner = np.concatenate([np.full(len(p), i) for i, p in zip(kept, parts, strict=True)])
-    holds = np.zeros(len(owner), bool)
+    holds, depth_m = np.zeros(len(owner), bool), np.zeros(len(owner))
     for r in json.loads((work / "results" / "results.json").read_text())["grasps"]:
         holds[r["grasp"]] = bool(r["success"])
+        depth_m[r["grasp"]] = r["penetration_depth_m"] or 0.0  # None: not intersecting
     for i in kept:
-        h = holds[owner == i]
-        orders[i] = np.concatenate([np.flatnonzero(h), np.flatnonzero(~h)])
+        orders[i] = lifters_first(holds[owner == i], depth_m[owner == i])
     return orders
+
+
+def lifters_first(lifts: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
+    """The order of one view's ranked samples (given best-ranked first) after the simulation on
+    its estimate: those that ``lifts`` it, by their ``depth_m`` inside it (shallowest first;
+    ties keep rank order), then the rest in rank order."""
+    lifters = np.flatnonzero(lifts)
+    lifters = lifters[np.argsort(depth_m[lifters], kind="stable")]
+    return np.concatenate([lifters, np.flatnonzero(~lifts)])
 
 
 def aria2mesh_command() -> str:
