@@ -70,16 +70,20 @@ def pairs(folder: Path, strict: bool = False) -> list[tuple[np.ndarray, Estimate
     if len(main) % K or (len(verify) % K):
         raise click.UsageError(f"{folder}: expected blocks of K = {K} samples per pair")
     # The estimate blocks follow the pairs that got one, in pair order; each pair's rows are the
-    # same samples in both files, in rank order there (by score) and in verified order here.
+    # same samples in both files, in rank order there and in verified order here. Matched by
+    # wrist position (scores may tie: the heuristic's); a pair without an estimate kept its
+    # rank order.
     out, v = [], 0
     for b in range(len(main) // K):
         rows = np.arange(b * K, (b + 1) * K)
-        rows = rows[np.argsort(-main.score[rows], kind="stable")]
         est = None
         if v < len(verify) // K:
             block = np.arange(v * K, (v + 1) * K)
-            if np.allclose(verify.wrist_position[block], main.wrist_position[rows], atol=1e-6):
-                est, v = (lifted[block], depth_m[block]), v + 1
+            seen = verify.wrist_position[block, None] - main.wrist_position[None, rows]
+            gap = np.linalg.norm(seen, axis=-1)
+            match = rows[gap.argmin(1)]
+            if np.all(gap.min(1) < 1e-6) and len(set(match)) == K:
+                rows, est, v = match, (lifted[block], depth_m[block]), v + 1
         out.append((true[rows], est))
     if v != len(verify) // K:
         raise click.UsageError(f"{folder}: {len(verify) // K - v} estimate blocks match no pair")
