@@ -35,18 +35,13 @@ from hug_grasp.io.grasps import read_grasps
 POLICIES = ("ranked", "verified", "any")
 
 
-def _success(records: list[dict], rows: int, key: str = "success") -> np.ndarray:
-    success = np.zeros(rows, bool)
+def _column(records: list[dict], rows: int, key: str, dtype=bool) -> np.ndarray:
+    """One field of the per-grasp records by grasp row (None, e.g. the depth of a hand not
+    intersecting the object, reads as 0)."""
+    column = np.zeros(rows, dtype)
     for r in records:
-        success[r["grasp"]] = bool(r[key])
-    return success
-
-
-def _depth_m(records: list[dict], rows: int) -> np.ndarray:
-    depth = np.zeros(rows)
-    for r in records:
-        depth[r["grasp"]] = r.get("penetration_depth_m") or 0.0  # None: not intersecting
-    return depth
+        column[r["grasp"]] = r.get(key) or 0
+    return column
 
 
 Estimate = tuple[np.ndarray, np.ndarray]  # (lifts, depth_m) of a pair's samples on its estimate
@@ -58,10 +53,13 @@ def pairs(folder: Path, strict: bool = False) -> list[tuple[np.ndarray, Estimate
     estimate (the pair's samples then stay in rank order). ``strict``: the true success by the
     strict SR (``strict_success``), the estimate's as the choice uses it."""
     main, records = read_results(folder)
-    true = _success(records, len(main), "strict_success" if strict else "success")
+    true = _column(records, len(main), "strict_success" if strict else "success")
     verify = read_grasps(folder / "verify" / "samples.grasps.npz")
     tried = json.loads((folder / "verify" / "results" / "results.json").read_text())["grasps"]
-    lifted, depth_m = _success(tried, len(verify)), _depth_m(tried, len(verify))
+    lifted, depth_m = (
+        _column(tried, len(verify), "success"),
+        _column(tried, len(verify), "penetration_depth_m", float),
+    )
     if main.score is None or verify.score is None:
         raise click.UsageError(f"{folder}: expected ranked samples (hug bench --keep K --verify)")
     view, obj = main.view_id, main.object_id

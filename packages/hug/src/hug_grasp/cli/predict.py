@@ -146,7 +146,7 @@ def predict(
     is_flag=True,
     help="With --keep: first run every ranked sample by the protocol on the object as its view sees "
     "it (the clicked object's points completed into a convex hull) and put those that lift it "
-    "first, the least inside it first (OUT/verify/: that benchmark and its results). Needs "
+    "first, shallowest in it first (OUT/verify/: that benchmark and its results). Needs "
     "aria2mesh, as the scoring does.",
 )
 @click.option(
