@@ -46,3 +46,31 @@ def test_table_penetration_grows_one_to_one_as_the_hand_is_lowered(tmp_path: Pat
     assert depth == pytest.approx(-closest, abs=1e-4)
     # The check leaves the simulation as it found it: the next run starts from the settled scene.
     assert sim.object_rest_pose[2, 3] == pytest.approx(0.03, abs=2e-3)
+
+
+SLAB = """<mujoco><worldbody><body name="slab" pos="0 0 0.02"><freejoint/>
+<geom type="box" size="0.25 0.25 0.02" mass="0.5"/></body></worldbody></mujoco>
+"""
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_object_penetration_is_the_table_check_one_slab_higher(tmp_path: Path, name: str) -> None:
+    """A hand over a wide 4 cm slab reaches into it as deep as the same pose 4 cm lower reaches
+    into the table (shallow, so the slab's top face is the nearest), and 0 when clear of it."""
+    (tmp_path / "object.xml").write_text(SLAB)
+    config = load_robot_hand(name)
+    sim = RobotGraspSim(tmp_path / "object.xml", config, None)
+    top = sim.object_rest_pose[2, 3] + 0.02
+    assert top == pytest.approx(0.04, abs=1e-3)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm turned over
+    T[2, 3] = 0.5
+    q = 0.5 * (config.lower + config.upper)
+    assert sim.planned_object_penetration(T, q) == 0.0
+    T[2, 3] = 0.0
+    drop = sim.planned_table_penetration(T, q)  # how far the hand reaches below its origin
+    for depth in (0.003, 0.006, 0.012):
+        T[2, 3] = drop - depth
+        assert sim.planned_table_penetration(T, q) == pytest.approx(depth, abs=1e-6)
+        T[2, 3] += top
+        assert sim.planned_object_penetration(T, q) == pytest.approx(depth, abs=3e-4)

@@ -11,7 +11,7 @@ actuated joints) follows the execution plan (``hug_grasp.execution.plan``): pre-
 approach, force-close, lift. Success iff at the end the object touches the hand and not the
 table and has risen ``lifted_m``; failures are named by the protocol's thresholds. Before the
 run, the planned grasp pose is placed kinematically to measure how deep it would put the hand
-into the table (``table_penetration_m``).
+into the table (``table_penetration_m``) and into the object (``object_penetration_m``).
 """
 
 from __future__ import annotations
@@ -60,6 +60,7 @@ class SimOutcome:
     penetration_depth_m: float  # deepest hand-object penetration at the grasp (0 when none)
     miss_distance_m: float  # closest hand-object distance at the grasp when not touching (0 otherwise)
     table_penetration_m: float = 0.0  # how deep the planned grasp pose puts the hand into the table
+    object_penetration_m: float = 0.0  # ... and into the object (placed kinematically, as for the table)
 
 
 class RobotGraspSim:
@@ -143,6 +144,17 @@ class RobotGraspSim:
         mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         return self.hand.depth_below(self.data, T, q, np.array([0.0, 0.0, 1.0]), 0.0)
 
+    def planned_object_penetration(self, T: np.ndarray, q: np.ndarray) -> float:
+        """How deep (m, 0 when clear) the hand at pose ``T`` with joints ``q``, placed
+        kinematically in the settled scene, reaches into the object: the deepest signed distance
+        of its colliding geoms. As for the table, what the plan asks for before the contact
+        solver pushes the object (or the hand) aside."""
+        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.hand.place(self.data, T, q)
+        self.hand.set_joints(self.data, q)
+        mujoco.mj_forward(self.model, self.data)
+        return max(-self._distance(self.hand.colliding), 0.0)
+
     def run(self, plan: Plan) -> SimOutcome:
         """Execute one plan (poses in this simulation's frame) from the settled scene, then hold
         it for the protocol's ``final_hold_s``."""
@@ -150,6 +162,7 @@ class RobotGraspSim:
         m, d = self.model, self.data
         k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
         in_table = self.planned_table_penetration(plan.T_robot[k_grasp], plan.q[k_grasp])
+        in_object = self.planned_object_penetration(plan.T_robot[k_grasp], plan.q[k_grasp])
         mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         self.hand.place(d, plan.T_robot[0], plan.q[0])
         d.qvel[:] = 0
@@ -163,7 +176,7 @@ class RobotGraspSim:
             self.hand.drive(d, plan.T_robot[k], plan.q[k])
             mujoco.mj_step(m, d, max(1, round(dt[k] / SUBSTEPS_DT)))
             if not np.isfinite(d.qpos).all():
-                return SimOutcome(False, "unstable", 0.0, float("nan"), 0.0, 0.0, in_table)
+                return SimOutcome(False, "unstable", 0.0, float("nan"), 0.0, 0.0, in_table, in_object)
             t = plan.t[k]
             if metrics is None and t >= plan.phases["approach"][1]:
                 tips = [self._distance([g]) for g in self.hand.tip_geoms]
@@ -193,4 +206,4 @@ class RobotGraspSim:
             stage = "closing_collision"
         else:
             stage = "drop"
-        return SimOutcome(stage == "success", stage, rise, *metrics, in_table)
+        return SimOutcome(stage == "success", stage, rise, *metrics, in_table, in_object)

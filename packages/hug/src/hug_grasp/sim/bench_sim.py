@@ -83,6 +83,7 @@ def simulate_bench(
                     "penetration_volume_pct": None,
                     "reachable": bool(grasps.reachable[k]),
                     "table_penetration_m": outcome.table_penetration_m,
+                    "object_penetration_m": outcome.object_penetration_m,
                 }
             )
             bar.update()
