@@ -31,6 +31,12 @@ def test_sim_reports_a_success_rate_per_hand(world: Path, cli, tmp_path: Path, h
     assert all(0 <= d < 0.2 for d in depths)
     deep = sum(d > 0.005 for d in depths)
     assert f"more than 5 mm into the table: {deep} of {oracle} " in fingers
+    inside = [r["object_penetration_m"] for r in records]
+    assert all(0 <= d < 0.2 for d in inside)
+    into_object = sum(d > 0.01 for d in inside)  # the protocol's max_penetration_m
+    assert f"more than 10 mm into the object: {into_object} of {oracle} " in fingers
+    strict = sum(r["success"] and t <= 0.005 and d <= 0.01 for r, t, d in zip(records, depths, inside))
+    assert f"Strict SR (held, the plan clear of both): {100 * strict / oracle:.1f} % of {oracle}." in fingers
 
 
 def test_a_free_palm_holds_more_ability_grasps(world: Path, cli, tmp_path: Path) -> None:

@@ -21,7 +21,10 @@ the same rows retargeted (`hug retarget`) and simulated (`hug sim`, its `records
 Next to each SR, the strict SR: the chosen grasp holds *and* its planned pose keeps the hand
 within 5 mm of the table top (the simulation's `table_penetration_m`). A plan deeper than
 that holds in simulation only because the table pushes the hand up; an arm would drive into
-the table. Also: the views where the policy refuses, and the chosen rows planned into the table.
+the table. Then the strictest: also within the protocol's `max_penetration_m` (10 mm) of the
+object (`object_penetration_m`; the MANO hand's strict SR asks the same of its grasps), where
+an arm would shove the object instead. Also: the views where the policy refuses, and the
+chosen rows planned into the table.
 
     python execute_policy.py BENCH --grasps K16/predicted.grasps.npz --robot-grasps R.npz \
         --sim SIM_OUT [--json OUT.json]
@@ -40,6 +43,7 @@ from tqdm import tqdm
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
+from hug_grasp.execution.grasp_sim import Protocol
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.inference.frame import view_inputs
@@ -75,10 +79,15 @@ def in_world(frame, support: tuple[np.ndarray, float]) -> tuple[np.ndarray, floa
     return R @ n, d + float((R @ n) @ t)
 
 
-def outcome(success: np.ndarray, depth_m: np.ndarray, row: int) -> tuple[bool, bool, bool, bool]:
-    """(holds, holds with the plan clear of the table, refused, planned into the table) of ``row``."""
+REFUSED = (False, False, True, False, False)  # nothing is executed
+
+
+def outcome(success: np.ndarray, depth_m: np.ndarray, off_object: np.ndarray, row: int) -> tuple[bool, ...]:
+    """(holds, holds with the plan clear of the table, refused, planned into the table, holds
+    with the plan clear of the table and of the object) of ``row``."""
     deep = bool(depth_m[row] > MAX_DEPTH_M)
-    return bool(success[row]), bool(success[row]) and not deep, False, deep
+    held = bool(success[row])
+    return held, held and not deep, False, deep, held and not deep and bool(off_object[row])
 
 
 @click.command()
@@ -99,6 +108,7 @@ def main(
         raise click.UsageError("--grasps and --robot-grasps: expected the same rows, with view_id")
     config = load_robot_hand(robot.robot)
     clearance = SupportClearance(config)
+    max_inside_m = Protocol.from_bench(read_bench(bench).get("protocol", {})).max_penetration_m
     clicks = {
         (v["file"], name): tuple(c) for v in read_bench(bench)["views"] for name, c in v["clicks"].items()
     }
@@ -106,7 +116,7 @@ def main(
     for k in range(len(grasps)):
         if k in records:  # rows of the simulated split
             pairs.setdefault((str(grasps.view_id[k]), str(grasps.object_id[k])), []).append(k)
-    held = {p: [] for p in POLICIES}  # per view: (holds, holds clear of the table, refused, deep)
+    held = {p: [] for p in POLICIES}  # per view: outcome()'s five
     frames: dict[str, object] = {}
     for (file, name), rows in tqdm(pairs.items(), desc="views"):
         frame = frames.setdefault(file, read_rgbd_frame(bench / file))
@@ -123,15 +133,16 @@ def main(
         support, points = observed(frame, clicks[(file, name)])
         estimated = None if support is None else clearance.depths_m(part, *in_world(frame, support))
         true = np.array([records[k].get("table_penetration_m", 0.0) for k in rows])
+        inside = np.array([records[k].get("object_penetration_m", 0.0) for k in rows]) <= max_inside_m
         for policy, depth in (
             ("reachable", None),
             ("reachable, clear of the support", estimated),
             ("... clear of the true table", true),
         ):
             try:
-                held[policy].append(outcome(success, true, choose_grasp(part, False, depth)))
+                held[policy].append(outcome(success, true, inside, choose_grasp(part, False, depth)))
             except InputError:  # refused: nothing is executed
-                held[policy].append((False, False, True, False))
+                held[policy].append(REFUSED)
         if verify:
             verifier = None
             if points is not None:
@@ -146,27 +157,30 @@ def main(
                 verifier = GraspVerifier(in_camera, observe_object(points, support), config)
             try:
                 row = choose_grasp(part, False, estimated, holds=verifier)
-                held["... and holds on the observed object"].append(outcome(success, true, row))
+                held["... and holds on the observed object"].append(outcome(success, true, inside, row))
             except InputError:
-                held["... and holds on the observed object"].append((False, False, True, False))
-        held["best-ranked"].append(outcome(success, true, 0))
+                held["... and holds on the observed object"].append(REFUSED)
+        held["best-ranked"].append(outcome(success, true, inside, 0))
         clear = true <= MAX_DEPTH_M
-        held["any"].append((bool(success.any()), bool((success & clear).any()), False, False))
+        any_clear, any_strict = (success & clear).any(), (success & clear & inside).any()
+        held["any"].append((bool(success.any()), bool(any_clear), False, False, bool(any_strict)))
     table = {}
     for policy, values in held.items():
         if not values:
             continue
         x = np.array(values, float)
         sr, strict = 100 * x[:, 0].mean(), 100 * x[:, 1].mean()
-        se, strict_se = (100 * x[:, i].std(ddof=1) / np.sqrt(len(x)) for i in (0, 1))
+        se, strict_se, both_se = (100 * x[:, i].std(ddof=1) / np.sqrt(len(x)) for i in (0, 1, 4))
+        both = 100 * x[:, 4].mean()
         table[policy] = {
             "sr": sr, "se": se, "strict_sr": strict, "strict_se": strict_se, "views": len(x),
             "refused": int(x[:, 2].sum()), "into_table": int(x[:, 3].sum()),
+            "clear_of_both_sr": both, "clear_of_both_se": both_se,
         }  # fmt: skip
         click.echo(
             f"{robot.robot:8s} {policy:34s} SR {sr:5.1f} ± {se:.1f} %, clear of the table {strict:5.1f} ± "
-            f"{strict_se:.1f} % over {len(x)} views; refused {int(x[:, 2].sum())}, into the table "
-            f"{int(x[:, 3].sum())}"
+            f"{strict_se:.1f} %, of the table and the object {both:5.1f} ± {both_se:.1f} % over "
+            f"{len(x)} views; refused {int(x[:, 2].sum())}, into the table {int(x[:, 3].sum())}"
         )
     # What each check changes, view by view (paired): a policy against the one before it.
     clear_policy, verified = "reachable, clear of the support", "... and holds on the observed object"

@@ -261,6 +261,7 @@ def execute_cmd(
     Real robots stay in dry-run unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz,
     execution.json).
     """
+    from hug_grasp.execution.grasp_sim import Protocol
     from hug_grasp.execution.session import RobotSetup, execute_prediction
     from hug_grasp.inference.frame import predict_frame
     from hug_grasp.inference.outputs import save_prediction
@@ -277,6 +278,14 @@ def execute_cmd(
     save_prediction(
         output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}
     )
+    inside_m = record["verify_object_penetration_m"]
+    if inside_m is not None and inside_m > Protocol().max_penetration_m:
+        click.echo(
+            f"warning: the planned grasp pose reaches {inside_m * 1000:.0f} mm into the observed object "
+            f"(the strict limit is {Protocol().max_penetration_m * 1000:.0f} mm): the hand will push "
+            "it as it closes",
+            err=True,
+        )
     mode = "dry-run" if setup.dry_run else robot
     stopped = "" if record["completed"] else ", stopped: " + str(record["stopped_reason"])
     click.echo(

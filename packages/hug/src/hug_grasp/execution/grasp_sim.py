@@ -42,6 +42,7 @@ class Protocol:
     closing_shift_m: float = 0.03
     table_half_m: tuple[float, float, float] = (0.6, 0.4, 0.02)
     table_friction: tuple[float, float, float] = (0.9, 0.01, 0.0001)
+    max_penetration_m: float = 0.01  # the strict SR's: deeper into the object, not a strict success
 
     @classmethod
     def from_bench(cls, protocol: dict) -> Protocol:

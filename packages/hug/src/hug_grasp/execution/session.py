@@ -201,6 +201,8 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         # many candidates were tried.
         "verified": None if tried is None else tried.success,
         "verify_stage": None if tried is None else tried.stage,
+        # How deep its planned pose reaches into the observed object (None: not simulated).
+        "verify_object_penetration_m": None if tried is None else tried.object_penetration_m,
         "verified_candidates": 0 if verifier is None else len(verifier.outcomes),
         "max_joint_clamp_rad": report.max_joint_clamp_rad,
         "max_tracking_error_rad": report.max_tracking_error_rad,

@@ -102,15 +102,17 @@ def simulate_bench(
     }
     write_json(out / "records.json", doc)
     table = score(bench, out / "records.json", out)
-    (out / "fingers.md").write_text(finger_breakdown(records, grasps, config))
+    (out / "fingers.md").write_text(finger_breakdown(records, grasps, config, protocol.max_penetration_m))
     return table
 
 
-def finger_breakdown(records: list[dict], grasps: RobotGrasps, config: RobotHandConfig) -> str:
+def finger_breakdown(
+    records: list[dict], grasps: RobotGrasps, config: RobotHandConfig, object_deep_m: float
+) -> str:
     """Markdown: per finger, the retargeting's fingertip error over successful and failed grasps
     and how often a grasp with that fingertip more than 20 mm off succeeded, then the failure
     stages of the grasps with every fingertip within 20 mm (failures the retargeting did not
-    cause)."""
+    cause), then the planned poses too deep into the table or the object (:func:`table_lines`)."""
     rows = [r["grasp"] for r in records]
     errors = grasps.tip_error_m[rows] * 1000  # (N, fingers) mm
     success = np.array([r["success"] for r in records], bool)
@@ -142,24 +144,34 @@ def finger_breakdown(records: list[dict], grasps: RobotGrasps, config: RobotHand
         "|---|---:|",
     ]
     lines += [f"| {stage} | {n} |" for stage, n in sorted(stages.items())] or ["| – | 0 |"]
-    return "\n".join(lines + table_lines(records)) + "\n"
+    return "\n".join(lines + table_lines(records, object_deep_m)) + "\n"
 
 
-def table_lines(records: list[dict], deep_m: float = MAX_DEPTH_M) -> list[str]:
+def table_lines(records: list[dict], object_deep_m: float, deep_m: float = MAX_DEPTH_M) -> list[str]:
     """Markdown lines: how many planned grasp poses put the hand deeper than ``deep_m`` into the
-    table, and the SR of those and of the rest. Such a pose is not what the simulation executes
-    (the table and the palm's soft weld push the hand up), nor what an arm could reach, nor one
-    `hug execute` would run (the same ``MAX_DEPTH_M``)."""
-    depth = np.array([r.get("table_penetration_m", 0.0) for r in records])
+    table, and deeper than ``object_deep_m`` (the protocol's ``max_penetration_m``) into the
+    object, with the SR of those and of the rest; then the strict SR: held, with the plan clear
+    of both. Such a pose is not what the simulation executes (the contacts and the palm's soft
+    weld push the hand out), nor what an arm could reach: it would drive into the table, or
+    shove the object. `hug execute` does not run the first kind (the same ``MAX_DEPTH_M``)."""
     success = np.array([r["success"] for r in records], bool)
-    deep = depth > deep_m
 
     def sr(mask: np.ndarray) -> str:
         return f"{100 * success[mask].mean():.1f}" if mask.any() else "–"
 
-    return [
-        "",
-        f"Planned grasp poses that put the hand more than {deep_m * 1000:.0f} mm into the table: "
-        f"{int(deep.sum())} of {len(records)} (SR {sr(deep)} %; the rest {sr(~deep)} %). "
-        + (f"Median depth of those: {1000 * np.median(depth[deep]):.1f} mm." if deep.any() else ""),
-    ]
+    lines, clear = [""], np.ones(len(records), bool)
+    for key, what, limit in (
+        ("table_penetration_m", "table", deep_m),
+        ("object_penetration_m", "object", object_deep_m),
+    ):
+        depth = np.array([r.get(key, 0.0) for r in records])
+        deep = depth > limit
+        clear &= ~deep
+        lines.append(
+            f"Planned grasp poses that put the hand more than {limit * 1000:.0f} mm into the {what}: "
+            f"{int(deep.sum())} of {len(records)} (SR {sr(deep)} %; the rest {sr(~deep)} %). "
+            + (f"Median depth of those: {1000 * np.median(depth[deep]):.1f} mm." if deep.any() else "")
+        )
+    strict = 100 * (success & clear).mean() if len(records) else 0.0
+    lines.append(f"Strict SR (held, the plan clear of both): {strict:.1f} % of {len(records)}.")
+    return lines
