@@ -66,3 +66,21 @@ def test_a_free_palm_holds_more_ability_grasps(world: Path, cli, tmp_path: Path)
     (fixed, fixed_se, fixed_tip), (free, free_se, free_tip) = runs["fixed"], runs["free"]
     assert free_tip < 0.5 * fixed_tip, runs
     assert free - fixed > 2 * max(fixed_se, free_se), runs
+
+
+def test_cleared_plans_stay_out_of_the_object_and_the_table(world: Path, cli, tmp_path: Path) -> None:
+    """--clear: every planned pose that could be cleared ends within 10 mm of the object and
+    5 mm of the table, so each grasp that holds is a strict success; fingers.md says so."""
+    out = tmp_path / "cleared"
+    cli("hug", "sim", "--bench", str(world / "bench"), "--robot-hand", "wuji", "--clear", "-o", str(out))
+    doc = json.loads((out / "records.json").read_text())
+    assert doc["cleared"] is True
+    cleared = [r for r in doc["grasps"] if r["cleared_left_m"] == 0.0]
+    assert len(cleared) >= 0.9 * len(doc["grasps"])
+    assert all(r["object_penetration_m"] <= 0.01 and r["table_penetration_m"] <= 0.005 for r in cleared)
+    assert all(0 <= r["cleared_opened"] <= 1 and r["cleared_back_m"] >= 0 for r in doc["grasps"])
+    held = sum(r["success"] for r in doc["grasps"])
+    strict = sum(r["success"] for r in cleared)
+    fingers = (out / "fingers.md").read_text()
+    assert f"Strict SR (held, the plan clear of both): {100 * strict / len(doc['grasps']):.1f} %" in fingers
+    assert held - strict <= len(doc["grasps"]) - len(cleared)  # only the uncleared ones can fail it

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hug_grasp.execution.grasp_sim import RobotGraspSim
+from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import load_robot_hand
 
 BOX = """<mujoco><worldbody><body name="box" pos="0 0 0.03"><freejoint/>
@@ -74,3 +75,58 @@ def test_object_penetration_is_the_table_check_one_slab_higher(tmp_path: Path, n
         assert sim.planned_table_penetration(T, q) == pytest.approx(depth, abs=1e-6)
         T[2, 3] += top
         assert sim.planned_object_penetration(T, q) == pytest.approx(depth, abs=3e-4)
+
+
+@pytest.mark.parametrize("name", ["ability", "wuji"])
+def test_a_pose_in_the_object_is_cleared_to_the_limit(tmp_path: Path, name: str) -> None:
+    """execution/clear.py on the slab: an open hand 20 mm into it, approached from straight
+    above, is backed off by exactly 10 mm (to the 10 mm allowed); a clear pose is left as it
+    is; a half-closed hand comes out at most 10 mm deep, by no more opening or back-off than
+    needed; the plan approaches the cleared pose and closes toward the retargeted grasp."""
+    from hug_grasp.execution.clear import clear_grasp, cleared_plan
+    from hug_grasp.execution.plan import PlanLimits, closing_targets
+
+    (tmp_path / "object.xml").write_text(SLAB)
+    config = load_robot_hand(name)
+    sim = RobotGraspSim(tmp_path / "object.xml", config, None)
+    top = sim.object_rest_pose[2, 3] + 0.02
+    q_open = np.asarray(config.open, float)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm turned over
+    drop = sim.planned_table_penetration(T, q_open)  # the open hand's reach below its origin
+    T[2, 3] = top + drop - 0.020  # 20 mm into the slab
+    T_pre = T.copy()
+    T_pre[2, 3] += 0.05
+    assert sim.planned_object_penetration(T, q_open) == pytest.approx(0.020, abs=3e-4)
+    pose = clear_grasp(sim, T, T_pre, q_open, q_open, max_object_m=0.01)
+    assert pose.backed_m == pytest.approx(0.010, abs=3e-4) and pose.depth_m == 0.0
+    assert sim.planned_object_penetration(pose.T_robot, pose.q) <= 0.01 + 1e-5
+    # Already clear (5 mm in): unchanged.
+    T_in5 = T.copy()
+    T_in5[2, 3] += 0.015
+    same = clear_grasp(sim, T_in5, T_pre, q_open, q_open, max_object_m=0.01)
+    assert same.opened == 0.0 and same.backed_m == 0.0 and np.array_equal(same.T_robot, T_in5)
+    # Half-closed fingers, 20 mm in: cleared within the limit, minimally.
+    q = 0.5 * (config.lower + config.upper)
+    T[2, 3] = 0.0
+    T[2, 3] = top + sim.planned_table_penetration(T, q) - 0.020
+    T_pre[2, 3] = T[2, 3] + 0.05
+    assert sim.planned_object_penetration(T, q) == pytest.approx(0.020, abs=3e-4)
+    pose = clear_grasp(sim, T, T_pre, q, q_open, max_object_m=0.01)
+    assert sim.planned_object_penetration(pose.T_robot, pose.q) <= 0.01 + 1e-5
+    if pose.backed_m > 0:
+        less = pose.T_robot.copy()
+        less[2, 3] -= 0.0005
+        assert sim.planned_object_penetration(less, pose.q) > 0.01
+    else:
+        assert 0 < pose.opened <= 1
+        assert sim.planned_object_penetration(T, q + (pose.opened - 0.01) * (q_open - q)) > 0.01
+    # The plan of that grasp: approaches the cleared pose, then closes as the retargeted grasp would.
+    grasps = RobotGrasps(
+        config.name, config.joints, q[None], q_open[None], T[None], T_pre[None],
+        np.zeros((1, len(config.tip_links))), np.ones(1, bool), "world",
+    )  # fmt: skip
+    plan, cleared = cleared_plan(sim, grasps, 0, config, PlanLimits(), 0.01)
+    k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
+    assert np.allclose(plan.T_robot[k_grasp], cleared.T_robot) and np.allclose(plan.q[k_grasp], cleared.q)
+    assert np.allclose(plan.q[-1], closing_targets(q, q_open, config))

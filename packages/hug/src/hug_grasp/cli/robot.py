@@ -127,6 +127,15 @@ def retarget_cmd(
     help="With --grasps: how they are retargeted (see hug retarget --help).",
 )
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
+@click.option(
+    "--clear/--as-retargeted",
+    default=False,
+    show_default=True,
+    help="--clear: before each grasp runs, open its fingers (and if need be back the hand off "
+    "along its approach) until the pose is at most the protocol's max_penetration_m (10 mm) "
+    "into the object and 5 mm into the table, then close toward the retargeted grasp: plans an "
+    "arm could run (records.json: cleared_opened, cleared_back_m).",
+)
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
 def sim_cmd(
@@ -136,6 +145,7 @@ def sim_cmd(
     robot_file: Path | None,
     palm: str,
     split: str,
+    clear: bool,
     output: Path,
 ) -> None:
     """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
@@ -163,7 +173,7 @@ def sim_cmd(
         mano = load_canonical_hand(bench / "hand.npz")
         retargeted = retarget_grasps(read_grasps(source), mano, hand, palm=palm)
         write_robot_grasps(output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source))
-    table = simulate_bench(bench, retargeted, hand.config, output, split, str(source))
+    table = simulate_bench(bench, retargeted, hand.config, output, split, str(source), clear=clear)
     sr = table.get("success_rate_pct", {})
     wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
     click.echo(

@@ -58,11 +58,19 @@ def _segment(t0: float, duration: float, dt: float) -> tuple[np.ndarray, np.ndar
     return np.linspace(0, 1, n + 1)[1:], t0 + duration * np.linspace(0, 1, n + 1)[1:]
 
 
-def plan_grasp(rg: RobotGrasps, k: int, config: RobotHandConfig, limits: PlanLimits = PlanLimits()) -> Plan:
-    """The plan of row ``k`` of a retargeted-grasps file."""
+def plan_grasp(
+    rg: RobotGrasps,
+    k: int,
+    config: RobotHandConfig,
+    limits: PlanLimits = PlanLimits(),
+    q_close: np.ndarray | None = None,
+) -> Plan:
+    """The plan of row ``k`` of a retargeted-grasps file; ``q_close``: the force-close targets
+    (default: ``closing_targets`` of the row's grasp; ``execution/clear.py`` passes those of
+    the grasp before it was cleared)."""
     T_pre, T_grasp = rg.T_pregrasp[k], rg.T_robot[k]
     q_open, q_grasp = rg.q_pregrasp[k], rg.q[k]
-    q_close = closing_targets(q_grasp, q_open, config)
+    q_close = closing_targets(q_grasp, q_open, config) if q_close is None else q_close
     up = np.array([0.0, 0.0, 1.0])
     if rg.frame == "camera" and rg.T_world_camera is not None:
         up = np.asarray(rg.T_world_camera)[:3, :3].T @ up

@@ -23,6 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
+from hug_grasp.execution.clear import cleared_plan
 from hug_grasp.execution.clearance import MAX_DEPTH_M
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
@@ -41,9 +42,12 @@ def simulate_bench(
     split: str = "all",
     grasps_file: str = "",
     progress: bool = True,
+    clear: bool = False,
 ) -> dict:
     """Simulate every grasp of an object in ``split``; writes OUT/records.json, then aria2mesh's
-    OUT/results.json, report.md and plot; returns the ``all`` metric table."""
+    OUT/results.json, report.md and plot; returns the ``all`` metric table. With ``clear``, each
+    grasp pose is first cleared out of the object and the table (``execution/clear.py``, with
+    the protocol's ``max_penetration_m``)."""
     doc = read_bench(bench)
     if grasps.frame != "world" or grasps.object_id is None:
         raise InputError(
@@ -67,7 +71,11 @@ def simulate_bench(
         T = sim.object_rest_pose @ np.linalg.inv(np.asarray(info["T_world_object"], np.float64))
         moved = replace(grasps, T_robot=T @ grasps.T_robot, T_pregrasp=T @ grasps.T_pregrasp)
         for k in ks:
-            outcome = sim.run(plan_grasp(moved, k, config, limits))
+            if clear:
+                plan, pose = cleared_plan(sim, moved, k, config, limits, protocol.max_penetration_m)
+            else:
+                plan, pose = plan_grasp(moved, k, config, limits), None
+            outcome = sim.run(plan)
             intersecting = outcome.penetration_depth_m > 1e-3
             records.append(
                 {
@@ -84,6 +92,7 @@ def simulate_bench(
                     "reachable": bool(grasps.reachable[k]),
                     "table_penetration_m": outcome.table_penetration_m,
                     "object_penetration_m": outcome.object_penetration_m,
+                    **(cleared_fields(pose) if pose else {}),
                 }
             )
             bar.update()
@@ -97,6 +106,7 @@ def simulate_bench(
         "split": split,
         "robot": config.name,
         "simulator": "hug sim (MuJoCo)",
+        "cleared": clear,
         "title": f"HUG-Bench results: {config.name} hand (simulated)",
         "grasps": records,
     }
@@ -104,6 +114,11 @@ def simulate_bench(
     table = score(bench, out / "records.json", out)
     (out / "fingers.md").write_text(finger_breakdown(records, grasps, config, protocol.max_penetration_m))
     return table
+
+
+def cleared_fields(pose) -> dict:
+    """The record fields of a grasp pose cleared before it ran (``execution/clear.py``)."""
+    return {"cleared_opened": pose.opened, "cleared_back_m": pose.backed_m, "cleared_left_m": pose.depth_m}
 
 
 def finger_breakdown(
