@@ -295,9 +295,13 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     assert (doc["verified"] is None) == (doc["verified_candidates"] == 0)
     stages = (None, "success", "pregrasp_contact", "closing_collision", "slip", "drop", "unstable")
     assert doc["verified_candidates"] <= 2 and doc["verify_stage"] in stages
-    # ... and how deep the executed plan reaches into that box, said when past the strict 10 mm.
+    # ... and how deep the executed plan reaches into that box, said when past the strict 10 mm:
+    # cleared out of it first (--clear, the default), at most 4 mm unless it could not be.
     inside_m = doc["verify_object_penetration_m"]
     assert (inside_m is None) == (doc["verified"] is None) and (inside_m is None or inside_m >= 0)
+    assert (doc["cleared_opened"] is None) == (doc["verified"] is None)
+    if doc["cleared_left_m"] == 0.0:
+        assert inside_m <= 0.004 and 0 <= doc["cleared_opened"] <= 1 and doc["cleared_back_m"] >= 0
     warned = "mm into the observed object (the strict limit is 10 mm)" in result.output
     assert warned == (inside_m is not None and inside_m > 0.01)
     result = run(*base, "--robot", "xarm-ability", "-o", str(tmp_path / "dry"))

@@ -237,6 +237,14 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     help="First simulate the candidates, best-ranked first, on the object as the frame sees it "
     "(its completed convex hull) and execute the first that lifts it (none: the best-ranked one).",
 )
+@click.option(
+    "--clear/--as-retargeted",
+    default=True,
+    show_default=True,
+    help="With --verify: before each candidate is simulated, open its fingers (and if need be "
+    "back the hand off along its approach) until its pose is at most 4 mm into the observed "
+    "object and 5 mm into the support; the hand then closes toward the retargeted grasp.",
+)
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
 def execute_cmd(
@@ -257,6 +265,7 @@ def execute_cmd(
     channel: str,
     force: bool,
     verify: bool,
+    clear: bool,
     output: Path,
 ) -> None:
     """Predict a grasp in a frame, retarget it, plan it and execute it.
@@ -278,7 +287,16 @@ def execute_cmd(
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     setup = RobotSetup(
-        robot, sim_hand, send, port, ip, channel, _load_transform(T_file), force=force, verify=verify
+        robot,
+        sim_hand,
+        send,
+        port,
+        ip,
+        channel,
+        _load_transform(T_file),
+        force=force,
+        verify=verify,
+        clear=clear,
     )
     setup.check()
     frame = read_rgbd_frame(rgbd)

@@ -33,6 +33,9 @@ from hug_grasp.robots.config import RobotHandConfig
 
 MAX_TABLE_M = 0.005  # as execution/clearance.MAX_DEPTH_M
 BISECTIONS = 12  # a 4096th of the range: < 0.1 mm of a 4 cm back-off
+# hug execute clears to this depth in the observed object's estimate: the strict 10 mm less 6 mm
+# for the estimate's error (cleared to 10 mm in it, most poses were 10-12 mm into the true object).
+ESTIMATE_OBJECT_M = 0.004
 MARGIN_M = 1e-4  # cleared this far inside the limits: the plan's own (interpolated) pose is within them
 
 

@@ -22,8 +22,9 @@ import numpy as np
 from hug_grasp.drivers.interfaces import Arm, Hand
 from hug_grasp.drivers.safety import Limits, Safety
 from hug_grasp.errors import InputError
+from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
-from hug_grasp.execution.plan import PlanLimits, plan_grasp
+from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.run import execute
 from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.inference.observed_object import observe_object
@@ -51,6 +52,7 @@ class RobotSetup:
     workspace_m: float = 1.5  # the wrist stays inside this cube (half side) around the base
     force: bool = False  # execute a grasp even when none is reachable and clear of the support
     verify: bool = True  # simulate the candidates on the observed object first (execution/verify.py)
+    clear: bool = True  # ... each cleared out of it first (execution/clear.py)
 
     @property
     def hand_name(self) -> str:
@@ -138,7 +140,8 @@ def choose_grasp(
 def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: Path) -> dict:
     """Retarget ``prediction``'s grasps to the setup's hand; plan the best-ranked one it reaches
     clear of the support surface that lifts the observed object in simulation (with
-    ``setup.verify``; else, or when none does, the best-ranked clear one): pre-grasp, approach,
+    ``setup.verify``; else, or when none does, the best-ranked clear one), its pose first
+    cleared out of the observed object (with ``setup.clear``): pre-grasp, approach,
     force-close, lift; run it through the safety layer and write OUT/robot_grasps.npz,
     OUT/plan.npz and OUT/execution.json; returns the execution record."""
     setup.check()
@@ -156,11 +159,15 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         # No volume to simulate: choose without it (execution.json: verified null).
         with contextlib.suppress(InputError):
             observed = observe_object(prediction.object_points, prediction.support)
-            verifier = GraspVerifier(retargeted, observed, config)
+            clear_m = ESTIMATE_OBJECT_M if setup.clear else None
+            verifier = GraspVerifier(retargeted, observed, config, clear_object_m=clear_m)
     row = choose_grasp(retargeted, setup.force, depth, holds=verifier)
     tried = None if verifier is None else verifier.outcomes.get(row)
+    pose = None if verifier is None else verifier.poses.get(row)
+    executed = retargeted if verifier is None else verifier.executed(row)
     limits = PlanLimits()
-    plan = plan_grasp(retargeted, row, config, limits)
+    q_close = closing_targets(retargeted.q[row], retargeted.q_pregrasp[row], config)
+    plan = plan_grasp(executed, row, config, limits, q_close)
     arm, hand_device = connect_devices(setup, config, limits.dt)
     if setup.robot == "sim":
         T_base_frame = frame.T_world_camera if frame.T_world_camera is not None else np.eye(4)
@@ -204,6 +211,10 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         # How deep its planned pose reaches into the observed object (None: not simulated).
         "verify_object_penetration_m": None if tried is None else tried.object_penetration_m,
         "verified_candidates": 0 if verifier is None else len(verifier.outcomes),
+        # Its pose cleared out of the observed object before (None: as retargeted).
+        "cleared_opened": None if pose is None else pose.opened,
+        "cleared_back_m": None if pose is None else pose.backed_m,
+        "cleared_left_m": None if pose is None else pose.depth_m,
         "max_joint_clamp_rad": report.max_joint_clamp_rad,
         "max_tracking_error_rad": report.max_tracking_error_rad,
         "max_position_clamp_m": report.max_position_clamp_m,

@@ -22,7 +22,9 @@ from __future__ import annotations
 from dataclasses import replace
 
 import mujoco
+import numpy as np
 
+from hug_grasp.execution.clear import ClearedPose, cleared_plan
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim, SimOutcome
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.inference.observed_object import ObservedObject
@@ -39,7 +41,10 @@ def object_spec(observed: ObservedObject, contact: ObservedContact | None = None
 
 class GraspVerifier:
     """``verifier(row)``: does row ``row`` of camera-frame ``grasps`` lift the observed object in
-    simulation? Each row is simulated once; ``outcomes`` keeps what was simulated."""
+    simulation? Each row is simulated once; ``outcomes`` keeps what was simulated. With
+    ``clear_object_m``, each pose is first cleared to that depth in the estimate and 5 mm in
+    its support (``execution/clear.py``), ``poses`` keeps the cleared poses and
+    :meth:`executed` gives the camera-frame grasp to run."""
 
     def __init__(
         self,
@@ -48,9 +53,11 @@ class GraspVerifier:
         config: RobotHandConfig,
         protocol: Protocol | None = None,
         contact: ObservedContact | None = None,
+        clear_object_m: float | None = None,
     ) -> None:
         self.sim = RobotGraspSim(object_spec(observed, contact), config, protocol)
-        T = self.sim.object_rest_pose @ observed.T_support_camera
+        self.T_sim_camera = T = self.sim.object_rest_pose @ observed.T_support_camera
+        self.camera_grasps, self.clear_object_m = grasps, clear_object_m
         self.grasps = replace(
             grasps,
             T_robot=T @ grasps.T_robot,
@@ -60,8 +67,27 @@ class GraspVerifier:
         )
         self.config, self.limits = config, PlanLimits(lift_m=self.sim.protocol.lift_m)
         self.outcomes: dict[int, SimOutcome] = {}
+        self.poses: dict[int, ClearedPose] = {}
 
     def __call__(self, row: int) -> bool:
         if row not in self.outcomes:
-            self.outcomes[row] = self.sim.run(plan_grasp(self.grasps, row, self.config, self.limits))
+            if self.clear_object_m is None:
+                plan = plan_grasp(self.grasps, row, self.config, self.limits)
+            else:
+                plan, self.poses[row] = cleared_plan(
+                    self.sim, self.grasps, row, self.config, self.limits, self.clear_object_m
+                )
+            self.outcomes[row] = self.sim.run(plan)
         return self.outcomes[row].success
+
+    def executed(self, row: int) -> RobotGrasps:
+        """The camera-frame grasps with row ``row`` as it was simulated: its cleared pose when
+        it was cleared (plan it with the row's original ``closing_targets``)."""
+        pose = self.poses.get(row)
+        if pose is None:
+            return self.camera_grasps
+        g = self.camera_grasps
+        T_robot, q = g.T_robot.copy(), g.q.copy()
+        T_robot[row] = np.linalg.inv(self.T_sim_camera) @ pose.T_robot
+        q[row] = pose.q
+        return replace(g, T_robot=T_robot, q=q)
