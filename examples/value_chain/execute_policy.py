@@ -15,7 +15,12 @@ the same rows retargeted (`hug retarget`) and simulated (`hug sim`, its `records
   support estimate), to show what the estimate costs;
 - ... and holds on the observed object: of those clear of the estimated support, the first that
   lifts the object as the view sees it in simulation (`execution/verify.py`), else the first
-  of them, as `hug execute` chooses since 2026-12-22 (later; `--no-verify` skips it);
+  of them, as `hug execute --as-retargeted` chooses (since 2026-12-22, later; `--no-verify`
+  skips it);
+- ... each cleared out of the observed object first: the same, each candidate's pose first
+  cleared to 4 mm in the estimate and 5 mm in its support (`execution/clear.py`), as `hug
+  execute` chooses since 2026-12-23; the chosen cleared plan then runs on the true object here
+  (the others' outcomes come from `hug sim`'s records, of the grasps as retargeted);
 - any: the view holds if any of its K samples does (an upper bound no policy reaches).
 
 Next to each SR, the strict SR: the chosen grasp holds *and* its planned pose keeps the hand
@@ -42,8 +47,10 @@ from tqdm import tqdm
 
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
+from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
-from hug_grasp.execution.grasp_sim import Protocol
+from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
+from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
 from hug_grasp.inference.frame import view_inputs
@@ -55,12 +62,14 @@ from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
 from hug_grasp.io.robot_grasps import read_robot_grasps
 from hug_grasp.robots.config import load_robot_hand
 
+VERIFIED, CLEARED = "... and holds on the observed object", "... each cleared out of it first"
 POLICIES = (
     "best-ranked",
     "reachable",
     "reachable, clear of the support",
     "... clear of the true table",
-    "... and holds on the observed object",
+    VERIFIED,
+    CLEARED,
     "any",
 )
 
@@ -90,6 +99,29 @@ def outcome(success: np.ndarray, depth_m: np.ndarray, off_object: np.ndarray, ro
     return held, held and not deep, False, deep, held and not deep and bool(off_object[row])
 
 
+class TrueObjects:
+    """The benchmark's objects in simulation, one each when first asked for, to run a cleared
+    plan on the true object as `hug sim` would (its frame: T_sim_object · T_world_object⁻¹)."""
+
+    def __init__(self, bench: Path, config, protocol: Protocol) -> None:
+        self.objects = {o["name"]: o for o in read_bench(bench)["objects"]}
+        self.config, self.protocol, self.sims = config, protocol, {}
+
+    def run(self, name: str, executed, world, row: int):
+        """``executed`` (camera frame, the frame's ``T_world_camera``): row ``row`` cleared;
+        ``world``: the same rows as retargeted, bench world frame."""
+        info = self.objects[name]
+        if name not in self.sims:
+            self.sims[name] = RobotGraspSim(Path(info["asset"]) / "object.xml", self.config, self.protocol)
+        sim = self.sims[name]
+        T = sim.object_rest_pose @ np.linalg.inv(np.asarray(info["T_world_object"], np.float64))
+        T_world = np.asarray(executed.T_world_camera) @ executed.T_robot[row]
+        moved = replace(world, T_robot=T @ world.T_robot, T_pregrasp=T @ world.T_pregrasp, q=world.q.copy())
+        moved.T_robot[row], moved.q[row] = T @ T_world, executed.q[row]
+        q_close = closing_targets(world.q[row], world.q_pregrasp[row], self.config)
+        return sim.run(plan_grasp(moved, row, self.config, PlanLimits(lift_m=self.protocol.lift_m), q_close))
+
+
 @click.command()
 @click.argument("bench", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--grasps", "grasps_file", type=click.Path(exists=True, path_type=Path), required=True)
@@ -108,7 +140,9 @@ def main(
         raise click.UsageError("--grasps and --robot-grasps: expected the same rows, with view_id")
     config = load_robot_hand(robot.robot)
     clearance = SupportClearance(config)
-    max_inside_m = Protocol.from_bench(read_bench(bench).get("protocol", {})).max_penetration_m
+    protocol = Protocol.from_bench(read_bench(bench).get("protocol", {}))
+    max_inside_m = protocol.max_penetration_m
+    true_objects = TrueObjects(bench, config, protocol)
     clicks = {
         (v["file"], name): tuple(c) for v in read_bench(bench)["views"] for name, c in v["clicks"].items()
     }
@@ -120,15 +154,7 @@ def main(
     frames: dict[str, object] = {}
     for (file, name), rows in tqdm(pairs.items(), desc="views"):
         frame = frames.setdefault(file, read_rgbd_frame(bench / file))
-        part = replace(
-            robot,
-            q=robot.q[rows],
-            q_pregrasp=robot.q_pregrasp[rows],
-            T_robot=robot.T_robot[rows],
-            T_pregrasp=robot.T_pregrasp[rows],
-            tip_error_m=robot.tip_error_m[rows],
-            reachable=robot.reachable[rows],
-        )
+        part = robot.select(rows)
         success = np.array([records[k]["success"] for k in rows], bool)
         support, points = observed(frame, clicks[(file, name)])
         estimated = None if support is None else clearance.depths_m(part, *in_world(frame, support))
@@ -144,22 +170,35 @@ def main(
             except InputError:  # refused: nothing is executed
                 held[policy].append(REFUSED)
         if verify:
-            verifier = None
-            if points is not None:
-                T_camera_world = np.linalg.inv(frame.T_world_camera)
-                in_camera = replace(
-                    part,
-                    T_robot=T_camera_world @ part.T_robot,
-                    T_pregrasp=T_camera_world @ part.T_pregrasp,
-                    frame="camera",
-                    T_world_camera=frame.T_world_camera,
+            T_camera_world = np.linalg.inv(frame.T_world_camera)
+            in_camera = replace(
+                part,
+                T_robot=T_camera_world @ part.T_robot,
+                T_pregrasp=T_camera_world @ part.T_pregrasp,
+                frame="camera",
+                T_world_camera=frame.T_world_camera,
+            )
+            for policy, clear_m in ((VERIFIED, None), (CLEARED, ESTIMATE_OBJECT_M)):
+                verifier = None
+                if points is not None:
+                    estimate = observe_object(points, support)
+                    verifier = GraspVerifier(in_camera, estimate, config, clear_object_m=clear_m)
+                try:
+                    row = choose_grasp(part, False, estimated, holds=verifier)
+                except InputError:
+                    held[policy].append(REFUSED)
+                    continue
+                if verifier is None or row not in verifier.poses:  # as retargeted: hug sim's record
+                    held[policy].append(outcome(success, true, inside, row))
+                    continue
+                o = true_objects.run(name, verifier.executed(row), part, row)
+                held[policy].append(
+                    outcome(
+                        *(np.array([x]) for x in (o.success, o.table_penetration_m)),
+                        np.array([o.object_penetration_m <= max_inside_m]),
+                        0,
+                    )
                 )
-                verifier = GraspVerifier(in_camera, observe_object(points, support), config)
-            try:
-                row = choose_grasp(part, False, estimated, holds=verifier)
-                held["... and holds on the observed object"].append(outcome(success, true, inside, row))
-            except InputError:
-                held["... and holds on the observed object"].append(REFUSED)
         held["best-ranked"].append(outcome(success, true, inside, 0))
         clear = true <= MAX_DEPTH_M
         any_clear, any_strict = (success & clear).any(), (success & clear & inside).any()
@@ -183,19 +222,24 @@ def main(
             f"{len(x)} views; refused {int(x[:, 2].sum())}, into the table {int(x[:, 3].sum())}"
         )
     # What each check changes, view by view (paired): a policy against the one before it.
-    clear_policy, verified = "reachable, clear of the support", "... and holds on the observed object"
+    clear_policy = "reachable, clear of the support"
     for key, (new, old) in {
         "paired_clear_minus_reachable": (clear_policy, "reachable"),
-        "paired_verified_minus_clear": (verified, clear_policy),
+        "paired_verified_minus_clear": (VERIFIED, clear_policy),
+        "paired_cleared_minus_verified": (CLEARED, VERIFIED),
     }.items():
         if not held[new]:
             continue
-        diff = np.array(held[new], float)[:, :2] - np.array(held[old], float)[:, :2]
+        columns = [0, 1, 4]  # SR, clear of the table, clear of the table and the object
+        diff = np.array(held[new], float)[:, columns] - np.array(held[old], float)[:, columns]
         mean, se = 100 * diff.mean(axis=0), 100 * diff.std(axis=0, ddof=1) / np.sqrt(len(diff))
-        table[key] = {"sr": mean[0], "se": se[0], "strict_sr": mean[1], "strict_se": se[1]}
+        table[key] = {
+            "sr": mean[0], "se": se[0], "strict_sr": mean[1], "strict_se": se[1],
+            "clear_of_both_sr": mean[2], "clear_of_both_se": se[2],
+        }  # fmt: skip
         click.echo(
             f"{robot.robot:8s} {new!r} − {old!r}, paired: SR {mean[0]:+.1f} ± {se[0]:.1f}, "
-            f"clear of the table {mean[1]:+.1f} ± {se[1]:.1f} points"
+            f"clear of the table {mean[1]:+.1f} ± {se[1]:.1f}, of both {mean[2]:+.1f} ± {se[2]:.1f} points"
         )
     if json_out is not None:
         json_out.write_text(json.dumps({"robot": robot.robot, "policies": table}, indent=2) + "\n")

@@ -94,3 +94,26 @@ def test_the_best_ranked_reachable_grasp_clear_of_the_support_is_executed_else_r
     assert choose_grasp(four, holds=lambda row: False) == 1
     clear_of_1 = np.array([0.0, 0.02, 0.0, 0.0])  # row 1 goes into the table: not a candidate
     assert choose_grasp(four, support_depth_m=clear_of_1, holds=lambda row: row == 1) == 2
+
+
+def test_robot_grasps_select_keeps_every_per_grasp_field_in_step() -> None:
+    import dataclasses
+
+    rg = one_grasp(load_robot_hand("wuji"))
+    three = dataclasses.replace(
+        rg,
+        q=np.repeat(rg.q, 3, axis=0) + np.arange(3)[:, None],
+        q_pregrasp=np.repeat(rg.q_pregrasp, 3, axis=0),
+        T_robot=np.repeat(rg.T_robot, 3, axis=0),
+        T_pregrasp=np.repeat(rg.T_pregrasp, 3, axis=0),
+        tip_error_m=np.arange(15.0).reshape(3, 5),
+        reachable=np.array([True, False, True]),
+        object_id=np.array(["a", "b", "c"]),
+    )
+    for index in ([2, 0], slice(1, 2), np.array([False, True, True])):
+        part = three.select(index)
+        rows = np.arange(3)[index]
+        assert np.array_equal(part.q[:, 0] - three.q[0, 0], rows)
+        assert np.array_equal(part.tip_error_m, three.tip_error_m[rows])
+        assert list(part.object_id) == [["a", "b", "c"][r] for r in rows]
+        assert np.array_equal(part.reachable, three.reachable[rows]) and part.robot == three.robot

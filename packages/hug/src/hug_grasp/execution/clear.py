@@ -115,16 +115,6 @@ def cleared_plan(
     the retargeted grasp's force-close targets."""
     q_open = grasps.q_pregrasp[k]
     pose = clear_grasp(sim, grasps.T_robot[k], grasps.T_pregrasp[k], grasps.q[k], q_open, max_object_m)
-    one = slice(k, k + 1)
-    row = replace(
-        grasps,
-        T_robot=pose.T_robot[None],
-        q=pose.q[None],
-        T_pregrasp=grasps.T_pregrasp[one],
-        q_pregrasp=grasps.q_pregrasp[one],
-        tip_error_m=grasps.tip_error_m[one],
-        reachable=grasps.reachable[one],
-        object_id=None if grasps.object_id is None else grasps.object_id[one],
-    )
+    row = replace(grasps.select(slice(k, k + 1)), T_robot=pose.T_robot[None], q=pose.q[None])
     q_close = closing_targets(grasps.q[k], q_open, config)
     return plan_grasp(row, 0, config, limits, q_close), pose

@@ -4,7 +4,7 @@ writes and the execution plan reads, one row per MANO grasp."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +33,13 @@ class RobotGrasps:
 
     def __len__(self) -> int:
         return len(self.q)
+
+    def select(self, index) -> RobotGrasps:
+        """The grasps at ``index`` (indices, a slice or a boolean mask), with their per-grasp fields."""
+        per_grasp = ("q", "q_pregrasp", "T_robot", "T_pregrasp", "tip_error_m", "reachable", "object_id")
+        return replace(
+            self, **{n: None if getattr(self, n) is None else getattr(self, n)[index] for n in per_grasp}
+        )
 
 
 def write_robot_grasps(path: str | os.PathLike[str], g: RobotGrasps, **extra: object) -> Path:
