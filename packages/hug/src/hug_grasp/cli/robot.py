@@ -134,7 +134,7 @@ def retarget_cmd(
     help="--clear: before each grasp runs, open its fingers (and if need be back the hand off "
     "along its approach) until the pose is at most the protocol's max_penetration_m (10 mm) "
     "into the object and 5 mm into the table, then close toward the retargeted grasp: plans an "
-    "arm could run (records.json: cleared_opened, cleared_back_m).",
+    "arm could run (records.json: cleared_opened, cleared_back_m, cleared_left_m).",
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors

@@ -26,12 +26,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from hug_grasp.execution.clearance import MAX_DEPTH_M
 from hug_grasp.execution.grasp_sim import RobotGraspSim
 from hug_grasp.execution.plan import Plan, PlanLimits, closing_targets, plan_grasp
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import RobotHandConfig
 
-MAX_TABLE_M = 0.005  # as execution/clearance.MAX_DEPTH_M
 BISECTIONS = 12  # a 4096th of the range: < 0.1 mm of a 4 cm back-off
 # hug execute clears to this depth in the observed object's estimate: the strict 10 mm less 6 mm
 # for the estimate's error (cleared to 10 mm in it, most poses were 10-12 mm into the true object).
@@ -64,7 +64,7 @@ def clear_grasp(
     q: np.ndarray,
     q_open: np.ndarray,
     max_object_m: float,
-    max_table_m: float = MAX_TABLE_M,
+    max_table_m: float = MAX_DEPTH_M,
 ) -> ClearedPose:
     """The grasp pose (``sim``'s frame) cleared out of ``sim``'s object and table (module
     docstring); unchanged when it already is clear."""

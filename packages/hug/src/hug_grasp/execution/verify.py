@@ -4,7 +4,9 @@ The ranking and the retargeting look at geometry; whether a robot hand holds an 
 physics. ``hug execute`` therefore runs each candidate grasp (best-ranked first) in MuJoCo on
 the object as the frame sees it (``inference/observed_object.py``: the completed convex hull
 on its support), with the benchmark's protocol (``execution/grasp_sim.py``: pre-grasp, approach,
-force-close, lift), and executes the first that lifts it. The object's mass and friction are
+force-close, lift), and executes the first that lifts it. With ``clear_object_m`` (``hug
+execute``'s default, ``--clear``) each candidate's pose is first cleared out of the estimate
+(``execution/clear.py``), and that cleared grasp is what is simulated and run. The object's mass and friction are
 unknown from one frame: the hull is given ``ObservedContact``'s density and the benchmark
 objects' contact, in the same ``object.xml`` and ``visual.obj`` that ``hug bench --verify``
 writes (``io/observed_bench.py``).
