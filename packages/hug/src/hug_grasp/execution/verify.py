@@ -6,10 +6,10 @@ the object as the frame sees it (``inference/observed_object.py``: the completed
 on its support), with the benchmark's protocol (``execution/grasp_sim.py``: pre-grasp, approach,
 force-close, lift), and executes the first that lifts it. With ``clear_object_m`` (``hug
 execute``'s default, ``--clear``) each candidate's pose is first cleared out of the estimate
-(``execution/clear.py``), and that cleared grasp is what is simulated and run. The object's mass and friction are
-unknown from one frame: the hull is given ``ObservedContact``'s density and the benchmark
-objects' contact, in the same ``object.xml`` and ``visual.obj`` that ``hug bench --verify``
-writes (``io/observed_bench.py``).
+(``execution/clear.py``), and that cleared grasp is what is simulated and run. The object's
+mass and friction are unknown from one frame: the hull is given ``ObservedContact``'s density
+and the benchmark objects' contact, in the same ``object.xml`` and ``visual.obj`` that ``hug
+bench --verify`` writes (``io/observed_bench.py``).
 
 The grasps move from the camera frame into the simulation by
 
