@@ -136,6 +136,15 @@ def retarget_cmd(
     "into the object and 5 mm into the table, then close toward the retargeted grasp: plans an "
     "arm could run (records.json: cleared_opened, cleared_back_m, cleared_left_m).",
 )
+@click.option(
+    "--search/--no-search",
+    default=False,
+    show_default=True,
+    help="--search: the robot hand's own oracle on the mesh, as the MANO oracle grasps are "
+    "verified: try up to 16 small rigid moves of each grasp (deeper, turned, tilted about its "
+    "fingertips; each cleared first with --clear) and keep the first that holds "
+    "(records.json: search_move, -1 when none held, and search_tried).",
+)
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
 def sim_cmd(
@@ -146,6 +155,7 @@ def sim_cmd(
     palm: str,
     split: str,
     clear: bool,
+    search: bool,
     output: Path,
 ) -> None:
     """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.
@@ -173,7 +183,9 @@ def sim_cmd(
         mano = load_canonical_hand(bench / "hand.npz")
         retargeted = retarget_grasps(read_grasps(source), mano, hand, palm=palm)
         write_robot_grasps(output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source))
-    table = simulate_bench(bench, retargeted, hand.config, output, split, str(source), clear=clear)
+    table = simulate_bench(
+        bench, retargeted, hand.config, output, split, str(source), clear=clear, search=search
+    )
     sr = table.get("success_rate_pct", {})
     wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
     click.echo(

@@ -156,6 +156,15 @@ class RobotGraspSim:
         mujoco.mj_forward(self.model, self.data)
         return max(-self._distance(self.hand.colliding), 0.0)
 
+    def planned_tip_positions(self, T: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(fingers, 3) the centres of the fingertip geoms with the hand at pose ``T`` and
+        joints ``q``, placed kinematically (thumb first, as ``config.tip_links``)."""
+        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.hand.place(self.data, T, q)
+        self.hand.set_joints(self.data, q)
+        mujoco.mj_kinematics(self.model, self.data)
+        return self.data.geom_xpos[self.hand.tip_geoms].copy()
+
     def run(self, plan: Plan) -> SimOutcome:
         """Execute one plan (poses in this simulation's frame) from the settled scene, then hold
         it for the protocol's ``final_hold_s``."""

@@ -27,6 +27,7 @@ from hug_grasp.execution.clear import cleared_plan
 from hug_grasp.execution.clearance import MAX_DEPTH_M
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
+from hug_grasp.execution.search import MOVES, search_grasp
 from hug_grasp.inference.bench import score
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
@@ -43,11 +44,13 @@ def simulate_bench(
     grasps_file: str = "",
     progress: bool = True,
     clear: bool = False,
+    search: bool = False,
 ) -> dict:
     """Simulate every grasp of an object in ``split``; writes OUT/records.json, then aria2mesh's
     OUT/results.json, report.md and plot; returns the ``all`` metric table. With ``clear``, each
     grasp pose is first cleared out of the object and the table (``execution/clear.py``, with
-    the protocol's ``max_penetration_m``)."""
+    the protocol's ``max_penetration_m``). With ``search``, each grasp is the first of its
+    moves that holds (``execution/search.py``: the robot hand's own oracle on the mesh)."""
     doc = read_bench(bench)
     if grasps.frame != "world" or grasps.object_id is None:
         raise InputError(
@@ -58,7 +61,7 @@ def simulate_bench(
     if unknown:
         raise InputError(f"--robot-grasps: object {unknown[0]!r} is not in {bench / 'bench.json'}")
     protocol = Protocol.from_bench(doc.get("protocol", {}))
-    limits = PlanLimits(lift_m=protocol.lift_m)
+    limits, max_object_m = PlanLimits(lift_m=protocol.lift_m), protocol.max_penetration_m
     rows = [k for k in range(len(grasps)) if split == "all" or objects[grasps.object_id[k]]["split"] == split]
     by_object = defaultdict(list)
     for k in rows:
@@ -71,11 +74,15 @@ def simulate_bench(
         T = sim.object_rest_pose @ np.linalg.inv(np.asarray(info["T_world_object"], np.float64))
         moved = replace(grasps, T_robot=T @ grasps.T_robot, T_pregrasp=T @ grasps.T_pregrasp)
         for k in ks:
-            if clear:
-                plan, pose = cleared_plan(sim, moved, k, config, limits, protocol.max_penetration_m)
+            found = None
+            if search:
+                found = search_grasp(sim, moved, k, config, limits, max_object_m if clear else None)
+                outcome, pose = found.outcome, found.pose
+            elif clear:
+                plan, pose = cleared_plan(sim, moved, k, config, limits, max_object_m)
+                outcome = sim.run(plan)
             else:
-                plan, pose = plan_grasp(moved, k, config, limits), None
-            outcome = sim.run(plan)
+                outcome, pose = sim.run(plan_grasp(moved, k, config, limits)), None
             intersecting = outcome.penetration_depth_m > 1e-3
             records.append(
                 {
@@ -93,6 +100,7 @@ def simulate_bench(
                     "table_penetration_m": outcome.table_penetration_m,
                     "object_penetration_m": outcome.object_penetration_m,
                     **(cleared_fields(pose) if pose else {}),
+                    **({"search_move": found.move, "search_tried": found.tried} if found else {}),
                 }
             )
             bar.update()
@@ -107,6 +115,7 @@ def simulate_bench(
         "robot": config.name,
         "simulator": "hug sim (MuJoCo)",
         "cleared": clear,
+        "searched": len(MOVES) if search else 0,
         "title": f"HUG-Bench results: {config.name} hand (simulated)",
         "grasps": records,
     }
