@@ -84,3 +84,33 @@ def test_cleared_plans_stay_out_of_the_object_and_the_table(world: Path, cli, tm
     fingers = (out / "fingers.md").read_text()
     assert f"Strict SR (held, the plan clear of both): {100 * strict / len(doc['grasps']):.1f} %" in fingers
     assert held - strict <= len(doc["grasps"]) - len(cleared)  # only the uncleared ones can fail it
+
+
+def test_a_search_keeps_every_grasp_that_holds_and_only_adds(world: Path, cli, tmp_path: Path) -> None:
+    """--search --clear: the first move is the grasp as it was, so a grasp that holds cleared
+    holds searched, by the same move 0 and the same outcome; a searched grasp that holds names
+    the move that did (after as many tries), one that does not names -1 after all of them; and
+    every hold is a plan within the strict limits."""
+    from hug_grasp.execution.moves import MOVES
+
+    runs = {}
+    for flags in (("--clear",), ("--clear", "--search")):
+        out = tmp_path / "-".join(flags)
+        cli("hug", "sim", "--bench", str(world / "bench"), "--robot-hand", "wuji", *flags, "-o", str(out))
+        runs[flags] = json.loads((out / "records.json").read_text())
+    cleared, searched = runs[("--clear",)], runs[("--clear", "--search")]
+    assert searched["searched"] == len(MOVES) and cleared["searched"] == 0
+    for before, after in zip(cleared["grasps"], searched["grasps"], strict=True):
+        assert before["grasp"] == after["grasp"]
+        if before["success"]:
+            assert after["search_move"] == 0 and after["search_tried"] == 1
+            assert after["object_rise_m"] == before["object_rise_m"]
+        elif after["success"]:
+            assert after["search_move"] > 0 and after["search_tried"] == after["search_move"] + 1
+        else:
+            assert after["search_move"] == -1 and after["search_tried"] == len(MOVES)
+            assert after["stage"] == before["stage"]
+        if after["success"] and after["cleared_left_m"] == 0.0:
+            assert after["object_penetration_m"] <= 0.01 and after["table_penetration_m"] <= 0.005
+    held = [sum(r["success"] for r in doc["grasps"]) for doc in (cleared, searched)]
+    assert held[1] >= held[0]

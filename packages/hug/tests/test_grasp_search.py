@@ -9,8 +9,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from hug_grasp.execution.grasp_sim import RobotGraspSim
+from hug_grasp.execution.moves import MOVES, Move, move_transform
 from hug_grasp.execution.plan import PlanLimits
-from hug_grasp.execution.search import MOVES, Move, move_transform, search_grasp
+from hug_grasp.execution.search import search_grasp
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import load_robot_hand
 

@@ -18,6 +18,7 @@ from hug_grasp.cli.options import (
 )
 from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
+from hug_grasp.execution.moves import MOVES
 
 
 @click.command("retarget")
@@ -137,13 +138,15 @@ def retarget_cmd(
     "arm could run (records.json: cleared_opened, cleared_back_m, cleared_left_m).",
 )
 @click.option(
-    "--search/--no-search",
-    default=False,
+    "--search",
+    type=click.IntRange(0, len(MOVES)),
+    default=0,
     show_default=True,
-    help="--search: the robot hand's own oracle on the mesh, as the MANO oracle grasps are "
-    "verified: try up to 16 small rigid moves of each grasp (deeper, turned, tilted about its "
-    "fingertips; each cleared first with --clear) and keep the first that holds "
-    "(records.json: search_move, -1 when none held, and search_tried).",
+    metavar="N",
+    help="The robot hand's own oracle on the mesh, as the MANO oracle grasps are verified: try "
+    f"up to N (at most {len(MOVES)}) rigid moves of each grasp about its fingertips (deeper, "
+    "shallower, turned, tilted; each cleared first with --clear) and keep the first that holds "
+    "(records.json: search_move, -1 when none held, and search_tried). 0: the grasps as given.",
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
@@ -155,7 +158,7 @@ def sim_cmd(
     palm: str,
     split: str,
     clear: bool,
-    search: bool,
+    search: int,
     output: Path,
 ) -> None:
     """Execute retargeted grasps on the benchmark's objects with a simulated robot hand.

@@ -26,8 +26,9 @@ from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import cleared_plan
 from hug_grasp.execution.clearance import MAX_DEPTH_M
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
+from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
-from hug_grasp.execution.search import MOVES, search_grasp
+from hug_grasp.execution.search import search_grasp
 from hug_grasp.inference.bench import score
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
@@ -44,13 +45,14 @@ def simulate_bench(
     grasps_file: str = "",
     progress: bool = True,
     clear: bool = False,
-    search: bool = False,
+    search: int = 0,
 ) -> dict:
     """Simulate every grasp of an object in ``split``; writes OUT/records.json, then aria2mesh's
     OUT/results.json, report.md and plot; returns the ``all`` metric table. With ``clear``, each
     grasp pose is first cleared out of the object and the table (``execution/clear.py``, with
-    the protocol's ``max_penetration_m``). With ``search``, each grasp is the first of its
-    moves that holds (``execution/search.py``: the robot hand's own oracle on the mesh)."""
+    the protocol's ``max_penetration_m``). With ``search`` > 0, each grasp is the first of
+    its first ``search`` moves that holds (``execution/search.py``: the robot hand's own oracle
+    on the mesh)."""
     doc = read_bench(bench)
     if grasps.frame != "world" or grasps.object_id is None:
         raise InputError(
@@ -76,7 +78,9 @@ def simulate_bench(
         for k in ks:
             found = None
             if search:
-                found = search_grasp(sim, moved, k, config, limits, max_object_m if clear else None)
+                found = search_grasp(
+                    sim, moved, k, config, limits, max_object_m if clear else None, MOVES[:search]
+                )
                 outcome, pose = found.outcome, found.pose
             elif clear:
                 plan, pose = cleared_plan(sim, moved, k, config, limits, max_object_m)
@@ -115,7 +119,7 @@ def simulate_bench(
         "robot": config.name,
         "simulator": "hug sim (MuJoCo)",
         "cleared": clear,
-        "searched": len(MOVES) if search else 0,
+        "searched": search,
         "title": f"HUG-Bench results: {config.name} hand (simulated)",
         "grasps": records,
     }
