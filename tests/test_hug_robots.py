@@ -88,29 +88,30 @@ def test_cleared_plans_stay_out_of_the_object_and_the_table(world: Path, cli, tm
 
 def test_a_search_keeps_every_grasp_that_holds_and_only_adds(world: Path, cli, tmp_path: Path) -> None:
     """--search --clear: the first move is the grasp as it was, so a grasp that holds cleared
-    holds searched, by the same move 0 and the same outcome; a searched grasp that holds names
-    the move that did (after as many tries), one that does not names -1 after all of them; and
-    every hold is a plan within the strict limits."""
+    holds searched, by move 0 and the same outcome; one kept by a later move holds within the
+    strict limits, after that many tries; one that none holds is reported as it was (-1, after
+    all of them); the strict SR can only rise."""
     from hug_grasp.execution.moves import MOVES
 
     runs = {}
-    for flags in (("--clear",), ("--clear", "--search")):
+    for flags in (("--clear",), ("--clear", "--search", "12")):
         out = tmp_path / "-".join(flags)
         cli("hug", "sim", "--bench", str(world / "bench"), "--robot-hand", "wuji", *flags, "-o", str(out))
         runs[flags] = json.loads((out / "records.json").read_text())
-    cleared, searched = runs[("--clear",)], runs[("--clear", "--search")]
-    assert searched["searched"] == len(MOVES) and cleared["searched"] == 0
+    cleared, searched = runs[("--clear",)], runs[("--clear", "--search", "12")]
+    assert searched["searched"] == 12 < len(MOVES) and cleared["searched"] == 0
+
+    def strict(r: dict) -> bool:
+        return r["success"] and r["object_penetration_m"] <= 0.01 and r["table_penetration_m"] <= 0.005
+
     for before, after in zip(cleared["grasps"], searched["grasps"], strict=True):
-        assert before["grasp"] == after["grasp"]
-        if before["success"]:
+        unmoved = {key: value for key, value in after.items() if not key.startswith("search_")}
+        if before["success"] and before["cleared_left_m"] == 0.0:
             assert after["search_move"] == 0 and after["search_tried"] == 1
-            assert after["object_rise_m"] == before["object_rise_m"]
-        elif after["success"]:
-            assert after["search_move"] > 0 and after["search_tried"] == after["search_move"] + 1
+        if after["search_move"] in (0, -1):
+            assert unmoved == before
+        if after["search_move"] >= 0:
+            assert strict(after) and after["search_tried"] == after["search_move"] + 1
         else:
-            assert after["search_move"] == -1 and after["search_tried"] == len(MOVES)
-            assert after["stage"] == before["stage"]
-        if after["success"] and after["cleared_left_m"] == 0.0:
-            assert after["object_penetration_m"] <= 0.01 and after["table_penetration_m"] <= 0.005
-    held = [sum(r["success"] for r in doc["grasps"]) for doc in (cleared, searched)]
-    assert held[1] >= held[0]
+            assert after["search_tried"] == 12
+    assert sum(map(strict, searched["grasps"])) >= sum(map(strict, cleared["grasps"]))

@@ -130,3 +130,31 @@ def test_a_pose_in_the_object_is_cleared_to_the_limit(tmp_path: Path, name: str)
     k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
     assert np.allclose(plan.T_robot[k_grasp], cleared.T_robot) and np.allclose(plan.q[k_grasp], cleared.q)
     assert np.allclose(plan.q[-1], closing_targets(q, q_open, config))
+
+
+def test_a_run_does_not_depend_on_the_run_before_it(tmp_path: Path) -> None:
+    """Each run starts from the settled scene *and* the solver's warm start: a grasp that
+    touches the box gives the same outcome, to the bit, before and after another grasp ran
+    (restoring the physics alone, it differed by ~1e-14 m; a search keeps the first move
+    that holds, so its first move must be the grasp as it ran alone)."""
+    from hug_grasp.execution.plan import PlanLimits, plan_grasp
+
+    (tmp_path / "object.xml").write_text(BOX)
+    config = load_robot_hand("wuji")
+    sim = RobotGraspSim(tmp_path / "object.xml", config, None)
+    q = 0.5 * (config.lower + config.upper)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # palm down, pressed onto the box's top
+    T[:3, 3] = [0.0, 0.0, 0.06 + sim.planned_table_penetration(T, q) - 0.005]
+    T_pre = T.copy()
+    T_pre[2, 3] += 0.05
+    rows = np.stack([T, T_pre])  # row 1: the grasp at its pre-grasp pose
+    grasps = RobotGrasps(
+        config.name, config.joints, np.stack([q, q]), np.stack([q, q]), rows,
+        np.stack([T_pre, T_pre]), np.zeros((2, len(config.tip_links))), np.ones(2, bool), "world",
+    )  # fmt: skip
+    limits = PlanLimits(lift_m=0.1)
+    first = sim.run(plan_grasp(grasps, 0, config, limits))
+    assert first.penetration_depth_m > 0  # it touches: the contact solver is in play
+    sim.run(plan_grasp(grasps, 1, config, limits))
+    assert sim.run(plan_grasp(grasps, 0, config, limits)) == first

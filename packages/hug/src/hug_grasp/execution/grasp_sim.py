@@ -27,6 +27,9 @@ from hug_grasp.robots.config import RobotHandConfig
 from hug_grasp.robots.sim_hand import AttachedHand, attach_hand, pose
 
 SUBSTEPS_DT = 0.002
+# What each run starts from: the physics and the solver's warm start, so that a grasp's outcome
+# does not depend on which grasp ran before it (with the physics alone it did, by ~1e-14 m).
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 @dataclass(frozen=True)
@@ -98,8 +101,8 @@ class RobotGraspSim:
         self.rest = self._state()
 
     def _state(self) -> np.ndarray:
-        state = np.empty(mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
-        mujoco.mj_getState(self.model, self.data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        state = np.empty(mujoco.mj_stateSize(self.model, STATE))
+        mujoco.mj_getState(self.model, self.data, state, STATE)
         return state
 
     def _park(self) -> None:
@@ -110,7 +113,7 @@ class RobotGraspSim:
 
     @property
     def object_rest_pose(self) -> np.ndarray:
-        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(self.model, self.data, self.rest, STATE)
         mujoco.mj_forward(self.model, self.data)
         return pose(self.model, self.data, self.object_body)
 
@@ -142,7 +145,7 @@ class RobotGraspSim:
         table's top (z = 0), placed there kinematically: what the plan asks for, before the table
         (and the soft weld of the palm) push the hand elsewhere. Measured against the top's plane,
         not the table box: a geom deeper than half the box would be nearer its bottom face."""
-        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(self.model, self.data, self.rest, STATE)
         return self.hand.depth_below(self.data, T, q, np.array([0.0, 0.0, 1.0]), 0.0)
 
     def planned_object_penetration(self, T: np.ndarray, q: np.ndarray) -> float:
@@ -150,7 +153,7 @@ class RobotGraspSim:
         kinematically in the settled scene, reaches into the object: the deepest signed distance
         of its colliding geoms. As for the table, what the plan asks for before the contact
         solver pushes the object (or the hand) aside."""
-        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(self.model, self.data, self.rest, STATE)
         self.hand.place(self.data, T, q)
         self.hand.set_joints(self.data, q)
         mujoco.mj_forward(self.model, self.data)
@@ -159,7 +162,7 @@ class RobotGraspSim:
     def planned_tip_positions(self, T: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(fingers, 3) the centres of the fingertip geoms with the hand at pose ``T`` and
         joints ``q``, placed kinematically (thumb first, as ``config.tip_links``)."""
-        mujoco.mj_setState(self.model, self.data, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(self.model, self.data, self.rest, STATE)
         self.hand.place(self.data, T, q)
         self.hand.set_joints(self.data, q)
         mujoco.mj_kinematics(self.model, self.data)
@@ -173,7 +176,7 @@ class RobotGraspSim:
         k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
         in_table = self.planned_table_penetration(plan.T_robot[k_grasp], plan.q[k_grasp])
         in_object = self.planned_object_penetration(plan.T_robot[k_grasp], plan.q[k_grasp])
-        mujoco.mj_setState(m, d, self.rest, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(m, d, self.rest, STATE)
         self.hand.place(d, plan.T_robot[0], plan.q[0])
         d.qvel[:] = 0
         mujoco.mj_forward(m, d)

@@ -25,24 +25,26 @@ class Move:
     tilt_v_deg: float = 0.0  # about v = a × u
 
 
-# In the order tried: the grasp as retargeted, deeper and shallower, turned, then tilted.
+# In the order tried: the grasp as retargeted, then one kind of move at a time, then pairs. Chosen
+# on the val split's oracle grasps, in rounds, each round's moves aimed at the grasps the earlier
+# ones left dropped (docs/results.md, "The robot hand's own oracle"); the test split confirms.
 MOVES = (
     Move(),
-    Move(along_m=-0.01),
-    Move(along_m=0.01),
-    Move(spin_deg=15.0),
-    Move(spin_deg=-15.0),
-    Move(tilt_u_deg=15.0),
-    Move(tilt_u_deg=-15.0),
-    Move(tilt_v_deg=15.0),
-    Move(tilt_v_deg=-15.0),
-    Move(along_m=-0.02),
-    Move(spin_deg=30.0),
-    Move(spin_deg=-30.0),
-    Move(along_m=-0.01, spin_deg=15.0),
-    Move(along_m=-0.01, spin_deg=-15.0),
-    Move(tilt_u_deg=30.0),
-    Move(tilt_u_deg=-30.0),
+    *(Move(along_m=d) for d in (-0.01, 0.01, -0.02, 0.02, 0.03)),
+    *(Move(spin_deg=a) for a in (15.0, -15.0, 30.0, -30.0, 45.0, -45.0)),
+    *(Move(tilt_u_deg=a) for a in (15.0, -15.0, 30.0, -30.0, 45.0, -45.0, -60.0, -75.0, -90.0)),
+    *(Move(tilt_v_deg=a) for a in (15.0, -15.0, 30.0, -30.0, 45.0, 60.0)),
+    *(Move(along_m=-0.01, spin_deg=a) for a in (15.0, -15.0)),
+    *(
+        Move(along_m=d, tilt_u_deg=a)
+        for d, a in ((0.01, -15.0), (0.01, -30.0), (0.02, -30.0), (-0.01, -15.0), (-0.01, -30.0))
+    ),
+    *(Move(along_m=d, tilt_u_deg=a) for a in (-45.0, -60.0) for d in (0.01, -0.01)),
+    *(Move(spin_deg=s, tilt_u_deg=a) for a in (-30.0, -45.0) for s in (15.0, -15.0)),
+    *(Move(tilt_u_deg=a, tilt_v_deg=b) for a, b in ((-30.0, 30.0), (-45.0, 30.0), (-30.0, 45.0))),
+    *(Move(tilt_u_deg=a, tilt_v_deg=30.0) for a in (-15.0, -60.0)),
+    *(Move(spin_deg=s, tilt_v_deg=45.0) for s in (15.0, -15.0)),
+    Move(along_m=0.01, tilt_v_deg=30.0),
 )
 
 

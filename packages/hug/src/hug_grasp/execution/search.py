@@ -10,9 +10,10 @@ retargeted grasp, each run by the protocol on the object, and keep the first tha
 The moves are ``execution/moves.py``'s ``MOVES``, tried in order: rigid moves of the whole
 grasp about its fingertips (deeper, shallower, turned about its approach, tilted). With
 ``clear_object_m`` each moved pose is first cleared out of the object and the table
-(``execution/clear.py``), so what is kept is a plan an arm could run. The first move is the
-identity: a grasp that holds as retargeted is kept as it is, and a grasp none of whose moves
-holds is reported by the identity's outcome.
+(``execution/clear.py``), and a move that cannot be cleared (the hand still too deep at its
+pre-grasp) is not kept, nor simulated: what is kept is a plan an arm could run. The first move
+is the identity: a grasp that holds as retargeted (and cleared) is kept as it is, and a grasp
+none of whose moves holds is reported by the identity's outcome.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from hug_grasp.robots.config import RobotHandConfig
 class SearchResult:
     outcome: SimOutcome  # of the kept move (the first that held, else the identity)
     move: int  # its index in the moves; -1 when none held
-    tried: int  # how many moves were simulated
+    tried: int  # how many moves were tried: simulated, or passed over as not clearable
     pose: ClearedPose | None  # the kept move's cleared pose (with ``clear_object_m``)
 
 
@@ -47,7 +48,7 @@ def search_grasp(
     moves: tuple[Move, ...] = MOVES,
 ) -> SearchResult:
     """Row ``k`` of ``grasps`` (``sim``'s frame) moved by each of ``moves`` in turn until one
-    lifts the object (module docstring)."""
+    lifts the object, cleared to ``clear_object_m`` when given (module docstring)."""
     T_grasp, T_pre = grasps.T_robot[k], grasps.T_pregrasp[k]
     centre = sim.planned_tip_positions(T_grasp, grasps.q[k]).mean(axis=0)
     approach = T_pre[:3, 3] - T_grasp[:3, 3]
@@ -63,8 +64,11 @@ def search_grasp(
             plan, pose = plan_grasp(row, 0, config, limits), None
         else:
             plan, pose = cleared_plan(sim, row, 0, config, limits, clear_object_m)
+        unclear = pose is not None and pose.depth_m > 0  # no plan an arm could run: not kept
+        if unclear and first is not None:
+            continue  # nor simulated (the identity is, to be reported)
         outcome = sim.run(plan)
-        if outcome.success:
+        if outcome.success and not unclear:
             return SearchResult(outcome, index, index + 1, pose)
         first = first or SearchResult(outcome, -1, 0, pose)
     return replace(first, tried=len(moves))
