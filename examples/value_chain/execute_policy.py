@@ -21,6 +21,9 @@ the same rows retargeted (`hug retarget`) and simulated (`hug sim`, its `records
   cleared to 4 mm in the estimate and 5 mm in its support (`execution/clear.py`), as `hug
   execute` chooses since 2026-12-23; the chosen cleared plan then runs on the true object here
   (the others' outcomes come from `hug sim`'s records, of the grasps as retargeted);
+- ... or else moved until one holds: the same, and when no candidate lifts the estimate, each
+  candidate's first ``--search`` moves (`execution/moves.py`) tried on it in turn, best-ranked
+  first, as `hug execute --search N` chooses; the moved, cleared plan runs on the true object;
 - any: the view holds if any of its K samples does (an upper bound no policy reaches).
 
 Next to each SR, the strict SR: the chosen grasp holds *and* its planned pose keeps the hand
@@ -50,6 +53,7 @@ from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
+from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
@@ -63,6 +67,7 @@ from hug_grasp.io.robot_grasps import read_robot_grasps
 from hug_grasp.robots.config import load_robot_hand
 
 VERIFIED, CLEARED = "... and holds on the observed object", "... each cleared out of it first"
+SEARCHED = "... or else moved until one holds"
 POLICIES = (
     "best-ranked",
     "reachable",
@@ -70,6 +75,7 @@ POLICIES = (
     "... clear of the true table",
     VERIFIED,
     CLEARED,
+    SEARCHED,
     "any",
 )
 
@@ -108,8 +114,8 @@ class TrueObjects:
         self.config, self.protocol, self.sims = config, protocol, {}
 
     def run(self, name: str, executed, world, row: int):
-        """``executed`` (camera frame, the frame's ``T_world_camera``): row ``row`` cleared;
-        ``world``: the same rows as retargeted, bench world frame."""
+        """``executed`` (camera frame, the frame's ``T_world_camera``): row ``row`` cleared (and
+        moved); ``world``: the same rows as retargeted, bench world frame."""
         info = self.objects[name]
         if name not in self.sims:
             self.sims[name] = RobotGraspSim(Path(info["asset"]) / "object.xml", self.config, self.protocol)
@@ -118,6 +124,7 @@ class TrueObjects:
         T_world = np.asarray(executed.T_world_camera) @ executed.T_robot[row]
         moved = replace(world, T_robot=T @ world.T_robot, T_pregrasp=T @ world.T_pregrasp, q=world.q.copy())
         moved.T_robot[row], moved.q[row] = T @ T_world, executed.q[row]
+        moved.T_pregrasp[row] = T @ np.asarray(executed.T_world_camera) @ executed.T_pregrasp[row]
         q_close = closing_targets(world.q[row], world.q_pregrasp[row], self.config)
         return sim.run(plan_grasp(moved, row, self.config, PlanLimits(lift_m=self.protocol.lift_m), q_close))
 
@@ -131,8 +138,21 @@ class TrueObjects:
 )
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
 @click.option("--verify/--no-verify", default=True, help="Score the policy that simulates first (slow).")
+@click.option(
+    "--search",
+    type=click.IntRange(0, len(MOVES)),
+    default=16,
+    show_default=True,
+    help="The moves `hug execute --search N` tries when no candidate lifts the estimate (0: not scored).",
+)
 def main(
-    bench: Path, grasps_file: Path, robot_file: Path, sim_dir: Path, json_out: Path | None, verify: bool
+    bench: Path,
+    grasps_file: Path,
+    robot_file: Path,
+    sim_dir: Path,
+    json_out: Path | None,
+    verify: bool,
+    search: int,
 ) -> None:
     grasps, robot = read_grasps(grasps_file), read_robot_grasps(robot_file)
     records = {r["grasp"]: r for r in json.loads((sim_dir / "records.json").read_text())["grasps"]}
@@ -178,13 +198,26 @@ def main(
                 frame="camera",
                 T_world_camera=frame.T_world_camera,
             )
-            for policy, clear_m in ((VERIFIED, None), (CLEARED, ESTIMATE_OBJECT_M)):
-                verifier = None
-                if points is not None:
-                    estimate = observe_object(points, support)
-                    verifier = GraspVerifier(in_camera, estimate, config, clear_object_m=clear_m)
+            verifiers: dict[float | None, GraspVerifier] = {}  # one per clearing: its sims reused
+            for policy, clear_m, searching in (
+                (VERIFIED, None, False),
+                (CLEARED, ESTIMATE_OBJECT_M, False),
+                (SEARCHED, ESTIMATE_OBJECT_M, True),
+            ):
+                if searching and not search:
+                    continue
+                verifier = verifiers.get(clear_m)
+                if verifier is None and points is not None:
+                    verifier = verifiers[clear_m] = GraspVerifier(
+                        in_camera,
+                        observe_object(points, support),
+                        config,
+                        clear_object_m=clear_m,
+                        moves=MOVES[1:search],
+                    )
+                moving = verifier.search if searching and verifier is not None else None
                 try:
-                    row = choose_grasp(part, False, estimated, holds=verifier)
+                    row = choose_grasp(part, False, estimated, holds=verifier, search=moving)
                 except InputError:
                     held[policy].append(REFUSED)
                     continue
@@ -227,6 +260,7 @@ def main(
         "paired_clear_minus_reachable": (clear_policy, "reachable"),
         "paired_verified_minus_clear": (VERIFIED, clear_policy),
         "paired_cleared_minus_verified": (CLEARED, VERIFIED),
+        "paired_searched_minus_cleared": (SEARCHED, CLEARED),
     }.items():
         if not held[new]:
             continue

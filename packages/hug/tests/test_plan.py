@@ -94,6 +94,23 @@ def test_the_best_ranked_reachable_grasp_clear_of_the_support_is_executed_else_r
     assert choose_grasp(four, holds=lambda row: False) == 1
     clear_of_1 = np.array([0.0, 0.02, 0.0, 0.0])  # row 1 goes into the table: not a candidate
     assert choose_grasp(four, support_depth_m=clear_of_1, holds=lambda row: row == 1) == 2
+    # Searched when none holds as it is: every candidate as it is first, then their moves in
+    # rank order; not searched when one holds.
+    calls: list[tuple[str, int]] = []
+
+    def as_is(row: int) -> bool:
+        calls.append(("as is", row))
+        return False
+
+    def moved(row: int) -> bool:
+        calls.append(("moved", row))
+        return row == 3
+
+    assert choose_grasp(four, holds=as_is, search=moved) == 3
+    assert calls == [("as is", 1), ("as is", 2), ("as is", 3), ("moved", 1), ("moved", 2), ("moved", 3)]
+    calls.clear()
+    assert choose_grasp(four, holds=lambda row: row == 2, search=moved) == 2 and not calls
+    assert choose_grasp(four, holds=as_is, search=lambda row: False) == 1  # none: the best-ranked
 
 
 def test_robot_grasps_select_keeps_every_per_grasp_field_in_step() -> None:

@@ -260,6 +260,16 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     "back the hand off along its approach) until its pose is at most 4 mm into the observed "
     "object and 5 mm into the support; the hand then closes toward the retargeted grasp.",
 )
+@click.option(
+    "--search",
+    type=click.IntRange(0, len(MOVES)),
+    default=0,
+    show_default=True,
+    metavar="N",
+    help="With --verify, when no candidate lifts the observed object as retargeted: try the "
+    f"first N (at most {len(MOVES)}) rigid moves of each candidate about its fingertips, "
+    "best-ranked first, and execute the first that lifts it (execution.json: search_move).",
+)
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
 def execute_cmd(
@@ -281,6 +291,7 @@ def execute_cmd(
     force: bool,
     verify: bool,
     clear: bool,
+    search: int,
     output: Path,
 ) -> None:
     """Predict a grasp in a frame, retarget it, plan it and execute it.
@@ -312,6 +323,7 @@ def execute_cmd(
         force=force,
         verify=verify,
         clear=clear,
+        search=search,
     )
     setup.check()
     frame = read_rgbd_frame(rgbd)

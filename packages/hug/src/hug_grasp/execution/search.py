@@ -36,6 +36,15 @@ class SearchResult:
     move: int  # its index in the moves; -1 when none held
     tried: int  # how many moves were tried: simulated, or passed over as not clearable
     pose: ClearedPose | None  # the kept move's cleared pose (with ``clear_object_m``)
+    moved: RobotGrasps  # the kept move's grasp, one row, before it was cleared
+
+    @property
+    def planned(self) -> RobotGrasps:
+        """The kept grasp as it ran: moved, and cleared when it was (plan it with the closing
+        targets of the grasp before it was cleared, as ``cleared_plan`` does)."""
+        if self.pose is None:
+            return self.moved
+        return replace(self.moved, T_robot=self.pose.T_robot[None], q=self.pose.q[None])
 
 
 def search_grasp(
@@ -49,6 +58,8 @@ def search_grasp(
 ) -> SearchResult:
     """Row ``k`` of ``grasps`` (``sim``'s frame) moved by each of ``moves`` in turn until one
     lifts the object, cleared to ``clear_object_m`` when given (module docstring)."""
+    if not moves:
+        raise ValueError("search_grasp: no moves to try")
     T_grasp, T_pre = grasps.T_robot[k], grasps.T_pregrasp[k]
     centre = sim.planned_tip_positions(T_grasp, grasps.q[k]).mean(axis=0)
     approach = T_pre[:3, 3] - T_grasp[:3, 3]
@@ -69,6 +80,6 @@ def search_grasp(
             continue  # nor simulated (the identity is, to be reported)
         outcome = sim.run(plan)
         if outcome.success and not unclear:
-            return SearchResult(outcome, index, index + 1, pose)
-        first = first or SearchResult(outcome, -1, 0, pose)
+            return SearchResult(outcome, index, index + 1, pose, row)
+        first = first or SearchResult(outcome, -1, 0, pose, row)
     return replace(first, tried=len(moves))

@@ -24,6 +24,7 @@ from hug_grasp.drivers.safety import Limits, Safety
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
+from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.run import execute
 from hug_grasp.execution.verify import GraspVerifier
@@ -53,6 +54,7 @@ class RobotSetup:
     force: bool = False  # execute a grasp even when none is reachable and clear of the support
     verify: bool = True  # simulate the candidates on the observed object first (execution/verify.py)
     clear: bool = True  # ... each cleared out of it first (execution/clear.py)
+    search: int = 0  # when none lifts it, try the first `search` moves of each (execution/search.py)
 
     @property
     def hand_name(self) -> str:
@@ -108,11 +110,13 @@ def choose_grasp(
     support_depth_m: np.ndarray | None = None,
     max_depth_m: float = MAX_DEPTH_M,
     holds: Callable[[int], bool] | None = None,
+    search: Callable[[int], bool] | None = None,
 ) -> int:
     """The row to execute: the best-ranked grasp (rows are in rank order) that the hand reaches
     and, when ``support_depth_m`` is given, that puts the hand at most ``max_depth_m`` through
     the support surface; with ``holds`` (a ``verify.GraspVerifier``), the first of those that
-    holds in simulation, else still the first of them. When none qualifies, an ``InputError``
+    holds in simulation, else (with ``search``, ``GraspVerifier.search``) the first of them that
+    one of its moves makes hold, else still the first of them. When none qualifies, an ``InputError``
     that says which test failed, unless ``force``: then the best-ranked reachable one, or row 0
     when none is reachable."""
     reachable = np.asarray(retargeted.reachable, bool)
@@ -120,6 +124,8 @@ def choose_grasp(
     chosen = np.flatnonzero(reachable & (depth <= max_depth_m))
     if chosen.size:
         held = None if holds is None else next((int(r) for r in chosen if holds(int(r))), None)
+        if held is None and search is not None:
+            held = next((int(r) for r in chosen if search(int(r))), None)
         return int(chosen[0]) if held is None else held
     if force:
         return int(np.flatnonzero(reachable)[0]) if reachable.any() else 0
@@ -160,10 +166,13 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         with contextlib.suppress(InputError):
             observed = observe_object(prediction.object_points, prediction.support)
             clear_m = ESTIMATE_OBJECT_M if setup.clear else None
-            verifier = GraspVerifier(retargeted, observed, config, clear_object_m=clear_m)
-    row = choose_grasp(retargeted, setup.force, depth, holds=verifier)
+            moves = MOVES[1 : setup.search]  # the first, the grasp as it is, is tried first anyway
+            verifier = GraspVerifier(retargeted, observed, config, clear_object_m=clear_m, moves=moves)
+    search = None if verifier is None or not verifier.moves else verifier.search
+    row = choose_grasp(retargeted, setup.force, depth, holds=verifier, search=search)
     tried = None if verifier is None else verifier.outcomes.get(row)
     pose = None if verifier is None else verifier.poses.get(row)
+    moved = None if verifier is None else verifier.moved.get(row)
     executed = retargeted if verifier is None else verifier.executed(row)
     limits = PlanLimits()
     q_close = closing_targets(retargeted.q[row], retargeted.q_pregrasp[row], config)
@@ -211,6 +220,9 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         # How deep its planned pose reaches into the observed object (None: not simulated).
         "verify_object_penetration_m": None if tried is None else tried.object_penetration_m,
         "verified_candidates": 0 if verifier is None else len(verifier.outcomes),
+        # The move that made it lift the observed object, its index in execution/moves.py's
+        # MOVES (None: not moved, as retargeted).
+        "search_move": None if moved is None else moved.move + 1,
         # Its pose cleared out of the observed object before (None: as retargeted).
         "cleared_opened": None if pose is None else pose.opened,
         "cleared_back_m": None if pose is None else pose.backed_m,

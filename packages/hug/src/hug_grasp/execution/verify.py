@@ -9,7 +9,9 @@ execute``'s default, ``--clear``) each candidate's pose is first cleared out of 
 (``execution/clear.py``), and that cleared grasp is what is simulated and run. The object's
 mass and friction are unknown from one frame: the hull is given ``ObservedContact``'s density
 and the benchmark objects' contact, in the same ``object.xml`` and ``visual.obj`` that ``hug
-bench --verify`` writes (``io/observed_bench.py``).
+bench --verify`` writes (``io/observed_bench.py``). With ``moves`` (``hug execute --search``),
+a candidate that does not lift the estimate can be searched (:meth:`GraspVerifier.search`):
+its moves (``execution/search.py``) tried on the estimate in turn, the first that lifts it kept.
 
 The grasps move from the camera frame into the simulation by
 
@@ -28,7 +30,9 @@ import numpy as np
 
 from hug_grasp.execution.clear import ClearedPose, cleared_plan
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim, SimOutcome
+from hug_grasp.execution.moves import Move
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
+from hug_grasp.execution.search import search_grasp
 from hug_grasp.inference.observed_object import ObservedObject
 from hug_grasp.io.observed_bench import ObservedContact, object_files
 from hug_grasp.io.robot_grasps import RobotGrasps
@@ -46,7 +50,8 @@ class GraspVerifier:
     simulation? Each row is simulated once; ``outcomes`` keeps what was simulated. With
     ``clear_object_m``, each pose is first cleared to that depth in the estimate and 5 mm in
     its support (``execution/clear.py``), ``poses`` keeps the cleared poses and
-    :meth:`executed` gives the camera-frame grasp to run."""
+    :meth:`executed` gives the camera-frame grasp to run. ``search(row)`` tries ``moves`` of a
+    row (module docstring); ``moved`` keeps the rows a move made lift the estimate."""
 
     def __init__(
         self,
@@ -56,6 +61,7 @@ class GraspVerifier:
         protocol: Protocol | None = None,
         contact: ObservedContact | None = None,
         clear_object_m: float | None = None,
+        moves: tuple[Move, ...] = (),
     ) -> None:
         self.sim = RobotGraspSim(object_spec(observed, contact), config, protocol)
         self.T_sim_camera = T = self.sim.object_rest_pose @ observed.T_support_camera
@@ -70,6 +76,7 @@ class GraspVerifier:
         self.config, self.limits = config, PlanLimits(lift_m=self.sim.protocol.lift_m)
         self.outcomes: dict[int, SimOutcome] = {}
         self.poses: dict[int, ClearedPose] = {}
+        self.moves, self.moved, self.searched = moves, {}, set()
 
     def __call__(self, row: int) -> bool:
         if row not in self.outcomes:
@@ -82,14 +89,32 @@ class GraspVerifier:
             self.outcomes[row] = self.sim.run(plan)
         return self.outcomes[row].success
 
+    def search(self, row: int) -> bool:
+        """Does one of ``moves`` of row ``row`` (``__call__`` tried it as it is) lift the
+        estimate? The first that does replaces the row's outcome and pose."""
+        if row not in self.searched and self.moves:
+            self.searched.add(row)
+            found = search_grasp(
+                self.sim, self.grasps, row, self.config, self.limits, self.clear_object_m, self.moves
+            )
+            if found.move >= 0:
+                self.outcomes[row], self.moved[row] = found.outcome, found
+                if found.pose is not None:
+                    self.poses[row] = found.pose
+        return row in self.moved
+
     def executed(self, row: int) -> RobotGrasps:
-        """The camera-frame grasps with row ``row`` as it was simulated: its cleared pose when
-        it was cleared (plan it with the row's original ``closing_targets``)."""
-        pose = self.poses.get(row)
-        if pose is None:
+        """The camera-frame grasps with row ``row`` as it was simulated: moved when a move made
+        it lift the estimate, its cleared pose when it was cleared (plan it with the row's
+        original ``closing_targets``)."""
+        found, pose = self.moved.get(row), self.poses.get(row)
+        if found is None and pose is None:
             return self.camera_grasps
-        g = self.camera_grasps
-        T_robot, q = g.T_robot.copy(), g.q.copy()
-        T_robot[row] = np.linalg.inv(self.T_sim_camera) @ pose.T_robot
-        q[row] = pose.q
-        return replace(g, T_robot=T_robot, q=q)
+        g, T_camera_sim = self.camera_grasps, np.linalg.inv(self.T_sim_camera)
+        T_robot, T_pregrasp, q = g.T_robot.copy(), g.T_pregrasp.copy(), g.q.copy()
+        if found is not None:
+            T_robot[row], q[row] = T_camera_sim @ found.planned.T_robot[0], found.planned.q[0]
+            T_pregrasp[row] = T_camera_sim @ found.moved.T_pregrasp[0]
+        else:
+            T_robot[row], q[row] = T_camera_sim @ pose.T_robot, pose.q
+        return replace(g, T_robot=T_robot, T_pregrasp=T_pregrasp, q=q)
