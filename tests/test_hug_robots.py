@@ -115,3 +115,10 @@ def test_a_search_keeps_every_grasp_that_holds_and_only_adds(world: Path, cli, t
         else:
             assert after["search_tried"] == 12
     assert sum(map(strict, searched["grasps"])) >= sum(map(strict, cleared["grasps"]))
+    moves = [r["search_move"] for r in searched["grasps"]]
+    later = sum(m > 0 for m in moves)
+    fingers = (tmp_path / "--clear---search-12" / "fingers.md").read_text()
+    assert (
+        f"Searched (execution/moves.py): {moves.count(0)} of {len(moves)} held as retargeted, "
+        f"{later} by a later move, {moves.count(-1)} by none." in fingers
+    )

@@ -172,7 +172,26 @@ def finger_breakdown(
         "|---|---:|",
     ]
     lines += [f"| {stage} | {n} |" for stage, n in sorted(stages.items())] or ["| – | 0 |"]
-    return "\n".join(lines + table_lines(records, object_deep_m)) + "\n"
+    return "\n".join(lines + table_lines(records, object_deep_m) + search_lines(records)) + "\n"
+
+
+def search_lines(records: list[dict]) -> list[str]:
+    """Markdown lines, for searched grasps (``hug sim --search``): how many held as retargeted,
+    how many by a later move, how many by none, and the moves that held most often."""
+    moves = [r["search_move"] for r in records if "search_move" in r]
+    if not moves:
+        return []
+    kept = defaultdict(int)
+    for m in moves:
+        if m > 0:
+            kept[m] += 1
+    common = ", ".join(f"{m} ({n})" for m, n in sorted(kept.items(), key=lambda x: -x[1])[:5])
+    return [
+        "",
+        f"Searched (execution/moves.py): {moves.count(0)} of {len(moves)} held as retargeted, "
+        f"{sum(kept.values())} by a later move, {moves.count(-1)} by none. "
+        f"The moves that held most often (index, grasps): {common or '–'}.",
+    ]
 
 
 def table_lines(records: list[dict], object_deep_m: float, deep_m: float = MAX_DEPTH_M) -> list[str]:
