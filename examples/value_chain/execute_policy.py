@@ -48,6 +48,7 @@ import click
 import numpy as np
 from tqdm import tqdm
 
+from hug_grasp.cli.options import search_option
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
@@ -138,12 +139,9 @@ class TrueObjects:
 )
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
 @click.option("--verify/--no-verify", default=True, help="Score the policy that simulates first (slow).")
-@click.option(
-    "--search",
-    type=click.IntRange(0, len(MOVES)),
+@search_option(
+    "The moves `hug execute --search N` tries when no candidate lifts the estimate (0: not scored).",
     default=16,
-    show_default=True,
-    help="The moves `hug execute --search N` tries when no candidate lifts the estimate (0: not scored).",
 )
 def main(
     bench: Path,

@@ -8,6 +8,7 @@ import click
 
 from hug_grasp.cli_errors import CliError
 from hug_grasp.errors import InputError
+from hug_grasp.execution.moves import MOVES
 from hug_grasp.inference.loading import ENGINES
 
 
@@ -25,6 +26,18 @@ def samples_option(default: int, help: str):
     """``--samples``/``-k``: how many grasps to draw, 1..1024."""
     return click.option(
         "--samples", "-k", type=click.IntRange(1, 1024), default=default, show_default=True, help=help
+    )
+
+
+def search_option(help: str, default: int = 0):
+    """``--search N``: how many of ``execution/moves.py``'s moves to try (0: none)."""
+    return click.option(
+        "--search",
+        type=click.IntRange(0, len(MOVES)),
+        default=default,
+        show_default=True,
+        metavar="N",
+        help=help.replace("{moves}", str(len(MOVES))),
     )
 
 

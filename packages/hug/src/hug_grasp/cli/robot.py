@@ -15,10 +15,10 @@ from hug_grasp.cli.options import (
     parse_click,
     robot_hand_option,
     samples_option,
+    search_option,
 )
 from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
-from hug_grasp.execution.moves import MOVES
 
 
 @click.command("retarget")
@@ -137,16 +137,11 @@ def retarget_cmd(
     "into the object and 5 mm into the table, then close toward the retargeted grasp: plans an "
     "arm could run (records.json: cleared_opened, cleared_back_m, cleared_left_m).",
 )
-@click.option(
-    "--search",
-    type=click.IntRange(0, len(MOVES)),
-    default=0,
-    show_default=True,
-    metavar="N",
-    help="The robot hand's own oracle on the mesh, as the MANO oracle grasps are verified: try "
-    f"up to N (at most {len(MOVES)}) rigid moves of each grasp about its fingertips (deeper, "
-    "shallower, turned, tilted; each cleared first with --clear) and keep the first that holds "
-    "(records.json: search_move, -1 when none held, and search_tried). 0: the grasps as given.",
+@search_option(
+    "The robot hand's own oracle on the mesh, as the MANO oracle grasps are verified: try up to "
+    "N (at most {moves}) rigid moves of each grasp about its fingertips (deeper, shallower, "
+    "turned, tilted; each cleared first with --clear) and keep the first that holds "
+    "(records.json: search_move, -1 when none held, and search_tried). 0: the grasps as given."
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
@@ -260,15 +255,10 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     "back the hand off along its approach) until its pose is at most 4 mm into the observed "
     "object and 5 mm into the support; the hand then closes toward the retargeted grasp.",
 )
-@click.option(
-    "--search",
-    type=click.IntRange(0, len(MOVES)),
-    default=0,
-    show_default=True,
-    metavar="N",
-    help="With --verify, when no candidate lifts the observed object as retargeted: try the "
-    f"first N (at most {len(MOVES)}) rigid moves of each candidate about its fingertips, "
-    "best-ranked first, and execute the first that lifts it (execution.json: search_move).",
+@search_option(
+    "With --verify, when no candidate lifts the observed object as retargeted: try the first N "
+    "(at most {moves}) rigid moves of each candidate about its fingertips, best-ranked first, "
+    "and execute the first that lifts it (execution.json: search_move)."
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
