@@ -304,14 +304,14 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
         assert inside_m <= 0.004 and 0 <= doc["cleared_opened"] <= 1 and doc["cleared_back_m"] >= 0
     warned = "mm into the observed object (the strict limit is 10 mm)" in result.output
     assert warned == (inside_m is not None and inside_m > 0.01)
-    # --search: only when no candidate lifts the box as it is; a move kept is one that lifts it.
-    assert doc["search_move"] is None
-    result = run(*base, "--robot", "sim", "--hand", "wuji", "--search", "3", "-o", str(tmp_path / "moved"))
-    moved = json.loads((tmp_path / "moved" / "execution.json").read_text())
-    assert result.exit_code == 0 and moved["search_move"] in (None, 1, 2)
-    if doc["verified"] is not False:  # held as it is, or not simulated: nothing to search
-        assert moved["search_move"] is None and moved["grasp"] == doc["grasp"]
-    assert moved["search_move"] is None or moved["verified"] is True
+    # --search (16 by default): only when no candidate lifts the box as it is; a move kept is
+    # one that lifts it; --search 0 tries none.
+    assert doc["search_move"] is None or (0 < doc["search_move"] < 16 and doc["verified"] is True)
+    result = run(*base, "--robot", "sim", "--hand", "wuji", "--search", "0", "-o", str(tmp_path / "as-is"))
+    as_is = json.loads((tmp_path / "as-is" / "execution.json").read_text())
+    assert result.exit_code == 0 and as_is["search_move"] is None
+    if as_is["verified"] is not False:  # held as it is, or not simulated: nothing to search
+        assert doc["search_move"] is None and doc["grasp"] == as_is["grasp"]
     result = run(*base, "--robot", "xarm-ability", "-o", str(tmp_path / "dry"))
     doc = json.loads((tmp_path / "dry" / "execution.json").read_text())
     assert result.exit_code == 0 and doc["dry_run"] and doc["completed"]

@@ -258,7 +258,8 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @search_option(
     "With --verify, when no candidate lifts the observed object as retargeted: try the first N "
     "(at most {moves}) rigid moves of each candidate about its fingertips, best-ranked first, "
-    "and execute the first that lifts it (execution.json: search_move)."
+    "and execute the first that lifts it (execution.json: search_move). 0: no moves.",
+    default=16,
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors

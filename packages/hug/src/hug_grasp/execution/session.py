@@ -54,7 +54,7 @@ class RobotSetup:
     force: bool = False  # execute a grasp even when none is reachable and clear of the support
     verify: bool = True  # simulate the candidates on the observed object first (execution/verify.py)
     clear: bool = True  # ... each cleared out of it first (execution/clear.py)
-    search: int = 0  # when none lifts it, try the first `search` moves of each (execution/search.py)
+    search: int = 16  # when none lifts it, try the first `search` moves of each (execution/search.py)
 
     @property
     def hand_name(self) -> str:
