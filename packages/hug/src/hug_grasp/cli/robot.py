@@ -291,7 +291,8 @@ def execute_cmd(
     (every fingertip within 20 mm) without putting the hand more than 5 mm into the support
     surface (the table, estimated from the frame's depth); none: refused unless --force. With
     --verify (the default) they are simulated, best-ranked first, on the observed object, and
-    the first that lifts it is planned, else the best-ranked one (pre-grasp, approach,
+    the first that lifts it is planned, else the first that one of its moves makes lift it
+    (--search), else the best-ranked one (pre-grasp, approach,
     force-close, lift) and sent through the safety layer (joint, velocity and
     workspace limits, heartbeat watchdog, stop on any error or a reply that does not parse).
     Real robots stay in dry-run unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz,
