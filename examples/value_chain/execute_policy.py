@@ -54,7 +54,6 @@ from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
-from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
@@ -211,7 +210,7 @@ def main(
                         observe_object(points, support),
                         config,
                         clear_object_m=clear_m,
-                        moves=MOVES[1:search],
+                        search=search,
                     )
                 moving = verifier.search if searching and verifier is not None else None
                 try:

@@ -325,11 +325,11 @@ def execute_cmd(
     save_prediction(
         output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}
     )
-    inside_m = record["verify_object_penetration_m"]
-    if inside_m is not None and inside_m > Protocol().max_penetration_m:
+    inside_m, limit_m = record["verify_object_penetration_m"], Protocol().max_penetration_m
+    if inside_m is not None and inside_m > limit_m:
         click.echo(
             f"warning: the planned grasp pose reaches {inside_m * 1000:.0f} mm into the observed object "
-            f"(the strict limit is {Protocol().max_penetration_m * 1000:.0f} mm): the hand will push "
+            f"(the strict limit is {limit_m * 1000:.0f} mm): the hand will push "
             "it as it closes",
             err=True,
         )

@@ -153,20 +153,21 @@ class RobotGraspSim:
         kinematically in the settled scene, reaches into the object: the deepest signed distance
         of its colliding geoms. As for the table, what the plan asks for before the contact
         solver pushes the object (or the hand) aside."""
-        mujoco.mj_setState(self.model, self.data, self.rest, STATE)
-        self.hand.place(self.data, T, q)
-        self.hand.set_joints(self.data, q)
-        mujoco.mj_forward(self.model, self.data)
+        self._place(T, q)
         return max(-self._distance(self.hand.colliding), 0.0)
 
     def planned_tip_positions(self, T: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(fingers, 3) the centres of the fingertip geoms with the hand at pose ``T`` and
         joints ``q``, placed kinematically (thumb first, as ``config.tip_links``)."""
+        self._place(T, q)
+        return self.data.geom_xpos[self.hand.tip_geoms].copy()
+
+    def _place(self, T: np.ndarray, q: np.ndarray) -> None:
+        """The settled scene with the hand put at pose ``T`` and joints ``q`` (no dynamics)."""
         mujoco.mj_setState(self.model, self.data, self.rest, STATE)
         self.hand.place(self.data, T, q)
         self.hand.set_joints(self.data, q)
-        mujoco.mj_kinematics(self.model, self.data)
-        return self.data.geom_xpos[self.hand.tip_geoms].copy()
+        mujoco.mj_forward(self.model, self.data)
 
     def run(self, plan: Plan) -> SimOutcome:
         """Execute one plan (poses in this simulation's frame) from the settled scene, then hold

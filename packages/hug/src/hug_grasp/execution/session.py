@@ -24,7 +24,6 @@ from hug_grasp.drivers.safety import Limits, Safety
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
-from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.run import execute
 from hug_grasp.execution.verify import GraspVerifier
@@ -166,13 +165,13 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         with contextlib.suppress(InputError):
             observed = observe_object(prediction.object_points, prediction.support)
             clear_m = ESTIMATE_OBJECT_M if setup.clear else None
-            moves = MOVES[1 : setup.search]  # the first, the grasp as it is, is tried first anyway
-            verifier = GraspVerifier(retargeted, observed, config, clear_object_m=clear_m, moves=moves)
+            verifier = GraspVerifier(
+                retargeted, observed, config, clear_object_m=clear_m, search=setup.search
+            )
     search = None if verifier is None or not verifier.moves else verifier.search
     row = choose_grasp(retargeted, setup.force, depth, holds=verifier, search=search)
     tried = None if verifier is None else verifier.outcomes.get(row)
     pose = None if verifier is None else verifier.poses.get(row)
-    moved = None if verifier is None else verifier.moved.get(row)
     executed = retargeted if verifier is None else verifier.executed(row)
     limits = PlanLimits()
     q_close = closing_targets(retargeted.q[row], retargeted.q_pregrasp[row], config)
@@ -222,7 +221,7 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         "verified_candidates": 0 if verifier is None else len(verifier.outcomes),
         # The move that made it lift the observed object, its index in execution/moves.py's
         # MOVES (None: not moved, as retargeted).
-        "search_move": None if moved is None else moved.move + 1,
+        "search_move": None if verifier is None else verifier.search_move(row),
         # Its pose cleared out of the observed object before (None: as retargeted).
         "cleared_opened": None if pose is None else pose.opened,
         "cleared_back_m": None if pose is None else pose.backed_m,

@@ -9,9 +9,10 @@ execute``'s default, ``--clear``) each candidate's pose is first cleared out of 
 (``execution/clear.py``), and that cleared grasp is what is simulated and run. The object's
 mass and friction are unknown from one frame: the hull is given ``ObservedContact``'s density
 and the benchmark objects' contact, in the same ``object.xml`` and ``visual.obj`` that ``hug
-bench --verify`` writes (``io/observed_bench.py``). With ``moves`` (``hug execute --search``),
-a candidate that does not lift the estimate can be searched (:meth:`GraspVerifier.search`):
-its moves (``execution/search.py``) tried on the estimate in turn, the first that lifts it kept.
+bench --verify`` writes (``io/observed_bench.py``). With ``search`` = N (``hug execute
+--search``), a candidate that does not lift the estimate can be searched
+(:meth:`GraspVerifier.search`): its moves 1 … N − 1 of ``execution/moves.py`` (move 0 is the
+grasp as it is) tried on the estimate in turn, the first that lifts it kept.
 
 The grasps move from the camera frame into the simulation by
 
@@ -30,7 +31,7 @@ import numpy as np
 
 from hug_grasp.execution.clear import ClearedPose, cleared_plan
 from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim, SimOutcome
-from hug_grasp.execution.moves import Move
+from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.search import search_grasp
 from hug_grasp.inference.observed_object import ObservedObject
@@ -50,8 +51,9 @@ class GraspVerifier:
     simulation? Each row is simulated once; ``outcomes`` keeps what was simulated. With
     ``clear_object_m``, each pose is first cleared to that depth in the estimate and 5 mm in
     its support (``execution/clear.py``), ``poses`` keeps the cleared poses and
-    :meth:`executed` gives the camera-frame grasp to run. ``search(row)`` tries ``moves`` of a
-    row (module docstring); ``moved`` keeps the rows a move made lift the estimate."""
+    :meth:`executed` gives the camera-frame grasp to run. ``search(row)`` tries a row's moves
+    (module docstring); ``moved`` keeps the rows a move made lift the estimate, and
+    :meth:`search_move` says which."""
 
     def __init__(
         self,
@@ -61,7 +63,7 @@ class GraspVerifier:
         protocol: Protocol | None = None,
         contact: ObservedContact | None = None,
         clear_object_m: float | None = None,
-        moves: tuple[Move, ...] = (),
+        search: int = 0,
     ) -> None:
         self.sim = RobotGraspSim(object_spec(observed, contact), config, protocol)
         self.T_sim_camera = T = self.sim.object_rest_pose @ observed.T_support_camera
@@ -76,7 +78,8 @@ class GraspVerifier:
         self.config, self.limits = config, PlanLimits(lift_m=self.sim.protocol.lift_m)
         self.outcomes: dict[int, SimOutcome] = {}
         self.poses: dict[int, ClearedPose] = {}
-        self.moves, self.moved, self.searched = moves, {}, set()
+        self.moves = MOVES[1:search]  # move 0, the grasp as it is, is what __call__ tries
+        self.moved, self.searched = {}, set()
 
     def __call__(self, row: int) -> bool:
         if row not in self.outcomes:
@@ -102,6 +105,12 @@ class GraspVerifier:
                 if found.pose is not None:
                     self.poses[row] = found.pose
         return row in self.moved
+
+    def search_move(self, row: int) -> int | None:
+        """The index in ``MOVES`` of the move that made row ``row`` lift the estimate (None:
+        not moved)."""
+        found = self.moved.get(row)
+        return None if found is None else found.move + 1  # self.moves starts at MOVES[1]
 
     def executed(self, row: int) -> RobotGrasps:
         """The camera-frame grasps with row ``row`` as it was simulated: moved when a move made

@@ -125,7 +125,7 @@ def simulate_bench(
     }
     write_json(out / "records.json", doc)
     table = score(bench, out / "records.json", out)
-    (out / "fingers.md").write_text(finger_breakdown(records, grasps, config, protocol.max_penetration_m))
+    (out / "fingers.md").write_text(finger_breakdown(records, grasps, config, max_object_m))
     return table
 
 
