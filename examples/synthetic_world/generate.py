@@ -179,6 +179,13 @@ def _parse_shard(shard: str | None) -> tuple[int, int]:
     "objects; each is still checked against the benchmark's).",
 )
 @click.option(
+    "--oracle-count",
+    type=click.IntRange(1),
+    default=None,
+    help="Physics-verified grasps kept per object (aria2mesh bench build --oracle-count; default its 10). "
+    "A training world's grasps are what its recordings replay and what synthetic pairs pair with.",
+)
+@click.option(
     "--camera-model",
     type=click.Choice(["fisheye624", "pinhole", "both"]),
     default=None,
@@ -196,6 +203,7 @@ def main(
     seed: int,
     recordings: int | None,
     per_cell: int | None,
+    oracle_count: int | None,
     camera_model: str | None,
     fps: float,
     workers: int,
@@ -276,6 +284,7 @@ def main(
             str(seed),
             "--workers",
             str(workers),
+            *(["--oracle-count", str(oracle_count)] if oracle_count else []),
         ),
     )
     if not train:
@@ -318,6 +327,7 @@ def main(
         "preset": name,
         "seed": seed,
         "preset_values": asdict(values),
+        "oracle_count": oracle_count or 10,
         "recordings": made,
         "bench": None if train else "bench",
         "grasps": "grasps" if train else None,

@@ -6,7 +6,10 @@
   median of ``--repeats`` after one warm-up. The ratio K = 16 / K = 1 is the figure of merit:
   the scene and the cross-attention keys are computed once, so extra samples are cheap.
 - train: one optimisation step (forward, loss with the hand's kinematics, backward, AdamW, EMA)
-  of the small and default configs on a fixed random batch, median over ``--repeats``.
+  of the small and default configs and of every shipped config on the small base (``--config
+  NAME --base small``) on a fixed random batch with the config's point count, median over
+  ``--repeats``; reported as seconds per step and training samples per second (the paper:
+  about 356 samples/s on two GPUs).
 
     python packages/hug/benchmarks/bench_model.py HAND.npz [--device cpu] [--out out/benchmarks]
 """
@@ -31,6 +34,7 @@ from hug_grasp.inference.predictor import Predictor, native_bf16
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.rgbd_frame import RgbdFrame
 from hug_grasp.model.hug_model import HugConfig, HugModel
+from hug_grasp.training.configs import load_config, shipped_configs
 from hug_grasp.training.trainer import TrainConfig, Trainer
 
 
@@ -59,7 +63,7 @@ def identity_normaliser() -> Normaliser:
     return Normaliser(torch.zeros(99), torch.ones(99))
 
 
-def fixed_batch(b: int, device: torch.device) -> dict:
+def fixed_batch(b: int, device: torch.device, n_points: int = 4096) -> dict:
     g = torch.Generator().manual_seed(0)
     rot = torch.linalg.qr(torch.randn(b, 3, 3, generator=g))[0]
     target = torch.cat(
@@ -72,8 +76,8 @@ def fixed_batch(b: int, device: torch.device) -> dict:
     )
     batch = {
         "image": torch.randint(0, 255, (b, 3, 224, 224), dtype=torch.uint8, generator=g),
-        "points": torch.rand(b, 4096, 3, generator=g) * 0.4 + torch.tensor([-0.2, -0.2, 0.4]),
-        "colours": torch.rand(b, 4096, 3, generator=g),
+        "points": torch.rand(b, n_points, 3, generator=g) * 0.4 + torch.tensor([-0.2, -0.2, 0.4]),
+        "colours": torch.rand(b, n_points, 3, generator=g),
         "K": torch.tensor([[200.0, 0, 111.5], [0, 200.0, 111.5], [0, 0, 1]]).expand(b, 3, 3).contiguous(),
         "query": torch.tensor([[0.0, 0.0, 0.6]]).expand(b, 3).contiguous(),
         "target": target,
@@ -114,10 +118,16 @@ def main() -> None:
     predict = time_predict(kin, hand, device, args.repeats, sync)
 
     step = {}
-    for name, cfg in (("small", HugConfig.small()), ("default", HugConfig())):
+    configs = [("small", HugConfig.small()), ("default", HugConfig())]
+    configs += [
+        (f"{name} (small base)", load_config(name, "small")[0])
+        for name in shipped_configs()
+        if name not in ("small", "default")
+    ]
+    for name, cfg in configs:
         m = HugModel(cfg, load_dinov2=False)
         trainer = Trainer(m, kin, identity_normaliser(), TrainConfig(warmup=0), device)
-        batch = fixed_batch(args.train_batch, device)
+        batch = fixed_batch(args.train_batch, device, cfg.num_points)
         step[name] = median_time(lambda t=trainer, b=batch: t.step(b), args.repeats, sync)
         del m, trainer
 
@@ -136,7 +146,12 @@ def main() -> None:
         for k in (1, 16):
             seconds = predict[f"{precision}_k{k}"]
             lines.append(f"| predict, default config, flow in {precision}, K = {k} | {seconds:.2f} |")
-    lines += [f"| train step, {name} config, batch {args.train_batch} | {step[name]:.2f} |" for name in step]
+    lines += [
+        "",
+        f"| train step, batch {args.train_batch} | seconds | samples/s (paper: ~356 on two GPUs) |",
+        "|---|---:|---:|",
+    ]
+    lines += [f"| {name} | {step[name]:.2f} | {args.train_batch / step[name]:.1f} |" for name in step]
     ratios = {p: predict[f"{p}_k16"] / predict[f"{p}_k1"] for p in ("fp32", "bf16")}
     lines += [
         "",
@@ -148,6 +163,7 @@ def main() -> None:
         "device": where,
         "predict_s": predict,
         "train_step_s": step,
+        "train_samples_per_s": {name: args.train_batch / seconds for name, seconds in step.items()},
         "train_batch": args.train_batch,
         "k16_over_k1": ratios,
         "native_bf16": native_bf16(device),

@@ -116,6 +116,11 @@ def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpo
     assert (np.linalg.norm(grasps.wrist_position - clicked, axis=1) < 0.3).all()
     assert list(grasps.object_id) == ["box"] * 6  # named through the header's click
     summary = json.loads((out / "prediction.json").read_text())
+    assert summary["checkpoint"] == str(checkpoint) and summary["checkpoint_origin"] == "--checkpoint"
+    assert (
+        summary["checkpoint_weights_sha256"]
+        == json.loads((checkpoint / "config.json").read_text())["files"]["model.safetensors"]
+    )
     scores = [g["score"] for g in summary["grasps"]]
     assert summary["ranked"] and scores == sorted(scores, reverse=True)
     assert (out / "overlay.png").stat().st_size > 1000

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
@@ -44,6 +45,14 @@ def test_headline_command_predicts_valid_grasps_near_the_click(tmp_path: Path, m
     assert result.exit_code == 0, result.output
     grasps = read_grasps(out / "grasps.grasps.npz")
     summary = json.loads((out / "prediction.json").read_text())
+    folder = shipped_checkpoint()
+    assert summary["checkpoint"] == str(folder) and summary["checkpoint_origin"] == "shipped"
+    stored = json.loads((folder / "config.json").read_text())["files"]["model.safetensors"]
+    assert (
+        summary["checkpoint_weights_sha256"]
+        == stored
+        == hashlib.sha256((folder / "model.safetensors").read_bytes()).hexdigest()
+    )
     query = np.asarray(summary["query_point_m"])
     assert len(grasps) == 16  # the default K
     # Valid: finite, proper rotations, a hand of plausible size.

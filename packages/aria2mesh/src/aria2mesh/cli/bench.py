@@ -39,6 +39,13 @@ def bench() -> None:
     default=None,
     help="Recorded human grasps (world frame, object ids) to use instead of the oracle synthesiser.",
 )
+@click.option(
+    "--oracle-count",
+    type=click.IntRange(1),
+    default=10,
+    show_default=True,
+    help="Physics-verified oracle grasps kept per object (spread over positions and orientations).",
+)
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
 @reports_input_errors
 def bench_build(
@@ -48,6 +55,7 @@ def bench_build(
     split_seed: int,
     views: int,
     human: Path | None,
+    oracle_count: int,
     workers: int,
 ) -> None:
     """Build a benchmark from built scenes (ASSETS: 'aria2mesh build' output folders)."""
@@ -60,6 +68,7 @@ def bench_build(
         output,
         split_seed,
         views,
+        oracle_count=oracle_count,
         workers=workers,
         human_grasps=read_grasps(human) if human else None,
     )
@@ -147,3 +156,45 @@ def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> No
     study = offset_study(bench_dir, output, values, workers)
     for d, agg in zip(values, study["all"], strict=True):
         click.echo(f"delta {d:g} cm: SR {agg['success_rate_pct']['mean']:.1f} %")
+
+
+@bench.command("pairs")
+@click.option(
+    "--bench",
+    "bench_dir",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A benchmark of training objects (a training world's grasps/ folder), never one that is scored on.",
+)
+@click.option(
+    "-o", "--output", type=OutputPath(folder=True), required=True, help="Dataset folder (hug.dataset)."
+)
+@click.option(
+    "--views", type=click.IntRange(1), default=16, show_default=True, help="Rendered views per scene."
+)
+@click.option(
+    "--subsets",
+    default="",
+    help="Nested subset sizes in entries, comma-separated (whole objects in rank order), besides 'all'.",
+)
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="Cameras and order.")
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@reports_input_errors
+def bench_pairs(bench_dir: Path, output: Path, views: int, subsets: str, seed: int, workers: int) -> None:
+    """Synthetic training pairs: render each scene from VIEWS cameras drawn around it and pair every
+    object seen with each of its oracle grasps, written as a hug.dataset that 'hug train' reads
+    (source "synthetic"; docs/formats.md §6)."""
+    from aria2mesh.bench.pairs import PairParams, write_pairs
+
+    try:
+        sizes = tuple(int(s) for s in subsets.split(",") if s.strip())
+    except ValueError:
+        raise InputError(f"--subsets: expected comma-separated entry counts, got {subsets!r}") from None
+    if any(s <= 0 for s in sizes):
+        raise InputError(f"--subsets: sizes must be positive, got {subsets!r}")
+    doc = write_pairs(bench_dir, output, PairParams(views=views, seed=seed), subsets=sizes, workers=workers)
+    c = doc["counts"]
+    click.echo(
+        f"wrote {output}/dataset.json: {c['entries']} entries, {c['objects']} objects, {c['grasps']} "
+        f"distinct grasps, {doc['synthetic']['views_rendered']} views"
+    )

@@ -103,7 +103,10 @@ def predict(
     predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
     result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
     out = output or Path("hug_predict") / rgbd.stem
-    meta = {"method": method, "checkpoint": str(checkpoint), "samples": samples, "steps": steps, "seed": seed}
+    from hug_grasp.inference.loading import checkpoint_summary
+
+    used = checkpoint_summary(checkpoint) if method == "model" else {"checkpoint": None}
+    meta = {"method": method, **used, "samples": samples, "steps": steps, "seed": seed}
     summary = save_prediction(out, result, frame, meta)
     best = summary["grasps"][0]
     click.echo(

@@ -301,6 +301,7 @@ def execute_cmd(
     from hug_grasp.execution.grasp_sim import Protocol
     from hug_grasp.execution.session import RobotSetup, execute_prediction
     from hug_grasp.inference.frame import predict_frame
+    from hug_grasp.inference.loading import checkpoint_summary
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
@@ -323,7 +324,7 @@ def execute_cmd(
     prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
     record = execute_prediction(prediction, frame, predictor.hand, setup, output)
     save_prediction(
-        output / "prediction", prediction, frame, {"checkpoint": str(checkpoint), "samples": samples}
+        output / "prediction", prediction, frame, {**checkpoint_summary(checkpoint), "samples": samples}
     )
     inside_m, limit_m = record["verify_object_penetration_m"], Protocol().max_penetration_m
     if inside_m is not None and inside_m > limit_m:

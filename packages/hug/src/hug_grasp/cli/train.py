@@ -18,7 +18,9 @@ from hug_grasp.cli_errors import OutputPath, reports_input_errors
     "--data",
     type=click.Path(exists=True, file_okay=False, path_type=Path),
     required=True,
-    help="An aria2mano dataset folder (dataset.json).",
+    multiple=True,
+    help="A hug.dataset folder (dataset.json): from aria2mano export (recordings) or aria2mesh bench "
+    "pairs (synthetic). Repeat to train on several together (one canonical hand).",
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Run folder.")
 @click.option(
@@ -98,7 +100,7 @@ from hug_grasp.cli_errors import OutputPath, reports_input_errors
 @click.option("--tensorboard", is_flag=True, help="Also log to RUN/tensorboard (needs tensorboard).")
 @reports_input_errors
 def main(
-    data: Path,
+    data: tuple[Path, ...],
     output: Path,
     config: str,
     base: str | None,
@@ -135,7 +137,7 @@ def main(
     weights = None if dinov2 is None else str(dinov2)
     val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
     result = train(
-        data,
+        list(data),
         output,
         cfg,
         replace(train_cfg, **changes),

@@ -36,6 +36,12 @@ class Dataset:
     def hand_file(self) -> Path:
         return self.root / self.doc["hand"]
 
+    @property
+    def source(self) -> str:
+        """Where its grasps come from: "recordings" (``aria2mano export``, the default when
+        ``dataset.json`` names none) or "synthetic" (``aria2mesh bench pairs``)."""
+        return str(self.doc.get("source", "recordings"))
+
     def subset_keys(self, name: str) -> set[str]:
         """The keys of subset ``name``: the entries whose ``rank`` in ``index.csv`` is below its size."""
         if name not in self._subsets:
@@ -80,3 +86,19 @@ def decode_entry(members: dict[str, bytes]) -> dict:
     )
     mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
     return {"record": record, "image": image, "depth": depth, "mask": mask}
+
+
+def open_datasets(roots: list[str | Path] | tuple[str | Path, ...]) -> list[Dataset]:
+    """Several datasets to train on together, checked to share one canonical hand (the grasp
+    states of different hands cannot be mixed): an ``InputError`` naming the file otherwise."""
+    datasets = [open_dataset(r) for r in roots]
+    if not datasets:
+        raise InputError("data: expected at least one dataset folder")
+    first = datasets[0]
+    for d in datasets[1:]:
+        if d.doc.get("hand_checksum") != first.doc.get("hand_checksum"):
+            raise InputError(
+                f"{d.root / 'dataset.json'}: hand_checksum {d.doc.get('hand_checksum')!r} differs from "
+                f"{first.root / 'dataset.json'}'s {first.doc.get('hand_checksum')!r} (one hand only)"
+            )
+    return datasets

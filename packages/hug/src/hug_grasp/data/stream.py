@@ -32,20 +32,29 @@ class StreamParams:
 
 
 class GraspStream(IterableDataset):
-    """Training samples of one dataset (opened, or its folder), for one DDP rank."""
+    """Training samples of one dataset (opened, or its folder) or of several opened ones mixed
+    (their shards together), for one DDP rank."""
 
     def __init__(
         self,
-        dataset: Dataset | Path,
+        dataset: Dataset | Path | list[Dataset],
         params: StreamParams | None = None,
         rank: int = 0,
         world_size: int = 1,
         epoch: int = 0,
     ) -> None:
-        self.dataset = dataset if isinstance(dataset, Dataset) else open_dataset(dataset)
+        if isinstance(dataset, list):
+            self.datasets = dataset
+        else:
+            self.datasets = [dataset if isinstance(dataset, Dataset) else open_dataset(dataset)]
+        self.dataset = self.datasets[0]
         self.params = params or StreamParams()
-        self.shards = self.dataset.shards
-        self.keys = self.dataset.subset_keys(self.params.subset) if self.params.subset else None
+        self.shards = [s for d in self.datasets for s in d.shards]
+        self.keys = (
+            set().union(*(d.subset_keys(self.params.subset) for d in self.datasets))
+            if self.params.subset
+            else None
+        )
         self.rank, self.world_size, self.epoch = rank, world_size, epoch
         self.skipped = 0
 

@@ -17,6 +17,7 @@ comes from different generators, so the same ``--seed`` draws different samples.
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -30,9 +31,35 @@ CHECKPOINT_ENV = "HUG_CHECKPOINT"
 ENGINES = ("auto", "numpy", "torch")
 
 
+def checkpoint_origin(folder: str | os.PathLike[str] | None) -> tuple[Path | None, str]:
+    """Which checkpoint folder a prediction runs and where that choice came from: ("--checkpoint",
+    ``$HUG_CHECKPOINT`` or "shipped"); (None, "none") when there is none."""
+    if folder:
+        return Path(folder), "--checkpoint"
+    if os.environ.get(CHECKPOINT_ENV):
+        return Path(os.environ[CHECKPOINT_ENV]), f"${CHECKPOINT_ENV}"
+    shipped = shipped_checkpoint()
+    return (shipped, "shipped") if shipped else (None, "none")
+
+
+def checkpoint_summary(folder: str | os.PathLike[str] | None) -> dict:
+    """What ``prediction.json`` says of the checkpoint a prediction ran: ``checkpoint`` (its
+    folder), ``checkpoint_origin`` and ``checkpoint_weights_sha256`` (of model.safetensors, as
+    its config.json records it)."""
+    path, origin = checkpoint_origin(folder)
+    digest = None
+    if path is not None and (path / "config.json").is_file():  # checked when the model loaded
+        digest = json.loads((path / "config.json").read_text()).get("files", {}).get("model.safetensors")
+    return {
+        "checkpoint": None if path is None else str(path),
+        "checkpoint_origin": origin,
+        "checkpoint_weights_sha256": digest,
+    }
+
+
 def open_checkpoint(folder: str | os.PathLike[str] | None) -> tuple[Checkpoint, CanonicalHand]:
     """The checkpoint a prediction runs (module docstring) and the hand it was trained for."""
-    folder = folder or os.environ.get(CHECKPOINT_ENV) or shipped_checkpoint()
+    folder, _ = checkpoint_origin(folder)
     if not folder:
         raise InputError(
             f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV}); "

@@ -25,7 +25,7 @@ import torch
 import torch.distributed as dist
 from torch.utils.data import DataLoader
 
-from hug_grasp.data.dataset import Dataset, open_dataset
+from hug_grasp.data.dataset import Dataset, open_datasets
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.data.stream import GraspStream, StreamParams, collate
@@ -48,7 +48,7 @@ def _digest(model: torch.nn.Module) -> str:
 
 
 def batches(
-    data: Dataset, params: StreamParams, batch: int, rank: int, world: int, workers: int, skip: int = 0
+    data: list[Dataset], params: StreamParams, batch: int, rank: int, world: int, workers: int, skip: int = 0
 ) -> Iterator[dict]:
     """Endless batches: epoch after epoch of this rank's shards, the first ``skip`` left out.
 
@@ -59,7 +59,7 @@ def batches(
     return itertools.islice(_epochs(data, params, batch, rank, world, workers), skip, None)
 
 
-def _epochs(data: Dataset, params: StreamParams, batch: int, rank: int, world: int, workers: int):
+def _epochs(data: list[Dataset], params: StreamParams, batch: int, rank: int, world: int, workers: int):
     epoch = 0
     while True:
         stream = GraspStream(data, params, rank=rank, world_size=world, epoch=epoch)
@@ -70,7 +70,8 @@ def _epochs(data: Dataset, params: StreamParams, batch: int, rank: int, world: i
             yield item
         if count == 0:
             raise InputError(
-                f"{data.root}: rank {rank} got no full batch of {batch}: {len(stream.shards)} shards for"
+                f"{', '.join(str(d.root) for d in data)}: rank {rank} got no full batch of {batch}: "
+                f"{len(stream.shards)} shards for"
                 f" {world} ranks x {max(workers, 1)} workers (pass a smaller --batch, fewer --workers,"
                 " or export with a smaller --shard-size)"
             )
@@ -100,7 +101,7 @@ def validate(trainer: Trainer, kin: HandKinematics, hand, val: BenchValidation, 
 
 
 def train(
-    data: Path,
+    data: Path | list[Path],
     out: Path,
     model_cfg: HugConfig,
     train_cfg: TrainConfig,
@@ -113,7 +114,8 @@ def train(
     tensorboard: bool = False,
     save_every: int | None = 500,
 ) -> dict:
-    """Train; returns the last losses. Runs under torchrun when WORLD_SIZE is set.
+    """Train on one dataset folder or several mixed (one hand); returns the last losses. Runs
+    under torchrun when WORLD_SIZE is set.
 
     Every ``save_every`` steps (and at the end) RUN/last/ gets the checkpoint and the trainer
     state, so an interrupted run loses at most that many steps to ``resume``."""
@@ -127,12 +129,12 @@ def train(
         f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if torch.cuda.is_available() else "cpu"
     )
     torch.manual_seed(train_cfg.seed)  # the same initial weights on every rank
-    dataset = open_dataset(data)  # once: every stream of the run reads this one
-    hand = load_canonical_hand(dataset.hand_file)
+    datasets = open_datasets(data if isinstance(data, list) else [data])  # once, for every stream
+    hand = load_canonical_hand(datasets[0].hand_file)
     params = StreamParams(
         SampleParams(n_points=model_cfg.num_points, radius_m=model_cfg.crop_radius_m), seed=train_cfg.seed
     )
-    normaliser = Normaliser.fit(GraspStream(dataset, replace(params, shuffle_buffer=0)), limit=2000)
+    normaliser = Normaliser.fit(GraspStream(datasets, replace(params, shuffle_buffer=0)), limit=2000)
     model = HugModel(model_cfg, dinov2).to(device)
     kin = HandKinematics(hand).to(device)
     trainer = Trainer(model, kin, normaliser, train_cfg, device)
@@ -162,6 +164,13 @@ def train(
             ) from None
         writer = SummaryWriter(str(out / "tensorboard"), purge_step=trainer.step_count + 1)
 
+    sources = {
+        "data": [
+            {"path": str(d.root), "source": d.source, "entries": d.doc.get("counts", {}).get("entries")}
+            for d in datasets
+        ]
+    }
+
     def save(folder: Path, extra: dict | None = None) -> None:
         save_checkpoint(
             folder,
@@ -174,12 +183,12 @@ def train(
             train=vars(train_cfg),
             ema=True,
             seed=train_cfg.seed,
-            hand_file=dataset.hand_file,
-            extra=extra,
+            hand_file=datasets[0].hand_file,
+            extra={**sources, **(extra or {})},
         )
 
     best = _best_so_far(out / "bench.csv")
-    source = batches(dataset, params, train_cfg.batch_size, rank, world, workers, skip=trainer.step_count)
+    source = batches(datasets, params, train_cfg.batch_size, rank, world, workers, skip=trainer.step_count)
     bar = tqdm(
         total=train_cfg.steps, initial=trainer.step_count, desc="train", disable=not progress or rank != 0
     )
