@@ -75,7 +75,7 @@ def test_subsets_and_bad_input(processed, tmp_path: Path) -> None:
     with open(dataset / "index.csv", newline="") as f:
         ranked = {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < small["size"]}
     assert keys == ranked and len(keys) == small["size"]
-    with pytest.raises(InputError, match="subset: 'huge' is not one of"):
+    with pytest.raises(InputError, match=r"dataset\.json: subset 'huge' is not one of"):
         GraspStream(dataset, StreamParams(subset="huge"))
     with pytest.raises(InputError, match=r"dataset\.json: expected an aria2mano dataset"):
         GraspStream(tmp_path)

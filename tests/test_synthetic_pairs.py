@@ -31,7 +31,10 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def pairs(world: Path, tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
     out = tmp_path_factory.mktemp("pairs") / "dataset"
-    cli("aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(out), "--views", "3")
+    cli(
+        "aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(out), "--views", "3",
+        "--subsets", "2,4",
+    )  # fmt: skip
     return out
 
 
@@ -162,7 +165,28 @@ def test_hug_trains_on_pairs_mixed_with_another_dataset(pairs: Path, tmp_path: P
         open_datasets([pairs, other])
 
 
-def test_bad_outputs_are_refused(pairs: Path, world: Path, cli) -> None:
+def test_subsets_nest_by_object(pairs: Path) -> None:
+    """Subset '<n>obj' holds every entry of the first n objects in rank order, and nothing else."""
+    import csv
+
+    dataset = open_dataset(pairs)
+    with open(pairs / "index.csv", newline="") as f:
+        rows = sorted(csv.DictReader(f), key=lambda r: int(r["rank"]))
+    order = list(dict.fromkeys(r["recording"] for r in rows))
+    assert [s["name"] for s in dataset.doc["subsets"]] == ["2obj", "4obj", "all"]
+    for n in (2, 4):
+        expected = {r["key"] for r in rows if r["recording"] in order[:n]}
+        assert dataset.subset_keys(f"{n}obj") == expected
+    assert dataset.subset_keys("2obj") < dataset.subset_keys("4obj") < dataset.subset_keys("all")
+
+
+def test_bad_outputs_are_refused(pairs: Path, world: Path, cli, tmp_path: Path) -> None:
+    many = cli(
+        "aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(tmp_path / "many"),
+        "--subsets", "99", check=False,
+    )  # fmt: skip
+    assert many.returncode == 2 and "99 objects asked for" in many.stderr
+    assert len(many.stderr.strip().splitlines()) == 1 and not (tmp_path / "many" / "shards").exists()
     inside = cli(
         "aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(world / "bench" / "p"),
         check=False,

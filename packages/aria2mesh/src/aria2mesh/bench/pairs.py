@@ -250,8 +250,8 @@ def write_pairs(
     progress: bool = True,
 ) -> dict:
     """Render ``bench``'s scenes and write the synthetic dataset into ``out``; returns
-    ``dataset.json``'s document. ``subsets``: nested subset sizes in entries (whole objects in
-    rank order, as many as fit), besides ``all``.
+    ``dataset.json``'s document. ``subsets``: object counts n of nested subsets besides ``all``,
+    each named ``<n>obj``: the entries of the first n objects in rank order.
 
     Errors (``InputError``): a benchmark without scenes on disk or oracle grasps, a hand that is
     not the benchmark's, an output folder that already holds a dataset or lies inside the bench."""
@@ -290,6 +290,8 @@ def write_pairs(
         if not (scene_dir / "scene.xml").is_file():
             raise InputError(f"{bench / 'bench.json'}: object {o['name']}: no scene.xml at {scene_dir}")
         scenes[o["scene"]] = scene_dir
+    if subsets and max(subsets) > len(by_object):
+        raise InputError(f"subsets: {max(subsets)} objects asked for, {len(by_object)} have oracle grasps")
     jobs = [
         (scene, str(scene_dir), {n: g for n, g in by_object.items() if n in _scene_objects(doc, scene)},
          hand.checksum, hand.side, params)
@@ -314,6 +316,9 @@ def write_pairs(
     bar.close()
     if not entries:
         raise InputError(f"{bench}: no object was seen in any view ({views} views rendered)")
+    seen = len({row["recording"] for row, _ in entries})
+    if subsets and max(subsets) > seen:
+        raise InputError(f"subsets: {max(subsets)} objects asked for, the views show {seen}")
     order = np.random.default_rng(params.seed).permutation(len(entries))
     shard_names = []
     for first in range(0, len(entries), params.shard_entries):
@@ -362,13 +367,8 @@ def _write_index_and_doc(out, rows, shard_names, hand, bench, bench_doc, params,
             per_object.append((r["recording"], 0))
         per_object[-1] = (per_object[-1][0], per_object[-1][1] + 1)
     subset_docs = []
-    for size in sorted(subsets):
-        total = 0
-        for _, count in per_object:
-            if total + count > size and total > 0:
-                break
-            total += count
-        subset_docs.append({"name": str(size), "size": total})
+    for n in sorted(subsets):
+        subset_docs.append({"name": f"{n}obj", "size": sum(count for _, count in per_object[:n])})
     subset_docs.append({"name": "all", "size": len(rows)})
     grasps = {(r["recording"], int(r["timestamp_ns"]) % 1000) for r in rows}
     locations = {r["recording"]: r["location"] for r in rows}

@@ -175,7 +175,8 @@ def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> No
 @click.option(
     "--subsets",
     default="",
-    help="Nested subset sizes in entries, comma-separated (whole objects in rank order), besides 'all'.",
+    help="Nested subsets besides 'all', as object counts, comma-separated: subset '<n>obj' holds the "
+    "entries of the first n objects in rank order (hug train --subset).",
 )
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="Cameras and order.")
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
@@ -189,7 +190,7 @@ def bench_pairs(bench_dir: Path, output: Path, views: int, subsets: str, seed: i
     try:
         sizes = tuple(int(s) for s in subsets.split(",") if s.strip())
     except ValueError:
-        raise InputError(f"--subsets: expected comma-separated entry counts, got {subsets!r}") from None
+        raise InputError(f"--subsets: expected comma-separated object counts, got {subsets!r}") from None
     if any(s <= 0 for s in sizes):
         raise InputError(f"--subsets: sizes must be positive, got {subsets!r}")
     doc = write_pairs(bench_dir, output, PairParams(views=views, seed=seed), subsets=sizes, workers=workers)

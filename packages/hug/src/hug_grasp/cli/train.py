@@ -67,6 +67,12 @@ from hug_grasp.cli_errors import OutputPath, reports_input_errors
 @click.option(
     "--workers", type=click.IntRange(0), default=2, show_default=True, help="Loader workers per rank."
 )
+@click.option(
+    "--subset",
+    default=None,
+    help="Train on a nested subset of the data: a name from dataset.json's subsets (e.g. 25k; "
+    "every --data must have it). Default: all entries.",
+)
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
 @click.option("--resume", is_flag=True, help="Continue from RUN/last/trainer_state.*.")
 @click.option(
@@ -110,6 +116,7 @@ def main(
     lr: float | None,
     warmup: int | None,
     workers: int,
+    subset: str | None,
     seed: int,
     resume: bool,
     bench: Path | None,
@@ -143,6 +150,7 @@ def main(
         replace(train_cfg, **changes),
         weights,
         workers=workers,
+        subset=subset,
         resume=resume,
         bench=val,
         tensorboard=tensorboard,

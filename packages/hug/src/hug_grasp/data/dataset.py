@@ -47,7 +47,9 @@ class Dataset:
         if name not in self._subsets:
             sizes = {s["name"]: s["size"] for s in self.doc["subsets"]}
             if name not in sizes:
-                raise InputError(f"subset: {name!r} is not one of {', '.join(sizes)}")
+                raise InputError(
+                    f"{self.root / 'dataset.json'}: subset {name!r} is not one of {', '.join(sizes)}"
+                )
             with open(self.root / self.doc["index"], newline="") as f:
                 self._subsets[name] = {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < sizes[name]}
         return self._subsets[name]

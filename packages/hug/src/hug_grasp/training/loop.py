@@ -107,6 +107,7 @@ def train(
     train_cfg: TrainConfig,
     dinov2: str | None = None,
     workers: int = 0,
+    subset: str | None = None,
     resume: bool = False,
     log_every: int = 1,
     progress: bool = True,
@@ -132,7 +133,9 @@ def train(
     datasets = open_datasets(data if isinstance(data, list) else [data])  # once, for every stream
     hand = load_canonical_hand(datasets[0].hand_file)
     params = StreamParams(
-        SampleParams(n_points=model_cfg.num_points, radius_m=model_cfg.crop_radius_m), seed=train_cfg.seed
+        SampleParams(n_points=model_cfg.num_points, radius_m=model_cfg.crop_radius_m),
+        subset=subset,
+        seed=train_cfg.seed,
     )
     normaliser = Normaliser.fit(GraspStream(datasets, replace(params, shuffle_buffer=0)), limit=2000)
     model = HugModel(model_cfg, dinov2).to(device)
@@ -168,7 +171,8 @@ def train(
         "data": [
             {"path": str(d.root), "source": d.source, "entries": d.doc.get("counts", {}).get("entries")}
             for d in datasets
-        ]
+        ],
+        "subset": subset,
     }
 
     def save(folder: Path, extra: dict | None = None) -> None:
