@@ -57,6 +57,21 @@ from hug_grasp.errors import InputError
     "object's observed points; the first then holds about 3x as often as a sample), or keep sampling order.",
 )
 @click.option(
+    "--verify",
+    is_flag=True,
+    help="Then run every sample by the benchmark's protocol on the clicked object as the frame "
+    "sees it (its points completed into a convex hull on the table) and put those that lift it "
+    "first, shallowest in it first; prediction.json says which lifted (OUT/verify/: the baked "
+    "hand, the estimate, aria2mesh's results). Needs aria2mesh (pip install 'hug-grasp[bench]').",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(1),
+    default=1,
+    show_default=True,
+    help="With --verify: aria2mesh eval workers.",
+)
+@click.option(
     "-o",
     "--output",
     type=OutputPath(folder=True),
@@ -79,17 +94,25 @@ def predict(
     steps: int,
     seed: int,
     rank: bool,
+    verify: bool,
+    workers: int,
     output: Path | None,
 ) -> None:
     """Predict K grasps for the object under --click in an RGB-D frame.
 
     Writes OUT/grasps.grasps.npz (hug.grasps, camera frame), OUT/prediction.json (scores,
-    distances, timings) and OUT/overlay.png (the hands drawn on the image).
+    distances, timings; with --verify, which sample lifted the observed object),
+    OUT/overlay.png (the hands drawn on the image) and OUT/view3d.png (with the point cloud).
     """
     from hug_grasp.inference.frame import predict_frame
+    from hug_grasp.inference.loading import checkpoint_origin, checkpoint_summary
     from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
+    if verify:
+        from hug_grasp.inference.bench import aria2mesh_command
+
+        aria2mesh_command()  # before any work: an InputError naming the extra when missing
     frame = read_rgbd_frame(rgbd)
     if click_uv is None:
         if object_name is None:
@@ -103,16 +126,51 @@ def predict(
     predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
     result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
     out = output or Path("hug_predict") / rgbd.stem
-    from hug_grasp.inference.loading import checkpoint_summary
-
     used = checkpoint_summary(checkpoint) if method == "model" else {"checkpoint": None}
     meta = {"method": method, **used, "samples": samples, "steps": steps, "seed": seed}
+    verified = ""
+    if verify:
+        hand_file = mano_file if method == "heuristic" else checkpoint_origin(checkpoint)[0] / "hand.npz"
+        result, meta["verify"] = _verify(result, hand_file, out / "verify", workers)
+        v = meta["verify"]
+        verified = (
+            f"; {v['reason']}, not verified"
+            if "reason" in v
+            else f"; {v['lifted']} of {samples} lift the observed object in simulation, first "
+            + ("lifts" if v["lifted"] else "does not")
+        )
     summary = save_prediction(out, result, frame, meta)
     best = summary["grasps"][0]
     click.echo(
         f"{samples} grasps in {summary['timing_s']['total']:.2f} s, first wrist "
-        f"{best['wrist_to_query_m'] * 100:.1f} cm from the query point -> {out}"
+        f"{best['wrist_to_query_m'] * 100:.1f} cm from the query point{verified} -> {out}"
     )
+
+
+def _verify(result, hand_file: Path, work: Path, workers: int):
+    """``hug predict --verify``: the prediction in its verified order and what prediction.json
+    says of it (``verify``: counts, each sample's outcome in the new order, the protocol)."""
+    import time
+
+    from hug_grasp.inference.frame_verify import verify_prediction
+
+    start = time.perf_counter()
+    checked = verify_prediction(result, hand_file, work, workers=workers)
+    if checked is None:
+        return result, {"reason": "the frame shows too little of the object to complete it"}
+    result = checked.apply(result)
+    result.timing_s["verify"] = time.perf_counter() - start
+    result.timing_s["total"] += result.timing_s["verify"]
+    order = checked.order
+    return result, {
+        "lifted": int(checked.lifts.sum()),
+        "lifts": checked.lifts[order].tolist(),
+        "depth_in_estimate_m": checked.depth_m[order].round(5).tolist(),
+        "sampled_index": order.tolist(),
+        "estimate_volume_m3": round(checked.estimate_volume_m3, 8),
+        "protocol": "aria2mesh defaults (hug.bench v1 protocol {}), MANO hand baked from the predictor's",
+        "files": "verify/",
+    }
 
 
 @click.command("bench")

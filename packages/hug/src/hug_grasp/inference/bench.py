@@ -13,6 +13,7 @@ import json
 import os
 import shutil
 import subprocess
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -157,19 +158,44 @@ def verified_orders(
 ) -> list[np.ndarray]:
     """Per (view, object): its ranked samples' order with those that lift the observed object
     first, the shallowest first (the least penetration of the estimate at the grasp pose; ties
-    in rank order), then the others in rank order (:func:`lifters_first`). Every sample is run
-    by ``aria2mesh bench eval`` on a benchmark of the estimates (``io/observed_bench.py``,
-    written to ``work/bench``, results in ``work/results``); a view without an estimate keeps
-    its rank order.
+    in rank order), then the others in rank order (:func:`lifters_first`), as
+    :func:`simulate_on_estimates` finds them; a view without an estimate keeps its rank order.
 
     Why the shallowest: a hand that starts deep inside an object is pushed out by the contact
     solver and may still lift it, a success by the paper's protocol that the strict SR rejects.
     Among 64 samples that lift the estimate, the shallowest holds as often as the best-ranked
     on the true objects and far more of its successes are strict (docs/results.md)."""
-    orders = [np.arange(len(g)) for g in grasps]
+    outcomes = simulate_on_estimates(bench, doc, grasps, seen, work, workers)
+    return [
+        np.arange(len(g)) if o is None else lifters_first(o.lifts, o.depth_m)
+        for g, o in zip(grasps, outcomes, strict=True)
+    ]
+
+
+@dataclass(frozen=True)
+class EstimateOutcome:
+    """One (view, object)'s samples run on its estimate, in their given order."""
+
+    lifts: np.ndarray  # (K,) bool: the sample lifted the estimate by the protocol
+    depth_m: np.ndarray  # (K,) how deep the grasp pose starts inside the estimate (0: not in it)
+
+
+def simulate_on_estimates(
+    bench: Path,
+    doc: dict,
+    grasps: list[Grasps],
+    seen: list[ObservedEntry | None],
+    work: Path,
+    workers: int = 1,
+) -> list[EstimateOutcome | None]:
+    """Per (view, object): every one of its world-frame ``grasps`` run by ``aria2mesh bench
+    eval`` on the object as the view sees it, ``seen`` (None: no estimate, no simulation). The
+    estimates become a benchmark with ``bench``'s hand and protocol (``io/observed_bench.py``,
+    written to ``work/bench``, results in ``work/results``)."""
+    outcomes: list[EstimateOutcome | None] = [None] * len(grasps)
     kept = [i for i, e in enumerate(seen) if e is not None]
     if not kept:
-        return orders
+        return outcomes
     observed_bench = write_observed_bench(work / "bench", bench, doc, [seen[i] for i in kept])
     parts = []
     for i in kept:
@@ -184,8 +210,8 @@ def verified_orders(
         holds[r["grasp"]] = bool(r["success"])
         depth_m[r["grasp"]] = r["penetration_depth_m"] or 0.0  # None: not intersecting
     for i in kept:
-        orders[i] = lifters_first(holds[owner == i], depth_m[owner == i])
-    return orders
+        outcomes[i] = EstimateOutcome(holds[owner == i], depth_m[owner == i])
+    return outcomes
 
 
 def lifters_first(lifts: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
@@ -198,7 +224,14 @@ def lifters_first(lifts: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
 
 
 def aria2mesh_command() -> str:
-    exe = os.environ.get(ARIA2MESH_ENV) or shutil.which("aria2mesh")
+    """The ``aria2mesh`` executable: ``$HUG_ARIA2MESH``, else the one on PATH; an ``InputError``
+    naming the extra to install when there is none."""
+    named = os.environ.get(ARIA2MESH_ENV)
+    if named:
+        if not (Path(named).is_file() and os.access(named, os.X_OK)):
+            raise InputError(f"${ARIA2MESH_ENV}={named}: not an executable (the aria2mesh command)")
+        return named
+    exe = shutil.which("aria2mesh")
     if not exe:
         raise InputError(
             f"aria2mesh: not found on PATH (pip install 'hug-grasp[bench]', or set ${ARIA2MESH_ENV})"
@@ -206,14 +239,17 @@ def aria2mesh_command() -> str:
     return exe
 
 
-def _aria2mesh_bench(command: str, out: Path, *args: str) -> dict:
-    """Run ``aria2mesh bench <command> ... -o out`` and return its results.json ``all`` table."""
-    done = subprocess.run(
-        [aria2mesh_command(), "bench", command, *args, "-o", str(out)], capture_output=True, text=True
-    )
+def run_aria2mesh(*args: str) -> None:
+    """Run ``aria2mesh ARGS...``; its failure is an ``InputError`` with its last line."""
+    done = subprocess.run([aria2mesh_command(), *args], capture_output=True, text=True)
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
-        raise InputError(f"aria2mesh bench {command} failed (exit {done.returncode}): {last}")
+        raise InputError(f"aria2mesh {' '.join(args[:2])} failed (exit {done.returncode}): {last}")
+
+
+def _aria2mesh_bench(command: str, out: Path, *args: str) -> dict:
+    """Run ``aria2mesh bench <command> ... -o out`` and return its results.json ``all`` table."""
+    run_aria2mesh("bench", command, *args, "-o", str(out))
     return json.loads((out / "results.json").read_text())["aggregates"].get("all", {})
 
 
