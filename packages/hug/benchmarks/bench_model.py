@@ -9,7 +9,7 @@
   of the small and default configs and of every shipped config on the small base (``--config
   NAME --base small``) on a fixed random batch with the config's point count, median over
   ``--repeats``; reported as seconds per step and training samples per second (the paper:
-  about 356 samples/s on two GPUs).
+  about 356 samples/s on two GPUs); on CUDA also the peak memory allocated by each step.
 
     python packages/hug/benchmarks/bench_model.py HAND.npz [--device cpu] [--out out/benchmarks]
 """
@@ -117,7 +117,7 @@ def main() -> None:
 
     predict = time_predict(kin, hand, device, args.repeats, sync)
 
-    step = {}
+    step, peak_gb = {}, {}
     configs = [("small", HugConfig.small()), ("default", HugConfig())]
     configs += [
         (f"{name} (small base)", load_config(name, "small")[0])
@@ -128,7 +128,11 @@ def main() -> None:
         m = HugModel(cfg, load_dinov2=False)
         trainer = Trainer(m, kin, identity_normaliser(), TrainConfig(warmup=0), device)
         batch = fixed_batch(args.train_batch, device, cfg.num_points)
+        if device.type == "cuda":
+            torch.cuda.reset_peak_memory_stats(device)
         step[name] = median_time(lambda t=trainer, b=batch: t.step(b), args.repeats, sync)
+        if device.type == "cuda":
+            peak_gb[name] = torch.cuda.max_memory_allocated(device) / 2**30
         del m, trainer
 
     where = (
@@ -146,12 +150,17 @@ def main() -> None:
         for k in (1, 16):
             seconds = predict[f"{precision}_k{k}"]
             lines.append(f"| predict, default config, flow in {precision}, K = {k} | {seconds:.2f} |")
+    memory = " peak GiB |" if peak_gb else ""
     lines += [
         "",
-        f"| train step, batch {args.train_batch} | seconds | samples/s (paper: ~356 on two GPUs) |",
-        "|---|---:|---:|",
+        f"| train step, batch {args.train_batch} | seconds | samples/s (paper: ~356 on two GPUs) |{memory}",
+        "|---|---:|---:|" + ("---:|" if peak_gb else ""),
     ]
-    lines += [f"| {name} | {step[name]:.2f} | {args.train_batch / step[name]:.1f} |" for name in step]
+    lines += [
+        f"| {name} | {step[name]:.2f} | {args.train_batch / step[name]:.1f} |"
+        + (f" {peak_gb[name]:.1f} |" if peak_gb else "")
+        for name in step
+    ]
     ratios = {p: predict[f"{p}_k16"] / predict[f"{p}_k1"] for p in ("fp32", "bf16")}
     lines += [
         "",
@@ -165,6 +174,7 @@ def main() -> None:
         "train_step_s": step,
         "train_samples_per_s": {name: args.train_batch / seconds for name, seconds in step.items()},
         "train_batch": args.train_batch,
+        "train_peak_memory_gib": peak_gb,
         "k16_over_k1": ratios,
         "native_bf16": native_bf16(device),
     }

@@ -4,6 +4,8 @@
   (import, loading the shipped checkpoint, prediction at its default K = 16, writing the grasps,
   the overlay and the 3-D view): wall time, median of ``--repeats``, on its default engine
   (NumPy) and with ``--engine torch`` (the baseline: the command before the NumPy engine);
+- the same with ``--verify`` (baking the simulation hand, every sample simulated on the observed
+  object by ``aria2mesh bench eval``), median of up to 3 repeats;
 - ``python -c "import torch"`` in a fresh process, median of ``--repeats``: the floor of any
   command that runs a torch model;
 - inside one process: ``predict_frame`` of the shipped model at K = 1 and K = 16 on both
@@ -93,6 +95,7 @@ def main() -> None:
     }
     command = command_seconds(args.frame, args.repeats)
     command_torch = command_seconds(args.frame, args.repeats, "--engine", "torch")
+    command_verify = command_seconds(args.frame, min(args.repeats, 3), "--verify")
     torch_import = import_torch_seconds(args.repeats)
     where = f"{platform.machine()}, {os.cpu_count()} cores"
     size_mb = (folder / "model.safetensors").stat().st_size / 1e6
@@ -105,6 +108,7 @@ def main() -> None:
         f"| `hug predict --rgbd {args.frame} --click 112,98`, fresh process, K = 16 (NumPy engine) "
         f"| {command:.2f} |",
         f"| the same with `--engine torch` (baseline) | {command_torch:.2f} |",
+        f"| the same with `--verify` (16 samples simulated on the observed object) | {command_verify:.2f} |",
         f'| `python -c "import torch"`, fresh process | {torch_import:.2f} |',
         f"| predict_frame, shipped model, NumPy engine, K = 1 | {inside['numpy_k1']:.3f} |",
         f"| predict_frame, shipped model, NumPy engine, K = 16 | {inside['numpy_k16']:.3f} |",
@@ -113,7 +117,8 @@ def main() -> None:
         f"| predict_frame, heuristic, K = 16 | {inside['heuristic_k16']:.3f} |",
         "",
         f"headline command, torch engine / NumPy engine: {command_torch / command:.1f}x; "
-        f"target <= 2 s: {'met' if command <= 2 else 'missed'}",
+        f"target <= 2 s: {'met' if command <= 2 else 'missed'}; "
+        f"--verify / plain: {command_verify / command:.1f}x",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
     doc = {
@@ -121,6 +126,7 @@ def main() -> None:
         "model_mb": size_mb,
         "command_s": command,
         "command_torch_engine_s": command_torch,
+        "command_verify_s": command_verify,
         "import_torch_s": torch_import,
         "predict_s": inside,
     }
