@@ -60,6 +60,8 @@ class ProtocolParams:
     # torsion, roll), as aria2mesh.assets.contact builds it; robot-hand simulations read them.
     table_half_m: tuple[float, float, float] = contact.TABLE_SIZE
     table_friction: tuple[float, float, float] = tuple(float(v) for v in contact.TABLE["friction"].split())
+    table_solref: tuple[float, float] = tuple(float(v) for v in contact.TABLE["solref"].split())
+    table_condim: int = int(contact.TABLE["condim"])
 
     @property
     def total_s(self) -> float:
@@ -93,15 +95,15 @@ class GraspSim:
         info = json.loads((sim_hand_dir / "hand.json").read_text())
         self.map = info["sides"][hand.side]
         spec = mujoco.MjSpec.from_file(str(object_xml))
-        hx, hy, hz = contact.TABLE_SIZE
+        hx, hy, hz = self.params.table_half_m
         spec.worldbody.add_geom(
             name="table",
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[hx, hy, hz],
             pos=[0, 0, -hz],
-            condim=4,
-            friction=[0.9, 0.01, 0.0001],
-            solref=[0.004, 1],
+            condim=self.params.table_condim,
+            friction=list(self.params.table_friction),
+            solref=list(self.params.table_solref),
         )
         hand_spec = mujoco.MjSpec.from_file(str(sim_hand_dir / self.map["model"]))
         frame = spec.worldbody.add_frame()

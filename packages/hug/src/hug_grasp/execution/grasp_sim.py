@@ -45,14 +45,16 @@ class Protocol:
     closing_shift_m: float = 0.03
     table_half_m: tuple[float, float, float] = (0.6, 0.4, 0.02)
     table_friction: tuple[float, float, float] = (0.9, 0.01, 0.0001)
+    table_solref: tuple[float, float] = (0.004, 1.0)
+    table_condim: int = 4
     max_penetration_m: float = 0.01  # the strict SR's: deeper into the object, not a strict success
 
     @classmethod
     def from_bench(cls, protocol: dict) -> Protocol:
         """From ``bench.json``'s ``protocol``; keys it lacks keep their defaults."""
-        known = {f.name for f in fields(cls)}
-        values = {k: tuple(v) if isinstance(v, list) else float(v) for k, v in protocol.items() if k in known}
-        return cls(**values)
+        kinds = {f.name: type(f.default) for f in fields(cls)}  # float, int or tuple
+        read = {k: v for k, v in protocol.items() if k in kinds}
+        return cls(**{k: tuple(v) if isinstance(v, list) else kinds[k](v) for k, v in read.items()})
 
 
 @dataclass
@@ -84,9 +86,9 @@ class RobotGraspSim:
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[hx, hy, hz],
             pos=[0, 0, -hz],
-            condim=4,
+            condim=self.protocol.table_condim,
             friction=list(self.protocol.table_friction),
-            solref=[0.004, 1],
+            solref=list(self.protocol.table_solref),
         )
         attach_hand(spec, config)
         spec.option.timestep = SUBSTEPS_DT
