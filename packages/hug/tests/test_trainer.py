@@ -101,3 +101,30 @@ def test_configs_carry_the_training_budget_they_are_meant_for() -> None:
         assert train.steps == small.steps and "(on small)" in description
     model, _, _ = load_config("no_crop", "small")
     assert model.crop_radius_m is None  # the ablation's own change survives the new base
+
+
+def test_a_non_finite_loss_stops_before_the_update(tmp_path: Path, write_hand, tiny_config) -> None:
+    """A NaN in a batch's target stops the step with its number and the batch's entries, and
+    leaves the weights (raw and EMA) as they were: no NaN checkpoint can follow. (The forward
+    pass has run, so BatchNorm's running statistics moved by one finite batch: the entries'
+    inputs are checked finite when they load, ``data/samples.make_sample``.)"""
+    import pytest
+
+    from hug_grasp.errors import InputError
+
+    trainer = make(tmp_path, write_hand, tiny_config)
+    batch = fixed_batch()
+    trainer.step(batch)
+    before = {k: v.clone() for k, v in trainer.model.named_parameters()}
+    ema = {k: v.clone() for k, v in trainer.ema.items()}
+    bad = {**batch, "target": batch["target"].clone(), "key": ["rec_a/000001", "rec_a/000002", "b", "c"]}
+    bad["target"][2, 0] = float("nan")
+    with pytest.raises(
+        InputError, match=r"step 2: the loss is nan .* rec_a/000001, rec_a/000002, b, c; .* step 1"
+    ):
+        trainer.step(bad)
+    assert trainer.step_count == 1
+    assert all(torch.equal(before[k], v) for k, v in trainer.model.named_parameters())
+    assert all(torch.equal(ema[k], v) for k, v in trainer.ema.items())
+    trainer.step(batch)  # a finite batch goes on from there
+    assert trainer.step_count == 2

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hug_grasp.data.grasp_state import encode
-from hug_grasp.errors import InputError
+from hug_grasp.errors import CorruptEntry, InputError
 
 
 @dataclass(frozen=True)
@@ -113,4 +113,7 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
     query = sample["query"].astype(np.float64)
     sample["target"] = grasp_target(record["grasp"], query).astype(np.float32)
     sample["key"] = record["key"]
+    for name in ("target", "points", "query"):
+        if not np.isfinite(sample[name]).all():
+            raise CorruptEntry(f"{where}: non-finite values in the entry's {name} (its grasp or depth)")
     return sample

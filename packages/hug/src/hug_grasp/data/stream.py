@@ -20,7 +20,7 @@ from torch.utils.data import IterableDataset, get_worker_info
 
 from hug_grasp.data.dataset import MEMBERS, Dataset, decode_entry, open_dataset
 from hug_grasp.data.samples import SampleParams, make_sample
-from hug_grasp.errors import InputError
+from hug_grasp.errors import CorruptEntry, InputError
 
 
 @dataclass(frozen=True)
@@ -83,6 +83,8 @@ class GraspStream(IterableDataset):
                 yield make_sample(
                     decode_entry({k: raw[k] for k in MEMBERS if k in raw}), self.params.sample, rng
                 )
+            except CorruptEntry as error:  # NaN or inf: never trained on, never skipped in silence
+                raise CorruptEntry(f"{raw.get('__url__', 'shard')}: {error}") from None
             except InputError:
                 self.skipped += 1  # e.g. too few points near the query: skip the entry
 

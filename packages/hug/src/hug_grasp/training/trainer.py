@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from hug_grasp.data.normalise import Normaliser
+from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.checkpoint import load_trainer_state, save_trainer_state
 from hug_grasp.model.hug_model import HugModel
@@ -99,6 +100,13 @@ class Trainer:
         parts = flow_matching_loss(
             v.float(), x0, noise, t, self.kin, self.normaliser, self.cfg.landmark_weight
         )
+        if not torch.isfinite(parts.total):  # before the update: the weights stay finite
+            keys = [str(k) for k in batch.get("key", [])]
+            shown = ", ".join(keys[:4]) + (f" and {len(keys) - 4} more" if len(keys) > 4 else "")
+            raise InputError(
+                f"step {self.step_count + 1}: the loss is {parts.total.item()} (not finite) on the "
+                f"batch of entries {shown or '(unnamed)'}; the weights are those of step {self.step_count}"
+            )
         self.optimizer.zero_grad(set_to_none=True)
         parts.total.backward()
         nn.utils.clip_grad_norm_(self.model.parameters(), self.cfg.clip)
