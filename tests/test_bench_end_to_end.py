@@ -43,7 +43,7 @@ def bench(tmp_path_factory: pytest.TempPathFactory) -> Path:
         "bench",
         "build",
         str(root / "assets"),
-        "--hand",
+        "--mano",
         str(root / "hand.npz"),
         "-o",
         str(root / "bench"),

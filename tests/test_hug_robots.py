@@ -15,7 +15,7 @@ pytestmark = pytest.mark.slow
 @pytest.mark.parametrize("hand", ["ability", "wuji"])
 def test_sim_reports_a_success_rate_per_hand(world: Path, cli, tmp_path: Path, hand: str) -> None:
     out = tmp_path / hand
-    done = cli("hug", "sim", "--bench", str(world / "bench"), "--hand", hand, "-o", str(out))
+    done = cli("hug", "sim", "--bench", str(world / "bench"), "--robot-hand", hand, "-o", str(out))
     results = json.loads((out / "results.json").read_text())
     oracle = json.loads((world / "bench" / "bench.json").read_text())["oracle"]["grasps"]
     assert results["format"] == "hug.bench_results" and results["robot"] == hand

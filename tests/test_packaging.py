@@ -135,7 +135,7 @@ def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
         "retarget",
         "--grasps",
         bench / "oracle.grasps.npz",
-        "--hand",
+        "--robot-hand",
         "ability",
         "--mano",
         bench / "hand.npz",

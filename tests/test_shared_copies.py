@@ -20,9 +20,6 @@ COPIES = {
     "io/canonical_hand.py": ["aria2mesh", "hug_grasp"],
 }
 
-
-# Classes copied on purpose inside modules that otherwise differ: (class, modules that hold it).
-CLASS_COPIES = {"RenamedOption": ["aria2mesh.cli.options", "hug_grasp.cli.options"]}
 # Constants that name the same thing in two packages: "module:name" pairs that must be equal.
 CONSTANT_COPIES = {
     "MANO joint order": ["aria2mano.hand.landmarks:MANO_JOINT_NAMES", "aria2mesh.sim.hand:JOINT_NAMES"]
@@ -39,15 +36,6 @@ def test_copies_are_identical(relative: str) -> None:
     first, reference = next(iter(texts.items()))
     differing = [package for package, text in texts.items() if text != reference]
     assert not differing, f"{relative} differs from {first}'s copy in {differing}"
-
-
-@pytest.mark.parametrize("name", CLASS_COPIES)
-def test_class_copies_are_identical(name: str) -> None:
-    import importlib
-    import inspect
-
-    sources = {m: inspect.getsource(getattr(importlib.import_module(m), name)) for m in CLASS_COPIES[name]}
-    assert len(set(sources.values())) == 1, f"{name} differs between {', '.join(sources)}"
 
 
 @pytest.mark.parametrize("name", CONSTANT_COPIES)

@@ -290,7 +290,7 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     frame = str(write_frame(tmp_path / "f.npz"))
     base = ["execute", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint), "-k", "2"]
     base.append("--force")
-    result = run(*base, "--robot", "sim", "--hand", "wuji", "-o", str(tmp_path / "sim"))
+    result = run(*base, "--robot", "sim", "--robot-hand", "wuji", "-o", str(tmp_path / "sim"))
     assert result.exit_code == 0, result.output
     doc = json.loads((tmp_path / "sim" / "execution.json").read_text())
     plan = np.load(tmp_path / "sim" / "plan.npz")
@@ -312,7 +312,9 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     # --search (16 by default): only when no candidate lifts the box as it is; a move kept is
     # one that lifts it; --search 0 tries none.
     assert doc["search_move"] is None or (0 < doc["search_move"] < 16 and doc["verified"] is True)
-    result = run(*base, "--robot", "sim", "--hand", "wuji", "--search", "0", "-o", str(tmp_path / "as-is"))
+    result = run(
+        *base, "--robot", "sim", "--robot-hand", "wuji", "--search", "0", "-o", str(tmp_path / "as-is")
+    )
     as_is = json.loads((tmp_path / "as-is" / "execution.json").read_text())
     assert result.exit_code == 0 and as_is["search_move"] is None
     if as_is["verified"] is not False:  # held as it is, or not simulated: nothing to search

@@ -156,16 +156,16 @@ def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
     assert out.tip_error_m[0, 1] > 0.15
     assert out.joint_names == hand.config.joints and out.q.shape == (4, 6)
 
-    result = run(main, [*base, "--hand", "shadow", "-o", str(tmp_path / "x.npz")])
+    result = run(main, [*base, "--robot-hand", "shadow", "-o", str(tmp_path / "x.npz")])
     assert result.exit_code == 2 and "expected ability, wuji or a hug.robot_hand JSON file" in result.output
     config = json.loads(Path(hand.config.path).read_text())
     config["tip_links"]["index"] = "index_fingernail"
     shutil.copy(hand.config.urdf, tmp_path / hand.config.urdf.name)
     (tmp_path / "broken.json").write_text(json.dumps(config))
-    result = run(main, [*base, "--hand", str(tmp_path / "broken.json"), "-o", str(tmp_path / "x.npz")])
+    result = run(main, [*base, "--robot-hand", str(tmp_path / "broken.json"), "-o", str(tmp_path / "x.npz")])
     assert result.exit_code == 2 and "no link 'index_fingernail'" in result.output
     assert "Traceback" not in result.output and not (tmp_path / "x.npz").exists()
-    result = run(main, [*base, "--hand", "ability", "--max-error", "-1", "-o", str(tmp_path / "x.npz")])
+    result = run(main, [*base, "--robot-hand", "ability", "--max-error", "-1", "-o", str(tmp_path / "x.npz")])
     assert result.exit_code == 2 and "--max-error" in result.output and not (tmp_path / "x.npz").exists()
 
 
@@ -226,10 +226,12 @@ def test_sequences_warm_start_and_smooth(tmp_path: Path, write_hand) -> None:
 
 
 def test_hand_words_say_which_hand() -> None:
-    """--robot-hand names the robot hand, --mano the MANO hand file; --hand, the old spelling of
-    --robot-hand, is still accepted for one release but no longer shown."""
+    """--robot-hand names the robot hand, --mano the MANO hand file; --hand, which meant either
+    in pre-releases, is gone."""
     help_text = CliRunner().invoke(main, ["retarget", "--help"]).output
     assert "--robot-hand" in help_text and "--mano" in help_text and "--hand " not in help_text
+    old = CliRunner().invoke(main, ["retarget", "--grasps", "g.npz", "--hand", "ability"])
+    assert old.exit_code == 2 and "No such option '--hand'" in old.output
 
 
 @pytest.mark.parametrize("name", ["ability", "wuji"])

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 
-from aria2mesh.cli.options import RenamedOption
 from aria2mesh.cli_errors import OutputPath, reports_input_errors
 from aria2mesh.errors import InputError
 
@@ -20,9 +19,7 @@ def bench() -> None:
 @click.argument("assets", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option(
     "--mano",
-    "--hand",
     "hand_file",
-    cls=RenamedOption,
     type=click.Path(path_type=Path),
     required=True,
     help="The canonical MANO hand (hand.npz from 'aria2mano hand export').",

@@ -104,22 +104,8 @@ def checkpoint_options(f):
     )(f)
 
 
-class RenamedOption(click.Option):
-    """An option whose last name is its old spelling: accepted, but left out of ``--help``
-    (kept for one release; the CHANGELOG says so)."""
-
-    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
-        shown, self.opts = self.opts, self.opts[:-1]
-        try:
-            return super().get_help_record(ctx)
-        finally:
-            self.opts = shown
-
-
 def robot_hand_option(
     dest: str = "robot", help: str = "ability, wuji, or a hug.robot_hand JSON config.", **kwargs
 ):
-    """``--robot-hand`` (old spelling ``--hand``, hidden): which robot hand."""
-    return click.option(
-        "--robot-hand", "--hand", dest, cls=RenamedOption, help=f"The robot hand: {help}", **kwargs
-    )
+    """``--robot-hand``: which robot hand."""
+    return click.option("--robot-hand", dest, help=f"The robot hand: {help}", **kwargs)

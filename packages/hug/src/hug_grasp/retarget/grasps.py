@@ -62,7 +62,7 @@ def retarget_grasps(
         raise InputError("--grasps: the file holds no grasp")
     if grasps.side != config.side:
         raise InputError(
-            f"--hand {config.name}: a {config.side} robot hand cannot take {grasps.side}-hand grasps"
+            f"robot hand {config.name}: a {config.side} hand cannot take {grasps.side}-hand grasps"
         )
     T_robot, T_pre = robot_poses(grasps, hand, config)
     targets = robot_targets(grasps, T_robot, config)

@@ -130,7 +130,9 @@ def load_robot_hand(name_or_path: str) -> RobotHandConfig:
         return read_robot_hand(Path(str(resources.files("hug_grasp.robots") / f"{name_or_path}_right.json")))
     path = Path(name_or_path)
     if path.suffix != ".json" or not path.is_file():
-        raise InputError(f"--hand {name_or_path}: expected {', '.join(TABLES)} or a hug.robot_hand JSON file")
+        raise InputError(
+            f"robot hand {name_or_path!r}: expected {', '.join(TABLES)} or a hug.robot_hand JSON file"
+        )
     return read_robot_hand(path)
 
 
