@@ -172,11 +172,17 @@ def test_subsets_nest_by_object(pairs: Path) -> None:
     dataset = open_dataset(pairs)
     with open(pairs / "index.csv", newline="") as f:
         rows = sorted(csv.DictReader(f), key=lambda r: int(r["rank"]))
+    records = {e["record"]["key"]: e["record"] for e in _entries(pairs)}
     order = list(dict.fromkeys(r["recording"] for r in rows))
     assert [s["name"] for s in dataset.doc["subsets"]] == ["2obj", "4obj", "all"]
+    subsets = {s["name"]: s for s in dataset.doc["subsets"]}
     for n in (2, 4):
-        expected = {r["key"] for r in rows if r["recording"] in order[:n]}
-        assert dataset.subset_keys(f"{n}obj") == expected
+        mine = [r for r in rows if r["recording"] in order[:n]]
+        assert dataset.subset_keys(f"{n}obj") == {r["key"] for r in mine}
+        # distinct grasps: (object, oracle grasp) pairs, read from each entry's own record
+        grasps = {(r["recording"], records[r["key"]]["grasp_index"]) for r in mine}
+        assert subsets[f"{n}obj"]["objects"] == n and subsets[f"{n}obj"]["grasps"] == len(grasps)
+    assert subsets["all"]["grasps"] == dataset.doc["counts"]["grasps"]
     assert dataset.subset_keys("2obj") < dataset.subset_keys("4obj") < dataset.subset_keys("all")
 
 

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
+SUBSET = re.compile(r"_(\d+)obj$")  # a run trained on the nested subset of n objects
 METRICS = (
     ("success_rate_pct", "SR %", 1.0),
     ("strict_success_rate_pct", "strict SR %", 1.0),
@@ -36,7 +38,8 @@ def _all(folder: Path) -> dict | None:
 def main(out: Path) -> None:
     results = out / "results"
     methods = sorted({p.name.rsplit("_k10_", 1)[0] for p in results.glob("*_k10_*")})
-    methods = ["heuristic", *[m for m in methods if m != "heuristic"]]
+    scaled = [m for m in methods if SUBSET.search(m)]  # the data-scaling runs, reported apart
+    methods = ["heuristic", *[m for m in methods if m != "heuristic" and m not in scaled]]
     summary: dict = {}
     lines = [
         "| method | split | per sample: SR % | strict SR % | contact err mm | miss mm "
@@ -73,10 +76,72 @@ def main(out: Path) -> None:
         f"{hashlib.sha256((out / 'pairs' / 'index.csv').read_bytes()).hexdigest()[:16]})",
         "",
     ]
+    scaling, summary["scaling"] = scaling_table(out, pairs, scaled)
     tail = ["", "Wall time per step (s):", "", "```", timings.rstrip(), "```", ""]
-    (out / "summary.md").write_text("\n".join(head + lines + tail))
+    (out / "summary.md").write_text("\n".join(head + lines + scaling + tail))
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    print("\n".join(head + lines))
+    print("\n".join(head + lines + scaling))
+
+
+def scaling_table(out: Path, pairs: dict, scaled: list[str]) -> tuple[list[str], list[dict]]:
+    """The data-scaling figure (the paper's Fig. 5 layout): per-sample SR against the distinct
+    training grasps of each nested subset, for the config trained on every subset (its run on
+    all of the pairs is ``<config>_k10_*``); also ``OUT/scaling.png``, the heuristic as a line."""
+    if not scaled:
+        return [], []
+    config = SUBSET.sub("", scaled[0])
+    subsets = {s["name"]: s for s in pairs["subsets"]}
+    rows = []
+    for name in [*sorted(scaled, key=lambda m: int(SUBSET.search(m).group(1))), config]:
+        subset = subsets["all" if name == config else SUBSET.search(name).group(0)[1:]]
+        row = {"run": name, "objects": subset.get("objects"), "grasps": subset.get("grasps")}
+        for split in ("val", "test"):
+            table = _all(out / "results" / f"{name}_k10_{split}") or {}
+            row[split] = table.get("success_rate_pct")
+        rows.append(row)
+    lines = [
+        "",
+        f"Data scaling ({config}, per sample, K = 10):",
+        "",
+        "| run | objects | distinct grasps | SR % val | SR % test |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    lines += [
+        f"| {r['run']} | {r['objects']} | {r['grasps']} | {_cell({'m': r['val']}, 'm', 1)} "
+        f"| {_cell({'m': r['test']}, 'm', 1)} |"
+        for r in rows
+    ]
+    heuristic = {split: _all(out / "results" / f"heuristic_k10_{split}") for split in ("val", "test")}
+    _plot(out / "scaling.png", rows, heuristic, config)
+    return [*lines, "", "![data scaling](scaling.png)"], rows
+
+
+def _plot(path: Path, rows: list[dict], heuristic: dict, config: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=120)
+    for split, colour in (("val", "tab:blue"), ("test", "tab:orange")):
+        points = [(r["grasps"], r[split]) for r in rows if r[split] and r["grasps"]]
+        if points:
+            x = [g for g, _ in points]
+            y = [m["mean"] for _, m in points]
+            se = [m.get("se") or 0 for _, m in points]
+            ax.errorbar(x, y, yerr=se, marker="o", capsize=3, color=colour, label=f"{config}, {split}")
+        h = (heuristic.get(split) or {}).get("success_rate_pct", {}).get("mean")
+        if h is not None:
+            ax.axhline(h, ls="--", color=colour, alpha=0.6, label=f"heuristic, {split}")
+    ax.set_xscale("log")
+    ax.set_xlabel("distinct training grasps (object, grasp)")
+    ax.set_ylabel("SR per sample, K = 10 (%)")
+    ax.set_title("Data scaling on synthetic pairs")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -366,11 +366,14 @@ def _write_index_and_doc(out, rows, shard_names, hand, bench, bench_doc, params,
         if not per_object or per_object[-1][0] != r["recording"]:
             per_object.append((r["recording"], 0))
         per_object[-1] = (per_object[-1][0], per_object[-1][1] + 1)
+    grasp_of = lambda r: (r["recording"], int(r["timestamp_ns"]) % 1000)  # (object, oracle grasp)
     subset_docs = []
     for n in sorted(subsets):
-        subset_docs.append({"name": f"{n}obj", "size": sum(count for _, count in per_object[:n])})
-    subset_docs.append({"name": "all", "size": len(rows)})
-    grasps = {(r["recording"], int(r["timestamp_ns"]) % 1000) for r in rows}
+        size = sum(count for _, count in per_object[:n])
+        distinct = len({grasp_of(r) for r in rows[:size]})
+        subset_docs.append({"name": f"{n}obj", "size": size, "objects": n, "grasps": distinct})
+    grasps = {grasp_of(r) for r in rows}
+    subset_docs.append({"name": "all", "size": len(rows), "objects": len(per_object), "grasps": len(grasps)})
     locations = {r["recording"]: r["location"] for r in rows}
     doc = {
         "format": "hug.dataset",
