@@ -29,6 +29,9 @@ class SampleParams:
     radius_m: float | None = 0.3  # None: no crop (an ablation)
     min_points: int = 64  # fewer in the crop: the entry is unusable
     random_query: bool = True  # training: any mask pixel; evaluation: the entry's click
+    # Training augmentations (0: off), each keeping the grasp valid (:func:`roll_entry`):
+    roll_deg: float = 0.0  # the whole view rolled about the optical axis by U(-roll, roll)
+    colour_jitter: float = 0.0  # RGB scaled by U(1 - j, 1 + j) per channel (image and points)
 
 
 def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
@@ -92,8 +95,48 @@ def make_inputs(
     }
 
 
+def roll_entry(entry: dict, angle_rad: float) -> dict:
+    """The entry seen by its camera rolled by ``angle_rad`` about its optical axis: the scene,
+    the table and the grasp turn together by R = Rz(angle) about the camera centre, so the grasp
+    stays where it was on the object. Pixels move by the homography H = K R K⁻¹ (exact for a
+    pinhole K; depth is unchanged, since Rz keeps z): the image bilinearly, depth and mask by
+    nearest neighbour; what comes from outside the view has no depth. The grasp's wrist
+    position and rotation turn by R; the finger rotations are relative to their parents."""
+    import cv2
+
+    record = entry["record"]
+    K = np.asarray(record["K"], np.float64)
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    H = K @ R @ np.linalg.inv(K)
+    size = entry["depth"].shape[::-1]
+    warp = lambda a, how: cv2.warpPerspective(a, H, size, flags=how, borderValue=0)
+    grasp = dict(record["grasp"])
+    grasp["wrist_position"] = (R @ np.asarray(grasp["wrist_position"], np.float64)).tolist()
+    grasp["wrist_rotation"] = (R @ np.asarray(grasp["wrist_rotation"], np.float64)).tolist()
+    return {
+        **entry,
+        "record": {**record, "grasp": grasp},
+        "image": warp(entry["image"], cv2.INTER_LINEAR),
+        "depth": warp(entry["depth"], cv2.INTER_NEAREST),
+        "mask": warp(entry["mask"].astype(np.uint8), cv2.INTER_NEAREST) > 0,
+    }
+
+
+def augment(entry: dict, params: SampleParams, rng: np.random.Generator) -> dict:
+    """The training augmentations of ``params`` applied to a decoded entry (none when off)."""
+    if params.roll_deg > 0:
+        entry = roll_entry(entry, np.deg2rad(rng.uniform(-params.roll_deg, params.roll_deg)))
+    if params.colour_jitter > 0:
+        gain = rng.uniform(1 - params.colour_jitter, 1 + params.colour_jitter, 3)
+        image = np.clip(entry["image"].astype(np.float32) * gain, 0, 255).astype(np.uint8)
+        entry = {**entry, "image": image}
+    return entry
+
+
 def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> dict:
-    """Model inputs and the target of one decoded entry."""
+    """Model inputs and the target of one decoded entry (augmented first, :func:`augment`)."""
+    entry = augment(entry, params, rng)
     record, depth, mask = entry["record"], entry["depth"], entry["mask"]
     K = np.asarray(record["K"], np.float64)
     where = f"{record.get('key', '?')}"

@@ -133,7 +133,12 @@ def train(
     datasets = open_datasets(data if isinstance(data, list) else [data])  # once, for every stream
     hand = load_canonical_hand(datasets[0].hand_file)
     params = StreamParams(
-        SampleParams(n_points=model_cfg.num_points, radius_m=model_cfg.crop_radius_m),
+        SampleParams(
+            n_points=model_cfg.num_points,
+            radius_m=model_cfg.crop_radius_m,
+            roll_deg=train_cfg.augment_roll_deg,
+            colour_jitter=train_cfg.augment_colour_jitter,
+        ),
         subset=subset,
         seed=train_cfg.seed,
     )

@@ -40,6 +40,9 @@ class TrainConfig:
     schedule: str = "constant"  # after warm-up: "constant" (the paper) or "cosine" (decays to 0 at `steps`)
     precision: str = "bf16"  # autocast on devices with bf16 support; float32 elsewhere
     seed: int = 0
+    # Training augmentations that keep each grasp valid (data/samples.augment; 0: off, the paper)
+    augment_roll_deg: float = 0.0  # the view, its points and the grasp rolled about the optical axis
+    augment_colour_jitter: float = 0.0  # per-channel RGB gain in [1 - j, 1 + j]
 
     @classmethod
     def small(cls) -> TrainConfig:
