@@ -36,6 +36,19 @@ def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
     dataset = {"format": "hug.dataset", "version": 1, "hand": "hand.npz", "index": "index.csv"}
     dataset |= {"subsets": [], "shards": [{"path": "shards/000000.tar"}]}
     (root / "ds" / "dataset.json").write_text(json.dumps(dataset))
+    (root / "link_to_ds").symlink_to(root / "ds")
+    # A recording whose calibration reference leaves its folder (never read).
+    (root / "escaping_rec").mkdir()
+    (root / "outside.json").write_text("{}")
+    camera = {"label": "camera-rgb", "kind": "rgb", "calibration": "../outside.json"}
+    recording = {
+        "format": "hug.recording",
+        "version": 1,
+        "id": "r1",
+        "device": "synthetic",
+        "cameras": [camera],
+    }
+    (root / "escaping_rec" / "recording.json").write_text(json.dumps(recording))
     cli("aria2mesh", "objects", "synth", "-o", str(root / "lib"), "--limit", "1", "--per-scene", "1")
     return root
 
@@ -151,6 +164,7 @@ CASES = {
     "render: truncated XML": ("aria2mesh", "render", "{root}/truncated.xml", "-o", "{root}/out_r3"),
     # One malformed input for every other command (test_every_command_has_a_bad_input_case).
     "validate: not a recording": ("aria2mano", "validate", "{root}/a_folder"),
+    "validate: a calibration outside the recording": ("aria2mano", "validate", "{root}/escaping_rec"),
     "extract: not a VRS file": ("aria2mano", "extract", "{root}/empty.npz", "-o", "{root}/out_x"),
     "process: not a recording": ("aria2mano", "process", "{root}/a_folder", "--work", "{root}/out_w"),
     "review: not a work folder": ("aria2mano", "review", "{root}/a_folder", "--port", "0"),
@@ -261,11 +275,68 @@ CASES = {
         "-o",
         "{root}/out_ex",
     ),
+    # An output never goes over an input (cli_errors.overlap_problem): the same file, a folder
+    # holding the input, or a folder inside it; checked before anything is read or written.
+    "retarget: output is its input": (
+        "hug",
+        "retarget",
+        "--grasps",
+        "{root}/truncated.npz",
+        "--robot-hand",
+        "ability",
+        "--mano",
+        "{root}/hand.npz",
+        "-o",
+        "{root}/truncated.npz",
+    ),
+    "build: output is the source folder": (
+        "aria2mesh",
+        "build",
+        "{root}/lib/scene_000",
+        "-o",
+        "{root}/lib/scene_000",
+    ),
+    "build: output holds the source": ("aria2mesh", "build", "{root}/lib/scene_000", "-o", "{root}/lib"),
+    "export: output inside the work folder": (
+        "aria2mano",
+        "export",
+        "{root}/a_folder",
+        "-o",
+        "{root}/a_folder/export",
+    ),
+    "process: work inside the recording": (
+        "aria2mano",
+        "process",
+        "{root}/a_folder",
+        "--work",
+        "{root}/a_folder/work",
+    ),
+    "predict: output through a link to its input": (
+        "hug",
+        "predict",
+        "--rgbd",
+        "{root}/link_to_ds/hand.npz",
+        "--click",
+        "1,1",
+        "-o",
+        "{root}/ds",
+    ),
 }
 # Batch commands say one line per failing item before the summary line.
-BATCH = {"validate: not a recording", "process: not a recording"}
+BATCH = {
+    "validate: not a recording",
+    "process: not a recording",
+    "validate: a calibration outside the recording",
+}
 # What the error line must name (the file or option at fault), where the case is about that.
 NAMES = {
+    "validate: a calibration outside the recording": "calibration: '../outside.json' leaves",
+    "retarget: output is its input": "is the input --grasps",
+    "build: output is the source folder": "is the input SCENE_DIRS",
+    "build: output holds the source": "holds the input SCENE_DIRS",
+    "export: output inside the work folder": "is inside the input WORKS",
+    "process: work inside the recording": "--work",
+    "predict: output through a link to its input": "holds the input --rgbd",
     "compare: not a results folder": "a_folder/predicted.grasps.npz: not found",
     "pairs: malformed bench.json": "bench/bench.json",
     "output under a file": "a_file",
@@ -299,7 +370,8 @@ def test_bad_paths_and_archives_fail_in_one_line(case: str, inputs: Path, cli) -
     assert out.returncode == 2, (case, out.stdout[-1000:], out.stderr[-2000:])
     assert lines and lines[-1].startswith("error: ") and "Traceback" not in out.stderr, out.stderr
     assert len(lines) == 1 or case in BATCH, out.stderr
-    assert NAMES.get(case, "") in lines[-1], lines[-1]
+    named = out.stdout + out.stderr if case in BATCH else lines[-1]  # batches name the item in its own line
+    assert NAMES.get(case, "") in named, named
     # Nothing written, except inside a command's own output root (out_*), and nothing half-written there.
     after = sorted(p.relative_to(inputs) for p in inputs.rglob("*"))
     new = [p for p in after if p not in before]
@@ -411,3 +483,67 @@ def test_review_on_a_port_in_use_is_one_line(tmp_path: Path, cli) -> None:
     assert (
         out.returncode == 2 and len(lines) == 1 and lines[0].startswith(f"error: --port {port}: cannot serve")
     )
+
+
+@pytest.mark.parametrize("package", ["aria2mano", "aria2mesh", "hug_grasp"])
+def test_an_output_over_an_input_is_found(package: str, tmp_path: Path) -> None:
+    """``overlap_problem`` in each package's copy: the same path, an output holding an input or
+    inside one, through a symlink, among repeated inputs; separate or sibling paths pass."""
+    import importlib
+
+    import click
+
+    errors = importlib.import_module(f"{package}.cli_errors")
+
+    @click.command()
+    @click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+    @click.option("--grasps", type=click.Path(path_type=Path))
+    @click.option("-o", "--output", type=errors.OutputPath(folder=True))
+    def command(sources, grasps, output) -> None: ...
+
+    (tmp_path / "data" / "scene").mkdir(parents=True)
+    (tmp_path / "link").symlink_to(tmp_path / "data")
+
+    def problem(output, grasps=None, sources=()):
+        return errors.overlap_problem(command, {"output": output, "grasps": grasps, "sources": sources})
+
+    data = tmp_path / "data"
+    assert problem(data / "g.npz", grasps=data / "g.npz") == (
+        f"--output {data / 'g.npz'}: is the input --grasps {data / 'g.npz'}; "
+        "an output never goes over an input, choose another output path"
+    )
+    assert "holds the input SOURCES" in problem(data, sources=(tmp_path / "other", data / "scene"))
+    assert "is inside the input --grasps" in problem(data / "scene" / "out", grasps=data)
+    assert "holds the input --grasps" in problem(tmp_path / "link", grasps=data / "scene")
+    assert problem(tmp_path / "out", grasps=data / "g.npz", sources=(data / "scene",)) is None
+    assert problem(data / "scene2", grasps=data / "scene") is None  # a sibling sharing a prefix
+    assert problem(None, grasps=data) is None
+
+
+@pytest.mark.parametrize("package", ["aria2mano", "aria2mesh", "hug_grasp"])
+def test_ctrl_c_is_one_line_and_exit_130(package: str, capsys: pytest.CaptureFixture) -> None:
+    import importlib
+
+    import click
+
+    errors = importlib.import_module(f"{package}.cli_errors")
+
+    @click.group(cls=errors.OneLineGroup)
+    def group() -> None: ...
+
+    @group.command()
+    @errors.reports_input_errors
+    def work() -> None:
+        raise KeyboardInterrupt
+
+    @group.command()
+    def decline() -> None:
+        raise click.Abort  # a declined prompt: click's own abort, not an interrupt
+
+    with pytest.raises(SystemExit) as exit_info:
+        group.main(["work"], prog_name="tool")
+    assert exit_info.value.code == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["error: interrupted"]
+    with pytest.raises(SystemExit) as exit_info:
+        group.main(["decline"], prog_name="tool")
+    assert exit_info.value.code == 1

@@ -58,7 +58,9 @@ def test_a_rolled_entry_keeps_its_grasp_on_the_object(degrees):
     wrist_rolled = np.asarray(rolled["record"]["grasp"]["wrist_position"])
     np.testing.assert_allclose(wrist_rolled - centre_rolled, R @ (wrist - centre), atol=2e-3)
     rotation_rolled = np.asarray(rolled["record"]["grasp"]["wrist_rotation"])
-    np.testing.assert_allclose(rotation_rolled, R @ np.asarray(entry["record"]["grasp"]["wrist_rotation"]), atol=1e-12)
+    np.testing.assert_allclose(
+        rotation_rolled, R @ np.asarray(entry["record"]["grasp"]["wrist_rotation"]), atol=1e-12
+    )
     assert rolled["record"]["grasp"]["finger_rotations"] == entry["record"]["grasp"]["finger_rotations"]
     # The original entry is untouched (entries are cached and shared across samples).
     assert entry["record"]["grasp"]["wrist_position"] == [0.08, -0.06, 0.5]
@@ -91,7 +93,9 @@ def test_augmentations_off_change_nothing_and_draw_nothing():
     assert augment(entry, SampleParams(), rng) is entry
     assert rng.bit_generator.state == state
     a = make_sample(entry, SampleParams(n_points=256), np.random.default_rng(1))
-    b = make_sample(entry, SampleParams(n_points=256, roll_deg=0.0, colour_jitter=0.0), np.random.default_rng(1))
+    b = make_sample(
+        entry, SampleParams(n_points=256, roll_deg=0.0, colour_jitter=0.0), np.random.default_rng(1)
+    )
     for name in a:
         np.testing.assert_array_equal(a[name], b[name])
 

@@ -7,7 +7,9 @@ archive (``BadZipFile``, ``EOFError``) and malformed JSON. Anything else is a bu
 is printed with a last line that says so, exit code 1. Usage errors found by click itself (a
 missing option, a value out of its range or choices) are one ``error:`` line too
 (``OneLineGroup``, the top-level group's class), and so is an output path that cannot be
-written, checked before any work starts (``OutputPath``, the type of every ``-o``).
+written, checked before any work starts (``OutputPath``, the type of every ``-o``), and an
+output that would go over an input (``overlap_problem``: the same path, a folder holding an
+input, or a path inside an input, symlinks resolved). Ctrl-C prints one line, exit code 130.
 """
 
 from __future__ import annotations
@@ -58,6 +60,11 @@ def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        ctx = click.get_current_context(silent=True)
+        if ctx is not None:
+            problem = overlap_problem(ctx.command, kwargs)
+            if problem is not None:
+                raise CliError(problem)
         try:
             return fn(*args, **kwargs)
         except (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort):
@@ -95,6 +102,44 @@ def output_problem(path: Path, folder: bool) -> str | None:
     return None
 
 
+def _paths(value: Any) -> list[Path]:
+    values = value if isinstance(value, list | tuple) else [value]
+    return [Path(v) for v in values if isinstance(v, str | os.PathLike) and str(v) not in ("", "-")]
+
+
+def _flag(param: click.Parameter) -> str:
+    return max(param.opts, key=len) if isinstance(param, click.Option) else param.human_readable_name
+
+
+def overlap_problem(command: click.Command, values: dict[str, Any]) -> str | None:
+    """Why the outputs of ``command`` (its ``OutputPath`` parameters) would go over its inputs
+    (its other path parameters), given the parsed ``values`` by parameter name, or None.
+
+    Refused: an output that is an input, holds one, or lies inside one (paths resolved, symlinks
+    followed, whether or not they exist yet): writing it could replace or delete what is read."""
+    outputs, inputs = [], []
+    for param in command.params:
+        kind = param.type if isinstance(param.type, click.Path) else getattr(param.type, "item_type", None)
+        if isinstance(kind, click.Path):
+            side = outputs if isinstance(kind, OutputPath) else inputs
+            side += [(param, path, path.resolve()) for path in _paths(values.get(param.name))]
+    for out_param, out, out_real in outputs:
+        for in_param, source, in_real in inputs:
+            if out_real == in_real:
+                how = "is"
+            elif out_real in in_real.parents:
+                how = "holds"
+            elif in_real in out_real.parents:
+                how = "is inside"
+            else:
+                continue
+            return (
+                f"{_flag(out_param)} {out}: {how} the input {_flag(in_param)} {source}; "
+                "an output never goes over an input, choose another output path"
+            )
+    return None
+
+
 class OutputPath(click.Path):
     """An output path (a folder when ``folder``, else a file), refused as a usage error before
     the command does any work when ``output_problem`` finds one."""
@@ -127,7 +172,10 @@ class OneLineGroup(click.Group):
         except click.ClickException as exc:
             exc.show()
             sys.exit(exc.exit_code)
-        except click.exceptions.Abort:
+        except click.exceptions.Abort as exc:
+            if isinstance(exc.__cause__, KeyboardInterrupt):  # Ctrl-C: click wraps it in Abort
+                click.echo("error: interrupted", err=True)
+                sys.exit(130)
             click.echo("Aborted!", err=True)
             sys.exit(1)
         sys.exit(result if isinstance(result, int) else 0)

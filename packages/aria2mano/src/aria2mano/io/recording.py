@@ -22,6 +22,7 @@ from aria2mano.errors import InputError
 from aria2mano.geometry.cameras import Camera, read_camera
 from aria2mano.io.atomic import write_json
 from aria2mano.io.mps import HandTracking, Trajectory, read_hand_tracking, read_trajectory
+from aria2mano.io.paths import contained
 
 FORMAT, VERSION = "hug.recording", 1
 DEVICES = ("aria_gen2", "aria_gen1", "synthetic")
@@ -135,11 +136,11 @@ def _stream(root: Path, entry: dict, where: str) -> CameraStream:
     kind = entry.get("kind")
     if kind not in ("rgb", "gray"):
         raise InputError(f"{where}: kind: expected 'rgb' or 'gray', got {kind!r}")
-    cal_path = root / entry.get("calibration", f"calibration/{label}.json")
+    cal_path = contained(root, entry.get("calibration", f"calibration/{label}.json"), f"{where}: calibration")
     if not cal_path.is_file():
         raise InputError(f"{cal_path}: missing calibration of camera {label!r}")
     camera = read_camera(cal_path)
-    folder = root / entry.get("frames", f"cameras/{label}")
+    folder = contained(root, entry.get("frames", f"cameras/{label}"), f"{where}: frames")
     if not folder.is_dir():
         raise InputError(f"{folder}: missing frames folder of camera {label!r}")
     named = []
@@ -194,9 +195,11 @@ def read_recording(root: str | os.PathLike[str], check_tracks: bool = True) -> R
         root,
         doc.get("trajectory", "slam/closed_loop_trajectory.csv"),
         "trajectory/closed_loop_trajectory.csv",
+        where=f"{where}: trajectory",
     )
     hand_rel = doc.get("hand_tracking", "hand_tracking/hand_tracking_results.csv")
-    hands = None if hand_rel is None else _existing(root, hand_rel)  # null: recorded without it
+    # null: recorded without hand tracking
+    hands = None if hand_rel is None else _existing(root, hand_rel, where=f"{where}: hand_tracking")
     rec = Recording(
         root,
         rec_id,
@@ -221,8 +224,8 @@ def read_recording(root: str | os.PathLike[str], check_tracks: bool = True) -> R
     return rec
 
 
-def _existing(root: Path, rel: str, legacy: str | None = None) -> Path:
-    path = root / rel
+def _existing(root: Path, rel: str, legacy: str | None = None, *, where: str) -> Path:
+    path = contained(root, rel, where)
     if not path.is_file() and legacy is not None and (root / legacy).is_file():
         return root / legacy
     if not path.is_file():

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from aria2mano import __version__
 from aria2mano.errors import InputError
-from aria2mano.io.atomic import write_json
+from aria2mano.io.atomic import remove_temporaries, write_json
 
 STAGES = ("depth", "prompts", "masks", "grasp_frame", "mano_fit", "review")
 FORMAT, VERSION = "hug.stage_status", 1
@@ -75,6 +75,8 @@ def run_stage(
         return previous
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "status.json").unlink(missing_ok=True)
+    for sub in [folder, *(p for p in folder.rglob("*") if p.is_dir() and ".tmp-" not in p.name)]:
+        remove_temporaries(sub)  # what an interrupted run (Ctrl-C, kill) of this stage left behind
     started = time.time()
     doc = {
         "format": FORMAT,

@@ -29,6 +29,7 @@ from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps, write_grasps
 from aria2mesh.io.headers import read_json
+from aria2mesh.io.paths import contained
 from aria2mesh.io.rgbd_frame import write_rgbd_frame
 from aria2mesh.sim.hand import bake_hand
 from aria2mesh.sim.lbs import pose_hand
@@ -252,3 +253,10 @@ def read_bench(bench: Path) -> dict:
     return read_json(
         bench / "bench.json", BENCH_FORMAT, VERSION, "build the benchmark with 'aria2mesh bench build'"
     )
+
+
+def bench_file(bench: Path, doc: dict, field: str) -> Path:
+    """The file that ``bench.json``'s ``field`` ("hand" or "oracle") names, inside ``bench``."""
+    relative = doc.get(field) if field == "hand" else (doc.get(field) or {}).get("file")
+    where = f"{Path(bench) / 'bench.json'}: {field if field == 'hand' else field + '.file'}"
+    return contained(bench, relative, where)

@@ -176,7 +176,7 @@ def evaluate(
     title: str = "HUG-Bench results",
 ) -> dict:
     """Run the protocol on every grasp of the chosen split; write results.json, report.md, plots."""
-    from aria2mesh.bench.benchmark import read_bench
+    from aria2mesh.bench.benchmark import bench_file, read_bench
 
     doc = read_bench(bench)
     objects = {o["name"]: o for o in doc["objects"]}
@@ -197,7 +197,7 @@ def evaluate(
             ObjectJob(
                 n,
                 Path(objects[n]["asset"]),
-                bench / doc["hand"],
+                bench_file(bench, doc, "hand"),
                 bench / "sim_hand",
                 np.array(objects[n]["T_world_object"]),
                 world.wrist_position[sel],
@@ -292,14 +292,14 @@ def offset_study(
     bench: Path, out: Path, deltas_cm: list[float], workers: int = 1, progress: bool = True
 ) -> dict:
     """Oracle SR against the wrist offset, by size; writes offset_study.json and a plot."""
-    from aria2mesh.bench.benchmark import read_bench
+    from aria2mesh.bench.benchmark import bench_file, read_bench
     from aria2mesh.bench.report import plot_offset
     from aria2mesh.io.grasps import read_grasps
 
     doc = read_bench(bench)
-    oracle_path = bench / doc["oracle"]["file"]
+    oracle_path = bench_file(bench, doc, "oracle")
     oracle = read_grasps(oracle_path)
-    axes = load_canonical_hand(bench / doc["hand"])["palm_axes"]
+    axes = load_canonical_hand(bench_file(bench, doc, "hand"))["palm_axes"]
     by_size: dict[str, list[dict]] = {}
     overall = []
     for d in deltas_cm:

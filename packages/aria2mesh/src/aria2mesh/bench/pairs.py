@@ -38,7 +38,7 @@ import numpy as np
 from tqdm import tqdm
 
 from aria2mesh import __version__
-from aria2mesh.bench.benchmark import click_pixel, read_bench
+from aria2mesh.bench.benchmark import bench_file, click_pixel, read_bench
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
@@ -265,16 +265,17 @@ def write_pairs(
         raise InputError(f"{out}: the output folder overlaps the benchmark {bench}")
     if (out / "dataset.json").exists():
         raise InputError(f"{out}: already holds a dataset (dataset.json); choose a new folder")
-    hand = load_canonical_hand(bench / doc["hand"])
+    hand = load_canonical_hand(bench_file(bench, doc, "hand"))
     if hand.checksum != doc["hand_checksum"]:
         raise InputError(
             f"{bench / doc['hand']}: checksum {hand.checksum} is not the bench's {doc['hand_checksum']}"
         )
-    oracle = read_grasps(bench / doc["oracle"]["file"])
+    oracle_file = bench_file(bench, doc, "oracle")
+    oracle = read_grasps(oracle_file)
     if oracle.object_id is None or len(oracle) == 0:
-        raise InputError(f"{bench / doc['oracle']['file']}: no oracle grasps with object ids")
+        raise InputError(f"{oracle_file}: no oracle grasps with object ids")
     if oracle.hand_checksum != hand.checksum:
-        raise InputError(f"{bench / doc['oracle']['file']}: grasps of another hand ({oracle.hand_checksum})")
+        raise InputError(f"{oracle_file}: grasps of another hand ({oracle.hand_checksum})")
     by_object: dict[str, dict] = {}
     for name in sorted(set(oracle.object_id.tolist())):
         pick = np.flatnonzero(oracle.object_id == name)
@@ -360,7 +361,7 @@ def _write_index_and_doc(out, rows, shard_names, hand, bench, bench_doc, params,
         w.writeheader()
         w.writerows(rows)
     with atomic_path(out / "hand.npz") as tmp:
-        tmp.write_bytes((bench / bench_doc["hand"]).read_bytes())
+        tmp.write_bytes(bench_file(bench, bench_doc, "hand").read_bytes())
     per_object: list[tuple[str, int]] = []
     for r in rows:
         if not per_object or per_object[-1][0] != r["recording"]:

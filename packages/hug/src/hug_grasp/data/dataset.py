@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from hug_grasp.errors import InputError
+from hug_grasp.io.paths import contained
 
 MEMBERS = ("json", "rgb.jpg", "gray.png", "depth.png", "mask.png")  # of one entry in a shard
 
@@ -30,11 +31,15 @@ class Dataset:
 
     @property
     def shards(self) -> list[str]:
-        return [str(self.root / s["path"]) for s in self.doc["shards"]]
+        where = f"{self.root / 'dataset.json'}: shards"
+        return [
+            str(contained(self.root, s.get("path"), f"{where}[{k}].path"))
+            for k, s in enumerate(self.doc["shards"])
+        ]
 
     @property
     def hand_file(self) -> Path:
-        return self.root / self.doc["hand"]
+        return contained(self.root, self.doc["hand"], f"{self.root / 'dataset.json'}: hand")
 
     @property
     def source(self) -> str:
@@ -50,7 +55,8 @@ class Dataset:
                 raise InputError(
                     f"{self.root / 'dataset.json'}: subset {name!r} is not one of {', '.join(sizes)}"
                 )
-            with open(self.root / self.doc["index"], newline="") as f:
+            index = contained(self.root, self.doc["index"], f"{self.root / 'dataset.json'}: index")
+            with open(index, newline="") as f:
                 self._subsets[name] = {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < sizes[name]}
         return self._subsets[name]
 
