@@ -19,13 +19,20 @@ Other web pages open in the reviewer's browser must not reach the API. Every req
 the served address in ``Host`` (a DNS-rebinding page names its own), and a POST must also send
 ``Content-Type: application/json`` (a cross-site form cannot), an ``Origin`` of the served
 address when it sends one, and ``X-Review-Token``: a random token made when the server starts
-and written into the page it serves. Refusals are JSON errors (400, 403, 415), never a dropped
-connection.
+and written into the page it serves. Refusals are JSON errors (400, 403, 411, 413, 415), never a
+dropped connection.
+
+Bodies are read by one request layer (``read_body``): ``Content-Length`` a non-negative integer
+of at most 1 MiB, the whole body within the handler's time-out, a JSON object with finite numbers
+only; each field is then read by its type (``_integer``, ``_number``, ``_text``), so a wrong type
+is a 400 naming the field. An edit that changes nothing (the current prompts or grasp frame
+posted back, the same decision) leaves the work folder byte-identical.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import re
 import secrets
 import threading
@@ -45,6 +52,75 @@ from aria2mano.io.recording import Recording, read_recording
 from aria2mano.pipeline.process import ProcessConfig, process_recording, set_review
 from aria2mano.pipeline.status import STAGES, read_status, write_json
 from aria2mano.pipeline.views import PinholeView, pinhole_view
+
+MAX_BODY_BYTES = 1 << 20
+
+
+class BadRequest(Exception):
+    """A request the layer refuses before any field is read: answered with ``status``."""
+
+    def __init__(self, status: HTTPStatus, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+def _finite(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"number {text} is out of range")
+    return value
+
+
+def _constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+def read_body(headers, rfile) -> dict:
+    """The JSON object a POST carries, read by its ``Content-Length``; ``BadRequest`` otherwise."""
+    declared = headers.get("Content-Length")
+    if declared is None:
+        raise BadRequest(HTTPStatus.LENGTH_REQUIRED, "Content-Length: required")
+    if not declared.strip().isdigit():
+        raise BadRequest(
+            HTTPStatus.BAD_REQUEST, f"Content-Length: expected a non-negative integer, got {declared!r}"
+        )
+    length = int(declared)
+    if length > MAX_BODY_BYTES:
+        raise BadRequest(
+            HTTPStatus.REQUEST_ENTITY_TOO_LARGE, f"body of {length} bytes, at most {MAX_BODY_BYTES}"
+        )
+    data = rfile.read(length)
+    if len(data) != length:
+        raise BadRequest(HTTPStatus.BAD_REQUEST, f"body of {len(data)} bytes, Content-Length said {length}")
+    try:
+        body = json.loads(data or b"{}", parse_float=_finite, parse_constant=_constant)
+    except (ValueError, RecursionError) as exc:
+        raise BadRequest(HTTPStatus.BAD_REQUEST, f"body: expected JSON ({exc})") from None
+    if not isinstance(body, dict):
+        raise BadRequest(HTTPStatus.BAD_REQUEST, f"body: expected a JSON object, got {type(body).__name__}")
+    return body
+
+
+def _integer(doc: dict, name: str) -> int:
+    value = doc.get(name)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(f"{name}: expected an integer, got {value!r}")
+    return value
+
+
+def _number(doc: dict, name: str) -> float:
+    value = doc.get(name)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"{name}: expected a number, got {value!r}")
+    return float(value)
+
+
+def _text(doc: dict, name: str, default: str | None) -> str | None:
+    value = doc.get(name, default)
+    if value is not None and not isinstance(value, str):
+        raise InputError(f"{name}: expected a string, got {value!r}")
+    return value
+
 
 _ROUTE = re.compile(r"^/api/rec/([A-Za-z0-9_-]+)(?:/(prompts|grasp_frame|decision|frame/(\d+)\.jpg))?$")
 
@@ -126,14 +202,29 @@ class ReviewApp:
             1
         ].tobytes()
 
-    def set_prompts(self, rec_id: str, body: dict) -> dict:
-        rec, view = self._recording(rec_id)
-        t_ns = int(body["timestamp_ns"])
+    def _frame(self, view: PinholeView, body: dict) -> int:
+        t_ns = _integer(body, "timestamp_ns")
         if t_ns not in set(view.stream.timestamps_ns.tolist()):
             raise InputError(f"timestamp_ns: no frame at {t_ns}")
+        return t_ns
+
+    def set_prompts(self, rec_id: str, body: dict) -> dict:
+        rec, view = self._recording(rec_id)
+        t_ns = self._frame(view, body)
+        points = body.get("points")
+        if not isinstance(points, list) or not points:
+            raise InputError(f"points: expected a non-empty list of {{u, v, positive}}, got {points!r}")
         raw = []
-        for p in body["points"]:  # view pixels -> raw pixels of the recorded frame
-            ray = np.linalg.inv(view.K) @ np.array([float(p["u"]), float(p["v"]), 1.0])
+        for k, p in enumerate(points):  # view pixels -> raw pixels of the recorded frame
+            if not isinstance(p, dict):
+                raise InputError(f"points[{k}]: expected an object {{u, v, positive}}, got {p!r}")
+            u, v = _number(p, "u"), _number(p, "v")
+            if not (0 <= u < view.width and 0 <= v < view.height):
+                raise InputError(f"points[{k}]: ({u}, {v}) is outside the {view.width} x {view.height} view")
+            positive = p.get("positive", True)
+            if not isinstance(positive, bool):
+                raise InputError(f"points[{k}].positive: expected true or false, got {positive!r}")
+            ray = np.linalg.inv(view.K) @ np.array([u, v, 1.0])
             uv, _ = rec.rgb.camera.project(ray)
             raw.append(
                 {
@@ -141,16 +232,20 @@ class ReviewApp:
                     "timestamp_ns": t_ns,
                     "u": float(uv[0]),
                     "v": float(uv[1]),
-                    "positive": bool(p.get("positive", True)),
+                    "positive": positive,
                 }
             )
         if not any(p["positive"] for p in raw):
             raise InputError("points: expected at least one positive point on the object")
+        stage = self.work / rec_id / "prompts" / "prompts.json"
+        current = json.loads(stage.read_text()) if stage.exists() else {}
+        if _same_points(current.get("points", []), raw):  # posted back unchanged: nothing to do
+            return self.detail(rec_id)
         doc = {
             "format": "hug.stage_status",
             "version": 1,
             "part": "prompts",
-            "object_id": None,
+            "object_id": current.get("object_id"),  # which object the recording holds stays known
             "points": raw,
         }
         write_json(self.work / rec_id / "review" / "review_prompts.json", doc, sort_keys=True)
@@ -158,9 +253,10 @@ class ReviewApp:
 
     def set_grasp_frame(self, rec_id: str, body: dict) -> dict:
         _, view = self._recording(rec_id)
-        t_ns = int(body["timestamp_ns"])
-        if t_ns not in set(view.stream.timestamps_ns.tolist()):
-            raise InputError(f"timestamp_ns: no frame at {t_ns}")
+        t_ns = self._frame(view, body)
+        grasp = self.work / rec_id / "grasp_frame" / "grasp_frame.json"
+        if grasp.exists() and json.loads(grasp.read_text()).get("timestamp_ns") == t_ns:
+            return self.detail(rec_id)  # the frame it has: nothing to do
         write_json(
             self.work / rec_id / "review" / "grasp_frame_choice.json", {"timestamp_ns": t_ns}, sort_keys=True
         )
@@ -168,8 +264,8 @@ class ReviewApp:
 
     def set_decision(self, rec_id: str, body: dict) -> dict:
         self._recording(rec_id)
-        decision = str(body.get("decision"))
-        set_review(self.work / rec_id, decision, body.get("reviewer"), str(body.get("notes", "")))
+        decision = _text(body, "decision", None)
+        set_review(self.work / rec_id, decision, _text(body, "reviewer", None), _text(body, "notes", ""))
         return {"decision": decision}
 
     def _rerun(self, rec_id: str, stage: str) -> dict:
@@ -184,7 +280,21 @@ class ReviewApp:
         return result
 
 
+def _same_points(a: list[dict], b: list[dict], tolerance_px: float = 1e-6) -> bool:
+    """Whether two prompt lists hold the same points (camera, frame, sign; pixels to the tolerance
+    of a round trip through the page's view)."""
+    return len(a) == len(b) and all(
+        p["camera"] == q["camera"]
+        and p["timestamp_ns"] == q["timestamp_ns"]
+        and p["positive"] == q["positive"]
+        and abs(p["u"] - q["u"]) <= tolerance_px
+        and abs(p["v"] - q["v"]) <= tolerance_px
+        for p, q in zip(a, b, strict=True)
+    )
+
+
 class _Handler(BaseHTTPRequestHandler):
+    timeout: float  # seconds a client has to send its request (socketserver.StreamRequestHandler)
     app: ReviewApp
     token: str  # written into the page; required on every POST
     hosts: frozenset[str]  # accepted Host headers: the served address and its loopback names
@@ -256,26 +366,36 @@ class _Handler(BaseHTTPRequestHandler):
         if not m or m.group(2) not in ("prompts", "grasp_frame", "decision"):
             return self._json(HTTPStatus.NOT_FOUND, {"error": "not found"})
         try:
-            length = min(int(self.headers.get("Content-Length", 0)), 1 << 20)
-            body = json.loads(self.rfile.read(length) or b"{}")
-            if not isinstance(body, dict):
-                raise ValueError(f"expected a JSON object, got {type(body).__name__}")
+            body = read_body(self.headers, self.rfile)
             action = {
                 "prompts": self.app.set_prompts,
                 "grasp_frame": self.app.set_grasp_frame,
                 "decision": self.app.set_decision,
             }[m.group(2)]
             self._json(HTTPStatus.OK, action(m.group(1), body))
+        except BadRequest as exc:
+            self._json(exc.status, {"error": str(exc)})
+        except TimeoutError:
+            self._json(HTTPStatus.REQUEST_TIMEOUT, {"error": f"body not received within {self.timeout} s"})
         except KeyError:
             self._json(HTTPStatus.NOT_FOUND, {"error": "no such recording or frame"})
-        except (InputError, ValueError, TypeError) as exc:
+        except InputError as exc:
             self._json(HTTPStatus.BAD_REQUEST, {"error": str(exc)})
+        except Exception as exc:  # a bug: answered, never a dropped connection
+            self._json(
+                HTTPStatus.INTERNAL_SERVER_ERROR, {"error": f"internal error ({type(exc).__name__}: {exc})"}
+            )
 
 
-def make_server(app: ReviewApp, host: str = "127.0.0.1", port: int = 8765) -> ThreadingHTTPServer:
-    """The server on ``host:port`` (port 0: any free one); a port in use is an ``InputError``."""
+def make_server(
+    app: ReviewApp, host: str = "127.0.0.1", port: int = 8765, *, timeout_s: float = 10.0
+) -> ThreadingHTTPServer:
+    """The server on ``host:port`` (port 0: any free one); a port in use is an ``InputError``.
+    ``timeout_s``: how long a client may take to send a request before it is answered 408."""
     handler = type(
-        "Handler", (_Handler,), {"app": app, "token": secrets.token_urlsafe(24), "hosts": frozenset()}
+        "Handler",
+        (_Handler,),
+        {"app": app, "token": secrets.token_urlsafe(24), "hosts": frozenset(), "timeout": timeout_s},
     )
     try:
         server = ThreadingHTTPServer((host, port), handler)
