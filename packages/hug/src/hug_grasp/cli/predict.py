@@ -54,7 +54,7 @@ from hug_grasp.errors import InputError
     default=True,
     show_default=True,
     help="Order the grasps best first by the geometric score (how near the palm comes to the clicked "
-    "object's observed points; the first then holds about 3x as often as a sample), or keep sampling order.",
+    "object's observed points), or keep sampling order.",
 )
 @click.option(
     "--verify",

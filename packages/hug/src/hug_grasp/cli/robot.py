@@ -220,8 +220,8 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @checkpoint_options
 @samples_option(
     32,
-    "Grasps to sample and rank; with --verify, more samples give more candidates that lift the "
-    "observed object (docs/results.md: 32 held more often than 16 for the WUJI hand and the MANO hand).",
+    "Grasps to sample and rank; with --verify, more samples give more candidates that may lift the "
+    "observed object.",
 )
 @click.option(
     "--T-base-camera",

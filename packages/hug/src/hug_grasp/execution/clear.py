@@ -3,7 +3,7 @@
 The retargeting matches the MANO grasp's fingertips and phalanges; the robot hands are bulkier,
 so the matched pose often puts a link 1–2 cm into the object, or into the table under it. A
 simulation runs such a plan only because the contact solver pushes the object (or the hand)
-aside; an arm would shove the object or drive into the table (docs/results.md, "Counted
+aside; an arm would shove the object or drive into the table (docs/results_log.md, "Counted
 strictly"). Here the pose is made one an arm could reach, kinematically (``RobotGraspSim``'s
 planned-penetration checks), in two steps:
 

@@ -27,7 +27,7 @@ class Move:
 
 # In the order tried: the grasp as retargeted, then one kind of move at a time, then pairs. Chosen
 # on the val split's oracle grasps, in rounds, each round's moves aimed at the grasps the earlier
-# ones left dropped (docs/results.md, "The robot hand's own oracle"); the test split confirms.
+# ones left dropped (docs/results_log.md, "The robot hand's own oracle"); the test split confirms.
 MOVES = (
     Move(),
     *(Move(along_m=d) for d in (-0.01, 0.01, -0.02, 0.02, 0.03)),

@@ -3,7 +3,7 @@
 The MANO oracle grasps are physics-verified: sampled on the object and kept only when the MANO
 hand lifts it (aria2mesh's ``bench/oracle.py``). Retargeted to a robot hand they are no longer
 verified: the robot's links are bulkier and its fingers fewer, and about half of them drop the
-object (docs/results.md, "Robot hands on the same grasps"). Where the object's mesh is known (a
+object (docs/results_log.md, "Robot hands on the same grasps"). Where the object's mesh is known (a
 benchmark), the robot hand can be given the same standard: try small rigid moves of the
 retargeted grasp, each run by the protocol on the object, and keep the first that lifts it.
 

@@ -7,12 +7,10 @@ and the support plane n·x = d (normal toward the camera), the estimate is built
 in the plane. It is the convex hull of the observed points and of their shadows, each point
 dropped onto the support (z = 0): the object as far as it is seen, standing on the table.
 
-An object whose top is in view comes back whole (a cylinder seen from 45° above: its volume
-within 5 %); one seen from the side comes back as its front half, and its hidden back is not
-guessed. Completing the back by mirroring the points across the object's estimated centre
-plane was tried and replaced: the fuller estimate lifted fewer of the grasps that hold on the
-true objects (docs/results.md, "`hug bench --verify`"). The hull is what ``execution/verify.py``
-and ``hug bench --verify`` simulate the grasps on.
+An object whose top is in view comes back whole; one seen from the side comes back as its
+front half, and its hidden back is not guessed (why: docs/results_log.md, "`hug bench
+--verify`"). The hull is what ``execution/verify.py`` and ``hug bench --verify`` simulate the
+grasps on.
 """
 
 from __future__ import annotations

@@ -10,11 +10,8 @@ drops it. Two diagnostics come with it, not in the score:
 - **penetration_m**: the deepest landmark lying *just behind* the observed surface along its
   camera ray (between ``tolerance_m`` and ``band_m`` behind).
 
-Measured on the experiment benchmark with the shipped model (16 samples per view, each
-simulated; docs/results.md): palm_m separates the successes from the failures with an AUC of
-0.90 on val and 0.91 on test, and the best-ranked grasp of 16 holds 3× as often as a sample. The score
-this replaced, −(contact + penetration), ranked worse than sampling order: grasps that hold wrap
-around the object, so their landmarks lie behind its visible surface, which it penalised.
+How well it ranks, and the scores tried before it: docs/results_log.md, "The grasp a robot would
+execute".
 """
 
 from __future__ import annotations

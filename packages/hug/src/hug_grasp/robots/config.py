@@ -155,8 +155,8 @@ def shipped_config(table: HandTable) -> dict:
     if table.name == "ability":
         open_pose = {"thumb_q1": -0.6}  # rotator part-way out, so the thumb opposes on closing
         inner = {"thumb": ("thumb_L2", 2), **{f: (f"{f}_L2", TIP_LANDMARKS[f] - 2) for f in FINGERS[1:]}}
-        # The second phalanges weigh 0.5 (0.3 before 2026-12-20: the experiment benchmark's val
-        # oracle grasps held 52.0 -> 55.7 %, test 42.9 -> 50.0 %; 0: 37.0 %, 1: 47.7 % on val).
+        # The second phalanges weigh 0.5 (chosen on val: docs/results_log.md, "The Ability hand's
+        # second phalanges").
         corr += [{"landmark": lm, "link": link, "weight": 0.5} for link, lm in inner.values()]
         offsets = {
             "T_palm_robot": _transform([0.020, 0.0, 0.025], 10.0),
