@@ -519,6 +519,19 @@ def test_an_output_over_an_input_is_found(package: str, tmp_path: Path) -> None:
     assert problem(data / "scene2", grasps=data / "scene") is None  # a sibling sharing a prefix
     assert problem(None, grasps=data) is None
 
+    @click.command()
+    @click.option("--grasps", type=click.Path(path_type=Path))
+    @click.option("--mano", type=click.Path(path_type=Path))
+    @click.option("-o", "--output", type=errors.OutputPath(folder=True, beside=("grasps",)))
+    def scores(grasps, mano, output) -> None: ...
+
+    def beside(output, grasps, mano=None):
+        return errors.overlap_problem(scores, {"output": output, "grasps": grasps, "mano": mano})
+
+    assert beside(data, data / "g.npz") is None  # written beside the grasps it scores
+    assert "is the input --grasps" in beside(data / "g.npz", data / "g.npz")  # never over them
+    assert "holds the input --mano" in beside(data, data / "g.npz", mano=data / "hand.npz")
+
 
 @pytest.mark.parametrize("package", ["aria2mano", "aria2mesh", "hug_grasp"])
 def test_ctrl_c_is_one_line_and_exit_130(package: str, capsys: pytest.CaptureFixture) -> None:

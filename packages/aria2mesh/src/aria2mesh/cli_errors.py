@@ -116,7 +116,9 @@ def overlap_problem(command: click.Command, values: dict[str, Any]) -> str | Non
     (its other path parameters), given the parsed ``values`` by parameter name, or None.
 
     Refused: an output that is an input, holds one, or lies inside one (paths resolved, symlinks
-    followed, whether or not they exist yet): writing it could replace or delete what is read."""
+    followed, whether or not they exist yet): writing it could replace or delete what is read.
+    An output folder may hold the inputs its ``OutputPath.beside`` names: the command writes its
+    files beside them (``bench eval`` scores the grasps file of the folder it writes into)."""
     outputs, inputs = [], []
     for param in command.params:
         kind = param.type if isinstance(param.type, click.Path) else getattr(param.type, "item_type", None)
@@ -128,6 +130,8 @@ def overlap_problem(command: click.Command, values: dict[str, Any]) -> str | Non
             if out_real == in_real:
                 how = "is"
             elif out_real in in_real.parents:
+                if in_param.name in out_param.type.beside:
+                    continue
                 how = "holds"
             elif in_real in out_real.parents:
                 how = "is inside"
@@ -142,11 +146,13 @@ def overlap_problem(command: click.Command, values: dict[str, Any]) -> str | Non
 
 class OutputPath(click.Path):
     """An output path (a folder when ``folder``, else a file), refused as a usage error before
-    the command does any work when ``output_problem`` finds one."""
+    the command does any work when ``output_problem`` finds one. ``beside``: the parameters
+    whose inputs the output folder may hold (``overlap_problem``)."""
 
-    def __init__(self, folder: bool) -> None:
+    def __init__(self, folder: bool, *, beside: tuple[str, ...] = ()) -> None:
         super().__init__(path_type=Path)
         self.folder = folder
+        self.beside = beside
 
     def convert(self, value, param, ctx):
         path = super().convert(value, param, ctx)

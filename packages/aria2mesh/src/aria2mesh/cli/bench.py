@@ -90,7 +90,13 @@ def _report(result: dict, output: Path) -> None:
 @click.option("--grasps", "grasps_file", type=click.Path(path_type=Path), required=True)
 @click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
-@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@click.option(
+    "-o",
+    "--output",
+    type=OutputPath(folder=True, beside=("grasps_file",)),
+    required=True,
+    help="Results folder; it may be the folder that holds --grasps.",
+)
 @reports_input_errors
 def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, output: Path) -> None:
     """Evaluate a grasps file: results.json, report.md and SR plots."""
@@ -109,7 +115,13 @@ def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, out
     required=True,
     help="Per-grasp outcomes simulated elsewhere (hug.grasp_records, e.g. from 'hug sim').",
 )
-@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@click.option(
+    "-o",
+    "--output",
+    type=OutputPath(folder=True, beside=("records_file",)),
+    required=True,
+    help="Results folder; it may be the folder that holds --records.",
+)
 @reports_input_errors
 def bench_score(bench_dir: Path, records_file: Path, output: Path) -> None:
     """Score grasps simulated elsewhere: the same results.json, report.md and plots as eval."""
