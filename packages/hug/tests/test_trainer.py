@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import json
+import re
 from pathlib import Path
 
+import pytest
 import torch
 
 from hug_grasp.data.normalise import Normaliser
@@ -128,3 +131,36 @@ def test_a_non_finite_loss_stops_before_the_update(tmp_path: Path, write_hand, t
     assert all(torch.equal(ema[k], v) for k, v in trainer.ema.items())
     trainer.step(batch)  # a finite batch goes on from there
     assert trainer.step_count == 2
+
+
+@pytest.mark.parametrize(
+    ("section", "fields", "says"),
+    [
+        ("train", {"lr": "1e-4"}, "train.lr: expected a finite number"),
+        ("train", {"lr": float("nan")}, "train.lr: expected a finite number"),
+        ("train", {"steps": 1.5}, "train.steps: expected int"),
+        ("model", {"painting": 1}, "model.painting: expected bool"),
+        ("model", {"num_points": True}, "model.num_points: expected int"),
+        ("model", {"pointnext": {"blocks": [1, "2"]}}, "model.pointnext.blocks[1]: expected int"),
+        ("model", {"dropout": 0.1}, "model: unknown keys dropout"),
+    ],
+)
+def test_a_config_field_of_the_wrong_type_is_named(tmp_path, section, fields, says) -> None:
+    """Every field is read as the type of its default (an int is a float; null only where the
+    field may be null), so a typo fails at load naming the field, never deep in training."""
+    from hug_grasp.errors import InputError
+    from hug_grasp.training.configs import load_config
+
+    path = tmp_path / "c.json"
+    path.write_text(
+        json.dumps({"format": "hug.train_config", "version": 1, "base": "small", section: fields})
+    )
+    with pytest.raises(InputError, match=re.escape(says)):
+        load_config(str(path))
+    good = {
+        "train": {"lr": 3, "steps": 10},
+        "model": {"crop_radius_m": None, "pointnext": {"blocks": [1, 2]}},
+    }
+    path.write_text(json.dumps({"format": "hug.train_config", "version": 1, "base": "small", **good}))
+    model, train, _ = load_config(str(path))
+    assert (train.lr, train.steps, model.crop_radius_m) == (3, 10, None)

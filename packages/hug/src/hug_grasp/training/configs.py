@@ -13,13 +13,14 @@ ablations ship as ``hug.train_config`` JSON files (``hug/configs/*.json``): ``no
 from __future__ import annotations
 
 import json
-from dataclasses import fields, replace
+import math
+from dataclasses import asdict, fields, replace
 from importlib import resources
 from pathlib import Path
 
 from hug_grasp.errors import InputError
 from hug_grasp.io.train_config import read_train_config
-from hug_grasp.model.config import HugConfig
+from hug_grasp.model.config import HugConfig, PointNeXtConfig
 from hug_grasp.training.trainer import TrainConfig
 
 # Each base: its model and the training settings it is meant for (the paper's; a CPU budget).
@@ -35,6 +36,47 @@ def shipped_configs() -> list[str]:
         if p.name.endswith(".json")
     )
     return [*BASES, *files]
+
+
+def _nullable(*classes: type) -> set[str]:
+    """The fields of these dataclasses that may be null (annotated ``... | None``)."""
+    return {f.name for c in classes for f in fields(c) if "None" in str(f.type)}
+
+
+def _same_type(value: object, default: object, where: str, nullable: set[str]) -> None:
+    """``value`` from a config file is of the type of the field's ``default``, else InputError:
+    an int is a float; a list matches a tuple or list, each element like the default's first;
+    objects key by key; null only where the field is in ``nullable``."""
+    if value is None and where.rsplit(".", 1)[-1] in nullable:
+        return
+    if isinstance(default, bool) or isinstance(value, bool):
+        ok = isinstance(value, bool) and isinstance(default, bool)
+    elif isinstance(default, float):
+        ok = isinstance(value, int | float) and math.isfinite(value)
+    elif isinstance(default, int):
+        ok = isinstance(value, int)
+    elif isinstance(default, str):
+        ok = isinstance(value, str)
+    elif isinstance(default, list | tuple):
+        ok = isinstance(value, list)
+        if ok and default:  # a list of the default's element type (its length may differ)
+            for k, v in enumerate(value):
+                _same_type(v, default[0], f"{where}[{k}]", nullable)
+    elif isinstance(default, dict):
+        ok = isinstance(value, dict)
+        if ok:
+            for key, v in value.items():
+                if key in default:
+                    _same_type(v, default[key], f"{where}.{key}", nullable)
+    else:  # a field whose default is null takes what the model code checks itself
+        ok = True
+    if not ok:
+        expected = (
+            "a finite number"
+            if isinstance(default, float) and not isinstance(default, bool)
+            else ("a list" if isinstance(default, list | tuple) else type(default).__name__)
+        )
+        raise InputError(f"{where}: expected {expected} like the default {default!r}, got {value!r}")
 
 
 def load_config(name_or_path: str, base: str | None = None) -> tuple[HugConfig, TrainConfig, str]:
@@ -57,10 +99,16 @@ def load_config(name_or_path: str, base: str | None = None) -> tuple[HugConfig, 
         ) from None
     base = base or doc.get("base", "default")
     model = BASES[base]().to_json()
-    for section, known in (("model", model), ("train", {f.name for f in fields(TrainConfig)})):
-        unknown = set(doc.get(section, {})) - set(known)
+    train_defaults = asdict(TRAIN_BASES[base]())
+    nullable = _nullable(HugConfig, TrainConfig, PointNeXtConfig)
+    for section, defaults in (("model", model), ("train", train_defaults)):
+        if not isinstance(doc.get(section, {}), dict):
+            raise InputError(f"{path}: {section}: expected an object of fields, got {doc[section]!r}")
+        unknown = set(doc.get(section, {})) - set(defaults)
         if unknown:
             raise InputError(f"{path}: {section}: unknown keys {', '.join(sorted(unknown))}")
+        for key, value in doc.get(section, {}).items():
+            _same_type(value, defaults[key], f"{path}: {section}.{key}", nullable)
     for key, value in doc.get("model", {}).items():  # nested sections (pointnext) merge key by key
         model[key] = model[key] | value if isinstance(value, dict) and isinstance(model[key], dict) else value
     try:
