@@ -18,6 +18,7 @@ from scipy.spatial.transform import Rotation
 
 from hug_grasp import __version__
 from hug_grasp.errors import InputError
+from hug_grasp.io.paths import contained
 from hug_grasp.robots.mjcf import table_to_mjcf
 from hug_grasp.robots.tables import TABLES, HandTable
 from hug_grasp.robots.urdf import table_to_urdf
@@ -70,26 +71,106 @@ def _require(doc: dict, key: str, path: Path):
     return doc[key]
 
 
+def _number(entry: object, key: str, where: str, default: float | None = None) -> float:
+    value = entry.get(key, default) if isinstance(entry, dict) else None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
+        raise InputError(f"{where}.{key}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _text(entry: object, key: str, where: str) -> str:
+    value = entry.get(key) if isinstance(entry, dict) else None
+    if not isinstance(value, str) or not value:
+        raise InputError(f"{where}.{key}: expected a name, got {value!r}")
+    return value
+
+
+def _list(doc: dict, key: str, path: Path) -> list:
+    value = _require(doc, key, path)
+    if not isinstance(value, list) or not value:
+        raise InputError(f"{path}: {key}: expected a non-empty list, got {value!r}")
+    return value
+
+
+def _rigid(value: object, where: str) -> np.ndarray:
+    """A 4x4 rigid transform: finite, rotation orthonormal with det +1, last row 0 0 0 1."""
+    try:
+        T = np.asarray(value, np.float64)
+    except (TypeError, ValueError):
+        T = np.zeros(0)
+    if T.shape != (4, 4) or not np.isfinite(T).all() or not np.allclose(T[3], [0, 0, 0, 1]):
+        raise InputError(f"{where}: expected a finite 4x4 rigid transform")
+    R = T[:3, :3]
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
+        raise InputError(f"{where}: the rotation is not orthonormal with det +1 (a scale or a mirror)")
+    return T
+
+
 def read_robot_hand(path: str | os.PathLike[str]) -> RobotHandConfig:
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise InputError(f"{path}: expected a hug.robot_hand JSON file ({exc})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a JSON object (hug.robot_hand), got {type(doc).__name__}")
     if doc.get("format") != FORMAT or doc.get("version") != VERSION:
         raise InputError(f"{path}: expected {FORMAT} version {VERSION}, got {doc.get('format')!r}")
-    joints = _require(doc, "joints", path)
+    joints = _list(doc, "joints", path)
+    names, lower, upper, open_q = [], [], [], []
+    for k, joint in enumerate(joints):
+        where = f"{path}: joints[{k}]"
+        names.append(_text(joint, "name", where))
+        lower.append(_number(joint, "lower", where))
+        upper.append(_number(joint, "upper", where))
+        if lower[-1] >= upper[-1]:
+            raise InputError(f"{where}: lower {lower[-1]} is not below upper {upper[-1]} (limits swapped?)")
+        open_q.append(_number(joint, "open", where, 0.0))
+        if not lower[-1] <= open_q[-1] <= upper[-1]:
+            raise InputError(f"{where}.open: {open_q[-1]} is outside [{lower[-1]}, {upper[-1]}]")
+    if len(set(names)) != len(names):
+        raise InputError(f"{path}: joints: a joint is listed twice")
     description = _require(doc, "description", path)
-    urdf = path.parent / description["urdf"]
-    mjcf = path.parent / description["mjcf"] if description.get("mjcf") else None
+    if not isinstance(description, dict):
+        raise InputError(f"{path}: description: expected an object {{urdf, mjcf}}, got {description!r}")
+    urdf = contained(path.parent, description.get("urdf"), f"{path}: description.urdf")
+    mjcf = (
+        contained(path.parent, description["mjcf"], f"{path}: description.mjcf")
+        if description.get("mjcf")
+        else None
+    )
     if not urdf.is_file():
         raise InputError(f"{path}: description urdf {urdf} not found")
-    T = np.asarray(_require(doc, "T_palm_robot", path), np.float64)
-    if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
-        raise InputError(f"{path}: T_palm_robot: expected a 4x4 rigid transform")
+    T = _rigid(_require(doc, "T_palm_robot", path), f"{path}: T_palm_robot")
     tips = _require(doc, "tip_links", path)
+    if not isinstance(tips, dict) or not all(isinstance(v, str) for v in tips.values()):
+        raise InputError(f"{path}: tip_links: expected an object finger -> link name, got {tips!r}")
     if "thumb" not in tips or len(tips) < 2:
         raise InputError(f"{path}: tip_links: expected the thumb and at least one finger")
+    correspondences = []
+    for k, c in enumerate(_list(doc, "correspondences", path)):
+        where = f"{path}: correspondences[{k}]"
+        landmark = c.get("landmark") if isinstance(c, dict) else None
+        if isinstance(landmark, bool) or not isinstance(landmark, int) or not 0 <= landmark <= 20:
+            raise InputError(f"{where}.landmark: expected an OpenPose index 0..20, got {landmark!r}")
+        weight = _number(c, "weight", where, 1.0)
+        if weight < 0:
+            raise InputError(f"{where}.weight: expected >= 0, got {weight}")
+        correspondences.append(Correspondence(landmark, _text(c, "link", where), weight))
+    coupled = []
+    for k, c in enumerate(doc.get("coupled", [])):
+        where = f"{path}: coupled[{k}]"
+        coupled.append(
+            Coupling(
+                _text(c, "name", where),
+                _text(c, "source", where),
+                _number(c, "multiplier", where),
+                _number(c, "offset", where),
+            )
+        )
+    pregrasp = np.asarray(_require(doc, "pregrasp_offset", path), np.float64)
+    if pregrasp.shape != (3,) or not np.isfinite(pregrasp).all():
+        raise InputError(f"{path}: pregrasp_offset: expected 3 finite numbers (metres)")
     return RobotHandConfig(
         path=path,
         name=doc.get("name", path.stem),
@@ -97,21 +178,15 @@ def read_robot_hand(path: str | os.PathLike[str]) -> RobotHandConfig:
         urdf=urdf,
         mjcf=mjcf,
         palm_link=_require(doc, "palm_link", path),
-        joints=[j["name"] for j in joints],
-        lower=np.array([j["lower"] for j in joints], np.float64),
-        upper=np.array([j["upper"] for j in joints], np.float64),
-        open=np.array([j.get("open", 0.0) for j in joints], np.float64),
-        coupled=[
-            Coupling(c["name"], c["source"], float(c["multiplier"]), float(c["offset"]))
-            for c in doc.get("coupled", [])
-        ],
+        joints=names,
+        lower=np.array(lower, np.float64),
+        upper=np.array(upper, np.float64),
+        open=np.array(open_q, np.float64),
+        coupled=coupled,
         tip_links=dict(tips),
-        correspondences=[
-            Correspondence(int(c["landmark"]), c["link"], float(c.get("weight", 1.0)))
-            for c in _require(doc, "correspondences", path)
-        ],
+        correspondences=correspondences,
         T_palm_robot=T,
-        pregrasp_offset=np.asarray(_require(doc, "pregrasp_offset", path), np.float64),
+        pregrasp_offset=pregrasp,
         retarget={
             "method": "position",
             "huber_delta": 0.02,
