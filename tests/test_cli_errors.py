@@ -37,6 +37,17 @@ def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
     dataset |= {"subsets": [], "shards": [{"path": "shards/000000.tar"}]}
     (root / "ds" / "dataset.json").write_text(json.dumps(dataset))
     (root / "link_to_ds").symlink_to(root / "ds")
+    # Grasps retargeted for the WUJI hand (its 20 joints), to be given to the Ability hand.
+    from hug_grasp.io.robot_grasps import RobotGrasps, write_robot_grasps
+    from hug_grasp.robots.config import load_robot_hand
+
+    wuji = load_robot_hand("wuji").joints
+    eye = np.tile(np.eye(4), (1, 1, 1))
+    zeros = np.zeros((1, len(wuji)))
+    write_robot_grasps(
+        root / "wuji.robot_grasps.npz",
+        RobotGrasps("wuji", wuji, zeros, zeros, eye, eye, np.zeros((1, 5)), np.ones(1, bool), "world"),
+    )
     # A recording whose calibration reference leaves its folder (never read).
     (root / "escaping_rec").mkdir()
     (root / "outside.json").write_text("{}")
@@ -265,6 +276,18 @@ CASES = {
         "-o",
         "{root}/out_sim",
     ),
+    "sim: grasps retargeted for another hand": (
+        "hug",
+        "sim",
+        "--bench",
+        "{root}/bench",
+        "--robot-hand",
+        "ability",
+        "--robot-grasps",
+        "{root}/wuji.robot_grasps.npz",
+        "-o",
+        "{root}/out_sim2",
+    ),
     "execute: truncated frame": (
         "hug",
         "execute",
@@ -330,6 +353,7 @@ BATCH = {
 }
 # What the error line must name (the file or option at fault), where the case is about that.
 NAMES = {
+    "sim: grasps retargeted for another hand": "retargeted for the wuji hand (20 joints), not for ability",
     "validate: a calibration outside the recording": "calibration: '../outside.json' leaves",
     "retarget: output is its input": "is the input --grasps",
     "build: output is the source folder": "is the input SCENE_DIRS",

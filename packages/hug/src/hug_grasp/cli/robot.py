@@ -176,6 +176,12 @@ def sim_cmd(
     hand = RobotHand(load_robot_hand(robot))
     if robot_file is not None:
         source, retargeted = robot_file, read_robot_grasps(robot_file)
+        if retargeted.robot != hand.config.name or retargeted.joint_names != hand.config.joints:
+            raise InputError(
+                f"{robot_file}: grasps retargeted for the {retargeted.robot} hand "
+                f"({len(retargeted.joint_names)} joints), not for {hand.config.name} "
+                f"({len(hand.config.joints)}); retarget them with --robot-hand {hand.config.name}"
+            )
     else:
         source = grasps_file or bench / "oracle.grasps.npz"
         mano = load_canonical_hand(bench / "hand.npz")
