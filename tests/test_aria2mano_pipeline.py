@@ -454,7 +454,7 @@ def test_frames_on_threads_write_the_same_files(processed, world: Path, tmp_path
     for threads in (1, 3):
         out = tmp_path / str(threads)
         depth = run_depth(rec, out / "depth", DepthParams(), threads=threads)
-        masks = run_masks(rec, out / "masks", out / "depth", prompts, MaskParams(), threads)
+        masks = run_masks(rec, out / "masks", out / "depth", prompts, MaskParams(), threads=threads)
         files[threads] = files_of(out)
         listed[threads] = [p.relative_to(out) for p in depth.outputs + masks.outputs]
     assert len(files[1]) > 20 and sum(name.endswith(".mask.png") for name in files[1]) > 5

@@ -183,7 +183,9 @@ def main(
             ("... clear of the true table", true),
         ):
             try:
-                held[policy].append(outcome(success, true, inside, choose_grasp(part, False, depth)))
+                held[policy].append(
+                    outcome(success, true, inside, choose_grasp(part, force=False, support_depth_m=depth))
+                )
             except InputError:  # refused: nothing is executed
                 held[policy].append(REFUSED)
         if verify:
@@ -214,7 +216,9 @@ def main(
                     )
                 moving = verifier.search if searching and verifier is not None else None
                 try:
-                    row = choose_grasp(part, False, estimated, holds=verifier, search=moving)
+                    row = choose_grasp(
+                        part, force=False, support_depth_m=estimated, holds=verifier, search=moving
+                    )
                 except InputError:
                     held[policy].append(REFUSED)
                     continue

@@ -58,7 +58,7 @@ def run(window: bool, frames: int, threads: int = 1) -> dict:
     def frame(_: int) -> np.ndarray:
         raw = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
         depth = raw.astype(np.float32) / 1000.0
-        mask = propagate(points, view, np.eye(4), depth, image, params, window)
+        mask = propagate(points, view, np.eye(4), depth, image, params=params, window=window)
         cv2.imencode(".png", mask.astype(np.uint8) * 255)
         return mask
 

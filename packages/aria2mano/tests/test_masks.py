@@ -60,7 +60,7 @@ def test_the_support_is_the_surface_under_the_click() -> None:
     world = world_points(depth, K, T)
     assert abs(support_height(world, depth > 0, None, params) - TABLE[1][2]) < 0.01  # the old rule
     assert abs(support_height(world, depth > 0, click[0], params)) < 0.01  # the floor under the box
-    mask = annotate(image, depth, K, T, click, np.zeros((0, 2)), params)
+    mask = annotate(image, depth, K, T, click, negative=np.zeros((0, 2)), params=params)
     truth = label == BOX[2]
     iou = (mask & truth).sum() / (mask | truth).sum()
     assert iou > 0.9, iou
@@ -122,7 +122,7 @@ def test_an_object_that_depth_barely_sees_is_rejected_not_masked_as_a_speck() ->
     p = np.linalg.inv(T) @ np.array([0.3, 0.05, 0.3, 1.0])
     u, v = K[0, 0] * p[0] / p[2] + K[0, 2], K[1, 1] * p[1] / p[2] + K[1, 2]
     params = MaskParams()
-    seen = annotate(image, depth, K, T, np.array([[u, v]]), np.zeros((0, 2)), params)
+    seen = annotate(image, depth, K, T, np.array([[u, v]]), negative=np.zeros((0, 2)), params=params)
     check_object_region(seen, depth, params)  # the whole box has depth: no rejection
 
     sparse = depth.copy()
@@ -130,7 +130,7 @@ def test_an_object_that_depth_barely_sees_is_rejected_not_masked_as_a_speck() ->
     sparse[ys, xs] = 0.0
     iu, iv = round(u), round(v)
     sparse[iv - 1 : iv + 2, iu - 1 : iu + 2] = depth[iv - 1 : iv + 2, iu - 1 : iu + 2]  # 9 pixels left
-    speck = annotate(image, sparse, K, T, np.array([[u, v]]), np.zeros((0, 2)), params)
+    speck = annotate(image, sparse, K, T, np.array([[u, v]]), negative=np.zeros((0, 2)), params=params)
     assert speck.any()
     with pytest.raises(Rejected, match="only 9 pixels") as caught:
         check_object_region(speck, sparse, params)

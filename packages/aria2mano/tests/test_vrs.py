@@ -89,7 +89,7 @@ def test_online_calibration_rescaled_like_projectaria_tools() -> None:
     records = mps.read_online_calibration(str(path))
     t_ns = int(records[5].tracking_timestamp.total_seconds() * 1e9)
     for label, size in (("camera-slam-left", (640, 480)), ("camera-rgb", (1408, 1408))):
-        ours = online_camera(path, label, label, t_ns, size, calibration.DeviceVersion.Gen1)
+        ours = online_camera(path, label, label, t_ns, size, device_version=calibration.DeviceVersion.Gen1)
         ref = records[5].get_camera_calib(label)
         if tuple(ref.get_image_size()) != size:
             ref = calibration.rescale_camera_calibration(ref, list(size), calibration.DeviceVersion.Gen1)

@@ -60,7 +60,7 @@ def test_a_library_can_avoid_another() -> None:
     avoided = [surface(o.mesh) for o in bench]
     repeat = library(per_cell=1, seed=0, limit=5)
     assert min(chamfer_m(a, surface(o.mesh, seed=3)) for a, o in zip(avoided, repeat, strict=True)) < 0.0007
-    train = library(1, 0, 5, avoid=avoided, min_chamfer_m=0.002, prefix="train_", stretch=0.2)
+    train = library(1, 0, limit=5, avoid=avoided, min_chamfer_m=0.002, prefix="train_", stretch=0.2)
     assert [o.category for o in train] == [o.category for o in bench]
     for o in train:
         assert o.name.startswith("train_") and o.nearest_avoided_m >= 0.002

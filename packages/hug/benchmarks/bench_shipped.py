@@ -89,7 +89,9 @@ def main() -> None:
         "heuristic": HeuristicPredictor(load_canonical_hand(folder / "hand.npz")),
     }
     inside = {
-        f"{name}_k{k}": median_seconds(lambda p=p, k=k: predict_frame(p, frame, CLICK, k), args.repeats)
+        f"{name}_k{k}": median_seconds(
+            lambda p=p, k=k: predict_frame(p, frame, CLICK, samples=k), args.repeats
+        )
         for name, p in predictors.items()
         for k in ((16,) if name == "heuristic" else (1, 16))
     }

@@ -20,7 +20,7 @@ def test_round_trip_is_bit_exact(tmp_path: Path) -> None:
     for p in flow.parameters():  # non-trivial weights (AdaLN-Zero starts at zeros)
         p.data.normal_()
     norm = Normaliser(torch.randn(99), torch.rand(99) + 0.1)
-    save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", "right", step=7)
+    save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", side="right", step=7)
     ckpt = load_checkpoint(tmp_path / "ckpt", hand_checksum="abc123")
     assert ckpt.config == cfg and ckpt.doc["step"] == 7
     assert all(torch.equal(torch.from_numpy(ckpt.weights[k]), v) for k, v in flow.state_dict().items())
@@ -31,7 +31,7 @@ def test_round_trip_is_bit_exact(tmp_path: Path) -> None:
     x, t, scene = torch.randn(2, 99), torch.rand(2), torch.randn(2, 4, cfg.fusion_dim)
     assert torch.equal(again(x, t, scene), flow(x, t, scene))
     # Saving again replaces the folder atomically; no temporary folders are left behind.
-    save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", "right", step=8)
+    save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", side="right", step=8)
     assert load_checkpoint(tmp_path / "ckpt").doc["step"] == 8
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ckpt"]
 
@@ -40,7 +40,7 @@ def test_refusals(tmp_path: Path) -> None:
     cfg = HugConfig.small()
     flow = FlowTransformer(cfg)
     norm = Normaliser(torch.zeros(99), torch.ones(99))
-    save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", "right")
+    save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", side="right")
     with pytest.raises(InputError, match="trained for hand abc123"):
         load_checkpoint(tmp_path / "ckpt", hand_checksum="other")
     torch.save(flow.state_dict(), tmp_path / "ckpt" / "model.safetensors")  # a pickled torch file

@@ -30,7 +30,9 @@ def test_the_support_estimated_from_the_shipped_frame_is_its_table() -> None:
     from hug_grasp.inference.loading import load_predictor
 
     frame = read_rgbd_frame(FRAME)
-    prediction = predict_frame(load_predictor(None, None, "cpu", "auto", "numpy"), frame, (112, 98), 1)
+    prediction = predict_frame(
+        load_predictor(None, None, "cpu", "auto", "numpy"), frame, (112, 98), samples=1
+    )
     normal, offset = prediction.support
     R, t = frame.T_world_camera[:3, :3], frame.T_world_camera[:3, 3]
     up_camera = R.T @ [0.0, 0.0, 1.0]  # the world's up, camera frame

@@ -65,7 +65,7 @@ def test_a_search_with_nothing_to_hold_tries_every_move(tmp_path: Path) -> None:
         np.zeros((1, len(config.tip_links))), np.ones(1, bool), "world",
     )  # fmt: skip
     moves = (Move(), Move(spin_deg=15.0))
-    found = search_grasp(sim, grasps, 0, config, PlanLimits(lift_m=0.2), None, moves)
+    found = search_grasp(sim, grasps, 0, config, PlanLimits(lift_m=0.2), clear_object_m=None, moves=moves)
     assert found.move == -1 and found.tried == 2 and found.pose is None
     assert not found.outcome.success and found.outcome.stage == "drop"
     assert found.outcome.object_rise_m == pytest.approx(0.0, abs=1e-3)

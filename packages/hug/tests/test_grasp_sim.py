@@ -126,7 +126,7 @@ def test_a_pose_in_the_object_is_cleared_to_the_limit(tmp_path: Path, name: str)
         config.name, config.joints, q[None], q_open[None], T[None], T_pre[None],
         np.zeros((1, len(config.tip_links))), np.ones(1, bool), "world",
     )  # fmt: skip
-    plan, cleared = cleared_plan(sim, grasps, 0, config, PlanLimits(), 0.01)
+    plan, cleared = cleared_plan(sim, grasps, 0, config, PlanLimits(), max_object_m=0.01)
     k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
     assert np.allclose(plan.T_robot[k_grasp], cleared.T_robot) and np.allclose(plan.q[k_grasp], cleared.q)
     assert np.allclose(plan.q[-1], closing_targets(q, q_open, config))

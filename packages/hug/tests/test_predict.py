@@ -65,7 +65,7 @@ def checkpoint_fixture(tmp_path: Path, write_hand, tiny_config) -> Path:
         model.cfg,
         norm,
         hand.checksum,
-        hand.side,
+        side=hand.side,
         hand_file=tmp_path / "hand.npz",
     )
 

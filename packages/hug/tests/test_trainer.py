@@ -53,7 +53,7 @@ def held_out_loss(trainer: Trainer, batch: dict) -> float:
     trainer.model.eval()
     with torch.no_grad():
         v = trainer.model(batch, interpolate(x0, noise, t), t)
-    return flow_matching_loss(v, x0, noise, t, trainer.kin, trainer.normaliser).total.item()
+    return flow_matching_loss(v, x0, noise, t, trainer.kin, normaliser=trainer.normaliser).total.item()
 
 
 def test_loss_falls_on_a_fixed_batch(tmp_path: Path, write_hand, tiny_config) -> None:

@@ -75,17 +75,19 @@ def test_flow_loss_is_zero_for_the_true_velocity_and_positive_otherwise(kin: Han
     norm = Normaliser(torch.zeros(99), torch.ones(99))
     noise = torch.randn(b, 99, generator=g, dtype=torch.float64)
     t = torch.rand(b, generator=g, dtype=torch.float64)
-    exact = flow_matching_loss(noise - state, state, noise, t, kin, norm)
+    exact = flow_matching_loss(noise - state, state, noise, t, kin, normaliser=norm)
     assert exact.total.item() < 1e-12 and exact.landmarks.item() < 1e-9
     # x̂₀ of the true velocity is the data point itself.
     assert torch.allclose(interpolate(state, noise, t) - t[:, None] * (noise - state), state)
     wrong = (noise - state + 0.1 * torch.randn(b, 99, generator=g, dtype=torch.float64)).requires_grad_(True)
-    parts = flow_matching_loss(wrong, state, noise, t, kin, norm)
+    parts = flow_matching_loss(wrong, state, noise, t, kin, normaliser=norm)
     parts.total.backward()
     assert parts.velocity.item() > 0 and parts.landmarks.item() > 0 and wrong.grad.abs().sum() > 0
     # Near noise (t = 1) the landmark term switches off; near data (t = 0) it counts fully.
-    ones = flow_matching_loss(wrong.detach(), state, noise, torch.ones(b, dtype=torch.float64), kin, norm)
+    ones = flow_matching_loss(
+        wrong.detach(), state, noise, torch.ones(b, dtype=torch.float64), kin, normaliser=norm
+    )
     assert torch.isclose(ones.total, ones.velocity)
-    without = flow_matching_loss(wrong.detach(), state, noise, t, None, norm)
+    without = flow_matching_loss(wrong.detach(), state, noise, t, None, normaliser=norm)
     assert torch.isclose(without.total, without.velocity)
     assert state_landmarks(state, kin).shape == (b, 21, 3)

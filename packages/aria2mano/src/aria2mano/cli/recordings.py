@@ -55,7 +55,7 @@ def extract_cmd(vrs: Path, mps: Path | None, output: Path, location: str, rec_id
     from aria2mano.io.recording import read_recording
     from aria2mano.io.vrs import extract
 
-    extract(vrs, output, mps, location, rec_id=rec_id)
+    extract(vrs, output, mps=mps, location=location, rec_id=rec_id)
     rec = read_recording(output)
     frames = ", ".join(f"{s.label} {len(s.files)}" for s in rec.cameras.values())
     click.echo(f"wrote {output}: {rec.id} ({frames})")

@@ -216,6 +216,7 @@ def self_check(
     right: Camera,
     frames: list[tuple[np.ndarray, np.ndarray]],
     min_depth_m: float,
+    *,
     params: SelfCheckParams | None = None,
     T_world_device: np.ndarray | None = None,
 ) -> tuple[RectifiedPair, SelfCheck]:

@@ -35,6 +35,7 @@ def _value_and_grad(
 def minimize_batched(
     f: Callable[[torch.Tensor], torch.Tensor],
     x0: torch.Tensor,
+    *,
     lower: torch.Tensor | None = None,
     upper: torch.Tensor | None = None,
     max_iter: int = 50,

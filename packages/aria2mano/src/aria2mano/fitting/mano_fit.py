@@ -163,7 +163,7 @@ class ManoFitter:
 
         budget = p.max_iter_warm if init is not None else p.max_iter_cold
         res = minimize_batched(
-            objective, x0, lo, hi, max_iter=budget, history=p.history, gtol=p.gtol, ftol=p.ftol
+            objective, x0, lower=lo, upper=hi, max_iter=budget, history=p.history, gtol=p.gtol, ftol=p.ftol
         )
         with torch.no_grad():
             euler, betas = unpack(res.x)

@@ -34,6 +34,7 @@ def render_poses(
     betas: np.ndarray | None,
     names: list[str],
     pose_file: Path | None,
+    *,
     output: Path,
 ) -> None:
     model = load_mano(load_side, mano_dir)  # type: ignore[arg-type]

@@ -32,7 +32,7 @@ def _png(array: np.ndarray) -> bytes:
 
 
 def entry_members(
-    key: str, kind: str, image: np.ndarray, depth: np.ndarray, mask: np.ndarray, record: dict
+    key: str, kind: str, image: np.ndarray, depth: np.ndarray, mask: np.ndarray, *, record: dict
 ) -> list[tuple[str, bytes]]:
     """The tar members of one entry: its image (RGB JPEG or gray PNG), depth (uint16 mm PNG),
     mask PNG and JSON record."""

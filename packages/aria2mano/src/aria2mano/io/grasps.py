@@ -18,6 +18,7 @@ def write_grasps(
     wrist_rotation: np.ndarray,
     finger_rotations: np.ndarray,
     landmarks: np.ndarray,
+    *,
     frame: str,
     hand_checksum: str,
     side: str,

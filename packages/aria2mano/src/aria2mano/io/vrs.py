@@ -91,7 +91,13 @@ def _camera_from(calib, label: str) -> Camera:
 
 
 def online_camera(
-    online_calibration: Path, source_label: str, label: str, t_ns: int, size: tuple[int, int], device_version
+    online_calibration: Path,
+    source_label: str,
+    label: str,
+    t_ns: int,
+    size: tuple[int, int],
+    *,
+    device_version,
 ) -> Camera | None:
     """The MPS online calibration of one camera at the record nearest ``t_ns``, rescaled to the
     recorded ``size`` with projectaria-tools' device-specific crop and scale (online records are
@@ -174,6 +180,7 @@ def default_id(vrs: Path) -> str:
 def extract(
     vrs: Path,
     out: Path,
+    *,
     mps: Path | None = None,
     location: str = "",
     progress: bool = True,
@@ -234,7 +241,12 @@ def _extract_into(
         if online is not None and label != "camera-rgb":  # MPS refines only the SLAM cameras online
             middle = provider.get_image_data_by_index(sid, count // 2)[1].capture_timestamp_ns
             version = provider.get_device_version()
-            cam = online_camera(online, source_label, label, middle, (cam.width, cam.height), version) or cam
+            cam = (
+                online_camera(
+                    online, source_label, label, middle, (cam.width, cam.height), device_version=version
+                )
+                or cam
+            )
         for i in tqdm(range(count), desc=label, unit="frame", disable=not progress):
             image, record = provider.get_image_data_by_index(sid, i)
             array = image.to_numpy_array()

@@ -150,7 +150,9 @@ def _checked_pair(rec: Recording, left, right, params: DepthParams, result: Stag
         frames.append((left.image(int(k)), right.image(j)))
     poses = rec.trajectory().at(left.timestamps_ns[picks])
     check_params = SelfCheckParams(threshold_px=params.self_check_max_px)
-    pair, check = self_check(left.camera, right.camera, frames, params.min_depth_m, check_params, poses)
+    pair, check = self_check(
+        left.camera, right.camera, frames, params.min_depth_m, params=check_params, T_world_device=poses
+    )
     result.measurements["stereo_self_check"] = check.to_json()
     if check.residual_before_px is None:
         result.warnings.append(

@@ -54,6 +54,7 @@ def export_job(
     out: Path,
     hand: CanonicalHand,
     p: ExportParams,
+    *,
     job: int = 0,
     workers: int = 1,
     progress: bool = True,
@@ -90,7 +91,7 @@ def export_job(
                 rel = f"shards/part-{job:03d}-{seq:06d}.tar"
                 write_shard(
                     out / rel,
-                    [entry_members(e.key, e.kind, e.image, e.depth, e.mask, e.record) for e in chunk],
+                    [entry_members(e.key, e.kind, e.image, e.depth, e.mask, record=e.record) for e in chunk],
                 )
                 shards.append(rel)
                 seq += 1

@@ -30,6 +30,7 @@ def run_fit(
     grasp_frame: dict,
     fitter: ManoFitter,
     hand: CanonicalHand,
+    *,
     hold_window_s: float = 0.5,
 ) -> StageResult:
     cands = grasp_frame["candidates"]
@@ -48,9 +49,9 @@ def run_fit(
         fit.global_rotation,
         fit.finger_rotations,
         fit.landmarks,
-        "world",
-        hand.checksum,
-        hand.header["side"],
+        frame="world",
+        hand_checksum=hand.checksum,
+        side=hand.header["side"],
         view_id=[*(str(x) for x in t), "grasp"],
         score=-fit.quality,
         recording=rec.id,

@@ -105,6 +105,7 @@ def run_grasp_frame(
     masks_dir: Path,
     fitter: ManoFitter,
     params: GraspFrameParams,
+    *,
     chosen_ns: int | None = None,
 ) -> StageResult:
     if rec.hand_tracking_file is None:

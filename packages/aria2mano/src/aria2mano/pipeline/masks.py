@@ -166,6 +166,7 @@ def annotate(
     K: np.ndarray,
     T_world_camera: np.ndarray,
     positive: np.ndarray,
+    *,
     negative: np.ndarray,
     params: MaskParams,
 ) -> np.ndarray:
@@ -210,6 +211,7 @@ def propagate(
     T_world_camera: np.ndarray,
     depth: np.ndarray,
     image: np.ndarray,
+    *,
     params: MaskParams,
     window: bool = True,
 ) -> np.ndarray:
@@ -261,6 +263,7 @@ def run_masks(
     depth_dir: Path,
     prompts: list[Prompt],
     params: MaskParams,
+    *,
     threads: int = 1,
 ) -> StageResult:
     """The stage on one recording, the propagation to its frames on ``threads`` threads."""
@@ -283,8 +286,8 @@ def run_masks(
         view.K,
         T_ann,
         _to_view(view, [p for p in same if p.positive]),
-        _to_view(view, [p for p in same if not p.positive]),
-        params,
+        negative=_to_view(view, [p for p in same if not p.positive]),
+        params=params,
     )
     check_object_region(mask_ann, depth_ann, params)
     points = world_points(depth_ann, view.K, T_ann)[mask_ann & (depth_ann > 0)]
@@ -305,7 +308,7 @@ def run_masks(
             mask = mask_ann
         else:
             depth = read_depth(depth_dir / v.label / f"{t_ns}.depth.png")
-            mask = propagate(points, v, poses[v.label][k], depth, v.image(k), params)
+            mask = propagate(points, v, poses[v.label][k], depth, v.image(k), params=params)
         return write_png(folder / v.label / f"{t_ns}.mask.png", mask.astype(np.uint8) * 255)
 
     result.outputs += map_in_threads(frame, frames, threads)

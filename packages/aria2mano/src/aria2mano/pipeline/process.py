@@ -107,12 +107,12 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
         "masks": (
             asdict(cfg.masks),
             lambda d: run_masks(
-                rec, d, work / "depth", load_stage_prompts(work / "prompts"), cfg.masks, threads
+                rec, d, work / "depth", load_stage_prompts(work / "prompts"), cfg.masks, threads=threads
             ),
         ),
         "grasp_frame": (
             {**asdict(cfg.grasp_frame), **asdict(cfg.fit), "chosen_ns": chosen_ns},
-            lambda d: run_grasp_frame(rec, d, work / "masks", fitter, cfg.grasp_frame, chosen_ns),
+            lambda d: run_grasp_frame(rec, d, work / "masks", fitter, cfg.grasp_frame, chosen_ns=chosen_ns),
         ),
         "mano_fit": (
             {**asdict(cfg.fit), "hand": hand.checksum},
@@ -131,7 +131,14 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
             continue
         inputs = {key: rec.input_digests[key] for key in INPUTS[name]}
         status = run_stage(
-            rec.id, name, work / name, {**params, "inputs": inputs}, upstream, forcing, fn, rec.seed
+            rec.id,
+            name,
+            work / name,
+            {**params, "inputs": inputs},
+            upstream,
+            force=forcing,
+            fn=fn,
+            seed=rec.seed,
         )
         states[name] = status["state"]
         upstream = [*upstream, status["fingerprint"]]

@@ -72,9 +72,9 @@ def write_recovered_grasps(
     write_grasps(
         out,
         *(np.stack(v) for v in rows.values()),
-        "world",
-        hand.checksum,
-        hand.header["side"],
+        frame="world",
+        hand_checksum=hand.checksum,
+        side=hand.header["side"],
         view_id=recordings,
         object_id=objects,
         source="aria2mano recovered grasps",

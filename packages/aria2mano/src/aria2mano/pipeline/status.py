@@ -64,6 +64,7 @@ def run_stage(
     folder: Path,
     params: dict,
     upstream: list[str],
+    *,
     force: bool,
     fn: Callable[[Path], StageResult],
     seed: int | None = None,

@@ -45,6 +45,7 @@ def build_scenes(
     scene_dirs: list[Path],
     out: Path,
     params: BuildParams,
+    *,
     workers: int = 1,
     shard: tuple[int, int] = (0, 1),
     progress: bool = True,

@@ -172,6 +172,7 @@ def build_bench(
     asset_roots: list[Path],
     hand_file: Path,
     out: Path,
+    *,
     split_seed: int = 0,
     views_per_scene: int = 2,
     view_size: tuple[int, int] = (640, 480),

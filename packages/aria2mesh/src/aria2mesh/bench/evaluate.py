@@ -170,6 +170,7 @@ def evaluate(
     grasps: Grasps,
     grasps_path: Path,
     out: Path,
+    *,
     split: str = "all",
     workers: int = 1,
     progress: bool = True,
@@ -211,7 +212,7 @@ def evaluate(
     for sel, recs in zip(index, per_object, strict=True):
         for i, r in zip(sel, recs, strict=True):
             records.append({"grasp": int(i), **r})
-    return write_results(bench, doc, records, out, str(grasps_path), split, title)
+    return write_results(bench, doc, records, out, str(grasps_path), split=split, title=title)
 
 
 def write_results(
@@ -220,6 +221,7 @@ def write_results(
     records: list[dict],
     out: Path,
     source: str,
+    *,
     split: str,
     title: str,
     **extra: object,
@@ -273,8 +275,8 @@ def score_records(bench: Path, records_path: Path, out: Path) -> dict:
         records,
         out,
         str(header.get("source", records_path)),
-        header.get("split", "all"),
-        title,
+        split=header.get("split", "all"),
+        title=title,
         **extra,
     )
 
@@ -308,9 +310,9 @@ def offset_study(
             shifted(oracle, axes, d / 100.0),
             oracle_path,
             out / f"delta_{d:g}cm",
-            "all",
-            workers,
-            progress,
+            split="all",
+            workers=workers,
+            progress=progress,
             title=f"Oracle grasps shifted by {d:g} cm per axis",
         )
         overall.append(res["aggregates"]["all"])

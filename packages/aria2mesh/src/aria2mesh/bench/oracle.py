@@ -58,6 +58,7 @@ def close_fingers(
     wrist_rot: np.ndarray,
     wrist_pos: np.ndarray,
     active: tuple[str, ...],
+    *,
     steps: int = 16,
     squeeze: float = 0.02,
 ) -> tuple[np.ndarray, bool]:
@@ -108,6 +109,7 @@ def candidates(
     mesh: trimesh.Trimesh,
     sdf: MeshSDF,
     rng: np.random.Generator,
+    *,
     azimuths: int = 8,
     random: int = 24,
 ) -> list[Candidate]:
@@ -186,6 +188,7 @@ def jittered(
     sdf: MeshSDF,
     c: Candidate,
     rng: np.random.Generator,
+    *,
     shift_m: float = 0.006,
     turn_rad: float = 0.12,
 ) -> Candidate | None:
@@ -233,6 +236,7 @@ def synthesise(
     sim: GraspSim,
     hand: CanonicalHand,
     mesh_world: trimesh.Trimesh,
+    *,
     count: int = 10,
     seed: int = 0,
     threads: int = 1,

@@ -42,7 +42,9 @@ def build(
     from aria2mesh.assets.runner import build_scenes, find_scene_dirs, parse_shard
 
     params = BuildParams(sim_check=not no_sim_check, strict=strict)
-    results = build_scenes(find_scene_dirs(list(scene_dirs)), output, params, workers, parse_shard(shard))
+    results = build_scenes(
+        find_scene_dirs(list(scene_dirs)), output, params, workers=workers, shard=parse_shard(shard)
+    )
     for ms in results.values():
         for m in ms:
             for warning in m.get("warnings", []):
@@ -96,6 +98,6 @@ def render(
         raise InputError(f"--size/--target: expected WxH and X,Y,Z, got {size!r}, {target!r}") from None
     if not scene_xml.is_file():
         raise InputError(f"{scene_xml}: scene file not found")
-    cams = ring_cameras(count, width, height, distance, elevation, aim)
+    cams = ring_cameras(count, width, height, distance=distance, elevation_deg=elevation, target=aim)
     doc = render_views(scene_xml, cams, output, width, height)
     click.echo(f"wrote {len(doc['views'])} views of {len(doc['objects'])} objects to {output}")

@@ -63,8 +63,8 @@ def bench_build(
         list(assets),
         hand_file,
         output,
-        split_seed,
-        views,
+        split_seed=split_seed,
+        views_per_scene=views,
         oracle_count=oracle_count,
         workers=workers,
         human_grasps=read_grasps(human) if human else None,
@@ -97,7 +97,10 @@ def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, out
     from aria2mesh.bench.evaluate import evaluate
     from aria2mesh.io.grasps import read_grasps
 
-    _report(evaluate(bench_dir, read_grasps(grasps_file), grasps_file, output, split, workers), output)
+    _report(
+        evaluate(bench_dir, read_grasps(grasps_file), grasps_file, output, split=split, workers=workers),
+        output,
+    )
 
 
 @bench.command("score")
@@ -132,7 +135,10 @@ def bench_oracle(bench_dir: Path, split: str, workers: int, output: Path) -> Non
 
     path = bench_dir / read_bench(bench_dir)["oracle"]["file"]
     _report(
-        evaluate(bench_dir, read_grasps(path), path, output, split, workers, title="Oracle grasps"), output
+        evaluate(
+            bench_dir, read_grasps(path), path, output, split=split, workers=workers, title="Oracle grasps"
+        ),
+        output,
     )
 
 

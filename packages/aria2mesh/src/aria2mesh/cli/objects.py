@@ -75,7 +75,15 @@ def objects_synth(
     if prefix and not prefix.replace("_", "").replace("-", "").isalnum():
         raise InputError(f"--prefix: expected letters, digits, '_' or '-', got {prefix!r}")
     avoided = list(scene_surfaces(list(avoid)).values()) if avoid else []
-    objs = library(per_cell, seed, limit, avoided, min_chamfer_mm / 1000, prefix, stretch)
+    objs = library(
+        per_cell,
+        seed,
+        limit=limit,
+        avoid=avoided,
+        min_chamfer_m=min_chamfer_mm / 1000,
+        prefix=prefix,
+        stretch=stretch,
+    )
     rows = [(o.name, o.category, o.size, o.mass_g, o.mesh) for o in objs]
     dirs = write_scenes(rows, output, per_scene)
     click.echo(f"wrote {len(objs)} objects in {len(dirs)} scene directories under {output}")

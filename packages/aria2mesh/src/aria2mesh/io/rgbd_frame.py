@@ -19,6 +19,7 @@ def write_rgbd_frame(
     K: np.ndarray,
     T_world_camera: np.ndarray,
     clicks: dict,
+    *,
     compressed: bool = False,
     **header: object,
 ) -> Path:

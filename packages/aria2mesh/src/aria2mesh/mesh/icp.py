@@ -22,6 +22,7 @@ def umeyama(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.nda
 def icp_similarity(
     mesh: trimesh.Trimesh,
     observed: np.ndarray,
+    *,
     iterations: int = 40,
     samples: int = 4000,
     trim: float = 0.9,

@@ -241,7 +241,14 @@ KINDS: dict[str, tuple[Callable[[np.random.Generator, str], tuple[m3d.Manifold, 
 
 
 def make_object(
-    category: str, size: str, index: int, seed: int, attempt: int = 0, prefix: str = "", stretch: float = 0.0
+    category: str,
+    size: str,
+    index: int,
+    seed: int,
+    *,
+    attempt: int = 0,
+    prefix: str = "",
+    stretch: float = 0.0,
 ) -> SynthObject:
     """The ``index``-th object of one category x size cell, deterministic in ``seed``; a later
     ``attempt`` draws other shape parameters for the same kind; ``prefix`` starts its name.
@@ -269,6 +276,7 @@ def make_object(
 def library(
     per_cell: int,
     seed: int,
+    *,
     limit: int | None = None,
     avoid: Sequence[Surface] = (),
     min_chamfer_m: float = 0.0,
@@ -292,7 +300,7 @@ def library(
     out = []
     for i, s, c in order:
         for attempt in range(max_attempts):
-            obj = make_object(c, s, i, seed, attempt, prefix, stretch)
+            obj = make_object(c, s, i, seed, attempt=attempt, prefix=prefix, stretch=stretch)
             if not avoid:
                 break
             nearest = nearest_m(avoid, surface(obj.mesh))

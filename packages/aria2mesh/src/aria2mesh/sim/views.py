@@ -18,6 +18,7 @@ def ring_cameras(
     count: int,
     width: int,
     height: int,
+    *,
     distance: float = 0.7,
     elevation_deg: float = 40.0,
     target: tuple[float, float, float] = (0.0, 0.0, 0.05),

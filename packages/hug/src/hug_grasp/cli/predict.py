@@ -124,7 +124,7 @@ def predict(
             )
         click_uv = frame.clicks[object_name]
     predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
-    result = predict_frame(predictor, frame, click_uv, samples, steps, seed, rank)
+    result = predict_frame(predictor, frame, click_uv, samples=samples, steps=steps, seed=seed, rank=rank)
     out = output or Path("hug_predict") / rgbd.stem
     used = checkpoint_summary(checkpoint) if method == "model" else {"checkpoint": None}
     meta = {"method": method, **used, "samples": samples, "steps": steps, "seed": seed}
@@ -242,7 +242,17 @@ def bench(
 
     predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine)
     table = run_bench(
-        predictor, bench, output, split, samples, steps, seed, workers, keep=keep, draws=draws, verify=verify
+        predictor,
+        bench,
+        output,
+        split=split,
+        samples=samples,
+        steps=steps,
+        seed=seed,
+        workers=workers,
+        keep=keep,
+        draws=draws,
+        verify=verify,
     )
     sr = table.get("success_rate_pct", {})
     spread = ""

@@ -86,7 +86,13 @@ def retarget_cmd(
 
     hand = RobotHand(load_robot_hand(robot))
     result = retarget_grasps(
-        read_grasps(grasps_file), load_canonical_hand(mano_file), hand, max_error, sequence, alpha, palm
+        read_grasps(grasps_file),
+        load_canonical_hand(mano_file),
+        hand,
+        max_error_m=max_error,
+        sequence=sequence,
+        alpha=alpha,
+        palm=palm,
     )
     write_robot_grasps(output, result, source=str(grasps_file), max_error_m=max_error)
     worst = result.tip_error_m.max(1)
@@ -182,7 +188,14 @@ def sim_cmd(
         retargeted = retarget_grasps(read_grasps(source), mano, hand, palm=palm)
         write_robot_grasps(output / f"{hand.config.name}.robot_grasps.npz", retargeted, source=str(source))
     table = simulate_bench(
-        bench, retargeted, hand.config, output, split, str(source), clear=clear, search=search
+        bench,
+        retargeted,
+        hand.config,
+        output,
+        split=split,
+        grasps_file=str(source),
+        clear=clear,
+        search=search,
     )
     sr = table.get("success_rate_pct", {})
     wins, objects = table.get("objects_with_success", 0), table.get("objects", 0)
@@ -321,7 +334,7 @@ def execute_cmd(
     setup.check()
     frame = read_rgbd_frame(rgbd)
     predictor = load_method("model", checkpoint, dinov2, device, precision, None, engine)
-    prediction = predict_frame(predictor, frame, click_uv, samples, rank=True)
+    prediction = predict_frame(predictor, frame, click_uv, samples=samples, rank=True)
     record = execute_prediction(prediction, frame, predictor.hand, setup, output)
     save_prediction(
         output / "prediction", prediction, frame, {**checkpoint_summary(checkpoint), "samples": samples}

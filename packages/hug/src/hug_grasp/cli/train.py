@@ -148,7 +148,7 @@ def main(
         output,
         cfg,
         replace(train_cfg, **changes),
-        weights,
+        dinov2=weights,
         workers=workers,
         subset=subset,
         resume=resume,

@@ -59,6 +59,7 @@ def make_inputs(
     K: np.ndarray,
     query_pixel: tuple[int, int],
     params: SampleParams,
+    *,
     rng: np.random.Generator,
     where: str,
     projected: tuple[np.ndarray, np.ndarray] | None = None,
@@ -152,7 +153,9 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
         if depth[v, u] <= 0:  # the click fell on a hole: the nearest valid mask pixel
             rows, cols = np.divmod(flat, w)
             v, u = divmod(int(flat[np.argmin((rows - v) ** 2 + (cols - u) ** 2)]), w)
-    sample = make_inputs(entry["image"], depth, K, (int(u), int(v)), params, rng, where, projected)
+    sample = make_inputs(
+        entry["image"], depth, K, (int(u), int(v)), params, rng=rng, where=where, projected=projected
+    )
     query = sample["query"].astype(np.float64)
     sample["target"] = grasp_target(record["grasp"], query).astype(np.float32)
     sample["key"] = record["key"]

@@ -151,6 +151,7 @@ class AbilitySerialHand(Device):
     def __init__(
         self,
         joint_names: list[str],
+        *,
         transport=None,
         port: str | None = None,
         baud: int = 460800,

@@ -63,6 +63,7 @@ def clear_grasp(
     T_pregrasp: np.ndarray,
     q: np.ndarray,
     q_open: np.ndarray,
+    *,
     max_object_m: float,
     max_table_m: float = MAX_DEPTH_M,
 ) -> ClearedPose:
@@ -109,12 +110,15 @@ def cleared_plan(
     k: int,
     config: RobotHandConfig,
     limits: PlanLimits,
+    *,
     max_object_m: float,
 ) -> tuple[Plan, ClearedPose]:
     """The plan of row ``k`` of ``grasps`` (``sim``'s frame) to its cleared pose, closing toward
     the retargeted grasp's force-close targets."""
     q_open = grasps.q_pregrasp[k]
-    pose = clear_grasp(sim, grasps.T_robot[k], grasps.T_pregrasp[k], grasps.q[k], q_open, max_object_m)
+    pose = clear_grasp(
+        sim, grasps.T_robot[k], grasps.T_pregrasp[k], grasps.q[k], q_open, max_object_m=max_object_m
+    )
     row = replace(grasps.select(slice(k, k + 1)), T_robot=pose.T_robot[None], q=pose.q[None])
     q_close = closing_targets(grasps.q[k], q_open, config)
     return plan_grasp(row, 0, config, limits, q_close), pose

@@ -25,7 +25,13 @@ class ExecutionReport:
 
 
 def execute(
-    plan: Plan, hand: Hand, arm: Arm | None, safety: Safety, T_base_frame: np.ndarray, realtime: bool = True
+    plan: Plan,
+    hand: Hand,
+    arm: Arm | None,
+    safety: Safety,
+    T_base_frame: np.ndarray,
+    *,
+    realtime: bool = True,
 ) -> ExecutionReport:
     """Send every sample of ``plan`` (poses in the plan's frame, mapped to the arm base by
     ``T_base_frame``): wrist first, then fingers, a heartbeat per sample; at the plan's pace

@@ -53,6 +53,7 @@ def search_grasp(
     k: int,
     config: RobotHandConfig,
     limits: PlanLimits,
+    *,
     clear_object_m: float | None = None,
     moves: tuple[Move, ...] = MOVES,
 ) -> SearchResult:
@@ -74,7 +75,7 @@ def search_grasp(
         if clear_object_m is None:
             plan, pose = plan_grasp(row, 0, config, limits), None
         else:
-            plan, pose = cleared_plan(sim, row, 0, config, limits, clear_object_m)
+            plan, pose = cleared_plan(sim, row, 0, config, limits, max_object_m=clear_object_m)
         unclear = pose is not None and pose.depth_m > 0  # no plan an arm could run: not kept
         if unclear and first is not None:
             continue  # nor simulated (the identity is, to be reported)

@@ -105,6 +105,7 @@ def connect_devices(setup: RobotSetup, config: RobotHandConfig, dt: float) -> tu
 
 def choose_grasp(
     retargeted,
+    *,
     force: bool = False,
     support_depth_m: np.ndarray | None = None,
     max_depth_m: float = MAX_DEPTH_M,
@@ -169,7 +170,7 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
                 retargeted, observed, config, clear_object_m=clear_m, search=setup.search
             )
     search = None if verifier is None or not verifier.moves else verifier.search
-    row = choose_grasp(retargeted, setup.force, depth, holds=verifier, search=search)
+    row = choose_grasp(retargeted, force=setup.force, support_depth_m=depth, holds=verifier, search=search)
     tried = None if verifier is None else verifier.outcomes.get(row)
     pose = None if verifier is None else verifier.poses.get(row)
     executed = retargeted if verifier is None else verifier.executed(row)

@@ -60,6 +60,7 @@ class GraspVerifier:
         grasps: RobotGrasps,
         observed: ObservedObject,
         config: RobotHandConfig,
+        *,
         protocol: Protocol | None = None,
         contact: ObservedContact | None = None,
         clear_object_m: float | None = None,
@@ -87,7 +88,7 @@ class GraspVerifier:
                 plan = plan_grasp(self.grasps, row, self.config, self.limits)
             else:
                 plan, self.poses[row] = cleared_plan(
-                    self.sim, self.grasps, row, self.config, self.limits, self.clear_object_m
+                    self.sim, self.grasps, row, self.config, self.limits, max_object_m=self.clear_object_m
                 )
             self.outcomes[row] = self.sim.run(plan)
         return self.outcomes[row].success
@@ -98,7 +99,13 @@ class GraspVerifier:
         if row not in self.searched and self.moves:
             self.searched.add(row)
             found = search_grasp(
-                self.sim, self.grasps, row, self.config, self.limits, self.clear_object_m, self.moves
+                self.sim,
+                self.grasps,
+                row,
+                self.config,
+                self.limits,
+                clear_object_m=self.clear_object_m,
+                moves=self.moves,
             )
             if found.move >= 0:
                 self.outcomes[row], self.moved[row] = found.outcome, found

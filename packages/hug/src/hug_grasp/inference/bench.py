@@ -64,6 +64,7 @@ def concatenate(parts: list[Grasps]) -> Grasps:
 def predict_bench(
     predictor: GraspPredictor,
     bench: Path,
+    *,
     split: str = "val",
     samples: int = 4,
     steps: int = 50,
@@ -114,7 +115,14 @@ def predict_bench(
         frame = read_rgbd_frame(Path(bench) / file)
         for d in range(draws):
             pred = predict_frame(
-                predictor, frame, click, samples, steps, seed + d + k, rank, check_support=False
+                predictor,
+                frame,
+                click,
+                samples=samples,
+                steps=steps,
+                seed=seed + d + k,
+                rank=rank,
+                check_support=False,
             )
             g = to_world(pred.grasps)
             g.object_id = np.array([name] * len(g))
@@ -125,7 +133,7 @@ def predict_bench(
     flat = [g for draw in parts for g in draw]
     if verify is not None:
         estimates = [e for draw in seen for e in draw]
-        orders = verified_orders(Path(bench), doc, flat, estimates, verify, workers)
+        orders = verified_orders(Path(bench), doc, flat, estimates, verify, workers=workers)
         flat = [g.select(order) for g, order in zip(flat, orders, strict=True)]
     if keep is not None:
         flat = [g.select(np.arange(keep)) for g in flat]
@@ -154,6 +162,7 @@ def verified_orders(
     grasps: list[Grasps],
     seen: list[ObservedEntry | None],
     work: Path,
+    *,
     workers: int = 1,
 ) -> list[np.ndarray]:
     """Per (view, object): its ranked samples' order with those that lift the observed object
@@ -165,7 +174,7 @@ def verified_orders(
     solver and may still lift it, a success by the paper's protocol that the strict SR rejects.
     Among 64 samples that lift the estimate, the shallowest holds as often as the best-ranked
     on the true objects and far more of its successes are strict (docs/results.md)."""
-    outcomes = simulate_on_estimates(bench, doc, grasps, seen, work, workers)
+    outcomes = simulate_on_estimates(bench, doc, grasps, seen, work, workers=workers)
     return [
         np.arange(len(g)) if o is None else lifters_first(o.lifts, o.depth_m)
         for g, o in zip(grasps, outcomes, strict=True)
@@ -186,6 +195,7 @@ def simulate_on_estimates(
     grasps: list[Grasps],
     seen: list[ObservedEntry | None],
     work: Path,
+    *,
     workers: int = 1,
 ) -> list[EstimateOutcome | None]:
     """Per (view, object): every one of its world-frame ``grasps`` run by ``aria2mesh bench
@@ -268,6 +278,7 @@ def run_bench(
     predictor: GraspPredictor,
     bench: Path,
     out: Path,
+    *,
     split: str = "val",
     samples: int = 4,
     steps: int = 50,
@@ -285,7 +296,17 @@ def run_bench(
     observed benchmark and its results go to ``OUT/verify/``."""
     work = out / "verify" if verify else None
     grasps = predict_bench(
-        predictor, bench, split, samples, steps, seed, progress, keep, draws, work, workers
+        predictor,
+        bench,
+        split=split,
+        samples=samples,
+        steps=steps,
+        seed=seed,
+        progress=progress,
+        keep=keep,
+        draws=draws,
+        verify=work,
+        workers=workers,
     )
     out.mkdir(parents=True, exist_ok=True)
     path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")

@@ -44,7 +44,7 @@ class GraspPredictor(Protocol):
 def view_inputs(view: ModelView, params: SampleParams, seed: int) -> dict[str, np.ndarray]:
     """The model inputs of ``view``: the query at its click, the point crop (one view, unbatched)."""
     return make_inputs(
-        view.image, view.depth, view.K, view.click, params, np.random.default_rng(seed), "--click"
+        view.image, view.depth, view.K, view.click, params, rng=np.random.default_rng(seed), where="--click"
     )
 
 
@@ -66,6 +66,7 @@ def predict_frame(
     predictor: GraspPredictor,
     frame: RgbdFrame,
     click: tuple[int, int],
+    *,
     samples: int = 16,
     steps: int = 50,
     seed: int = 0,

@@ -66,6 +66,6 @@ def verify_prediction(
     run_aria2mesh("hand", "bake", str(work / "hand.npz"), "-o", str(work / "sim_hand"))
     doc = {"hand": "hand.npz", "hand_checksum": prediction.grasps.hand_checksum, "protocol": {}}
     grasps = to_world(prediction.grasps)
-    (outcome,) = simulate_on_estimates(work, doc, [grasps], [entry], work, workers)
+    (outcome,) = simulate_on_estimates(work, doc, [grasps], [entry], work, workers=workers)
     order = lifters_first(outcome.lifts, outcome.depth_m)
     return FrameVerification(order, outcome.lifts, outcome.depth_m, float(entry.volume_m3))

@@ -55,7 +55,9 @@ def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: d
     _write_png(out / "overlay.png", picture)
     best_first = prediction.scores is not None
     up = None if frame.T_world_camera is None else frame.T_world_camera[2, :3]  # world z, camera frame
-    view = draw_3d_view(frame.depth, frame.rgb, frame.K, g.landmarks, prediction.query_point, best_first, up)
+    view = draw_3d_view(
+        frame.depth, frame.rgb, frame.K, g.landmarks, prediction.query_point, best_first=best_first, up=up
+    )
     _write_png(out / "view3d.png", view)
     return summary
 

@@ -65,6 +65,7 @@ def geometric_scores(
     depth: np.ndarray,
     K: np.ndarray,
     object_points: np.ndarray,
+    *,
     tolerance_m: float = 0.005,
     band_m: float = 0.03,
 ) -> list[GeometricScore]:

@@ -72,6 +72,7 @@ def draw_3d_view(
     K: np.ndarray,
     landmarks: np.ndarray,
     query: np.ndarray,
+    *,
     best_first: bool = False,
     up: np.ndarray | None = None,
     size: int = 420,

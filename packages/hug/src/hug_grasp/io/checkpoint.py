@@ -66,6 +66,7 @@ def save_checkpoint(
     config: HugConfig,
     normaliser: Normaliser,
     hand_checksum: str,
+    *,
     side: str,
     step: int = 0,
     train: dict | None = None,

@@ -219,7 +219,7 @@ def conv_bn(w: Weights, name: str, x: np.ndarray, act: bool = True) -> np.ndarra
     return np.maximum(y, F32(0.0)) if act else y
 
 
-def grouped_max(w: Weights, name: str, xyz, feats, centers, radius: float, k: int) -> np.ndarray:
+def grouped_max(w: Weights, name: str, xyz, feats, centers, *, radius: float, k: int) -> np.ndarray:
     """``group`` ('dp_fj': offsets / radius, then features) -> ConvBN ``name`` -> max over the k."""
     idx = ball_query(xyz, centers, radius, k)
     dp = (xyz[idx] - centers[:, None]) / F32(radius)  # (M, k, 3)
@@ -233,7 +233,7 @@ def pointnext(w: Weights, cfg: HugConfig, xyz: np.ndarray, feats: np.ndarray) ->
     f = w.take(f"{p}.stem.weight")[:, :, 0] @ feats + w.take(f"{p}.stem.bias")[:, None]
 
     def inv_res(name: str, xyz, f, radius):  # InvResMLP
-        local = grouped_max(w, f"{name}.local", xyz, f, xyz, radius, pc.nsample)
+        local = grouped_max(w, f"{name}.local", xyz, f, xyz, radius=radius, k=pc.nsample)
         pw = conv_bn(w, f"{name}.pw.1", conv_bn(w, f"{name}.pw.0", local), act=False)
         return np.maximum(pw + f, F32(0.0))
 
@@ -244,7 +244,7 @@ def pointnext(w: Weights, cfg: HugConfig, xyz: np.ndarray, feats: np.ndarray) ->
     for k in range(1, len(pc.blocks)):
         idx = farthest_point_sample(xyz, len(xyz) // pc.strides[k])
         centers = xyz[idx]
-        f = grouped_max(w, f"{p}.down.{k - 1}.mlp", xyz, f, centers, r, pc.nsample)
+        f = grouped_max(w, f"{p}.down.{k - 1}.mlp", xyz, f, centers, radius=r, k=pc.nsample)
         xyz = centers
         for b in range(pc.blocks[k] - 1):
             f = inv_res(f"{p}.stages.{k - 1}.{b}", xyz, f, 2 * r)

@@ -36,6 +36,7 @@ def retarget_grasps(
     grasps: Grasps,
     hand: CanonicalHand,
     robot: RobotHand,
+    *,
     max_error_m: float = 0.02,
     sequence: bool = False,
     alpha: float = 1.0,

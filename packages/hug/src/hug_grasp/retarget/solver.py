@@ -138,6 +138,7 @@ class RetargetResult:
 def retarget(
     hand: RobotHand,
     targets: np.ndarray,
+    *,
     q0: np.ndarray | None = None,
     max_iters: int | None = None,
     huber_delta: float | None = None,

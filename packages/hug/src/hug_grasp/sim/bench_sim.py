@@ -41,6 +41,7 @@ def simulate_bench(
     grasps: RobotGrasps,
     config: RobotHandConfig,
     out: Path,
+    *,
     split: str = "all",
     grasps_file: str = "",
     progress: bool = True,
@@ -79,11 +80,17 @@ def simulate_bench(
             found = None
             if search:
                 found = search_grasp(
-                    sim, moved, k, config, limits, max_object_m if clear else None, MOVES[:search]
+                    sim,
+                    moved,
+                    k,
+                    config,
+                    limits,
+                    clear_object_m=max_object_m if clear else None,
+                    moves=MOVES[:search],
                 )
                 outcome, pose = found.outcome, found.pose
             elif clear:
-                plan, pose = cleared_plan(sim, moved, k, config, limits, max_object_m)
+                plan, pose = cleared_plan(sim, moved, k, config, limits, max_object_m=max_object_m)
                 outcome = sim.run(plan)
             else:
                 outcome, pose = sim.run(plan_grasp(moved, k, config, limits)), None

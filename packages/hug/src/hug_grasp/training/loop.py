@@ -48,7 +48,14 @@ def _digest(model: torch.nn.Module) -> str:
 
 
 def batches(
-    data: list[Dataset], params: StreamParams, batch: int, rank: int, world: int, workers: int, skip: int = 0
+    data: list[Dataset],
+    params: StreamParams,
+    batch: int,
+    rank: int,
+    world: int,
+    *,
+    workers: int,
+    skip: int = 0,
 ) -> Iterator[dict]:
     """Endless batches: epoch after epoch of this rank's shards, the first ``skip`` left out.
 
@@ -97,7 +104,9 @@ def validate(trainer: Trainer, kin: HandKinematics, hand, val: BenchValidation, 
     model = copy.deepcopy(trainer.model)
     model.load_state_dict(trainer.ema_state_dict())
     predictor = Predictor(model.eval(), trainer.normaliser, kin, hand.checksum, hand.side, trainer.device)
-    return run_bench(predictor, val.bench, out, "val", val.samples, val.steps, progress=False)
+    return run_bench(
+        predictor, val.bench, out, split="val", samples=val.samples, steps=val.steps, progress=False
+    )
 
 
 def train(
@@ -105,6 +114,7 @@ def train(
     out: Path,
     model_cfg: HugConfig,
     train_cfg: TrainConfig,
+    *,
     dinov2: str | None = None,
     workers: int = 0,
     subset: str | None = None,
@@ -187,7 +197,7 @@ def train(
             model_cfg,
             normaliser,
             hand.checksum,
-            hand.side,
+            side=hand.side,
             step=trainer.step_count,
             train=vars(train_cfg),
             ema=True,
@@ -197,7 +207,9 @@ def train(
         )
 
     best = _best_so_far(out / "bench.csv")
-    source = batches(datasets, params, train_cfg.batch_size, rank, world, workers, skip=trainer.step_count)
+    source = batches(
+        datasets, params, train_cfg.batch_size, rank, world, workers=workers, skip=trainer.step_count
+    )
     bar = tqdm(
         total=train_cfg.steps, initial=trainer.step_count, desc="train", disable=not progress or rank != 0
     )

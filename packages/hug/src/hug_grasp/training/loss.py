@@ -44,6 +44,7 @@ def flow_matching_loss(
     noise: torch.Tensor,
     t: torch.Tensor,
     kin: HandKinematics | None,
+    *,
     normaliser: Normaliser,
     landmark_weight: float = 20.0,
 ) -> LossParts:

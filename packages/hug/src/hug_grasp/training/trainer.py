@@ -101,7 +101,13 @@ class Trainer:
         with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.autocast):
             v = self.forward(batch, interpolate(x0, noise, t), t)
         parts = flow_matching_loss(
-            v.float(), x0, noise, t, self.kin, self.normaliser, self.cfg.landmark_weight
+            v.float(),
+            x0,
+            noise,
+            t,
+            self.kin,
+            normaliser=self.normaliser,
+            landmark_weight=self.cfg.landmark_weight,
         )
         if not torch.isfinite(parts.total):  # before the update: the weights stay finite
             keys = [str(k) for k in batch.get("key", [])]
