@@ -44,7 +44,8 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     assert ckpt.doc["step"] == 3 and ckpt.doc["ema"] and ckpt.config.image_encoder == "small"
     cli("hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "5", "--resume", *SMALL)
     assert len(losses(run)) == 5 and load_checkpoint(run / "last").doc["step"] == 5
-    bad = cli("hug", "train", "--data", str(tmp_path), "-o", str(run), *SMALL, check=False)
+    (tmp_path / "not_a_dataset").mkdir()
+    bad = cli("hug", "train", "--data", str(tmp_path / "not_a_dataset"), "-o", str(run), *SMALL, check=False)
     assert bad.returncode == 2 and "dataset.json" in bad.stderr and "Traceback" not in bad.stderr
 
 
