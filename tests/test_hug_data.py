@@ -13,7 +13,7 @@ import pytest
 import torch
 from torch.utils.data import DataLoader
 
-from hug_grasp.data.grasp_state import rotation_6d_to_matrix
+from hug_grasp.data.grasp_state import rotation_6d_to_matrix_np
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.data.stream import GraspStream, StreamParams, collate
 from hug_grasp.errors import InputError
@@ -45,8 +45,8 @@ def test_samples_decode_back_to_the_grasp(processed) -> None:
         assert float(np.linalg.norm(s["points"] - s["query"], axis=1).max()) <= 0.3 + 1e-6
         t = s["target"].astype(np.float64)
         assert np.allclose(t[:3] + s["query"], r["grasp"]["wrist_position"], atol=1e-5)
-        assert np.allclose(rotation_6d_to_matrix(t[3:9]), r["grasp"]["wrist_rotation"], atol=1e-5)
-        fingers = rotation_6d_to_matrix(t[9:].reshape(15, 6))
+        assert np.allclose(rotation_6d_to_matrix_np(t[3:9]), r["grasp"]["wrist_rotation"], atol=1e-5)
+        fingers = rotation_6d_to_matrix_np(t[9:].reshape(15, 6))
         assert np.allclose(fingers, r["grasp"]["finger_rotations"], atol=1e-5)
         # The query is the clicked pixel's depth, on the object.
         u, v = np.round(s["query_pixel"]).astype(int).tolist()

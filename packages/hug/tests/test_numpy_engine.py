@@ -184,3 +184,15 @@ def test_the_headline_command_never_imports_torch(tmp_path: Path) -> None:
     assert result.stdout.strip().splitlines()[-1] == "False"
     summary = json.loads((tmp_path / "out" / "prediction.json").read_text())
     assert len(summary["grasps"]) == 16
+
+
+def test_the_numpy_and_torch_6d_rotations_agree() -> None:
+    """data/grasp_state's NumPy 6D helpers against geometry/rotations' torch ones."""
+    from hug_grasp.data.grasp_state import matrix_to_6d_np, rotation_6d_to_matrix_np
+    from hug_grasp.geometry.rotations import matrix_to_6d, rotation_6d_to_matrix
+
+    d6 = np.random.default_rng(0).standard_normal((64, 6))
+    R = rotation_6d_to_matrix_np(d6)
+    np.testing.assert_allclose(R, rotation_6d_to_matrix(torch.from_numpy(d6)).numpy(), atol=1e-12)
+    np.testing.assert_allclose(R @ np.swapaxes(R, -1, -2), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
+    np.testing.assert_array_equal(matrix_to_6d_np(R), matrix_to_6d(torch.from_numpy(R)).numpy())

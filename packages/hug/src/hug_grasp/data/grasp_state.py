@@ -21,12 +21,13 @@ GROUPS = (3, 6, 90)  # wrist translation, wrist rotation (6D), 15 finger rotatio
 STATE_DIM = sum(GROUPS)
 
 
-def matrix_to_6d(m: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) -> (..., 6): the first two columns."""
+def matrix_to_6d_np(m: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) -> (..., 6): the first two columns (NumPy; ``geometry/rotations.matrix_to_6d``
+    is the torch one, the two kept equal by tests/test_numpy_engine.py)."""
     return np.concatenate([m[..., :, 0], m[..., :, 1]], -1)
 
 
-def rotation_6d_to_matrix(d6: np.ndarray) -> np.ndarray:
+def rotation_6d_to_matrix_np(d6: np.ndarray) -> np.ndarray:
     """(..., 6) -> (..., 3, 3) by Gram-Schmidt; any two non-parallel vectors decode to a rotation."""
     a, b = d6[..., :3], d6[..., 3:]
     x = a / np.maximum(np.linalg.norm(a, axis=-1, keepdims=True), 1e-12)
@@ -39,8 +40,8 @@ def encode(wrist_position, wrist_rotation, finger_rotations, query: np.ndarray) 
     """(99,) float64 state of one camera-frame grasp: wrist position (3,), wrist rotation (3, 3),
     finger rotations (15, 3, 3), relative to ``query`` (3,)."""
     t = np.asarray(wrist_position, np.float64) - query
-    wrist = matrix_to_6d(np.asarray(wrist_rotation, np.float64))
-    fingers = matrix_to_6d(np.asarray(finger_rotations, np.float64)).reshape(90)
+    wrist = matrix_to_6d_np(np.asarray(wrist_rotation, np.float64))
+    fingers = matrix_to_6d_np(np.asarray(finger_rotations, np.float64)).reshape(90)
     return np.concatenate([t, wrist, fingers])
 
 
@@ -49,6 +50,6 @@ def decode(state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     (B, 3, 3) and finger rotations (B, 15, 3, 3)."""
     return (
         state[:, :3],
-        rotation_6d_to_matrix(state[:, 3:9]),
-        rotation_6d_to_matrix(state[:, 9:].reshape(-1, 15, 6)),
+        rotation_6d_to_matrix_np(state[:, 3:9]),
+        rotation_6d_to_matrix_np(state[:, 9:].reshape(-1, 15, 6)),
     )
