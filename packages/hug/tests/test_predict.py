@@ -456,3 +456,38 @@ def test_lifters_first_known_answer() -> None:
     depth_m = np.array([0.0, 0.012, 0.012, 0.001, 0.003])
     assert lifters_first(lifts, depth_m).tolist() == [4, 1, 2, 0, 3]
     assert lifters_first(np.zeros(3, bool), np.zeros(3)).tolist() == [0, 1, 2]  # none: rank order
+
+
+@pytest.mark.parametrize(
+    "name, expected",
+    [
+        ("banana", "expected cpu, cuda, cuda:N or mps"),
+        ("cuda:99", "CUDA"),  # no machine has 100 GPUs: a CPU build, or an index past them
+        pytest.param(
+            "cuda",
+            "built without CUDA",
+            marks=pytest.mark.skipif(torch.version.cuda is not None, reason="a CUDA build of torch"),
+        ),
+        pytest.param(
+            "mps",
+            "no MPS",
+            marks=pytest.mark.skipif(torch.backends.mps.is_available(), reason="an Apple GPU is here"),
+        ),
+    ],
+)
+def test_an_unusable_device_is_named(name: str, expected: str) -> None:
+    from hug_grasp.errors import InputError
+    from hug_grasp.inference.predictor import torch_device
+
+    with pytest.raises(InputError, match=f"^--device {name}: .*{expected}"):
+        torch_device(name)
+    assert torch_device("cpu") == torch.device("cpu")
+
+
+def test_predict_on_an_unusable_device_is_one_line(tmp_path: Path, checkpoint: Path) -> None:
+    """Before the checkpoint loads, on either engine (the default picks NumPy for --device cpu)."""
+    frame = write_frame(tmp_path / "f.npz")
+    args = ["predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint)]
+    result = run(*args, "--device", "cuda:99", "-o", str(tmp_path / "out"))
+    assert result.exit_code == 2 and "--device cuda:99" in result.output, result.output
+    assert not (tmp_path / "out").exists()

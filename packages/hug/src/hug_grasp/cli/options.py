@@ -89,7 +89,12 @@ def checkpoint_options(f):
         help="The flow transformer's weights; auto: bf16 where the device "
         "computes it natively (CUDA, AVX512-BF16/AMX CPUs), else fp32.",
     )(f)
-    f = click.option("--device", default="cpu", show_default=True, help="torch device, e.g. cuda:0.")(f)
+    f = click.option(
+        "--device",
+        default="cpu",
+        show_default=True,
+        help="torch device: cpu, cuda, cuda:N or mps; one this torch cannot use is an error.",
+    )(f)
     f = click.option(
         "--dinov2",
         type=click.Path(path_type=Path),

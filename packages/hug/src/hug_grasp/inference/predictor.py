@@ -22,6 +22,41 @@ from hug_grasp.io.checkpoint import BACKBONE_PREFIX, Checkpoint
 from hug_grasp.model.hug_model import HugModel
 
 
+def torch_device(name: str | torch.device) -> torch.device:
+    """``name`` ("cpu", "cuda", "cuda:1", "mps", ...) as a device this torch build and machine
+    can compute on.
+
+    Raises ``InputError`` naming ``--device`` when ``name`` is not a device, when this torch is a
+    build without it (a CPU wheel asked for CUDA), or when the machine has no such device (no
+    visible GPU, an index past the GPUs present)."""
+    try:
+        device = torch.device(name)
+    except (RuntimeError, TypeError):
+        raise InputError(f"--device {name}: expected cpu, cuda, cuda:N or mps") from None
+    if device.type == "cpu":
+        return device
+    if device.type == "cuda" and torch.version.cuda is None:
+        raise InputError(
+            f"--device {name}: this torch ({torch.__version__}) is built without CUDA; install a CUDA "
+            "build (packages/hug/README.md, GPU) or pass --device cpu"
+        )
+    if device.type == "cuda" and (count := torch.cuda.device_count()) <= (device.index or 0):
+        raise InputError(
+            f"--device {name}: {count} CUDA device(s) visible to torch {torch.__version__} "
+            f"(CUDA {torch.version.cuda}); check nvidia-smi and CUDA_VISIBLE_DEVICES"
+        )
+    if device.type == "mps" and not torch.backends.mps.is_available():
+        raise InputError(f"--device {name}: this machine or torch build has no MPS (Apple GPU) backend")
+    try:
+        torch.empty(1, device=device)
+    except (RuntimeError, AssertionError) as exc:  # a backend this build or machine lacks (xpu, ...)
+        reason = str(exc).split(". ")[0].splitlines()[0][:160]
+        raise InputError(
+            f"--device {name}: not usable with torch {torch.__version__} here ({reason})"
+        ) from None
+    return device
+
+
 def native_bf16(device: torch.device) -> bool:
     """Whether ``device`` has bf16 matrix units (CUDA Ampere+, x86 with AVX512-BF16 or AMX)."""
     if device.type == "cuda":
@@ -66,7 +101,7 @@ class Predictor:
                 f"({len(missing)} missing, {len(unexpected)} unexpected, e.g. "
                 f"{(missing + unexpected)[0]})"
             )
-        device = torch.device(device)
+        device = torch_device(device)
         if precision == "bf16" or (precision == "auto" and native_bf16(device)):
             model.flow.to(torch.bfloat16)
         return cls(
