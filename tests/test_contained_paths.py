@@ -1,4 +1,4 @@
-"""Paths named inside a file stay inside its folder (io/paths.contained, in each package's copy)."""
+"""Paths named inside a file stay inside its folder (paths.contained, in each package's copy)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 @pytest.mark.parametrize("package", ["aria2mano", "aria2mesh", "hug_grasp"])
 def test_a_path_from_a_file_stays_in_its_folder(package: str, tmp_path: Path) -> None:
-    contained = importlib.import_module(f"{package}.io.paths").contained
+    contained = importlib.import_module(f"{package}.paths").contained
     InputError = importlib.import_module(f"{package}.errors").InputError
     root = tmp_path / "bench"
     (root / "sub").mkdir(parents=True)

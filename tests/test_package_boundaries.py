@@ -5,6 +5,7 @@ back through others."""
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -61,6 +62,41 @@ def test_package_has_its_own_metadata(package: str) -> None:
     assert (src / "cli.py").is_file() or (src / "cli" / "__init__.py").is_file()
 
 
+KEEP_A_CHANGELOG = ("Added", "Changed", "Deprecated", "Removed", "Fixed", "Security")
+
+
+def changelog_problems(text: str) -> list[str]:
+    """What in a CHANGELOG breaks the Keep-a-Changelog layout: one ``## [Unreleased]`` section
+    first, released versions as ``## [x.y.z] - YYYY-MM-DD``, subsections only of its six kinds."""
+    problems = []
+    versions = [line for line in text.splitlines() if line.startswith("## ")]
+    if versions[:1] != ["## [Unreleased]"] or versions.count("## [Unreleased]") != 1:
+        problems.append(f"expected one '## [Unreleased]' section first, got {versions}")
+    problems += [
+        f"not a released version heading: {v!r}"
+        for v in versions[1:]
+        if not re.fullmatch(r"## \[\d+\.\d+\.\d+\] - \d{4}-\d{2}-\d{2}", v)
+    ]
+    problems += [
+        f"not a Keep-a-Changelog kind: {line!r}"
+        for line in text.splitlines()
+        if line.startswith("### ") and line[4:] not in KEEP_A_CHANGELOG
+    ]
+    return problems
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_changelog_keeps_one_unreleased_section(package: str) -> None:
+    assert changelog_problems((ROOT / "packages" / package / "CHANGELOG.md").read_text()) == []
+
+
+def test_changelog_check_catches_a_second_unreleased_heading() -> None:
+    good = "# Changelog\n\n## [Unreleased]\n\n### Added\n\n- x\n\n## [0.1.0] - 2026-12-01\n"
+    assert changelog_problems(good) == []
+    assert changelog_problems(good + "\n## 0.1.0 — unreleased (layout)\n")
+    assert changelog_problems(good.replace("### Added", "### New"))
+
+
 def test_nothing_points_outside_the_repository() -> None:
     """Docstrings, help texts and docs cite docs/ sections or the paper, never design notes that
     live outside the repository (only tests read ../shared, and skip without it)."""
@@ -79,7 +115,7 @@ def test_nothing_points_outside_the_repository() -> None:
 LAYERS = {
     "aria2mano": [
         {"errors", "__init__"},
-        {"cli_errors", "geometry"},
+        {"cli_errors", "geometry", "paths"},
         {"io"},
         {"hand"},
         {"depth", "fitting"},
@@ -90,7 +126,7 @@ LAYERS = {
     ],
     "aria2mesh": [
         {"errors", "__init__"},
-        {"cli_errors", "io"},
+        {"cli_errors", "io", "paths"},
         {"mesh"},
         {"objects", "assets"},
         {"sim"},
@@ -100,7 +136,7 @@ LAYERS = {
     ],
     "hug": [
         {"errors", "__init__", "weights"},
-        {"cli_errors", "geometry"},
+        {"cli_errors", "geometry", "paths"},
         {"data", "robots"},
         {"model"},
         {"io"},

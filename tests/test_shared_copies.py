@@ -16,7 +16,7 @@ SOURCES = {
 # Copy -> the packages that hold it (aria2mano writes the canonical hand; the others read it).
 COPIES = {
     "io/atomic.py": list(SOURCES),
-    "io/paths.py": list(SOURCES),
+    "paths.py": list(SOURCES),
     "cli_errors.py": list(SOURCES),
     "io/canonical_hand.py": ["aria2mesh", "hug_grasp"],
 }

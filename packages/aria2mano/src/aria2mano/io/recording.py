@@ -22,7 +22,7 @@ from aria2mano.errors import InputError
 from aria2mano.geometry.cameras import Camera, read_camera
 from aria2mano.io.atomic import write_json
 from aria2mano.io.mps import HandTracking, Trajectory, read_hand_tracking, read_trajectory
-from aria2mano.io.paths import contained
+from aria2mano.paths import contained
 
 FORMAT, VERSION = "hug.recording", 1
 DEVICES = ("aria_gen2", "aria_gen1", "synthetic")

@@ -29,8 +29,8 @@ from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
 from aria2mesh.io.grasps import Grasps, write_grasps
 from aria2mesh.io.headers import read_json
-from aria2mesh.io.paths import contained
 from aria2mesh.io.rgbd_frame import write_rgbd_frame
+from aria2mesh.paths import contained
 from aria2mesh.sim.hand import bake_hand
 from aria2mesh.sim.lbs import pose_hand
 from aria2mesh.sim.views import ring_cameras

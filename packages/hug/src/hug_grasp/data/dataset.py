@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from hug_grasp.errors import InputError
-from hug_grasp.io.paths import contained
+from hug_grasp.paths import contained
 
 MEMBERS = ("json", "rgb.jpg", "gray.png", "depth.png", "mask.png")  # of one entry in a shard
 
@@ -94,6 +94,22 @@ def decode_entry(members: dict[str, bytes]) -> dict:
     )
     mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
     return {"record": record, "image": image, "depth": depth, "mask": mask}
+
+
+SOURCES = ("recordings", "synthetic")
+
+
+def require_sources(datasets: list[Dataset], sources: tuple[str, ...] | list[str]) -> None:
+    """Check that every source in ``sources`` ("recordings", "synthetic") has a dataset among
+    ``datasets``: an ``InputError`` naming the datasets and their sources otherwise (a recipe that
+    needs human grasps given synthetic pairs only)."""
+    have = {d.source for d in datasets}
+    for source in sources:
+        if source not in SOURCES:
+            raise InputError(f"source {source!r}: expected one of {', '.join(SOURCES)}")
+        if source not in have:
+            given = ", ".join(f"{d.root} ({d.source})" for d in datasets)
+            raise InputError(f"{given}: no dataset from {source} among them, and the run needs one")
 
 
 def open_datasets(roots: list[str | Path] | tuple[str | Path, ...]) -> list[Dataset]:

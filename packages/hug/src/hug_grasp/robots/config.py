@@ -18,7 +18,7 @@ from scipy.spatial.transform import Rotation
 
 from hug_grasp import __version__
 from hug_grasp.errors import InputError
-from hug_grasp.io.paths import contained
+from hug_grasp.paths import contained
 from hug_grasp.robots.mjcf import table_to_mjcf
 from hug_grasp.robots.tables import TABLES, HandTable
 from hug_grasp.robots.urdf import table_to_urdf
