@@ -6,6 +6,7 @@ from __future__ import annotations
 import click
 
 from hug_grasp import __version__
+from hug_grasp.cli.export import export_grasps
 from hug_grasp.cli.info import hand_info, model_info, robot_info
 from hug_grasp.cli.predict import bench, compare_cmd, predict
 from hug_grasp.cli.robot import execute_cmd, retarget_cmd, sim_cmd
@@ -29,6 +30,7 @@ def main() -> None:
     predict     K grasps for the object under a click in an RGB-D frame, with an overlay picture
     bench       predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'
     compare     two 'hug bench' results on the same views, paired view by view (B − A ± SE)
+    export-grasps  a grasps file as smplx MANO parameters (global_orient, hand_pose, transl, betas)
     retarget    MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses
     robot-info  describe a robot hand (shipped name or config): joints, limits, couplings, tips
     sim         a robot hand executes retargeted bench grasps in MuJoCo; results as bench eval's
@@ -43,6 +45,7 @@ for command in (
     predict,
     bench,
     compare_cmd,
+    export_grasps,
     retarget_cmd,
     robot_info,
     sim_cmd,
