@@ -232,6 +232,14 @@ def test_kept_grasps_keep_their_rows_and_scores(tmp_path: Path) -> None:
         ({"depth": (scene_depth() * 1000).astype(np.uint16)}, "160,120", "millimetres"),
         ({"depth": scene_depth() * 1000}, "160,120", "millimetres"),
         ({}, "400,120", "outside the 320x240 image"),
+        ({"K": K * [[2], [2], [1]]}, "160,120", "K: principal point (319.0, 239.0) is not near the middle"),
+        (
+            {"T_world_camera": np.diag([1.0, 1.0, -1.0, 1.0])},
+            "160,120",
+            "T_world_camera: expected a 4x4 rigid",
+        ),
+        ({"T_world_camera": np.diag([1000.0, 1000.0, 1000.0, 1.0])}, "160,120", "not scaled or mirrored"),
+        ({"T_world_camera": np.full((4, 4), np.nan)}, "160,120", "T_world_camera: expected a 4x4 rigid"),
         ({}, "abc", "error: --click: expected U,V integer pixels, got 'abc'"),
         (
             {"depth": np.where(np.arange(W) < 100, scene_depth(), 0).astype(np.float32)},

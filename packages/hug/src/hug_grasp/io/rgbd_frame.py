@@ -64,7 +64,35 @@ def read_rgbd_frame(path: str | os.PathLike[str]) -> RgbdFrame:
     for name in ("rgb", "depth", "K"):
         if name not in data:
             raise InputError(f"{path}: missing array {name!r} (expected rgb, depth and K)")
-    rgb, depth, K = data["rgb"], data["depth"], data["K"]
+    clicks = {str(k): (int(c[0]), int(c[1])) for k, c in header.get("clicks", {}).items()}
+    return rgbd_frame(
+        data["rgb"],
+        data["depth"],
+        data["K"],
+        data.get("T_world_camera"),
+        labels=data.get("labels"),
+        clicks=clicks,
+        path=path,
+    )
+
+
+def rgbd_frame(
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    K: np.ndarray,
+    T_world_camera: np.ndarray | None = None,
+    *,
+    labels: np.ndarray | None = None,
+    clicks: dict[str, tuple[int, int]] | None = None,
+    path: str | os.PathLike[str] = "frame",
+) -> RgbdFrame:
+    """A frame from arrays, checked as a file is: rgb (H, W, 3) uint8, depth (H, W) float metres
+    (0, NaN or inf = invalid; a median over 20 m is taken for millimetres and refused), K (3, 3)
+    pinhole intrinsics with the principal point in the middle 60 % of the image (K of another
+    image size is refused), T_world_camera (4, 4) rigid or None, labels (H, W) or None. ``path`` names the
+    frame in errors and outputs (its stem is the grasps' ``view_id``)."""
+    path = Path(path)
+    rgb, depth = np.asarray(rgb), np.asarray(depth)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise InputError(f"{path}: rgb: expected (H, W, 3) uint8, got {rgb.shape} {rgb.dtype}")
     if depth.shape != rgb.shape[:2]:
@@ -91,16 +119,31 @@ def read_rgbd_frame(path: str | os.PathLike[str]) -> RgbdFrame:
         or not np.allclose(K[2], [0, 0, 1])
     ):
         raise InputError(f"{path}: K: expected 3x3 pinhole intrinsics [[fx,0,cx],[0,fy,cy],[0,0,1]]")
-    T = data.get("T_world_camera")
+    h, w = depth.shape
+    cx, cy = K[0, 2], K[1, 2]
+    if not (0.2 * w <= cx <= 0.8 * w and 0.2 * h <= cy <= 0.8 * h):
+        raise InputError(
+            f"{path}: K: principal point ({cx:.1f}, {cy:.1f}) is not near the middle of the {w}x{h} "
+            "image (intrinsics of another image size? scale K with the image)"
+        )
+    T = T_world_camera
     if T is not None:
         T = np.asarray(T, np.float64)
-        if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
-            raise InputError(f"{path}: T_world_camera: expected a 4x4 rigid transform")
-    labels = data.get("labels")
+        R = T[:3, :3] if T.shape == (4, 4) else None
+        if (
+            R is None
+            or not np.isfinite(T).all()
+            or not np.allclose(T[3], [0, 0, 0, 1])
+            or np.abs(R @ R.T - np.eye(3)).max() > 1e-4
+            or abs(np.linalg.det(R) - 1) > 1e-4
+        ):
+            raise InputError(
+                f"{path}: T_world_camera: expected a 4x4 rigid transform (finite, rotation orthonormal "
+                "with det +1, metres; not scaled or mirrored)"
+            )
     if labels is not None and labels.shape != depth.shape:
         raise InputError(f"{path}: labels: expected shape {depth.shape}, got {labels.shape}")
-    clicks = {str(k): (int(c[0]), int(c[1])) for k, c in header.get("clicks", {}).items()}
-    return RgbdFrame(path, rgb, depth, K, T, labels, clicks)
+    return RgbdFrame(path, rgb, depth, K, T, labels, dict(clicks or {}))
 
 
 def check_click(frame: RgbdFrame, click: tuple[int, int]) -> None:
