@@ -37,6 +37,9 @@ def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
     dataset |= {"subsets": [], "shards": [{"path": "shards/000000.tar"}]}
     (root / "ds" / "dataset.json").write_text(json.dumps(dataset))
     (root / "link_to_ds").symlink_to(root / "ds")
+    (root / "pairs").mkdir()  # synthetic pairs, where a recipe needs human grasps
+    (root / "pairs" / "hand.npz").write_bytes(good)
+    (root / "pairs" / "dataset.json").write_text(json.dumps(dataset | {"source": "synthetic"}))
     # Grasps retargeted for the WUJI hand (its 20 joints), to be given to the Ability hand.
     from hug_grasp.io.robot_grasps import RobotGrasps, write_robot_grasps
     from hug_grasp.robots.config import load_robot_hand
@@ -239,6 +242,16 @@ CASES = {
     "model-info: unknown config": ("hug", "model-info", "--config", "nope"),
     "usage error: missing option": ("aria2mesh", "bench", "eval", "--bench", "{root}/bench"),
     "train: not a dataset": ("hug", "train", "--data", "{root}/a_folder", "-o", "{root}/out_t"),
+    "train: synthetic pairs only where recordings are required": (
+        "hug",
+        "train",
+        "--data",
+        "{root}/pairs",
+        "--require-source",
+        "recordings",
+        "-o",
+        "{root}/out_t",
+    ),
     "predict: truncated frame": ("hug", "predict", "--rgbd", "{root}/truncated.npz", "--click", "1,1"),
     "bench: malformed bench.json": ("hug", "bench", "--bench", "{root}/bench", "-o", "{root}/out_hbench"),
     "bench: --keep above --samples": (
@@ -376,6 +389,7 @@ NAMES = {
     "npz header not JSON (hug)": "badheader.npz",
     "npz header not JSON (aria2mesh)": "badheader.npz",
     "train: a shard is missing": "000000.tar",
+    "train: synthetic pairs only where recordings are required": "(synthetic): no dataset from recordings",
     "retarget: a negative --max-error": "--max-error",
     "render: a mesh it names is missing": "missing_mesh.xml",
     "render: truncated XML": "truncated.xml",

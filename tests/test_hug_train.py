@@ -49,16 +49,36 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     assert bad.returncode == 2 and "dataset.json" in bad.stderr and "Traceback" not in bad.stderr
 
 
-@pytest.mark.parametrize("sig", ["SIGINT", "SIGKILL"])
-def test_a_killed_run_resumes_to_the_same_weights(
-    processed, cli, interrupt, files_of, tmp_path: Path, sig: str
+TEN_STEPS = ["--steps", "10", "--save-every", "4", *SMALL]
+
+
+@pytest.fixture(scope="module")
+def reference_run(processed, cli, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Ten steps run through, saved every 4."""
+    run = tmp_path_factory.mktemp("reference") / "run"
+    cli("hug", "train", "--data", str(processed[1]), *TEN_STEPS, "-o", str(run))
+    return run
+
+
+@pytest.mark.parametrize(
+    "sig, cadence, code",
+    [
+        ("SIGINT", [], 130),
+        ("SIGTERM", [], 143),
+        ("SIGKILL", [], -9),
+        ("SIGKILL", ["--save-every-min", "1e-6"], -9),
+    ],
+    ids=["ctrl-c", "sigterm", "kill-9", "kill-9-timed-saves"],
+)
+def test_a_stopped_run_resumes_to_the_same_weights(
+    processed, reference_run: Path, cli, interrupt, files_of, tmp_path: Path, sig, cadence, code
 ) -> None:
-    """``hug train`` interrupted (Ctrl-C or kill -9) steps after a save, then ``--resume``d:
-    the same log, weights and checkpoint as an uninterrupted run (the steps logged after the
-    save are dropped and redone on the same batches)."""
+    """``hug train`` stopped past its step-4 save, then ``--resume``d: the same log, weights and
+    checkpoint as the run that went through. Ctrl-C and SIGTERM save the step they stopped after
+    (exit 130 and 143); kill -9 loses what came after the last save: step 4, or a later step
+    when saves are also due by time (``--save-every-min``)."""
     _, dataset = processed
-    args = ["train", "--data", str(dataset), "--steps", "10", "--save-every", "4", *SMALL]
-    cli("hug", *args, "-o", str(tmp_path / "reference"))
+    args = ["train", "--data", str(dataset), *TEN_STEPS, *cadence]
     run = tmp_path / "run"
     hug = str(Path(sys.executable).parent / "hug")
 
@@ -70,11 +90,15 @@ def test_a_killed_run_resumes_to_the_same_weights(
             and len(log.read_text().splitlines()) > 6
         )
 
-    code = interrupt([hug, *args, "-o", str(run)], logged_past_the_save, sig)
-    assert code != 0 and not (run / "weights_rank0.sha256").exists()  # stopped before the end
-    assert load_checkpoint(run / "last").doc["step"] == 4
+    assert interrupt([hug, *args, "-o", str(run)], logged_past_the_save, sig) == code
+    assert not (run / "weights_rank0.sha256").exists()  # stopped before the end
+    saved = load_checkpoint(run / "last").doc["step"]
+    if sig == "SIGKILL":
+        assert saved == 4 if not cadence else saved > 4, saved
+    else:  # the step it stopped after, every step of it logged
+        assert saved >= 6 and len(losses(run)) == saved, (saved, len(losses(run)))
     cli("hug", *args, "-o", str(run), "--resume")
-    reference, resumed = files_of(tmp_path / "reference"), files_of(run)
+    reference, resumed = files_of(reference_run), files_of(run)
     assert resumed.keys() == reference.keys()
     assert resumed["log.csv"] == reference["log.csv"]
     assert resumed["weights_rank0.sha256"] == reference["weights_rank0.sha256"]

@@ -14,7 +14,9 @@
 #   object; the preset's), TRAIN_PER_CELL (distinct training objects per category x size cell;
 #   the preset's 4), ABLATIONS ("no_3d_loss"; any of no_crop, no_painting, no_3d_loss,
 #   points_only, rgb_only; "" for none), DRAWS (1: noise draws of the best-of-16 rows, averaged;
-#   one draw moves by 8-10 points on the experiment benchmark's 30 test views)
+#   one draw moves by 8-10 points on the experiment benchmark's 30 test views), PAIRS (a synthetic
+#   pairs dataset, pairs.sh's OUT/pairs, trained on with the human grasps: hug train --data
+#   DATASET --data PAIRS; the run refuses to start without the human dataset)
 #
 # Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
 set -euo pipefail
@@ -83,8 +85,8 @@ step export_train aria2mano export "$OUT/train_work" -o "$OUT/dataset" --workers
 
 # Training, validated on the benchmark's val split; resumes from RUN/last.
 RESUME=(); [ -d "$OUT/run/last" ] && RESUME=(--resume)
-step train hug train --data "$OUT/dataset" -o "$OUT/run" --config small ${STEPS:+--steps "$STEPS"} \
-    --bench "$OUT/world/bench" --bench-every "$BENCH_EVERY" "${RESUME[@]}"
+step train hug train --data "$OUT/dataset" ${PAIRS:+--data "$PAIRS"} --require-source recordings \
+    -o "$OUT/run" --config small ${STEPS:+--steps "$STEPS"} --bench "$OUT/world/bench" --bench-every "$BENCH_EVERY" "${RESUME[@]}"
 
 # Scoring: the best checkpoint and the heuristic, same views, clicks and protocol.
 for split in $SPLITS; do

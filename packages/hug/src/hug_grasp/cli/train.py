@@ -5,12 +5,14 @@ Under torchrun, ``python -m hug_grasp.train`` runs this same command on every ra
 from __future__ import annotations
 
 import os
+import signal
 from dataclasses import replace
 from pathlib import Path
 
 import click
 
 from hug_grasp.cli_errors import OutputPath, reports_input_errors
+from hug_grasp.errors import InputError
 
 
 @click.command("train", context_settings={"help_option_names": ["-h", "--help"]})
@@ -21,6 +23,13 @@ from hug_grasp.cli_errors import OutputPath, reports_input_errors
     multiple=True,
     help="A hug.dataset folder (dataset.json): from aria2mano export (recordings) or aria2mesh bench "
     "pairs (synthetic). Repeat to train on several together (one canonical hand).",
+)
+@click.option(
+    "--require-source",
+    type=click.Choice(["recordings", "synthetic"]),
+    multiple=True,
+    help="Refuse to start unless --data holds a dataset of this source (repeatable): the shipped "
+    "recipe passes recordings, so that synthetic pairs can join the human grasps but not replace them.",
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Run folder.")
 @click.option(
@@ -103,10 +112,19 @@ from hug_grasp.cli_errors import OutputPath, reports_input_errors
     show_default=True,
     help="Steps between saves of RUN/last (what --resume continues from).",
 )
+@click.option(
+    "--save-every-min",
+    type=click.FloatRange(0, min_open=True),
+    default=10.0,
+    show_default=True,
+    help="Minutes between saves of RUN/last, whichever of the two comes first. SIGINT (Ctrl-C) and "
+    "SIGTERM save it too, after the step in progress, and exit 130 and 143.",
+)
 @click.option("--tensorboard", is_flag=True, help="Also log to RUN/tensorboard (needs tensorboard).")
 @reports_input_errors
 def main(
     data: tuple[Path, ...],
+    require_source: tuple[str, ...],
     output: Path,
     config: str,
     base: str | None,
@@ -123,6 +141,7 @@ def main(
     bench_every: int,
     bench_samples: int,
     save_every: int,
+    save_every_min: float,
     tensorboard: bool,
 ) -> None:
     """Train the grasp model with flow matching (the paper's settings by default).
@@ -130,9 +149,16 @@ def main(
     Writes RUN/log.csv, RUN/last/ (checkpoint + trainer state for --resume) and, with --bench,
     RUN/bench.csv, RUN/bench/step_*/ (aria2mesh results) and RUN/best/ (the best val SR).
     """
+    from hug_grasp.data.dataset import open_datasets, require_sources
     from hug_grasp.training.configs import load_config
-    from hug_grasp.training.loop import BenchValidation, train
+    from hug_grasp.training.loop import BenchValidation, TrainingStopped, train
 
+    if require_source:
+        datasets = open_datasets(data)  # a missing or foreign dataset is named by its own file
+        try:
+            require_sources(datasets, require_source)
+        except InputError as exc:
+            raise InputError(f"--data: {exc} (--require-source {' '.join(require_source)})") from None
     changes = {
         k: v
         for k, v in {"steps": steps, "batch_size": batch, "warmup": warmup, "seed": seed}.items()
@@ -143,18 +169,28 @@ def main(
     cfg, train_cfg, _ = load_config(config, base)
     weights = None if dinov2 is None else str(dinov2)
     val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
-    result = train(
-        list(data),
-        output,
-        cfg,
-        replace(train_cfg, **changes),
-        dinov2=weights,
-        workers=workers,
-        subset=subset,
-        resume=resume,
-        bench=val,
-        tensorboard=tensorboard,
-        save_every=save_every,
-    )
+    try:
+        result = train(
+            list(data),
+            output,
+            cfg,
+            replace(train_cfg, **changes),
+            dinov2=weights,
+            workers=workers,
+            subset=subset,
+            resume=resume,
+            bench=val,
+            tensorboard=tensorboard,
+            save_every=save_every,
+            save_every_min=save_every_min,
+        )
+    except TrainingStopped as stopped:
+        if int(os.environ.get("RANK", "0")) == 0:
+            click.echo(
+                f"error: interrupted ({signal.Signals(stopped.signum).name}) after step {stopped.step} "
+                f"of {stopped.steps}; {stopped.folder} holds it (--resume continues)",
+                err=True,
+            )
+        raise click.exceptions.Exit(128 + stopped.signum) from None
     if int(os.environ.get("RANK", "0")) == 0:
         click.echo(f"trained: loss {result.get('loss', float('nan')):.4f} -> {output / 'last'}")

@@ -7,16 +7,25 @@ Under torchrun every rank reads its own share of the shards (``GraspStream`` spl
 worker), gradients are averaged by DistributedDataParallel (gloo on CPU, NCCL on GPU), and rank 0
 writes the logs and checkpoints: ``RUN/log.csv`` (step, losses, learning rate), ``RUN/last/``
 (the checkpoint, EMA weights, with ``trainer_state.*`` for ``--resume``) and
-``RUN/weights_rank<r>.sha256`` (a digest of each rank's weights: equal across ranks).
+``RUN/weights_rank<r>.sha256`` (a digest of each rank's weights: equal across ranks, written
+only by a run that finished).
+
+RUN/last is saved every ``save_every`` steps, every ``save_every_min`` minutes, and when SIGINT
+or SIGTERM stops the run (after the step in progress; a second signal stops it at once): the
+run then raises ``TrainingStopped``, and ``--resume`` continues from that step.
 """
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import hashlib
 import itertools
 import os
+import signal
+import threading
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -36,6 +45,44 @@ from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
 from hug_grasp.model.hug_model import HugConfig, HugModel
 from hug_grasp.training.trainer import TrainConfig, Trainer
+
+
+class TrainingStopped(Exception):
+    """SIGINT or SIGTERM stopped ``train`` after step ``step`` of ``steps``; ``folder`` (RUN/last)
+    holds that step for ``--resume``."""
+
+    def __init__(self, signum: int, step: int, steps: int, folder: Path) -> None:
+        self.signum, self.step, self.steps, self.folder = signum, step, steps, folder
+        super().__init__(f"{signal.Signals(signum).name} at step {step} of {steps}")
+
+
+@contextlib.contextmanager
+def stop_requests() -> Iterator[list[int]]:
+    """While inside, the first SIGINT or SIGTERM is noted, not acted on: the list yielded gets
+    its number, and the loop stops at the end of its step. A second one gets the handler that
+    was there before (Ctrl-C's KeyboardInterrupt, SIGTERM's exit). Outside the main thread, where
+    Python cannot install handlers, nothing is noted."""
+    got: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield got
+        return
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def note(signum: int, frame) -> None:
+        if got:  # the second: what the signal did before
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+            signal.raise_signal(signum)
+            return
+        got.append(signum)
+
+    for s in previous:
+        signal.signal(s, note)
+    try:
+        yield got
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def _digest(model: torch.nn.Module) -> str:
@@ -124,12 +171,54 @@ def train(
     bench: BenchValidation | None = None,
     tensorboard: bool = False,
     save_every: int | None = 500,
+    save_every_min: float | None = 10.0,
 ) -> dict:
     """Train on one dataset folder or several mixed (one hand); returns the last losses. Runs
     under torchrun when WORLD_SIZE is set.
 
-    Every ``save_every`` steps (and at the end) RUN/last/ gets the checkpoint and the trainer
-    state, so an interrupted run loses at most that many steps to ``resume``."""
+    Every ``save_every`` steps, every ``save_every_min`` minutes, at the end and when a signal
+    stops the run (module docstring) RUN/last/ gets the checkpoint and the trainer state: a run
+    killed outright loses at most that much to ``resume``.
+
+    Raises ``TrainingStopped`` after SIGINT or SIGTERM, with RUN/last saved."""
+    with stop_requests() as stop:
+        return _train(
+            data,
+            out,
+            model_cfg,
+            train_cfg,
+            stop,
+            dinov2=dinov2,
+            workers=workers,
+            subset=subset,
+            resume=resume,
+            log_every=log_every,
+            progress=progress,
+            bench=bench,
+            tensorboard=tensorboard,
+            save_every=save_every,
+            save_every_min=save_every_min,
+        )
+
+
+def _train(
+    data: Path | list[Path],
+    out: Path,
+    model_cfg: HugConfig,
+    train_cfg: TrainConfig,
+    stop: list[int],
+    *,
+    dinov2: str | None,
+    workers: int,
+    subset: str | None,
+    resume: bool,
+    log_every: int,
+    progress: bool,
+    bench: BenchValidation | None,
+    tensorboard: bool,
+    save_every: int | None,
+    save_every_min: float | None,
+) -> dict:
     from tqdm import tqdm
 
     world = int(os.environ.get("WORLD_SIZE", "1"))
@@ -214,8 +303,17 @@ def train(
         total=train_cfg.steps, initial=trainer.step_count, desc="train", disable=not progress or rank != 0
     )
     last = {}
+    saved_at = time.monotonic()
     while trainer.step_count < train_cfg.steps:
-        parts = trainer.step(next(source))
+        if _stopping(stop, world, device):
+            break
+        try:
+            batch = next(source)
+        except Exception:
+            if stop:  # Ctrl-C reached the loader's workers too; the last step is whole
+                break
+            raise
+        parts = trainer.step(batch)
         last = {
             "loss": parts.total.item(),
             "velocity": parts.velocity.item(),
@@ -247,13 +345,24 @@ def train(
             if world > 1:
                 dist.barrier()  # the other ranks wait while rank 0 evaluates
         # After the validation: a run killed between the two redoes the validation on resume.
-        if rank == 0 and save_every and trainer.step_count % save_every == 0 and not done:
+        due_steps = save_every and trainer.step_count % save_every == 0
+        due_time = save_every_min and time.monotonic() - saved_at >= 60 * save_every_min
+        if rank == 0 and (due_steps or due_time) and not done:
             save(out / "last")
             trainer.save_state(out / "last")
+            saved_at = time.monotonic()
         bar.update()
     bar.close()
     if writer is not None:
         writer.close()
+    if stop and trainer.step_count < train_cfg.steps:
+        if rank == 0:
+            save(out / "last")
+            trainer.save_state(out / "last")
+        if world > 1:
+            dist.barrier()
+            dist.destroy_process_group()
+        raise TrainingStopped(stop[0], trainer.step_count, train_cfg.steps, out / "last")
     (out / f"weights_rank{rank}.sha256").write_text(_digest(model) + "\n")
     if rank == 0:
         save(out / "last")
@@ -262,6 +371,18 @@ def train(
         dist.barrier()
         dist.destroy_process_group()
     return last
+
+
+def _stopping(stop: list[int], world: int, device: torch.device) -> bool:
+    """Whether a signal asked the run to stop; under DDP, whether any rank got one (every rank
+    then stops at the same step, none is left waiting in an all-reduce)."""
+    if world == 1:
+        return bool(stop)
+    flag = torch.tensor([float(bool(stop))], device=device)
+    dist.all_reduce(flag, op=dist.ReduceOp.MAX)
+    if flag.item() > 0 and not stop:
+        stop.append(signal.SIGTERM)  # another rank's
+    return bool(stop)
 
 
 def _keep_rows_up_to(path: Path, step: int) -> None:
