@@ -147,6 +147,7 @@ LAYERS = {
         {"drivers"},
         {"execution"},
         {"sim"},
+        {"api"},  # load_model / predict: what the predict command runs
         {"cli"},
         {"__main__", "train"},  # entry points: python -m hug_grasp, torchrun -m hug_grasp.train
     ],

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import cv2
@@ -11,6 +13,7 @@ import pytest
 import torch
 from click.testing import CliRunner
 
+import hug_grasp
 from hug_grasp.cli import main
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.inference.bench import draw_summary, lifters_first
@@ -499,3 +502,86 @@ def test_predict_on_an_unusable_device_is_one_line(tmp_path: Path, checkpoint: P
     result = run(*args, "--device", "cuda:99", "-o", str(tmp_path / "out"))
     assert result.exit_code == 2 and "--device cuda:99" in result.output, result.output
     assert not (tmp_path / "out").exists()
+
+
+# The Python API (hug_grasp.load_model, GraspModel.predict) is what hug predict runs: the same
+# grasps and files from arrays as the command writes from the frame's file.
+
+
+def arrays_of(frame: Path) -> dict[str, np.ndarray]:
+    with np.load(frame) as data:
+        return {k: data[k] for k in ("rgb", "depth", "K", "T_world_camera")}
+
+
+def test_predict_from_arrays_writes_what_the_command_writes(tmp_path: Path, checkpoint: Path) -> None:
+    frame = write_frame(tmp_path / "f.npz")
+    args = ["predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint)]
+    result = CliRunner().invoke(main, [*args, "-k", "6", "-o", str(tmp_path / "cli")])
+    assert result.exit_code == 0, result.output
+
+    model = hug_grasp.load_model(checkpoint)
+    a = arrays_of(frame)
+    pred = model.predict(
+        a["rgb"], a["depth"], a["K"], (160, 120), k=6, T_world_camera=a["T_world_camera"], name="f"
+    )
+    assert len(pred.grasps) == 6 and pred.grasps.frame == "camera"
+    assert pred.scores is not None and np.all(np.diff(pred.scores) <= 0)  # best first
+    pred.save(tmp_path / "api")
+    for name in ("overlay.png", "view3d.png"):
+        assert (tmp_path / "api" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    g_cli, g_api = (read_grasps(tmp_path / d / "grasps.grasps.npz") for d in ("cli", "api"))
+    for name in ("wrist_position", "wrist_rotation", "finger_rotations", "landmarks", "score", "view_id"):
+        np.testing.assert_array_equal(getattr(g_api, name), getattr(g_cli, name), err_msg=name)
+    # the file's header names the clicked object ("box"); arrays carry no names
+    assert g_cli.object_id[0] == "box" and g_api.object_id is None
+    docs = [json.loads((tmp_path / d / "prediction.json").read_text()) for d in ("cli", "api")]
+    for doc in docs:
+        doc.pop("timing_s"), doc.pop("object_id")
+        doc["frame"] = Path(doc["frame"]).stem
+    assert docs[0] == docs[1]
+    assert docs[1]["checkpoint"] == str(checkpoint) and docs[1]["checkpoint_origin"] == "--checkpoint"
+
+
+def test_mano_params_of_a_prediction(tmp_path: Path, checkpoint: Path) -> None:
+    a = arrays_of(write_frame(tmp_path / "f.npz"))
+    pred = hug_grasp.load_model(checkpoint).predict(a["rgb"], a["depth"], a["K"], (160, 120), k=3)
+    params = pred.to_mano_params()
+    rest_wrist = np.asarray(pred.hand["rest_joints"])[0]
+    np.testing.assert_allclose(params.transl, pred.grasps.wrist_position - rest_wrist)
+    assert params.hand_pose.shape == (3, 45) and params.betas.shape == (3, 10)
+    np.testing.assert_allclose(params.betas[0], pred.hand["betas"])
+
+
+def test_bad_arrays_are_named(tmp_path: Path, checkpoint: Path) -> None:
+    model = hug_grasp.load_model(checkpoint)
+    a = arrays_of(write_frame(tmp_path / "f.npz"))
+    with pytest.raises(hug_grasp.InputError, match=r"depth: .*millimetres"):
+        model.predict(a["rgb"], a["depth"] * 1000, a["K"], (160, 120))
+    with pytest.raises(hug_grasp.InputError, match=r"T_world_camera: expected a 4x4 rigid"):
+        model.predict(a["rgb"], a["depth"], a["K"], (160, 120), T_world_camera=np.diag([1.0, 1, -1, 1]))
+    with pytest.raises(hug_grasp.InputError, match=r"outside the 320x240 image"):
+        model.predict(a["rgb"], a["depth"], a["K"], (400, 120))
+    with pytest.raises(hug_grasp.InputError, match="k 0"):
+        model.predict(a["rgb"], a["depth"], a["K"], (160, 120), k=0)
+    with pytest.raises(hug_grasp.InputError, match="hand: the heuristic needs the canonical hand"):
+        hug_grasp.load_model(method="heuristic")
+    with pytest.raises(hug_grasp.InputError, match="method 'flow'"):
+        hug_grasp.load_model(method="flow")
+
+
+def test_heuristic_through_the_api(tmp_path: Path, checkpoint: Path) -> None:
+    a = arrays_of(write_frame(tmp_path / "f.npz"))
+    model = hug_grasp.load_model(method="heuristic", hand=checkpoint / "hand.npz")
+    pred = model.predict(a["rgb"], a["depth"], a["K"], (160, 120), k=2)
+    assert pred.meta["method"] == "heuristic" and pred.meta["checkpoint"] is None and len(pred.grasps) == 2
+
+
+def test_the_package_exports_its_readers_lazily() -> None:
+    code = (
+        "import sys, hug_grasp; light = 'numpy' not in sys.modules and 'torch' not in sys.modules; "
+        "[getattr(hug_grasp, n) for n in hug_grasp.__all__]; print(light)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "True", out.stderr
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        hug_grasp.nope  # noqa: B018

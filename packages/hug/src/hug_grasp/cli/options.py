@@ -56,18 +56,21 @@ def method_option(f):
 def load_method(
     method: str, checkpoint, dinov2, device: str, precision: str, mano_file: Path | None, engine: str = "auto"
 ):
-    """The predictor of ``method``: a checkpoint's model on ``engine`` (``inference/loading.py``),
-    or the heuristic for ``mano_file``'s hand."""
-    if method == "heuristic":
-        from hug_grasp.inference.heuristic import HeuristicPredictor
-        from hug_grasp.io.canonical_hand import load_canonical_hand
+    """``api.load_model`` for the flags: a checkpoint's model on ``engine``, or the heuristic for
+    ``mano_file``'s hand (``--mano``)."""
+    from hug_grasp.api import load_model
 
-        if mano_file is None:
-            raise InputError("--mano: --method heuristic needs the canonical hand (hand.npz) to grasp with")
-        return HeuristicPredictor(load_canonical_hand(mano_file))
-    from hug_grasp.inference.loading import load_predictor
-
-    return load_predictor(checkpoint, None if dinov2 is None else str(dinov2), device, precision, engine)
+    if method == "heuristic" and mano_file is None:
+        raise InputError("--mano: --method heuristic needs the canonical hand (hand.npz) to grasp with")
+    return load_model(
+        checkpoint,
+        method=method,
+        hand=mano_file,
+        engine=engine,
+        device=device,
+        precision=precision,
+        dinov2=dinov2,
+    )
 
 
 def checkpoint_options(f):

@@ -104,9 +104,6 @@ def predict(
     distances, timings; with --verify, which sample lifted the observed object),
     OUT/overlay.png (the hands drawn on the image) and OUT/view3d.png (with the point cloud).
     """
-    from hug_grasp.inference.frame import predict_frame
-    from hug_grasp.inference.loading import checkpoint_origin, checkpoint_summary
-    from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     if verify:
@@ -123,54 +120,27 @@ def predict(
                 f"({', '.join(frame.clicks) or 'none'})"
             )
         click_uv = frame.clicks[object_name]
-    predictor = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
-    result = predict_frame(predictor, frame, click_uv, samples=samples, steps=steps, seed=seed, rank=rank)
+    model = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
     out = output or Path("hug_predict") / rgbd.stem
-    used = checkpoint_summary(checkpoint) if method == "model" else {"checkpoint": None}
-    meta = {"method": method, **used, "samples": samples, "steps": steps, "seed": seed}
+    prediction = model.predict_frame(
+        frame, click_uv, k=samples, steps=steps, seed=seed, rank=rank, verify=verify, workers=workers,
+        work=out / "verify",
+    )  # fmt: skip
     verified = ""
     if verify:
-        hand_file = mano_file if method == "heuristic" else checkpoint_origin(checkpoint)[0] / "hand.npz"
-        result, meta["verify"] = _verify(result, hand_file, out / "verify", workers)
-        v = meta["verify"]
+        v = prediction.meta["verify"]
         verified = (
             f"; {v['reason']}, not verified"
             if "reason" in v
             else f"; {v['lifted']} of {samples} lift the observed object in simulation, first "
             + ("lifts" if v["lifted"] else "does not")
         )
-    summary = save_prediction(out, result, frame, meta)
+    summary = prediction.save(out)
     best = summary["grasps"][0]
     click.echo(
         f"{samples} grasps in {summary['timing_s']['total']:.2f} s, first wrist "
         f"{best['wrist_to_query_m'] * 100:.1f} cm from the query point{verified} -> {out}"
     )
-
-
-def _verify(result, hand_file: Path, work: Path, workers: int):
-    """``hug predict --verify``: the prediction in its verified order and what prediction.json
-    says of it (``verify``: counts, each sample's outcome in the new order, the protocol)."""
-    import time
-
-    from hug_grasp.inference.frame_verify import verify_prediction
-
-    start = time.perf_counter()
-    checked = verify_prediction(result, hand_file, work, workers=workers)
-    if checked is None:
-        return result, {"reason": "the frame shows too little of the object to complete it"}
-    result = checked.apply(result)
-    result.timing_s["verify"] = time.perf_counter() - start
-    result.timing_s["total"] += result.timing_s["verify"]
-    order = checked.order
-    return result, {
-        "lifted": int(checked.lifts.sum()),
-        "lifts": checked.lifts[order].tolist(),
-        "depth_in_estimate_m": checked.depth_m[order].round(5).tolist(),
-        "sampled_index": order.tolist(),
-        "estimate_volume_m3": round(checked.estimate_volume_m3, 8),
-        "protocol": "aria2mesh defaults (hug.bench v1 protocol {}), MANO hand baked from the predictor's",
-        "files": "verify/",
-    }
 
 
 @click.command("bench")
@@ -240,7 +210,9 @@ def bench(
     """
     from hug_grasp.inference.bench import run_bench
 
-    predictor = load_method(method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine)
+    predictor = load_method(
+        method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine
+    ).predictor
     table = run_bench(
         predictor,
         bench,

@@ -339,7 +339,7 @@ def execute_cmd(
     )
     setup.check()
     frame = read_rgbd_frame(rgbd)
-    predictor = load_method("model", checkpoint, dinov2, device, precision, None, engine)
+    predictor = load_method("model", checkpoint, dinov2, device, precision, None, engine).predictor
     prediction = predict_frame(predictor, frame, click_uv, samples=samples, rank=True)
     record = execute_prediction(prediction, frame, predictor.hand, setup, output)
     save_prediction(
