@@ -6,7 +6,17 @@ import numpy as np
 import pytest
 
 from hug_grasp.data.grasp_state import decode
-from hug_grasp.data.samples import SampleParams, augment, back_project, make_sample, roll_entry
+from hug_grasp.data.samples import (
+    SampleParams,
+    augment,
+    back_project,
+    from_model_frame,
+    gravity_rotation,
+    make_sample,
+    roll_entry,
+    up_in_camera,
+)
+from hug_grasp.errors import InputError
 
 K = np.array([[210.0, 0.0, 110.0], [0.0, 205.0, 115.0], [0.0, 0.0, 1.0]])
 
@@ -111,3 +121,80 @@ def test_colour_jitter_scales_each_channel_within_its_bound():
         assert np.std(gain) < 0.02  # one gain per channel, not per pixel
     assert not np.array_equal(jittered["image"], entry["image"])
     np.testing.assert_array_equal(jittered["depth"], entry["depth"])
+
+
+# The gravity frame (SampleParams.frame = "gravity"): the view turned so that z is up.
+
+
+def _camera_pose(elevation_deg: float, roll_deg: float) -> np.ndarray:
+    """T_world_camera of a camera looking down at the table by ``elevation_deg``, rolled."""
+    e = np.deg2rad(elevation_deg)
+    # camera axes in the world (z up): x right, y down the image, z forward and down
+    forward = np.array([0.0, np.cos(e), -np.sin(e)])
+    right = np.array([1.0, 0.0, 0.0])
+    down = np.cross(forward, right)
+    R = np.stack([right, down, forward], 1) @ _rotation(np.array([0.0, 0.0, 1.0]), np.deg2rad(roll_deg))
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, [0.0, -0.5, 0.6]
+    return T
+
+
+@pytest.mark.parametrize(("elevation", "roll"), [(45.0, 0.0), (30.0, 20.0), (89.99, -35.0)])
+def test_the_gravity_rotation_puts_up_on_z_and_the_query_ahead(elevation, roll):
+    up = up_in_camera(_camera_pose(elevation, roll), "t")
+    query = np.array([0.05, 0.02, 0.55])
+    R = gravity_rotation(up, query)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert abs(np.linalg.det(R) - 1) < 1e-12
+    np.testing.assert_allclose(R @ up, [0, 0, 1], atol=1e-12)
+    ahead = R @ query
+    assert ahead[0] > 0 and abs(ahead[1]) < 1e-12  # the query straight ahead, horizontally
+    # A camera rolled about its axis sees the same gravity frame: R(Q up, Q q) = R(up, q) Q^T.
+    Q = _rotation(np.array([0.0, 0.0, 1.0]), 0.7)
+    np.testing.assert_allclose(gravity_rotation(Q @ up, Q @ query), R @ Q.T, atol=1e-9)
+    with pytest.raises(InputError, match="up"):
+        gravity_rotation(np.zeros(3), query)
+
+
+def test_a_gravity_sample_decodes_to_the_entry_grasp_and_ignores_the_roll():
+    """Training's gravity target, decoded and turned back as the predictors do
+    (``from_model_frame``), is the entry's camera-frame grasp; and a rolled view of the same
+    scene gives the same gravity-frame target (the roll is not the grasp's)."""
+    entry = _entry()
+    entry["record"]["T_world_camera"] = _camera_pose(50.0, 0.0).tolist()
+    params = SampleParams(n_points=256, random_query=False, frame="gravity")
+    sample = make_sample(entry, params, np.random.default_rng(0))
+    R = sample["R_model_camera"].astype(np.float64)
+    offset, rotation, _ = decode(sample["target"].astype(np.float64)[None])
+    wrist_m = sample["query"].astype(np.float64) + offset
+    grasp = from_model_frame(
+        {"wrist_position": wrist_m, "wrist_rotation": rotation, "landmarks": np.zeros((1, 21, 3))}, R
+    )
+    record = entry["record"]["grasp"]
+    np.testing.assert_allclose(grasp["wrist_position"][0], record["wrist_position"], atol=1e-6)
+    np.testing.assert_allclose(grasp["wrist_rotation"][0], record["wrist_rotation"], atol=1e-6)
+    # The points turned with it: back in the camera frame they are the camera-frame crop.
+    camera = make_sample(entry, SampleParams(n_points=256, random_query=False), np.random.default_rng(0))
+    np.testing.assert_allclose(sample["points"] @ sample["R_model_camera"], camera["points"], atol=1e-5)
+
+    # The same scene seen by the camera rolled by 40° (roll_entry turns the pose with it).
+    rolled = roll_entry(entry, np.deg2rad(40.0))
+    u, v = entry["record"]["click"]
+    c, s = np.cos(np.deg2rad(40.0)), np.sin(np.deg2rad(40.0))
+    moved = K @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.linalg.inv(K) @ [u, v, 1.0]
+    rolled["record"] = {**rolled["record"], "click": [round(moved[0]), round(moved[1])]}
+    again = make_sample(rolled, params, np.random.default_rng(0))
+    # The moved click rounds to a pixel: the query's direction, hence the frame's yaw, moves by
+    # about 0.01°, which turns rotations by ~2e-4 and the wrist, 0.5 m away, by ~0.1 mm.
+    np.testing.assert_allclose(again["target"][3:], sample["target"][3:], atol=5e-4)  # rotations
+    wrist_again = again["query"] + again["target"][:3]
+    np.testing.assert_allclose(wrist_again, wrist_m[0], atol=5e-4)
+    camera_again = make_sample(
+        rolled, SampleParams(n_points=256, random_query=False), np.random.default_rng(0)
+    )
+    assert np.abs(camera_again["target"][3:9] - camera["target"][3:9]).max() > 0.1  # the camera frame turns
+
+
+def test_a_gravity_sample_needs_the_camera_pose():
+    with pytest.raises(InputError, match="e0: T_world_camera"):
+        make_sample(_entry(), SampleParams(n_points=256, frame="gravity"), np.random.default_rng(0))

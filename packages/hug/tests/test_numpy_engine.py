@@ -21,6 +21,7 @@ from click.testing import CliRunner
 
 from hug_grasp.cli import main
 from hug_grasp.data.grasp_state import decode
+from hug_grasp.data.samples import to_model_frame
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics, decode_state
 from hug_grasp.hand.posing import HandPosing
@@ -56,7 +57,7 @@ def torch_run(model: HugModel, inputs: dict, noise: np.ndarray, steps: int) -> t
     """The torch model's scene tokens and sampled states from ``noise`` (the loop of HugModel.sample)."""
     batch = {k: torch.from_numpy(v)[None] for k, v in inputs.items()}
     with torch.no_grad():
-        scene = model.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
+        scene = model.encode_scene(batch)
         prepared = model.flow.prepare(scene)
         x = torch.from_numpy(noise)
         for k in range(steps):
@@ -88,6 +89,7 @@ ABLATIONS = {
     "no_painting": {"painting": False},
     "points_only": {"use_image": False, "point_colours": False},
     "rgb_only": {"use_points": False},
+    "gravity": {"frame": "gravity"},  # painting projects the model-frame centroids turned back
 }
 
 
@@ -96,6 +98,8 @@ def test_engines_agree_on_the_configs_numpy_runs(tiny_config, ablation: str) -> 
     cfg = replace(tiny_config(), num_points=512, **ABLATIONS[ablation])
     model = random_model(cfg)
     inputs = scene_inputs(cfg.num_points)
+    if cfg.frame == "gravity":
+        inputs = to_model_frame(inputs, np.array([0.0, -0.8, -0.6]), "gravity")
     noise = np.random.default_rng(1).standard_normal((5, 99)).astype(np.float32)
     scene_t, states_t = torch_run(model, inputs, noise, steps=4)
     engine = NumpyHugModel(cfg, {k: v.numpy() for k, v in model.state_dict().items()})

@@ -496,7 +496,7 @@ def test_an_unusable_device_is_named(name: str, expected: str) -> None:
 
 
 def test_predict_on_an_unusable_device_is_one_line(tmp_path: Path, checkpoint: Path) -> None:
-    """Before the checkpoint loads, on either engine (the default picks NumPy for --device cpu)."""
+    """Before the model is built (the default engine picks NumPy for --device cpu only)."""
     frame = write_frame(tmp_path / "f.npz")
     args = ["predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint)]
     result = run(*args, "--device", "cuda:99", "-o", str(tmp_path / "out"))

@@ -9,6 +9,13 @@ Per sample, in the camera frame of the 224 x 224 entry (metres):
 - ``target`` (99,): the grasp state (``data/grasp_state.py``, conventions §8) relative to the
   query point, before normalisation.
 
+With ``frame="gravity"`` the points, the query and the target are turned about the camera
+centre into the gravity frame of the view (:func:`gravity_rotation`: z up, x the horizontal
+direction from the camera to the query), and ``R_model_camera`` (3, 3) holds that turn: the
+grasp a model predicts there is the same for every camera elevation and roll. Up comes from the
+entry's ``T_world_camera`` (world z up, docs/formats.md §6) when training, from the frame's pose
+or its support plane when predicting (``inference/frame.py``).
+
 Every input is a NumPy array (the training stream's ``collate`` makes tensors of a batch), so
 prediction on the NumPy engine never imports torch.
 """
@@ -32,11 +39,87 @@ class SampleParams:
     # Training augmentations (0: off), each keeping the grasp valid (:func:`roll_entry`):
     roll_deg: float = 0.0  # the whole view rolled about the optical axis by U(-roll, roll)
     colour_jitter: float = 0.0  # RGB scaled by U(1 - j, 1 + j) per channel (image and points)
+    frame: str = "camera"  # or "gravity": points, query and target in the view's gravity frame
 
 
 def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
     """The grasp state (``grasp_state.encode``) of an entry's camera-frame grasp."""
     return encode(grasp["wrist_position"], grasp["wrist_rotation"], grasp["finger_rotations"], query)
+
+
+FRAMES = ("camera", "gravity")
+
+
+def gravity_rotation(up: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation R from the camera frame to the view's gravity frame (v_gravity = R v_camera):
+    rows x, y, z with z = ``up`` (unit, camera frame), x the direction from the camera centre to
+    ``query`` made horizontal, y = z × x. When the camera looks straight along gravity, x is the
+    camera's x axis made horizontal. Raises ``InputError`` for an up that is not finite or zero."""
+    up = np.asarray(up, np.float64)
+    norm = np.linalg.norm(up)
+    if not np.isfinite(up).all() or norm < 1e-9:
+        raise InputError(f"up {up.tolist()}: expected a finite, non-zero direction")
+    z = up / norm
+    x = np.asarray(query, np.float64)
+    x = x / max(np.linalg.norm(x), 1e-12)
+    x = x - (x @ z) * z
+    if np.linalg.norm(x) < 1e-3:  # looking along gravity
+        x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    x = x / np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z])
+
+
+def to_model_frame(inputs: dict, up: np.ndarray | None, frame: str) -> dict:
+    """``inputs`` (``make_inputs``, camera frame) in the model's ``frame``: unchanged for
+    "camera"; for "gravity" the points and the query turned by ``R_model_camera`` =
+    :func:`gravity_rotation`, which is added. An ``InputError`` when "gravity" has no up."""
+    if frame == "camera":
+        return inputs
+    if frame not in FRAMES:
+        raise InputError(f"frame {frame!r}: expected one of {', '.join(FRAMES)}")
+    if up is None:
+        raise InputError(
+            "a gravity-frame model needs the view's up direction: the frame's T_world_camera, or a "
+            "support plane under the clicked object"
+        )
+    R = gravity_rotation(up, inputs["query"])
+    return {
+        **inputs,
+        "points": (inputs["points"] @ R.T.astype(np.float32)).astype(np.float32),
+        "query": (R @ inputs["query"]).astype(np.float32),
+        "R_model_camera": R.astype(np.float32),
+    }
+
+
+def from_model_frame(
+    grasps: dict[str, np.ndarray], R_model_camera: np.ndarray | None
+) -> dict[str, np.ndarray]:
+    """Predicted grasps (``wrist_position`` (K, 3), ``wrist_rotation`` (K, 3, 3), ``landmarks``
+    (K, 21, 3), ``finger_rotations``) from the model's frame back to the camera frame: each
+    turned by R^T about the camera centre (finger rotations are relative to their parents).
+    None: the model's frame is the camera frame, nothing changes."""
+    if R_model_camera is None:
+        return grasps
+    R = np.asarray(R_model_camera, np.float64)
+    return {
+        **grasps,
+        "wrist_position": grasps["wrist_position"] @ R,
+        "wrist_rotation": R.T @ grasps["wrist_rotation"],
+        "landmarks": grasps["landmarks"] @ R,
+    }
+
+
+def up_in_camera(T_world_camera, where: str) -> np.ndarray:
+    """World z (up, against gravity) in the camera frame of a rigid ``T_world_camera`` (4, 4)."""
+    T = np.asarray(T_world_camera, np.float64) if T_world_camera is not None else None
+    if T is None or T.shape != (4, 4) or not np.isfinite(T).all():
+        raise InputError(
+            f"{where}: T_world_camera: expected a 4x4 rigid transform (the gravity frame needs it)"
+        )
+    R = T[:3, :3]
+    if np.abs(R @ R.T - np.eye(3)).max() > 1e-4 or abs(np.linalg.det(R) - 1) > 1e-4:
+        raise InputError(f"{where}: T_world_camera: expected a rotation (orthonormal, det +1)")
+    return R[2].copy()
 
 
 def back_project(depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -115,9 +198,14 @@ def roll_entry(entry: dict, angle_rad: float) -> dict:
     grasp = dict(record["grasp"])
     grasp["wrist_position"] = (R @ np.asarray(grasp["wrist_position"], np.float64)).tolist()
     grasp["wrist_rotation"] = (R @ np.asarray(grasp["wrist_rotation"], np.float64)).tolist()
+    rolled = {**record, "grasp": grasp}
+    if record.get("T_world_camera") is not None:  # the rolled camera: x_new = R x, so T R^T
+        T = np.asarray(record["T_world_camera"], np.float64).copy()
+        T[:3, :3] = T[:3, :3] @ R.T
+        rolled["T_world_camera"] = T.tolist()
     return {
         **entry,
-        "record": {**record, "grasp": grasp},
+        "record": rolled,
         "image": warp(entry["image"], cv2.INTER_LINEAR),
         "depth": warp(entry["depth"], cv2.INTER_NEAREST),
         "mask": warp(entry["mask"].astype(np.uint8), cv2.INTER_NEAREST) > 0,
@@ -156,8 +244,18 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
     sample = make_inputs(
         entry["image"], depth, K, (int(u), int(v)), params, rng=rng, where=where, projected=projected
     )
+    grasp = record["grasp"]
+    if params.frame != "camera":
+        up = up_in_camera(record.get("T_world_camera"), where)
+        sample = to_model_frame(sample, up, params.frame)
+        R = sample["R_model_camera"].astype(np.float64)
+        grasp = {
+            **grasp,
+            "wrist_position": R @ np.asarray(grasp["wrist_position"], np.float64),
+            "wrist_rotation": R @ np.asarray(grasp["wrist_rotation"], np.float64),
+        }
     query = sample["query"].astype(np.float64)
-    sample["target"] = grasp_target(record["grasp"], query).astype(np.float32)
+    sample["target"] = grasp_target(grasp, query).astype(np.float32)
     sample["key"] = record["key"]
     for name in ("target", "points", "query"):
         if not np.isfinite(sample[name]).all():

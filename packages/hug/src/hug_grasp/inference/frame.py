@@ -1,8 +1,9 @@
 """One RGB-D frame and a click -> K grasps of the clicked object, by any predictor.
 
 ``predict_frame`` cuts the model's view around the click (``io/rgbd_frame.model_view``), builds
-the view's inputs (``data/samples.make_inputs``: the query point and the point crop), checks the
-click is on an object, asks the predictor for K grasps and ranks them (``inference/ranking``).
+the view's inputs (``data/samples.make_inputs``: the query point and the point crop, and ``up``:
+the view's up direction, :func:`view_up`), checks the click is on an object, asks the predictor
+for K grasps and ranks them (``inference/ranking``).
 
 A predictor is anything with
 - ``sample_params``: the ``SampleParams`` of its inputs;
@@ -62,6 +63,16 @@ class Prediction:
     object_points: np.ndarray | None = None
 
 
+def view_up(frame: RgbdFrame, support: tuple[np.ndarray, float] | None) -> np.ndarray | None:
+    """Up (against gravity) in the frame's camera frame: world z of its ``T_world_camera``, else
+    the normal of the support under the click (toward the camera), else None."""
+    if frame.T_world_camera is not None:
+        return np.asarray(frame.T_world_camera, np.float64)[2, :3].astype(np.float32)
+    if support is not None:
+        return np.asarray(support[0], np.float64).astype(np.float32)
+    return None
+
+
 def predict_frame(
     predictor: GraspPredictor,
     frame: RgbdFrame,
@@ -86,6 +97,9 @@ def predict_frame(
         observed = object_points(query, points, seed, support=support)
     else:  # benchmark clicks: never refused; the object's points where the test finds them
         support, observed = observe_support(query, points, seed)
+    up = view_up(frame, support)
+    if up is not None:  # what a gravity-frame model turns its inputs by (data/samples.py)
+        inputs["up"] = up
     prepared = time.perf_counter()
     out = predictor.sample_grasps(inputs, samples, steps, seed)
     sampled = time.perf_counter()

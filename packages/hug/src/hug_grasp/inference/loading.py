@@ -89,10 +89,6 @@ def load_predictor(
     """The model predictor of a checkpoint on ``engine`` (module docstring)."""
     if engine not in ENGINES:
         raise InputError(f"--engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
-    if str(device) != "cpu":  # before the checkpoint loads (the NumPy engine never imports torch)
-        from hug_grasp.inference.predictor import torch_device
-
-        torch_device(device)
     ckpt, hand = open_checkpoint(folder)
     on_numpy = numpy_runs(ckpt.config) and device == "cpu" and precision in ("auto", "fp32")
     if engine == "numpy" and not on_numpy:
@@ -105,6 +101,7 @@ def load_predictor(
         from hug_grasp.inference.numpy_predictor import NumpyPredictor
 
         return NumpyPredictor.from_checkpoint(ckpt, hand)
-    from hug_grasp.inference.predictor import Predictor
+    from hug_grasp.inference.predictor import Predictor, torch_device
 
+    torch_device(device)  # before the model is built: a device this torch lacks is one line
     return Predictor.from_checkpoint(ckpt, hand, dinov2, device, precision)

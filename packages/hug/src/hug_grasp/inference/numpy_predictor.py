@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hug_grasp.data.grasp_state import STATE_DIM, decode
-from hug_grasp.data.samples import SampleParams
+from hug_grasp.data.samples import SampleParams, from_model_frame, to_model_frame
 from hug_grasp.hand.posing import HandPosing
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.checkpoint import Checkpoint
@@ -46,14 +46,16 @@ class NumpyPredictor:
     ) -> dict[str, np.ndarray]:
         """K grasps for one view's inputs (``data.samples.make_inputs``): camera-frame wrist
         positions, rotations and landmarks, float64."""
+        inputs = to_model_frame(inputs, inputs.get("up"), self.model.cfg.frame)
         noise = np.random.default_rng(seed).standard_normal((samples, STATE_DIM), dtype=np.float32)
         z = self.model.sample(inputs, noise, steps)
         state = (z * self.state_std + self.state_mean).astype(np.float64)
         translation, rot, fingers = decode(state)
         wrist = translation + inputs["query"].astype(np.float64)
-        return {
+        out = {
             "wrist_position": wrist,
             "wrist_rotation": rot,
             "finger_rotations": fingers,
             "landmarks": self.posing(wrist, rot, fingers),
         }
+        return from_model_frame(out, inputs.get("R_model_camera"))

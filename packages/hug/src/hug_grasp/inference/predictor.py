@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from hug_grasp.data.normalise import Normaliser
-from hug_grasp.data.samples import SampleParams
+from hug_grasp.data.samples import SampleParams, from_model_frame, to_model_frame
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics, decode_state
 from hug_grasp.io.canonical_hand import CanonicalHand
@@ -122,8 +122,10 @@ class Predictor:
     def sample_grasps(
         self, inputs: dict[str, np.ndarray], samples: int, steps: int = 50, seed: int = 0
     ) -> dict[str, np.ndarray]:
-        """K grasps for one view's inputs (``data.samples.make_inputs``): camera-frame wrist
-        positions, rotations and landmarks, float64."""
+        """K grasps for one view's inputs (``data.samples.make_inputs``, camera frame, with
+        ``up`` for a gravity-frame model): camera-frame wrist positions, rotations and
+        landmarks, float64."""
+        inputs = to_model_frame(inputs, inputs.get("up"), self.model.cfg.frame)
         batch = {k: torch.from_numpy(v)[None].to(self.device) for k, v in inputs.items()}
         gen = torch.Generator(device=self.device).manual_seed(seed)
         z = self.model.sample(batch, samples=samples, steps=steps, generator=gen)[0]
@@ -136,4 +138,5 @@ class Predictor:
             "finger_rotations": fingers,
             "landmarks": self.kin(wrist, rot, fingers),
         }
-        return {k: v.cpu().numpy().astype(np.float64) for k, v in out.items()}
+        out = {k: v.cpu().numpy().astype(np.float64) for k, v in out.items()}
+        return from_model_frame(out, inputs.get("R_model_camera"))

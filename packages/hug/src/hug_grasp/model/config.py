@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from hug_grasp.data.samples import SampleParams
+from hug_grasp.data.samples import FRAMES, SampleParams
+from hug_grasp.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,11 @@ class HugConfig:
     use_points: bool = True  # ablation "RGB only": False
     use_image: bool = True  # ablation "point cloud only": False
     point_colours: bool = True  # "point cloud only" also drops the points' RGB
+    frame: str = "camera"  # or "gravity": points, query and grasp in the view's gravity frame
+
+    def __post_init__(self) -> None:
+        if self.frame not in FRAMES:
+            raise InputError(f"model.frame {self.frame!r}: expected one of {', '.join(FRAMES)}")
 
     @classmethod
     def small(cls) -> HugConfig:
@@ -67,7 +73,9 @@ class HugConfig:
     def sample_params(self) -> SampleParams:
         """The inputs the model takes at prediction: its crop radius and point count, the query
         at the click."""
-        return SampleParams(n_points=self.num_points, radius_m=self.crop_radius_m, random_query=False)
+        return SampleParams(
+            n_points=self.num_points, radius_m=self.crop_radius_m, random_query=False, frame=self.frame
+        )
 
     def to_json(self) -> dict:
         return asdict(self)

@@ -64,8 +64,11 @@ class SceneEncoder(nn.Module):
         colours: torch.Tensor,
         K: torch.Tensor,
         query: torch.Tensor,
+        R_model_camera: torch.Tensor | None = None,
     ) -> torch.Tensor:
-        """Camera-frame inputs (metres) -> (B, 1 + T, fusion_dim) tokens, the query token first."""
+        """Inputs in the model's frame (metres) -> (B, 1 + T, fusion_dim) tokens, the query token
+        first. ``R_model_camera`` (B, 3, 3) turns camera-frame vectors into that frame (gravity
+        configs); None: the camera frame itself. Painting projects in the camera frame."""
         cfg = self.cfg
         patches = self.image(image) if self.image is not None else None
         if cfg.use_points:
@@ -75,7 +78,8 @@ class SceneEncoder(nn.Module):
             centroids = levels[cfg.token_level] + query[:, None]
             tok = feats[cfg.token_level].transpose(1, 2)
             if patches is not None:
-                tok = torch.cat([tok, paint(patches, centroids, K)], -1)
+                seen = centroids if R_model_camera is None else centroids @ R_model_camera
+                tok = torch.cat([tok, paint(patches, seen, K)], -1)
             tokens = self.token_mlp(tok) + self.pos(self.fourier(centroids))
         else:
             tokens = self.image_tokens(patches.flatten(2).transpose(1, 2))
@@ -156,9 +160,20 @@ class HugModel(nn.Module):
         self.scene = SceneEncoder(self.cfg, dinov2_weights, load_dinov2)
         self.flow = FlowTransformer(self.cfg)
 
+    def encode_scene(self, batch: dict) -> torch.Tensor:
+        """The scene tokens of a batch (``data.samples``' keys; ``R_model_camera`` when present)."""
+        return self.scene(
+            batch["image"],
+            batch["points"],
+            batch["colours"],
+            batch["K"],
+            batch["query"],
+            R_model_camera=batch.get("R_model_camera"),
+        )
+
     def forward(self, batch: dict, x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         """Velocity at (x_t, t), (B * S, 99) and (B * S,): S consecutive rows per scene."""
-        scene = self.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
+        scene = self.encode_scene(batch)
         return self.flow(x_t, t, scene)
 
     @torch.no_grad()
@@ -168,7 +183,7 @@ class HugModel(nn.Module):
         """(B, samples, 99) normalised states by Euler integration from noise (t = 1) to data:
         the scene is encoded once, its cross-attention keys/values computed once, and the
         ``samples`` flows run as one batch."""
-        scene = self.scene(batch["image"], batch["points"], batch["colours"], batch["K"], batch["query"])
+        scene = self.encode_scene(batch)
         prepared = self.flow.prepare(scene)
         n = scene.shape[0] * samples
         # The state and the flow time stay float32 whatever the flow's weights are.

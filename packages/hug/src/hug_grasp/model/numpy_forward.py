@@ -306,8 +306,10 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
         levels, feats = pointnext(w, cfg, rel, np.concatenate([rel, colours], -1).T)
         centroids = levels[cfg.token_level] + query
         tok = feats[cfg.token_level].T
-        if patches is not None:
-            tok = np.concatenate([tok, paint(patches, centroids, K)], -1)
+        if patches is not None:  # painting projects camera-frame points (model frame: R^T c)
+            R = inputs.get("R_model_camera")
+            seen = centroids if R is None else centroids @ R
+            tok = np.concatenate([tok, paint(patches, seen, K)], -1)
         hidden = gelu(linear(w, "scene.token_mlp.0", tok))
         tokens = linear(w, "scene.token_mlp.2", hidden) + linear(w, "scene.pos", fourier(w, centroids))
     else:  # "RGB only": the patch features are the tokens

@@ -237,6 +237,7 @@ def _train(
             radius_m=model_cfg.crop_radius_m,
             roll_deg=train_cfg.augment_roll_deg,
             colour_jitter=train_cfg.augment_colour_jitter,
+            frame=model_cfg.frame,
         ),
         subset=subset,
         seed=train_cfg.seed,
