@@ -76,6 +76,10 @@ def test_smplx_poses_the_exported_grasps_where_hug_does(tmp_path: Path, side: st
     # within a micrometre (float32 storage gives ~3e-8 m)
     assert np.abs(joints[:, 0] - grasps.wrist_position).max() < 1e-6
     assert np.abs(landmarks - grasps.landmarks).max() < 1e-6
+    # and hug's whole posed mesh (what the pictures and .glb files draw) is smplx's
+    ours = HandPosing(hand).vertices(grasps.wrist_position, grasps.wrist_rotation, grasps.finger_rotations)
+    assert np.abs(ours - vertices).max() < 1e-6
+    assert np.array_equal(HandPosing(hand).faces, layer.faces.astype(np.int64))
 
 
 def test_a_hand_that_is_not_the_grasps_is_refused(tmp_path: Path) -> None:

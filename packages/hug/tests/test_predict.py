@@ -585,3 +585,44 @@ def test_the_package_exports_its_readers_lazily() -> None:
     assert out.returncode == 0 and out.stdout.strip() == "True", out.stderr
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         hug_grasp.nope  # noqa: B018
+
+
+def test_the_scene_glb_opens_in_trimesh_where_the_grasps_are(tmp_path: Path, checkpoint: Path) -> None:
+    """scene.glb, read by a peer library: the first three hands as whole meshes posed where the
+    grasps file puts them, and the observed points, in the frame's world (z up) as glTF's y up."""
+    trimesh = pytest.importorskip("trimesh")
+    from hug_grasp.hand.posing import HandPosing
+
+    frame = write_frame(tmp_path / "f.npz", T_world_camera=np.array(
+        [[1.0, 0, 0, 0.1], [0, -1, 0, 0.2], [0, 0, -1, 0.9], [0, 0, 0, 1]]
+    ))  # fmt: skip
+    out = tmp_path / "pred"
+    result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint),
+                 "-k", "5", "-o", str(out))  # fmt: skip
+    assert result.exit_code == 0, result.output
+    scene = trimesh.load(out / "scene.glb", force="scene")
+    assert sorted(scene.geometry) == ["hand_1_best", "hand_2", "hand_3", "observed_points"]
+    grasps = read_grasps(out / "grasps.grasps.npz")
+    hand = load_canonical_hand(checkpoint / "hand.npz")
+    posed = HandPosing(hand).vertices(grasps.wrist_position, grasps.wrist_rotation, grasps.finger_rotations)
+    world = posed @ grasps.T_world_camera[:3, :3].T + grasps.T_world_camera[:3, 3]
+    gltf = world[..., [0, 2, 1]] * [1, 1, -1]  # z up -> y up: (x, y, z) -> (x, z, -y)
+    for k, name in enumerate(["hand_1_best", "hand_2", "hand_3"]):
+        transform, geometry = scene.graph.get(name)
+        mesh = scene.geometry[geometry]
+        placed = trimesh.transform_points(mesh.vertices, transform)
+        assert np.abs(placed - gltf[k]).max() < 1e-5 and len(mesh.faces) == len(hand["faces"])
+    assert len(scene.geometry["observed_points"].vertices) > 1000
+
+
+def test_a_glb_item_of_the_wrong_shape_is_named(tmp_path: Path) -> None:
+    from hug_grasp.errors import InputError
+    from hug_grasp.io.glb import GlbMesh, GlbPoints, write_glb
+
+    with pytest.raises(InputError, match="hand: faces: expected"):
+        write_glb(
+            tmp_path / "a.glb", [GlbMesh("hand", np.zeros((3, 3)), np.array([[0, 1, 3]]), (1, 1, 1, 1))]
+        )
+    with pytest.raises(InputError, match="cloud: expected a finite"):
+        write_glb(tmp_path / "a.glb", [GlbPoints("cloud", np.full((2, 3), np.nan), np.zeros((2, 3)))])
+    assert not (tmp_path / "a.glb").exists()

@@ -60,10 +60,10 @@ class GraspPrediction:
 
     def save(self, folder: str | os.PathLike[str]) -> dict:
         """Write hug predict's files into ``folder`` (grasps.grasps.npz, prediction.json,
-        overlay.png, view3d.png); returns prediction.json's content."""
+        overlay.png, view3d.png, scene.glb); returns prediction.json's content."""
         from hug_grasp.inference.outputs import save_prediction
 
-        return save_prediction(Path(folder), self.result, self.frame, self.meta)
+        return save_prediction(Path(folder), self.result, self.frame, self.meta, hand=self.hand)
 
 
 @dataclass(frozen=True)

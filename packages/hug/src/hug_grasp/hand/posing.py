@@ -18,25 +18,25 @@ TREE_LEVELS = ((1, 4, 7, 10, 13), (2, 5, 8, 11, 14), (3, 6, 9, 12, 15))
 
 
 class HandPosing:
-    """(wrist position, wrist rotation, 15 local finger rotations) -> (B, 21, 3) landmarks."""
+    """(wrist position, wrist rotation, 15 local finger rotations) -> (B, 21, 3) landmarks, or
+    (B, 778, 3) vertices of the whole hand (:meth:`vertices`)."""
 
     def __init__(self, hand: CanonicalHand) -> None:
         tips = np.asarray(hand["tip_vertex_ids"], np.int64)
         self.rest_joints = np.asarray(hand["rest_joints"], np.float64)
-        self.tip_rest = np.asarray(hand["rest_vertices"], np.float64)[tips]
-        self.tip_weights = np.asarray(hand["lbs_weights"], np.float64)[tips]  # (5, 16)
+        self.rest_vertices = np.asarray(hand["rest_vertices"], np.float64)
+        self.weights = np.asarray(hand["lbs_weights"], np.float64)  # (778, 16)
+        self.faces = np.asarray(hand["faces"], np.int64)
+        self.tips = tips
         self.landmark_index = np.asarray(hand["landmark_index"], np.int64)
         self.parents = [int(p) for p in hand["parents"]]
-        self.tip_posedirs = (  # (778, 3, 135) -> the tips' rows, (5 * 3, 135)
-            np.asarray(hand["posedirs"], np.float64)[tips].reshape(15, 135)
-            if "posedirs" in hand.arrays
-            else None
+        self.posedirs = (  # (778, 3, 135) -> (778 * 3, 135)
+            np.asarray(hand["posedirs"], np.float64).reshape(-1, 135) if "posedirs" in hand.arrays else None
         )
 
-    def __call__(
-        self, wrist_position: np.ndarray, wrist_rotation: np.ndarray, finger_rotations: np.ndarray
-    ) -> np.ndarray:
-        """(B, 3) metres, (B, 3, 3), (B, 15, 3, 3) -> (B, 21, 3) float64 landmarks, same frame."""
+    def _joints(self, wrist_position, wrist_rotation, finger_rotations):
+        """Forward kinematics: each joint's global rotation R (B, 16, 3, 3), position P (B, 16, 3)
+        and the translation that maps a rest point x to R x + trans (B, 16, 3)."""
         b = len(wrist_position)
         j = self.rest_joints
         R = np.empty((b, 16, 3, 3))
@@ -47,12 +47,33 @@ class HandPosing:
                 p = self.parents[k]
                 R[:, k] = R[:, p] @ finger_rotations[:, k - 1]
                 P[:, k] = P[:, p] + R[:, p] @ (j[k] - j[p])
-        trans = P - np.einsum("bkij,kj->bki", R, j)  # joint k maps rest x to R_k x + trans_k
-        v = np.broadcast_to(self.tip_rest, (b, 5, 3))
-        if self.tip_posedirs is not None:
+        return R, P, P - np.einsum("bkij,kj->bki", R, j)
+
+    def _skin(self, rows: np.ndarray, finger_rotations: np.ndarray, R, trans) -> np.ndarray:
+        """Linear blend skinning of the rest vertices ``rows`` (with the pose blend shapes)."""
+        b = len(finger_rotations)
+        v = np.broadcast_to(self.rest_vertices[rows], (b, len(rows), 3))
+        if self.posedirs is not None:
             feature = (finger_rotations - np.eye(3)).reshape(b, 135)
-            v = v + (feature @ self.tip_posedirs.T).reshape(b, 5, 3)
-        Rb = np.einsum("vj,bjik->bvik", self.tip_weights, R)
-        tb = np.einsum("vj,bji->bvi", self.tip_weights, trans)
-        tips = np.einsum("bvik,bvk->bvi", Rb, v) + tb
+            dirs = self.posedirs.reshape(-1, 3, 135)[rows].reshape(-1, 135)
+            v = v + (feature @ dirs.T).reshape(b, len(rows), 3)
+        w = self.weights[rows]
+        Rb = np.einsum("vj,bjik->bvik", w, R)
+        tb = np.einsum("vj,bji->bvi", w, trans)
+        return np.einsum("bvik,bvk->bvi", Rb, v) + tb
+
+    def __call__(
+        self, wrist_position: np.ndarray, wrist_rotation: np.ndarray, finger_rotations: np.ndarray
+    ) -> np.ndarray:
+        """(B, 3) metres, (B, 3, 3), (B, 15, 3, 3) -> (B, 21, 3) float64 landmarks, same frame."""
+        R, P, trans = self._joints(wrist_position, wrist_rotation, finger_rotations)
+        tips = self._skin(self.tips, finger_rotations, R, trans)
         return np.concatenate([P, tips], 1)[:, self.landmark_index]
+
+    def vertices(
+        self, wrist_position: np.ndarray, wrist_rotation: np.ndarray, finger_rotations: np.ndarray
+    ) -> np.ndarray:
+        """(B, 3), (B, 3, 3), (B, 15, 3, 3) -> (B, 778, 3) float64 vertices of the posed hand
+        (triangles :attr:`faces`), same frame."""
+        R, _, trans = self._joints(wrist_position, wrist_rotation, finger_rotations)
+        return self._skin(np.arange(len(self.rest_vertices)), finger_rotations, R, trans)

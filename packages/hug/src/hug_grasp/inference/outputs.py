@@ -4,6 +4,7 @@ OUT/grasps.grasps.npz   hug.grasps (camera frame, T_world_camera from the frame)
 OUT/prediction.json     hug.prediction (io/prediction.py): inputs, per-grasp scores and distances, timings
 OUT/overlay.png         the hands drawn on the image (best first when ranked)
 OUT/view3d.png          the hands with the observed point cloud, from two viewpoints
+OUT/scene.glb           the best hands' meshes and the observed points, for any 3-D viewer
 """
 
 from __future__ import annotations
@@ -13,17 +14,26 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from hug_grasp.hand.posing import HandPosing
 from hug_grasp.inference.frame import Prediction
 from hug_grasp.inference.overlay import draw_overlay
-from hug_grasp.inference.view3d import draw_3d_view
+from hug_grasp.inference.view3d import draw_3d_view, points_near
 from hug_grasp.io.atomic import atomic_path
+from hug_grasp.io.canonical_hand import CanonicalHand
+from hug_grasp.io.glb import CAMERA_TO_GLTF, Z_UP_TO_GLTF, GlbMesh, GlbPoints, write_glb
 from hug_grasp.io.grasps import write_grasps
 from hug_grasp.io.prediction import write_prediction
 from hug_grasp.io.rgbd_frame import RgbdFrame
 
+# The .glb's hands: the best first (green), then orange and blue; the points within 0.3 m.
+GLB_HANDS = ((0.24, 0.80, 0.30, 1.0), (0.95, 0.55, 0.15, 1.0), (0.25, 0.50, 0.95, 1.0))
+GLB_RADIUS_M, GLB_MAX_POINTS = 0.3, 40000
 
-def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: dict) -> dict:
-    """Write the four files atomically; returns the summary."""
+
+def save_prediction(
+    out: Path, prediction: Prediction, frame: RgbdFrame, meta: dict, *, hand: CanonicalHand | None = None
+) -> dict:
+    """Write the files atomically (scene.glb only with the grasps' ``hand``); returns the summary."""
     out.mkdir(parents=True, exist_ok=True)
     g = prediction.grasps
     write_grasps(out / "grasps.grasps.npz", g, seed=meta.get("seed"), source="hug predict")
@@ -59,7 +69,36 @@ def save_prediction(out: Path, prediction: Prediction, frame: RgbdFrame, meta: d
         frame.depth, frame.rgb, frame.K, g.landmarks, prediction.query_point, best_first=best_first, up=up
     )
     _write_png(out / "view3d.png", view)
+    if hand is not None:
+        write_scene_glb(out / "scene.glb", prediction, frame, hand)
     return summary
+
+
+def write_scene_glb(path: Path, prediction: Prediction, frame: RgbdFrame, hand: CanonicalHand) -> Path:
+    """The first three grasps' posed hand meshes (best first when ranked) and the frame's points
+    near the query, in the world frame (z up) when the frame has a pose, else the camera's."""
+    g = prediction.grasps
+    posing = HandPosing(hand)
+    n = min(len(g), len(GLB_HANDS))
+    vertices = posing.vertices(g.wrist_position[:n], g.wrist_rotation[:n], g.finger_rotations[:n])
+    best = "_best" if prediction.scores is not None else ""  # ranked: hand_1_best, hand_2, hand_3
+    items: list = [
+        GlbMesh(f"hand_{k + 1}{best if k == 0 else ''}", vertices[k], posing.faces, GLB_HANDS[k])
+        for k in range(n)
+    ]
+    points, colours = points_near(
+        frame.depth,
+        frame.rgb,
+        frame.K,
+        prediction.query_point,
+        radius_m=GLB_RADIUS_M,
+        max_points=GLB_MAX_POINTS,
+    )
+    if len(points):
+        items.append(GlbPoints("observed_points", points, colours / 255.0))
+    T = frame.T_world_camera
+    matrix = CAMERA_TO_GLTF if T is None else Z_UP_TO_GLTF @ np.asarray(T, np.float64)
+    return write_glb(path, items, matrix=matrix)
 
 
 def _write_png(path: Path, rgb: np.ndarray) -> None:

@@ -66,6 +66,22 @@ def _view(points, colours, landmarks, query, turn, size: int, best_first: bool) 
     return image
 
 
+def points_near(
+    depth: np.ndarray, rgb: np.ndarray, K: np.ndarray, query: np.ndarray, *, radius_m: float, max_points: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The frame's points (P, 3), camera frame, within ``radius_m`` of ``query``, and their
+    colours (P, 3) uint8: at most ``max_points`` of them, a seeded random subset."""
+    v, u = np.nonzero(depth > 0)
+    z = depth[v, u]
+    points = np.stack([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z], 1)
+    near = np.linalg.norm(points - query, axis=1) < radius_m
+    points, colours = points[near], rgb[v[near], u[near]]
+    if len(points) > max_points:
+        keep = np.random.default_rng(0).choice(len(points), max_points, replace=False)
+        points, colours = points[keep], colours[keep]
+    return points, colours
+
+
 def draw_3d_view(
     depth: np.ndarray,
     rgb: np.ndarray,
@@ -81,14 +97,7 @@ def draw_3d_view(
     """(size, 2 size, 3) RGB picture: the frame's points within SPAN_M / 2 of ``query`` and the
     first MAX_HANDS of the (N, 21, 3) camera-frame hand landmarks, from the two ``VIEWS_DEG``.
     ``up`` (camera frame) defaults to the support plane's normal, toward the camera."""
-    v, u = np.nonzero(depth > 0)
-    z = depth[v, u]
-    points = np.stack([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z], 1)
-    near = np.linalg.norm(points - query, axis=1) < SPAN_M / 2
-    points, colours = points[near], rgb[v[near], u[near]]
-    if len(points) > max_points:
-        keep = np.random.default_rng(0).choice(len(points), max_points, replace=False)
-        points, colours = points[keep], colours[keep]
+    points, colours = points_near(depth, rgb, K, query, radius_m=SPAN_M / 2, max_points=max_points)
     if up is None:
         normal, offset = support_plane(points, np.random.default_rng(0))
         up = normal if offset < 0 else -normal  # toward the camera at the origin
