@@ -126,9 +126,13 @@ def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpo
     )
     scores = [g["score"] for g in summary["grasps"]]
     assert summary["ranked"] and scores == sorted(scores, reverse=True)
-    assert (out / "overlay.png").stat().st_size > 1000
+    overlay = cv2.imread(str(out / "overlay.png"))[..., ::-1]
+    assert overlay.shape == (480, 640 + 4 + 480, 3)  # the frame at 480 high, a 480 x 480 zoom
+    zoom = overlay[:, 644:]
+    green = (zoom[..., 1] > 150) & (zoom[..., 0] < 100) & (zoom[..., 2] < 120)
+    assert green.sum() > 50  # the best hand, drawn in its rank colour on the zoom
     view = cv2.imread(str(out / "view3d.png"))
-    assert view.shape == (420, 840, 3)
+    assert view.shape[1] == 840 and view.shape[0] == 420 + 22 * 4 + 8  # two views, a 3-line legend
 
 
 def test_3d_view_orbits_about_up() -> None:
@@ -147,7 +151,8 @@ def test_3d_view_orbits_about_up() -> None:
     query = np.array([(160 - K[0, 2]) / K[0, 0] * 0.6, (120 - K[1, 2]) / K[1, 1] * 0.6, 0.6])
     hands = np.tile(query + np.array([0.0, 0.0, -0.05]), (2, 21, 1)) + np.linspace(0, 0.04, 21)[None, :, None]
     picture = draw_3d_view(depth, rgb, K, hands, query, best_first=True, up=np.array([0.0, -1.0, 0.0]))
-    assert picture.shape == (420, 840, 3)
+    assert picture.shape == (420 + 22 * 3 + 8, 840, 3)  # the views, then a 2-line legend
+    picture = picture[:420]
     assert ((picture[..., 2] > 150) & (picture[..., 0] < 60)).sum() > 2000  # the blue cloud
     assert (
         (picture[..., 1] > 180) & (picture[..., 0] < 100) & (picture[..., 2] < 100)
@@ -626,3 +631,31 @@ def test_a_glb_item_of_the_wrong_shape_is_named(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="cloud: expected a finite"):
         write_glb(tmp_path / "a.glb", [GlbPoints("cloud", np.full((2, 3), np.nan), np.zeros((2, 3)))])
     assert not (tmp_path / "a.glb").exists()
+
+
+def test_3d_view_draws_the_hand_meshes_and_a_scale_bar(write_hand, tmp_path: Path) -> None:
+    """Given the posed vertices, the view fills the hands' surfaces (far more pixels than a
+    skeleton) in the rank colours, and the scale bar is 5 cm at the view's scale."""
+    from hug_grasp.hand.posing import HandPosing
+    from hug_grasp.inference.view3d import SCALE_BAR_M, SPAN_M, draw_3d_view
+
+    write_hand(tmp_path / "hand.npz", kinematic=True)
+    posing = HandPosing(load_canonical_hand(tmp_path / "hand.npz"))
+    depth, rgb = scene_depth(), np.full((240, 320, 3), 90, np.uint8)
+    query = np.array([0.0, 0.0, 0.6])
+    wrist = np.array([[0.0, -0.08, 0.55], [0.05, -0.07, 0.6]])
+    rot, fingers = np.tile(np.eye(3), (2, 1, 1)), np.tile(np.eye(3), (2, 15, 1, 1))
+    args = (depth, rgb, K, posing(wrist, rot, fingers), query)
+    up = np.array([0.0, -1.0, 0.0])
+    skeleton = draw_3d_view(*args, best_first=True, up=up)[:420]
+    mesh = draw_3d_view(*args, best_first=True, up=up, vertices=posing.vertices(wrist, rot, fingers),
+                        faces=posing.faces)[:420]  # fmt: skip
+
+    def coloured(picture, rgb_colour):
+        return (np.abs(picture.astype(int) - np.array(rgb_colour) * 255).max(-1) < 90).sum()
+
+    assert coloured(mesh, (0.24, 0.80, 0.30)) > 5 * coloured(skeleton, (0.24, 0.80, 0.30)) > 0
+    assert coloured(mesh, (0.95, 0.55, 0.15)) > 200  # the second hand, orange
+    dark = (mesh[420 - 14, :420] < 80).all(-1).nonzero()[0]  # the bar's row in the left view
+    bar = np.split(dark, np.flatnonzero(np.diff(dark) > 1) + 1)[0]  # its first run: the bar, not the label
+    assert abs((bar.max() - bar.min()) - SCALE_BAR_M * 420 / SPAN_M) <= 3

@@ -16,7 +16,7 @@ import numpy as np
 
 from hug_grasp.hand.posing import HandPosing
 from hug_grasp.inference.frame import Prediction
-from hug_grasp.inference.overlay import draw_overlay
+from hug_grasp.inference.overlay import RANK_RGB, SHOWN, draw_overlay
 from hug_grasp.inference.view3d import draw_3d_view, points_near
 from hug_grasp.io.atomic import atomic_path
 from hug_grasp.io.canonical_hand import CanonicalHand
@@ -25,8 +25,8 @@ from hug_grasp.io.grasps import write_grasps
 from hug_grasp.io.prediction import write_prediction
 from hug_grasp.io.rgbd_frame import RgbdFrame
 
-# The .glb's hands: the best first (green), then orange and blue; the points within 0.3 m.
-GLB_HANDS = ((0.24, 0.80, 0.30, 1.0), (0.95, 0.55, 0.15, 1.0), (0.25, 0.50, 0.95, 1.0))
+# The .glb's hands: the pictures' (first SHOWN, in their rank colours); the points within 0.3 m.
+GLB_HANDS = tuple((*rgb, 1.0) for rgb in RANK_RGB[:SHOWN])
 GLB_RADIUS_M, GLB_MAX_POINTS = 0.3, 40000
 
 
@@ -60,13 +60,34 @@ def save_prediction(
         grasps=rows,
     )
     picture = draw_overlay(
-        frame.rgb, frame.K, g.landmarks, prediction.click, best_first=prediction.scores is not None
+        frame.rgb,
+        frame.K,
+        g.landmarks,
+        prediction.click,
+        best_first=prediction.scores is not None,
+        scores=prediction.scores,
     )
     _write_png(out / "overlay.png", picture)
     best_first = prediction.scores is not None
     up = None if frame.T_world_camera is None else frame.T_world_camera[2, :3]  # world z, camera frame
+    posed = {}
+    if hand is not None:  # the shown hands as meshes
+        posing = HandPosing(hand)
+        n = min(len(g), SHOWN)
+        posed = {
+            "vertices": posing.vertices(g.wrist_position[:n], g.wrist_rotation[:n], g.finger_rotations[:n]),
+            "faces": posing.faces,
+        }
     view = draw_3d_view(
-        frame.depth, frame.rgb, frame.K, g.landmarks, prediction.query_point, best_first=best_first, up=up
+        frame.depth,
+        frame.rgb,
+        frame.K,
+        g.landmarks,
+        prediction.query_point,
+        best_first=best_first,
+        up=up,
+        scores=prediction.scores,
+        **posed,
     )
     _write_png(out / "view3d.png", view)
     if hand is not None:
