@@ -181,7 +181,7 @@ def predict(session: nox.Session) -> None:
     frame, with the overlay and the 3-D view (out/predict/)."""
     install_packages(session, "hug")
     session.run("hug", "predict", "--rgbd", "examples/frame.npz", "--click", "112,98", "-o", "out/predict")
-    session.log("open out/predict/overlay.png and out/predict/view3d.png; out/predict/scene.glb in any 3-D viewer")
+    session.log("open out/predict/overlay.png and view3d.png; scene.glb opens in any 3-D viewer")
 
 
 @nox.session
