@@ -9,7 +9,10 @@
 - ``python -c "import torch"`` in a fresh process, median of ``--repeats``: the floor of any
   command that runs a torch model;
 - inside one process: ``predict_frame`` of the shipped model at K = 1 and K = 16 on both
-  engines, and of the heuristic baseline on the same frame and click.
+  engines, and of the heuristic baseline on the same frame and click;
+- writing the outputs (``save_prediction``) of one K = 16 prediction: with the hand (the
+  pictures' hand meshes and scene.glb, as ``hug predict`` writes them) against without it
+  (skeleton pictures, no .glb: the baseline).
 
     python packages/hug/benchmarks/bench_shipped.py [--frame examples/frame.npz] [--out out/benchmarks]
 """
@@ -32,6 +35,7 @@ import torch
 from hug_grasp.inference.frame import predict_frame
 from hug_grasp.inference.heuristic import HeuristicPredictor
 from hug_grasp.inference.loading import load_predictor
+from hug_grasp.inference.outputs import save_prediction
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
 from hug_grasp.weights import shipped_checkpoint
@@ -95,6 +99,18 @@ def main() -> None:
         for name, p in predictors.items()
         for k in ((16,) if name == "heuristic" else (1, 16))
     }
+    hand = load_canonical_hand(folder / "hand.npz")
+    prediction = predict_frame(predictors["numpy"], frame, CLICK, samples=16, rank=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        meta = {"method": "model"}
+        writing = {
+            "with_meshes": median_seconds(
+                lambda: save_prediction(Path(tmp) / "a", prediction, frame, meta, hand=hand), args.repeats
+            ),
+            "without": median_seconds(
+                lambda: save_prediction(Path(tmp) / "b", prediction, frame, meta), args.repeats
+            ),
+        }
     command = command_seconds(args.frame, args.repeats)
     command_torch = command_seconds(args.frame, args.repeats, "--engine", "torch")
     command_verify = command_seconds(args.frame, min(args.repeats, 3), "--verify")
@@ -117,10 +133,13 @@ def main() -> None:
         f"| predict_frame, shipped model, torch engine, K = 1 | {inside['torch_k1']:.3f} |",
         f"| predict_frame, shipped model, torch engine, K = 16 | {inside['torch_k16']:.3f} |",
         f"| predict_frame, heuristic, K = 16 | {inside['heuristic_k16']:.3f} |",
+        f"| writing the outputs with the hand meshes and scene.glb | {writing['with_meshes']:.3f} |",
+        f"| writing them with skeletons only, no .glb (baseline) | {writing['without']:.3f} |",
         "",
         f"headline command, torch engine / NumPy engine: {command_torch / command:.1f}x; "
         f"target <= 2 s: {'met' if command <= 2 else 'missed'}; "
-        f"--verify / plain: {command_verify / command:.1f}x",
+        f"--verify / plain: {command_verify / command:.1f}x; "
+        f"outputs with meshes / without: {writing['with_meshes'] / writing['without']:.1f}x",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
     doc = {
@@ -131,6 +150,7 @@ def main() -> None:
         "command_verify_s": command_verify,
         "import_torch_s": torch_import,
         "predict_s": inside,
+        "write_outputs_s": writing,
     }
     (args.out / "shipped.json").write_text(json.dumps(doc, indent=2) + "\n")
     (args.out / "shipped.md").write_text("\n".join(lines) + "\n")
