@@ -44,6 +44,15 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     assert ckpt.doc["step"] == 3 and ckpt.doc["ema"] and ckpt.config.image_encoder == "small"
     cli("hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "5", "--resume", *SMALL)
     assert len(losses(run)) == 5 and load_checkpoint(run / "last").doc["step"] == 5
+    # Resuming with other targets than the weights were trained on is refused, naming RUN/last.
+    for change, says in (
+        (["--seed", "1"], "other training data"),
+        (["--config", "rgb_only", "--base", "small"], "another --config"),
+    ):
+        args = ["hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "6", "--resume", *SMALL]
+        refused = cli(*args, *change, check=False)
+        assert refused.returncode == 2 and says in refused.stderr and "Traceback" not in refused.stderr
+    assert load_checkpoint(run / "last").doc["step"] == 5  # untouched
     (tmp_path / "not_a_dataset").mkdir()
     bad = cli("hug", "train", "--data", str(tmp_path / "not_a_dataset"), "-o", str(run), *SMALL, check=False)
     assert bad.returncode == 2 and "dataset.json" in bad.stderr and "Traceback" not in bad.stderr

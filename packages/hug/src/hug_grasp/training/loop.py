@@ -42,7 +42,7 @@ from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.atomic import atomic_path, remove_temporaries
 from hug_grasp.io.canonical_hand import load_canonical_hand
-from hug_grasp.io.checkpoint import save_checkpoint
+from hug_grasp.io.checkpoint import load_checkpoint, save_checkpoint
 from hug_grasp.model.hug_model import HugConfig, HugModel
 from hug_grasp.training.trainer import TrainConfig, Trainer
 
@@ -247,6 +247,7 @@ def _train(
     kin = HandKinematics(hand).to(device)
     trainer = Trainer(model, kin, normaliser, train_cfg, device)
     if resume and (out / "last" / "trainer_state.safetensors").exists():
+        _check_same_targets(out / "last", normaliser, model_cfg)
         trainer.load_state(out / "last")
     if world > 1:  # the step goes through DDP (gradient averaging); naming and saving use the model
         ids = [device.index] if device.type == "cuda" else None
@@ -372,6 +373,27 @@ def _train(
         dist.barrier()
         dist.destroy_process_group()
     return last
+
+
+def _check_same_targets(last: Path, normaliser: Normaliser, model_cfg: HugConfig) -> None:
+    """A resumed run must see the targets its weights were trained on: the normalisation fitted
+    now (a function of the data, the subset and the seed) must be RUN/last's, and so must the
+    model's config. An ``InputError`` naming RUN/last otherwise (other --data, --subset, --seed
+    or --config than the run started with)."""
+    import numpy as np
+
+    saved = load_checkpoint(last)
+    if saved.config != model_cfg:
+        raise InputError(f"{last}: --resume with another --config than the run was started with")
+    for name, before, now in (
+        ("mean", saved.state_mean, normaliser.mean),
+        ("std", saved.state_std, normaliser.std),
+    ):
+        if not np.allclose(before, now.numpy(), rtol=1e-5, atol=1e-7):
+            raise InputError(
+                f"{last}: --resume with other training data than the run was started with (its target "
+                f"normalisation's {name} differs); pass the same --data, --subset and --seed, or a new -o"
+            )
 
 
 def _stopping(stop: list[int], world: int, device: torch.device) -> bool:
