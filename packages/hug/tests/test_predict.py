@@ -339,14 +339,14 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     doc = json.loads((tmp_path / "dry" / "execution.json").read_text())
     assert result.exit_code == 0 and doc["dry_run"] and doc["completed"]
     result = run(*base, "--robot", "xarm-ability", "--send", "-o", str(tmp_path / "live"))
-    assert result.exit_code == 2 and "--T-base-camera: required with --send" in result.output
+    assert result.exit_code == 2 and "--camera-pose: required with --send" in result.output
     np.save(tmp_path / "T.npy", np.eye(4))
     result = run(
         *base,
         "--robot",
         "xarm-ability",
         "--send",
-        "--T-base-camera",
+        "--camera-pose",
         str(tmp_path / "T.npy"),
         "-o",
         str(tmp_path / "live"),

@@ -16,7 +16,13 @@ def hand() -> None:
     """The MANO hand model (official pickle via --mano-dir/$MANO_DIR, or the open surrogate)."""
 
 
-_side = click.option("--side", type=click.Choice(["right", "left"]), default="right", show_default=True)
+_side = click.option(
+    "--side",
+    type=click.Choice(["right", "left"]),
+    default="right",
+    show_default=True,
+    help="Which hand: the right or the left MANO model (official or surrogate).",
+)
 _beta = click.option(
     "--beta",
     default=None,

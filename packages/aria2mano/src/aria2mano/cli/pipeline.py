@@ -106,7 +106,13 @@ def process(
 @click.command("review")
 @click.argument("work", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind (keep it local).")
-@click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True)
+@click.option(
+    "--port",
+    type=click.IntRange(0, 65535),
+    default=8765,
+    show_default=True,
+    help="Port to serve on (0: any free one; the address served is printed).",
+)
 @click.option(
     "--prompts",
     type=click.Path(exists=True, path_type=Path),
@@ -152,10 +158,15 @@ def review(
 @click.command("approve")
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
 @click.option(
-    "--decision", type=click.Choice(["accept", "reject", "pending"]), default="accept", show_default=True
+    "--decision",
+    type=click.Choice(["accept", "reject", "pending"]),
+    default="accept",
+    show_default=True,
+    help="accept: kept by export and grasps; reject: left out; pending: not reviewed yet (kept only "
+    "with --include-pending).",
 )
-@click.option("--reviewer", default=None)
-@click.option("--notes", default="")
+@click.option("--reviewer", default=None, help="Who reviewed, recorded in WORK/<id>/review/review.json.")
+@click.option("--notes", default="", help="Free-text notes recorded with the decision in review.json.")
 @reports_input_errors
 def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes: str) -> None:
     """Record the review decision of processed recordings (WORK/<recording_id> folders);
@@ -188,7 +199,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
 @click.option("--include-pending", is_flag=True, help="Also export recordings not reviewed yet.")
 @click.option("--no-gray", is_flag=True, help="RGB entries only.")
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="Seed of the ranking.")
-@click.option("--name", default="hugs", show_default=True)
+@click.option("--name", default="hugs", show_default=True, help="The dataset's name in dataset.json.")
 @mano_dir_option
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
 @reports_input_errors

@@ -13,7 +13,14 @@ from aria2mesh.errors import InputError
 
 @click.command("build")
 @click.argument("scene_dirs", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=OutputPath(folder=True), default=Path("assets"), show_default=True)
+@click.option(
+    "-o",
+    "--output",
+    type=OutputPath(folder=True),
+    default=Path("assets"),
+    show_default=True,
+    help="Assets folder: OUTPUT/<scene>/scene.xml, scene.json and objects/<name>/ per scene.",
+)
 @click.option("--workers", type=click.IntRange(1), default=1, show_default=True, help="Processes.")
 @click.option("--shard", default=None, metavar="i/n", help="Build only objects with index % n == i.")
 @click.option("--no-sim-check", is_flag=True, help="Skip the drop-on-table check in MuJoCo.")
@@ -64,7 +71,9 @@ def build(
 @click.option(
     "--views", "count", type=click.IntRange(1), default=6, show_default=True, help="Cameras on a ring."
 )
-@click.option("--size", default="640x480", show_default=True, metavar="WxH")
+@click.option(
+    "--size", default="640x480", show_default=True, metavar="WxH", help="Image width x height, pixels."
+)
 @click.option(
     "--distance",
     type=click.FloatRange(0.05, 20.0),

@@ -25,7 +25,14 @@ def bench() -> None:
     help="The canonical MANO hand (hand.npz from 'aria2mano hand export').",
 )
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Benchmark folder.")
-@click.option("--split-seed", type=click.IntRange(0), default=0, show_default=True)
+@click.option(
+    "--split-seed",
+    type=click.IntRange(0),
+    default=0,
+    show_default=True,
+    help="Seed of the val/test split (about 2/3 of each category x size cell to val) and of the "
+    "oracle synthesiser.",
+)
 @click.option(
     "--views", type=click.IntRange(1), default=2, show_default=True, help="Rendered views per scene."
 )
@@ -43,7 +50,13 @@ def bench() -> None:
     show_default=True,
     help="Physics-verified oracle grasps kept per object (spread over positions and orientations).",
 )
-@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@click.option(
+    "--workers",
+    type=click.IntRange(1),
+    default=1,
+    show_default=True,
+    help="Processes for the oracle synthesis (not used with --grasps).",
+)
 @reports_input_errors
 def bench_build(
     assets: tuple[Path, ...],
@@ -86,10 +99,35 @@ def _report(result: dict, output: Path) -> None:
 
 
 @bench.command("eval")
-@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
-@click.option("--grasps", "grasps_file", type=click.Path(path_type=Path), required=True)
-@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
-@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@click.option(
+    "--bench",
+    "bench_dir",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A HUG-Bench folder from 'aria2mesh bench build'.",
+)
+@click.option(
+    "--grasps",
+    "grasps_file",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="The grasps to evaluate: a hug.grasps file (world frame, or camera frame with T_world_camera) "
+    "with one of the benchmark's object ids per grasp.",
+)
+@click.option(
+    "--split",
+    type=click.Choice(["val", "test", "all"]),
+    default="all",
+    show_default=True,
+    help="Evaluate only the grasps of the benchmark's objects in this split.",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(1),
+    default=1,
+    show_default=True,
+    help="Processes over the objects; the results do not depend on their number.",
+)
 @click.option(
     "-o",
     "--output",
@@ -110,7 +148,13 @@ def bench_eval(bench_dir: Path, grasps_file: Path, split: str, workers: int, out
 
 
 @bench.command("score")
-@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option(
+    "--bench",
+    "bench_dir",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A HUG-Bench folder from 'aria2mesh bench build'.",
+)
 @click.option(
     "--records",
     "records_file",
@@ -134,10 +178,34 @@ def bench_score(bench_dir: Path, records_file: Path, output: Path) -> None:
 
 
 @bench.command("oracle")
-@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
-@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
-@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
-@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@click.option(
+    "--bench",
+    "bench_dir",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A HUG-Bench folder from 'aria2mesh bench build'.",
+)
+@click.option(
+    "--split",
+    type=click.Choice(["val", "test", "all"]),
+    default="all",
+    show_default=True,
+    help="Evaluate only the grasps of the benchmark's objects in this split.",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(1),
+    default=1,
+    show_default=True,
+    help="Processes over the objects; the results do not depend on their number.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=OutputPath(folder=True),
+    required=True,
+    help="Results folder: results.json, report.md and the SR plot.",
+)
 @reports_input_errors
 def bench_oracle(bench_dir: Path, split: str, workers: int, output: Path) -> None:
     """Replay the benchmark's oracle grasps through the protocol."""
@@ -155,10 +223,28 @@ def bench_oracle(bench_dir: Path, split: str, workers: int, output: Path) -> Non
 
 
 @bench.command("offset-study")
-@click.option("--bench", "bench_dir", type=click.Path(path_type=Path), required=True)
+@click.option(
+    "--bench",
+    "bench_dir",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="A HUG-Bench folder from 'aria2mesh bench build'.",
+)
 @click.option("--deltas", default="0,1,2,3,4,5,6", show_default=True, help="Offsets per axis, cm.")
-@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
-@click.option("-o", "--output", type=OutputPath(folder=True), required=True)
+@click.option(
+    "--workers",
+    type=click.IntRange(1),
+    default=1,
+    show_default=True,
+    help="Processes over the objects; the results do not depend on their number.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=OutputPath(folder=True),
+    required=True,
+    help="Results folder: offset_study.json, offset_study.png and each delta's results in delta_<d>cm/.",
+)
 @reports_input_errors
 def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> None:
     """Shift every oracle grasp by delta along all three wrist axes; plot SR against delta by size."""
@@ -194,7 +280,13 @@ def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> No
     "entries of the first n objects in rank order (hug train --subset).",
 )
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="Cameras and order.")
-@click.option("--workers", type=click.IntRange(1), default=1, show_default=True)
+@click.option(
+    "--workers",
+    type=click.IntRange(1),
+    default=1,
+    show_default=True,
+    help="Processes rendering the scenes.",
+)
 @reports_input_errors
 def bench_pairs(bench_dir: Path, output: Path, views: int, subsets: str, seed: int, workers: int) -> None:
     """Synthetic training pairs: render each scene from VIEWS cameras drawn around it and pair every

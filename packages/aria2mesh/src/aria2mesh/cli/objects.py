@@ -17,7 +17,13 @@ def objects() -> None:
 
 @objects.command("synth")
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Folder for the scenes.")
-@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
+@click.option(
+    "--seed",
+    type=click.IntRange(0),
+    default=0,
+    show_default=True,
+    help="Seed of the random shapes and stretches (the same seed gives the same library).",
+)
 @click.option(
     "--per-cell",
     type=click.IntRange(1),
@@ -25,7 +31,13 @@ def objects() -> None:
     show_default=True,
     help="Objects per category x size cell (5 x 3 cells).",
 )
-@click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
+@click.option(
+    "--per-scene",
+    type=click.IntRange(1),
+    default=5,
+    show_default=True,
+    help="Objects per scene directory (the last one may hold fewer).",
+)
 @click.option(
     "--limit",
     type=click.IntRange(1),
@@ -95,7 +107,13 @@ def objects_synth(
 @objects.command("import")
 @click.argument("source")
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Folder for the scenes.")
-@click.option("--per-scene", type=click.IntRange(1), default=5, show_default=True)
+@click.option(
+    "--per-scene",
+    type=click.IntRange(1),
+    default=5,
+    show_default=True,
+    help="Objects per scene directory (the last one may hold fewer).",
+)
 @reports_input_errors
 def objects_import(source: str, output: Path, per_scene: int) -> None:
     """Turn existing MJCF/URDF/mesh objects into scene directories.

@@ -22,7 +22,13 @@ def hand_info(hand_file: Path) -> None:
 
 @click.command("model-info")
 @click.option(
-    "--config", "config", type=click.Choice(["default", "small"]), default="default", show_default=True
+    "--config",
+    "config",
+    type=click.Choice(["default", "small"]),
+    default="default",
+    show_default=True,
+    help="The model config to count: default (the paper's model, compared with its counts) or small "
+    "(CPU-sized).",
 )
 @reports_input_errors
 def model_info(config: str) -> None:

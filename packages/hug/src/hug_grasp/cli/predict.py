@@ -48,7 +48,13 @@ from hug_grasp.errors import InputError
 @click.option(
     "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
 )
-@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
+@click.option(
+    "--seed",
+    type=click.IntRange(0),
+    default=0,
+    show_default=True,
+    help="Seed of the point sampling and the flow's noise.",
+)
 @click.option(
     "--rank/--no-rank",
     default=True,
@@ -153,7 +159,13 @@ def predict(
 )
 @method_option
 @checkpoint_options
-@click.option("--split", type=click.Choice(["val", "test", "all"]), default="val", show_default=True)
+@click.option(
+    "--split",
+    type=click.Choice(["val", "test", "all"]),
+    default="val",
+    show_default=True,
+    help="Predict for and score the benchmark's objects of this split.",
+)
 @samples_option(4, "Grasps per object and view.")
 @click.option(
     "--keep",
@@ -162,8 +174,16 @@ def predict(
     help="Score only the KEEP best of the samples by the geometric ranking against the view's depth "
     "(1: the grasp a robot would execute). Default: every sample, in sampling order.",
 )
-@click.option("--steps", type=click.IntRange(1), default=50, show_default=True)
-@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
+@click.option(
+    "--steps", type=click.IntRange(1), default=50, show_default=True, help="Euler steps of the flow."
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(0),
+    default=0,
+    show_default=True,
+    help="Sampling seed: the k-th (view, clicked object) of the split is sampled with SEED + k.",
+)
 @click.option(
     "--draws",
     type=click.IntRange(1, 64),

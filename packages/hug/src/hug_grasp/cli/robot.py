@@ -133,7 +133,13 @@ def retarget_cmd(
     show_default=True,
     help="With --grasps: how they are retargeted (see hug retarget --help).",
 )
-@click.option("--split", type=click.Choice(["val", "test", "all"]), default="all", show_default=True)
+@click.option(
+    "--split",
+    type=click.Choice(["val", "test", "all"]),
+    default="all",
+    show_default=True,
+    help="Simulate only the grasps of the benchmark's objects in this split.",
+)
 @click.option(
     "--clear/--as-retargeted",
     default=False,
@@ -217,9 +223,9 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     try:
         T = np.load(path) if path.suffix == ".npy" else np.asarray(json.loads(path.read_text()), np.float64)
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise InputError(f"--T-base-camera {path}: expected a 4x4 matrix (.npy or JSON) ({exc})") from None
+        raise InputError(f"--camera-pose {path}: expected a 4x4 matrix (.npy or JSON) ({exc})") from None
     if T.shape != (4, 4) or not np.allclose(T[3], [0, 0, 0, 1]):
-        raise InputError(f"--T-base-camera {path}: expected a 4x4 rigid transform")
+        raise InputError(f"--camera-pose {path}: expected a 4x4 rigid transform")
     return T
 
 
@@ -235,7 +241,14 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     "sim_hand", help="ability, wuji or a config, for --robot sim.", default="ability", show_default=True
 )
 @click.option("--rgbd", "rgbd", type=click.Path(path_type=Path), required=True, help="RGB-D frame npz.")
-@click.option("--click", "click_uv", callback=parse_click, required=True, metavar="U,V")
+@click.option(
+    "--click",
+    "click_uv",
+    callback=parse_click,
+    required=True,
+    metavar="U,V",
+    help="Pixel on the object to grasp (column,row).",
+)
 @checkpoint_options
 @samples_option(
     32,
@@ -243,11 +256,12 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
     "observed object.",
 )
 @click.option(
-    "--T-base-camera",
+    "--camera-pose",
     "T_file",
     type=click.Path(path_type=Path),
     default=None,
-    help="The camera in the arm's base frame (4x4, .npy or JSON); needed with --send.",
+    help="The camera's pose in the arm's base frame (T_base_camera: 4x4 rigid, .npy or JSON); needed "
+    "with --send.",
 )
 @click.option("--send", is_flag=True, help="Really command the hardware (default: dry-run, nothing is sent).")
 @click.option("--port", default=None, help="Ability hand serial port, e.g. /dev/ttyUSB0.")

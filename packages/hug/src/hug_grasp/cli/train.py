@@ -82,7 +82,13 @@ from hug_grasp.errors import InputError
     help="Train on a nested subset of the data: a name from dataset.json's subsets (e.g. 25k; "
     "every --data must have it). Default: all entries.",
 )
-@click.option("--seed", type=click.IntRange(0), default=0, show_default=True)
+@click.option(
+    "--seed",
+    type=click.IntRange(0),
+    default=0,
+    show_default=True,
+    help="Seed of the initial weights and the data stream (order, augmentation); --resume needs the same.",
+)
 @click.option("--resume", is_flag=True, help="Continue from RUN/last/trainer_state.*.")
 @click.option(
     "--bench",

@@ -68,7 +68,7 @@ class RobotSetup:
             raise InputError(f"--robot: expected one of {', '.join(ROBOTS)}, got {self.robot!r}")
         if self.send and self.robot != "sim" and self.T_base_camera is None:
             raise InputError(
-                "--T-base-camera: required with --send (where the camera sits in the arm's base frame)"
+                "--camera-pose: required with --send (where the camera sits in the arm's base frame)"
             )
 
 
