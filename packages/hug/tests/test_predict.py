@@ -286,6 +286,12 @@ def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> N
     (other / "config.json").write_text(json.dumps({"format": "hug.dataset", "version": 1}))
     result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(other))
     assert result.exit_code == 2 and "expected hug.checkpoint version 1" in result.output
+    doc = json.loads((checkpoint / "config.json").read_text())
+    newer = {**doc, "model": {**doc["model"], "dropout": 0.1}}  # a field this hug does not compute
+    (checkpoint / "config.json").write_text(json.dumps(newer))
+    result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint))
+    assert result.exit_code == 2 and "config.json: model: unknown keys dropout" in result.output
+    (checkpoint / "config.json").write_text(json.dumps(doc))
     (checkpoint / "hand.npz").write_bytes((checkpoint / "hand.npz").read_bytes() + b"x")  # another hand
     result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint))
     assert result.exit_code == 2 and "hand.npz: missing or changed" in result.output

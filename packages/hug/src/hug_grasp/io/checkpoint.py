@@ -135,7 +135,11 @@ def load_checkpoint(folder: str | os.PathLike[str], hand_checksum: str | None = 
         raise InputError(f"{folder / 'model.safetensors'}: not a safetensors file ({exc})") from None
     with np.load(folder / "normalization.npz", allow_pickle=False) as z:
         mean, std = z["state_mean"], z["state_std"]
-    return Checkpoint(HugConfig.from_json(doc["model"]), weights, mean, std, doc, folder)
+    try:
+        config = HugConfig.from_json(doc["model"])
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+    return Checkpoint(config, weights, mean, std, doc, folder)
 
 
 def _array(tensor: torch.Tensor) -> np.ndarray:

@@ -4,7 +4,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 from hug_grasp.data.samples import FRAMES, SampleParams
 from hug_grasp.errors import InputError
@@ -82,6 +82,16 @@ class HugConfig:
 
     @classmethod
     def from_json(cls, doc: dict) -> HugConfig:
+        """The config a checkpoint's ``model`` object holds. Unknown keys are refused, not
+        ignored (each field changes what the weights compute): an ``InputError`` naming them."""
+        known = {f.name for f in fields(cls)}
+        known_pn = {f.name for f in fields(PointNeXtConfig)}
+        pn = doc.get("pointnext", {})
+        unknown = sorted(set(doc) - known) + [f"pointnext.{k}" for k in sorted(set(pn) - known_pn)]
+        if unknown:
+            raise InputError(
+                f"model: unknown keys {', '.join(unknown)} (from a newer hug, or not a hug model config)"
+            )
         pn = doc["pointnext"]
         pointnext = PointNeXtConfig(**{**pn, "blocks": tuple(pn["blocks"]), "strides": tuple(pn["strides"])})
         return cls(**{**doc, "pointnext": pointnext})
