@@ -189,7 +189,7 @@ def evaluate(
     names = [
         n for n in sorted(objects) if (split == "all" or objects[n]["split"] == split) and (ids == n).any()
     ]
-    params = ProtocolParams(**doc["protocol"])
+    params = ProtocolParams.from_bench(doc.get("protocol", {}), f"{Path(bench) / 'bench.json'}: protocol")
     jobs, index = [], []
     for n in names:
         sel = np.nonzero(ids == n)[0]

@@ -23,7 +23,8 @@ Results report both rates side by side; the paper's is the one its tables compar
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import mujoco
@@ -32,6 +33,7 @@ from mujoco import rollout
 from scipy.spatial.transform import Rotation
 
 from aria2mesh.assets import contact
+from aria2mesh.errors import InputError
 from aria2mesh.io.canonical_hand import CanonicalHand
 
 
@@ -66,6 +68,44 @@ class ProtocolParams:
     @property
     def total_s(self) -> float:
         return self.hold_s + self.approach_s + self.squeeze_s + self.lift_s + self.final_hold_s
+
+    @classmethod
+    def from_bench(cls, protocol: object, where: str) -> ProtocolParams:
+        """``bench.json``'s ``protocol`` object: keys it lacks keep their defaults; an unknown key
+        (a protocol this aria2mesh does not run) or a value of the wrong kind (not a finite
+        number, a list of another length) is an ``InputError`` naming ``where`` and the key."""
+        if not isinstance(protocol, dict):
+            raise InputError(f"{where}: expected an object, got {type(protocol).__name__}")
+        defaults = {f.name: getattr(cls(), f.name) for f in fields(cls)}
+        unknown = sorted(set(protocol) - set(defaults))
+        if unknown:
+            raise InputError(
+                f"{where}: unknown keys {', '.join(unknown)} (a protocol from a newer aria2mesh?)"
+            )
+        values = {}
+        for key, value in protocol.items():
+            default = defaults[key]
+            items = list(value) if isinstance(value, list | tuple) else [value]
+            if isinstance(default, tuple) != isinstance(value, list | tuple) or (
+                isinstance(default, tuple) and len(items) != len(default)
+            ):
+                raise InputError(f"{where}.{key}: expected {_kind(default)}, got {value!r}")
+            if not all(
+                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in items
+            ):
+                raise InputError(f"{where}.{key}: expected {_kind(default)}, got {value!r}")
+            if isinstance(default, int) and not isinstance(value, int):
+                raise InputError(f"{where}.{key}: expected {_kind(default)}, got {value!r}")
+            values[key] = (
+                tuple(float(v) for v in items) if isinstance(default, tuple) else type(default)(value)
+            )
+        return cls(**values)
+
+
+def _kind(default: object) -> str:
+    if isinstance(default, tuple):
+        return f"a list of {len(default)} finite numbers"
+    return "an integer" if isinstance(default, int) else "a finite number"
 
 
 @dataclass
