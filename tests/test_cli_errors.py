@@ -253,6 +253,13 @@ CASES = {
         "{root}/out_t",
     ),
     "predict: truncated frame": ("hug", "predict", "--rgbd", "{root}/truncated.npz", "--click", "1,1"),
+    "export-grasps: not a grasps file": (
+        "hug",
+        "export-grasps",
+        "{root}/truncated.npz",
+        "-o",
+        "{root}/out_m.npz",
+    ),
     "bench: malformed bench.json": ("hug", "bench", "--bench", "{root}/bench", "-o", "{root}/out_hbench"),
     "bench: --keep above --samples": (
         "hug",
@@ -389,6 +396,7 @@ NAMES = {
     "npz header not JSON (hug)": "badheader.npz",
     "npz header not JSON (aria2mesh)": "badheader.npz",
     "train: a shard is missing": "000000.tar",
+    "export-grasps: not a grasps file": "truncated.npz: expected a hug.grasps npz",
     "train: synthetic pairs only where recordings are required": "(synthetic): no dataset from recordings",
     "retarget: a negative --max-error": "--max-error",
     "render: a mesh it names is missing": "missing_mesh.xml",

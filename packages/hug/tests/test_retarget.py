@@ -175,7 +175,8 @@ def vendor_ability(tmp_path: Path) -> RobotHand:
     if not urdf.is_file():
         pytest.skip(f"{urdf} absent")
     doc = json.loads(Path(load_robot_hand("ability").path).read_text())
-    doc["description"]["urdf"] = str(urdf)
+    shutil.copytree(urdf.parent, tmp_path / "vendor")  # a config's files stay in its folder
+    doc["description"]["urdf"] = f"vendor/{urdf.name}"
     doc["palm_link"] = "base_link"
     doc["correspondences"] = [c for c in doc["correspondences"] if c["link"].endswith("_tip")]
     (tmp_path / "vendor_ability.json").write_text(json.dumps(doc))

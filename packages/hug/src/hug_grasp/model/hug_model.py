@@ -64,6 +64,7 @@ class SceneEncoder(nn.Module):
         colours: torch.Tensor,
         K: torch.Tensor,
         query: torch.Tensor,
+        *,
         R_model_camera: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Inputs in the model's frame (metres) -> (B, 1 + T, fusion_dim) tokens, the query token
