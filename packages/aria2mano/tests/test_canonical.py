@@ -61,7 +61,15 @@ def test_rejects_tampering_and_versions(right: ManoModel, tmp_path: Path) -> Non
         load_canonical_hand(tmp_path / "missing.npz")
 
 
-@pytest.mark.parametrize("beta,match", [(np.zeros(9), "expected 10"), (np.full(10, np.nan), "NaN")])
+@pytest.mark.parametrize(
+    "beta,match",
+    [
+        (np.zeros(9), "expected 10"),
+        (np.full(10, np.nan), "NaN"),
+        (np.r_[1000.0, np.zeros(9)], "gives a hand 9[0-9.]+ cm from wrist to middle tip, expected 10-30 cm"),
+        (np.r_[-30.0, np.zeros(9)], "expected 10-30 cm"),
+    ],
+)
 def test_bad_beta(right: ManoModel, beta: np.ndarray, match: str) -> None:
     with pytest.raises(InputError, match=match):
         make_canonical_hand(right, beta)
@@ -96,3 +104,8 @@ def test_the_same_hand_on_every_blas_kernel(tmp_path: Path) -> None:
     assert len({h.checksum for h in files}) == 1
     for name, array in files[0].arrays.items():
         assert all(np.array_equal(array, h.arrays[name]) for h in files[1:]), name
+
+
+def test_a_persons_range_of_betas_is_accepted(right: ManoModel) -> None:
+    for first in (-3.0, 0.0, 3.0):  # 15.8, 18.6 and 21.4 cm on the surrogate
+        make_canonical_hand(right, np.r_[first, np.zeros(9)])

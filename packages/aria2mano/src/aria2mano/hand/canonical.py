@@ -80,8 +80,13 @@ def palm_frame(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return origin, np.stack([x, y, z], axis=1)
 
 
+# A person's hand, wrist to middle fingertip (adults 16-22 cm); beyond this a beta is a typo.
+HAND_LENGTH_M = (0.10, 0.30)
+
+
 def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
-    """Bake one shape of ``model`` into a canonical hand."""
+    """Bake one shape of ``model`` into a canonical hand. Raises ``InputError`` for betas that
+    are not 10 finite numbers or give a hand outside ``HAND_LENGTH_M``."""
     betas = np.asarray(betas, dtype=np.float64)
     if betas.shape != (10,):
         raise InputError(f"beta: expected 10 values, got {betas.size}")
@@ -89,6 +94,13 @@ def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
         raise InputError("beta: contains NaN or infinite values")
     verts = np.round(model.v_template + model.shapedirs @ betas, BAKED_DECIMALS)
     joints = np.round(model.J_regressor @ verts, BAKED_DECIMALS)
+    length_m = float(np.linalg.norm(verts[TIP_VERTEX_IDS[2]] - joints[0]))  # wrist to middle tip
+    if not HAND_LENGTH_M[0] <= length_m <= HAND_LENGTH_M[1]:
+        raise InputError(
+            f"beta {np.round(betas, 3).tolist()}: gives a hand {100 * length_m:.1f} cm from wrist to middle "
+            f"tip, expected {100 * HAND_LENGTH_M[0]:.0f}-{100 * HAND_LENGTH_M[1]:.0f} cm (a person's; MANO "
+            "betas lie within about ±3)"
+        )
     origin, axes = (np.round(a, BAKED_DECIMALS) for a in palm_frame(joints))
     arrays: dict[str, np.ndarray] = {
         "betas": betas,
