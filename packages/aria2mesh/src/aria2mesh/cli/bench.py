@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
@@ -254,6 +255,8 @@ def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> No
         values = [float(v) for v in deltas.split(",")]
     except ValueError:
         raise InputError(f"--deltas: expected comma-separated numbers, got {deltas!r}") from None
+    if not all(math.isfinite(v) and abs(v) <= 50 for v in values) or len(set(values)) != len(values):
+        raise InputError(f"--deltas: expected distinct finite offsets within ±50 cm, got {deltas!r}")
     study = offset_study(bench_dir, output, values, workers)
     for d, agg in zip(values, study["all"], strict=True):
         click.echo(f"delta {d:g} cm: SR {agg['success_rate_pct']['mean']:.1f} %")
