@@ -178,11 +178,13 @@ def test_offset_study(bench: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("problem", ["unknown_object", "nan", "not_rotation"])
+@pytest.mark.parametrize("problem", ["unknown_object", "nan", "not_rotation", "none"])
 def test_bad_grasps_fail_cleanly(bench: Path, tmp_path: Path, problem: str) -> None:
-    g = read_grasps(bench / "oracle.grasps.npz").subset(np.arange(3))
+    g = read_grasps(bench / "oracle.grasps.npz").subset(np.arange(0 if problem == "none" else 3))
     if problem == "unknown_object":
         g.object_id = np.array(["no_such_object"] * 3)
+    elif problem == "none":  # N = 0: empty results would read as a score
+        pass
     elif problem == "nan":
         g.wrist_position[0, 0] = np.nan
     else:

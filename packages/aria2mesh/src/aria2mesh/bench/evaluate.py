@@ -189,6 +189,11 @@ def evaluate(
     names = [
         n for n in sorted(objects) if (split == "all" or objects[n]["split"] == split) and (ids == n).any()
     ]
+    if not names:  # empty results would read as a score
+        raise InputError(
+            f"{grasps_path}: none of its {len(grasps)} grasps is for an object of split {split!r}: nothing "
+            "to evaluate"
+        )
     params = ProtocolParams.from_bench(doc.get("protocol", {}), f"{Path(bench) / 'bench.json'}: protocol")
     jobs, index = [], []
     for n in names:
