@@ -37,6 +37,14 @@ def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
     dataset |= {"subsets": [], "shards": [{"path": "shards/000000.tar"}]}
     (root / "ds" / "dataset.json").write_text(json.dumps(dataset))
     (root / "link_to_ds").symlink_to(root / "ds")
+    # Human grasps of another hand than the one a benchmark is built with.
+    from aria2mesh.io.grasps import Grasps as MeshGrasps
+    from aria2mesh.io.grasps import write_grasps as write_mesh_grasps
+
+    one = np.zeros((1, 3))
+    other = MeshGrasps(one, np.eye(3)[None], np.tile(np.eye(3), (1, 15, 1, 1)), np.zeros((1, 21, 3)))
+    other.hand_checksum, other.object_id = "f" * 64, np.array(["x"])
+    write_mesh_grasps(other, root / "other_hand.grasps.npz")
     (root / "pairs").mkdir()  # synthetic pairs, where a recipe needs human grasps
     (root / "pairs" / "hand.npz").write_bytes(good)
     (root / "pairs" / "dataset.json").write_text(json.dumps(dataset | {"source": "synthetic"}))
@@ -238,6 +246,18 @@ CASES = {
         "-o",
         "{root}/out_os",
     ),
+    "bench build: grasps of another hand": (
+        "aria2mesh",
+        "bench",
+        "build",
+        "{root}/a_folder",
+        "--mano",
+        "{root}/hand.npz",
+        "--grasps",
+        "{root}/other_hand.grasps.npz",
+        "-o",
+        "{root}/out_bb",
+    ),
     "bench offset-study: a NaN offset": (
         "aria2mesh",
         "bench",
@@ -408,6 +428,7 @@ NAMES = {
     "npz header not JSON (aria2mesh)": "badheader.npz",
     "train: a shard is missing": "000000.tar",
     "bench offset-study: a NaN offset": "--deltas: expected distinct finite offsets",
+    "bench build: grasps of another hand": "but the grasps are of a right hand ffffffffffff",
     "export-grasps: not a grasps file": "truncated.npz: expected a hug.grasps npz",
     "train: synthetic pairs only where recordings are required": "(synthetic): no dataset from recordings",
     "retarget: a negative --max-error": "--max-error",

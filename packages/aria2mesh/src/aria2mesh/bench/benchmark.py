@@ -182,6 +182,13 @@ def build_bench(
     progress: bool = True,
 ) -> dict:
     hand = load_canonical_hand(hand_file)
+    if human_grasps is not None:  # grasps of another hand would score 0 % with no word
+        theirs = human_grasps.hand_checksum
+        if (theirs and theirs != hand.checksum) or human_grasps.side != hand.side:
+            raise InputError(
+                f"{hand_file}: a {hand.side} hand {hand.checksum[:12]}, but the grasps are of a "
+                f"{human_grasps.side} hand {theirs[:12] or '(unnamed)'}; build with the grasps' own hand"
+            )
     objects = collect_objects(asset_roots)
     assign_splits(objects, split_seed)
     out.mkdir(parents=True, exist_ok=True)
