@@ -366,3 +366,39 @@ def test_a_killed_build_reruns_to_the_same_files(tmp_path: Path, sig: str) -> No
     built = {p.parent.name: json.loads(p.read_text())["files"] for p in out.glob("scene/objects/*/meta.json")}
     assert built == reference
     assert [p.name for p in (out / "scene" / "objects").iterdir() if p.name.startswith(".")] == []
+
+
+def test_repair_auto_wraps_what_fails_the_checks_and_says_so(tmp_path: Path) -> None:
+    """A non-manifold mesh (a box with a fin on one of its edges) fails by default, builds with
+    --repair auto (alpha-wrapped, its meta.json naming the check it failed), and the other
+    objects are built as before (not wrapped, the same fingerprint as without the option)."""
+    scene_dir = tmp_path / "scene"
+    (scene_dir / "meshes").mkdir(parents=True)
+    nm = trimesh.creation.box([0.05, 0.05, 0.05])
+    fin = trimesh.Trimesh(
+        np.vstack([nm.vertices, [[0.0, 0.0, 0.1]]]),
+        np.vstack([nm.faces, [[nm.faces[0][0], nm.faces[0][1], 8]]]),
+        process=False,
+    )
+    fin.export(scene_dir / "meshes" / "fin.obj")
+    objects = synth_scene(tmp_path / "good", [("prismatic", "small", 0)])
+    good = json.loads((objects / "scene.json").read_text())["objects"][0]
+    good["mesh"] = str((objects / good["mesh"]).resolve())
+    entry = {"name": "fin", "category": "prismatic", "size": "small", "mass_g": 50, "mesh": "meshes/fin.obj"}
+    write_scene_source(scene_dir, "scene", [good, entry])
+    never = build_scenes([scene_dir], tmp_path / "never", BuildParams(sim_check=False), progress=False)
+    auto = BuildParams(sim_check=False, repair="auto")
+    built = {
+        m["name"]: m for m in build_scenes([scene_dir], tmp_path / "auto", auto, progress=False)["scene"]
+    }
+    by_default = {m["name"]: m for m in never["scene"]}
+    assert "non-manifold" in by_default["fin"]["error"] and "--repair auto" in by_default["fin"]["error"]
+    assert built["fin"]["watertight_method"] == "alpha_wrap"
+    assert (
+        built["fin"]["repaired"].startswith("--repair auto: ") and "non-manifold" in built["fin"]["repaired"]
+    )
+    assert built[good["name"]]["repaired"] is None and built[good["name"]]["watertight_method"] == "input"
+    assert built[good["name"]]["fingerprint"] == by_default[good["name"]]["fingerprint"]
+    # Built again without it, the repaired object is not taken from the cache: it fails again.
+    again = build_scenes([scene_dir], tmp_path / "auto", BuildParams(sim_check=False), progress=False)
+    assert "non-manifold" in {m["name"]: m for m in again["scene"]}["fin"]["error"]

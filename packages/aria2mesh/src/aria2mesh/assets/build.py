@@ -29,7 +29,7 @@ from aria2mesh.io.atomic import atomic_dir, atomic_path, write_json
 from aria2mesh.io.scene_source import ObjectSpec, SceneSource
 from aria2mesh.mesh.align import gravity_alignment, resting_pose
 from aria2mesh.mesh.decompose import CoacdParams, decompose
-from aria2mesh.mesh.load import clean_mesh, load_mesh
+from aria2mesh.mesh.load import NonManifoldMesh, clean_mesh, load_mesh
 from aria2mesh.mesh.plausibility import plausibility_warnings
 from aria2mesh.mesh.watertight import WrapParams, check_volume, make_watertight
 
@@ -43,6 +43,9 @@ class BuildParams:
     tsdf_voxel_m: float = 0.002
     sim_check: bool = True
     strict: bool = False  # an implausible object (mesh.plausibility) fails instead of building
+    # "never": only objects whose scene.json says "repair": true are alpha-wrapped; "auto": also
+    # those whose mesh fails the checks (non-manifold), recorded in meta.json; "always": all.
+    repair: str = "never"
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -65,7 +68,11 @@ def _source_fingerprint(spec: ObjectSpec, scene: SceneSource, params: BuildParam
         h.update(sha256_file(f).encode() if f.is_file() else b"missing")
     labels = dataclasses.asdict(spec) | {"mesh": str(spec.mesh), "T_source": spec.T_source.tolist()}
     h.update(json.dumps(labels, sort_keys=True, default=str).encode())
-    built_by = {k: v for k, v in params.as_dict().items() if k != "strict"}  # strict changes no output
+    # strict changes no output; repair "auto" changes only the objects that fail the checks,
+    # which never reach the cache otherwise (build_object keeps their builds apart)
+    built_by = {
+        k: v for k, v in params.as_dict().items() if k != "strict" and not (k == "repair" and v != "always")
+    }
     h.update(json.dumps(built_by, sort_keys=True).encode())
     h.update(json.dumps(None if scene.gravity is None else scene.gravity.tolist()).encode())
     if spec.mask_id is not None:  # the cameras matter for reconstruction and refinement
@@ -125,12 +132,22 @@ def build_object(
     meta_path = final / "meta.json"
     if meta_path.is_file():
         old = json.loads(meta_path.read_text())
-        if old.get("fingerprint") == fingerprint:
+        auto_repaired = str(old.get("repaired") or "").startswith("--repair auto")
+        if old.get("fingerprint") == fingerprint and (params.repair == "auto" or not auto_repaired):
             return old | {"cached": True}
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    mesh = source_mesh(spec, scene, params)
+    repaired = None  # why --repair alpha-wrapped an object its scene.json does not mark
+    if params.repair == "always" and not spec.repair:
+        spec, repaired = dataclasses.replace(spec, repair=True), "--repair always"
+    try:
+        mesh = source_mesh(spec, scene, params)
+    except NonManifoldMesh as exc:
+        if params.repair != "auto":
+            raise
+        spec, repaired = dataclasses.replace(spec, repair=True), f"--repair auto: {exc}"
+        mesh = source_mesh(spec, scene, params)
     appearance = mesh_appearance(mesh, spec.name)
     gravity = scene_gravity(scene, spec)
     if gravity is not None:
@@ -200,6 +217,7 @@ def build_object(
             "T_world_object_source": _placement(world_centre, pose).tolist(),
             "appearance": appearance.to_json(),
             "warnings": warnings,
+            "repaired": repaired,
             "source": str(spec.mesh) if spec.mesh else f"views of {scene.path.name}, mask {spec.mask_id}",
             "parameters": params.as_dict(),
             "timings_s": timings,

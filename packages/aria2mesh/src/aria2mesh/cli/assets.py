@@ -30,6 +30,15 @@ from aria2mesh.errors import InputError
     help="An implausible object (size outside 5 mm .. 2 m or far outside its size label, density "
     "outside 20-5000 kg/m³: wrong units or labels) fails instead of building with a warning.",
 )
+@click.option(
+    "--repair",
+    type=click.Choice(["never", "auto", "always"]),
+    default="never",
+    show_default=True,
+    help="Alpha-wrap meshes into watertight solids: never (only objects whose scene.json says "
+    '"repair": true), auto (also those that fail the mesh checks, e.g. non-manifold; each is named '
+    "and meta.json records why) or always.",
+)
 @reports_input_errors
 def build(
     scene_dirs: tuple[Path, ...],
@@ -38,6 +47,7 @@ def build(
     shard: str | None,
     no_sim_check: bool,
     strict: bool,
+    repair: str,
 ) -> None:
     """Build assets for every object of the given scene directories (or folders of them).
 
@@ -48,7 +58,7 @@ def build(
     from aria2mesh.assets.build import BuildParams
     from aria2mesh.assets.runner import build_scenes, find_scene_dirs, parse_shard
 
-    params = BuildParams(sim_check=not no_sim_check, strict=strict)
+    params = BuildParams(sim_check=not no_sim_check, strict=strict, repair=repair)
     results = build_scenes(
         find_scene_dirs(list(scene_dirs)), output, params, workers=workers, shard=parse_shard(shard)
     )
@@ -56,6 +66,8 @@ def build(
         for m in ms:
             for warning in m.get("warnings", []):
                 click.echo(f"warning: {warning}", err=True)
+            if m.get("repaired") and not m.get("cached"):
+                click.echo(f"repaired {m['name']} by alpha wrapping ({m['repaired']})", err=True)
     failed = [(s, m) for s, ms in results.items() for m in ms if "error" in m]
     done = sum(len(ms) for ms in results.values()) - len(failed)
     for _, m in failed:

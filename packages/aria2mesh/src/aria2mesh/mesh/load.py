@@ -23,11 +23,15 @@ def load_mesh(path: Path) -> trimesh.Trimesh:
     return loaded
 
 
+class NonManifoldMesh(InputError):
+    """A mesh with edges shared by more than two faces: alpha wrapping (``repair``) rebuilds it."""
+
+
 def clean_mesh(mesh: trimesh.Trimesh, name: str) -> trimesh.Trimesh:
     """Merge duplicate vertices, drop degenerate and repeated faces and unused vertices.
 
-    Raises InputError for meshes with edges shared by more than two faces (non-manifold),
-    which no downstream step can interpret reliably.
+    Raises ``NonManifoldMesh`` (an InputError) for meshes with edges shared by more than two
+    faces, which no downstream step can interpret reliably.
     """
     mesh = trimesh.Trimesh(np.asarray(mesh.vertices, float), np.asarray(mesh.faces), process=False)
     finite = np.isfinite(mesh.vertices).all(1)
@@ -41,8 +45,8 @@ def clean_mesh(mesh: trimesh.Trimesh, name: str) -> trimesh.Trimesh:
         raise InputError(f"{name}: empty mesh after removing degenerate faces")
     _, counts = np.unique(mesh.edges_sorted, axis=0, return_counts=True)
     if (counts > 2).any():
-        raise InputError(
+        raise NonManifoldMesh(
             f"{name}: non-manifold mesh ({int((counts > 2).sum())} edges shared by more than two faces); "
-            'set "repair": true for this object to rebuild it by alpha wrapping'
+            'set "repair": true for this object, or build with --repair auto, to rebuild it by alpha wrapping'
         )
     return mesh
