@@ -90,6 +90,26 @@ def test_oracle_replay(bench: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+def test_a_bench_with_its_assets_moves_whole(bench: Path, tmp_path: Path) -> None:
+    """--copy-assets: the scenes inside the benchmark, assets relative to it; moved to another
+    folder (the original assets gone from its view), its oracle grasps score as the original's."""
+    assets = bench.parent / "assets"
+    cli("aria2mesh", "bench", "build", str(assets), "--mano", str(bench / "hand.npz"), "--grasps",
+        str(bench / "oracle.grasps.npz"), "--copy-assets", "-o", str(tmp_path / "built"))  # fmt: skip
+    doc = json.loads((tmp_path / "built" / "bench.json").read_text())
+    assert all(
+        o["asset"].startswith("assets/") and not Path(o["asset"]).is_absolute() for o in doc["objects"]
+    )
+    moved = tmp_path / "elsewhere" / "bench"
+    moved.parent.mkdir()
+    (tmp_path / "built").rename(moved)
+    cli("aria2mesh", "bench", "oracle", "--bench", str(moved), "-o", str(tmp_path / "r"), "--workers", "2")
+    cli("aria2mesh", "bench", "oracle", "--bench", str(bench), "-o", str(tmp_path / "o"), "--workers", "2")
+    strip = lambda d: [{k: v for k, v in r.items() if k != "asset"} for r in results(d)["grasps"]]
+    assert strip(tmp_path / "r") == strip(tmp_path / "o")
+
+
+@pytest.mark.slow
 def test_every_object_has_an_oracle_success(bench: Path) -> None:
     doc = json.loads((bench / "bench.json").read_text())
     missing = [o["name"] for o in doc["objects"] if doc["oracle"]["stats"][o["name"]]["passed"] == 0]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import shutil
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
 from pathlib import Path
@@ -145,7 +146,7 @@ def hash_stable(text: str) -> int:
 def _oracle_for_object(args: tuple) -> tuple[str, dict, dict | None]:
     obj, hand_file, sim_dir, params, count, seed = args
     hand = load_canonical_hand(hand_file)
-    asset = Path(obj["asset"])
+    asset = Path(obj["asset"])  # resolved by build_bench
     sim = GraspSim(asset / "object.xml", sim_dir, hand, params)
     mesh = trimesh.load(asset / "visual.obj", force="mesh")
     mesh.apply_transform(sim.object_rest_pose)
@@ -168,6 +169,29 @@ def _oracle_for_object(args: tuple) -> tuple[str, dict, dict | None]:
     )
 
 
+def object_asset(bench: Path, obj: dict) -> Path:
+    """The asset folder of a ``bench.json`` object: ``asset`` relative to the benchmark (as
+    ``--copy-assets`` writes it, checked to stay inside it), or an absolute path."""
+    asset = obj.get("asset")
+    if isinstance(asset, str) and Path(asset).is_absolute():
+        return Path(asset)
+    return contained(bench, asset, f"{Path(bench) / 'bench.json'}: objects[{obj.get('name')!r}].asset")
+
+
+def copy_scenes(objects: list[dict], out: Path) -> None:
+    """Copy each object's built scene (scene.json, scene.xml, objects/) to OUT/assets/<scene>/ and
+    make the objects' ``asset`` relative to OUT: the benchmark then moves as one folder."""
+    for scene, source in sorted({(o["scene"], Path(o["scene_dir"])) for o in objects}):
+        target = out / "assets" / scene
+        if target.exists():
+            shutil.rmtree(target)
+        shutil.copytree(source, target, ignore=shutil.ignore_patterns(".*"))
+    for o in objects:
+        relative = Path(o["asset"]).relative_to(Path(o["scene_dir"]))
+        o["asset"] = f"assets/{o['scene']}/{relative.as_posix()}"
+        o["scene_dir"] = str((out / "assets" / o["scene"]).resolve())
+
+
 def build_bench(
     asset_roots: list[Path],
     hand_file: Path,
@@ -179,8 +203,11 @@ def build_bench(
     oracle_count: int = 10,
     workers: int = 1,
     human_grasps: Grasps | None = None,
+    copy_assets: bool = False,
     progress: bool = True,
 ) -> dict:
+    """Write the benchmark (docs/formats.md §9) into ``out``; ``copy_assets`` copies the scenes in
+    and records the objects' assets relative to ``out``, so it can be moved and published."""
     hand = load_canonical_hand(hand_file)
     if human_grasps is not None:  # grasps of another hand would score 0 % with no word
         theirs = human_grasps.hand_checksum
@@ -192,6 +219,8 @@ def build_bench(
     objects = collect_objects(asset_roots)
     assign_splits(objects, split_seed)
     out.mkdir(parents=True, exist_ok=True)
+    if copy_assets:
+        copy_scenes(objects, out)
     with atomic_path(out / "hand.npz") as tmp:
         tmp.write_bytes(Path(hand_file).read_bytes())
     bake_hand(hand, out / "sim_hand")
@@ -200,7 +229,17 @@ def build_bench(
     params = ProtocolParams()
     stats: dict[str, dict] = {}
     if human_grasps is None:
-        jobs = [(o, out / "hand.npz", out / "sim_hand", params, oracle_count, split_seed) for o in objects]
+        jobs = [
+            (
+                {**o, "asset": str(object_asset(out, o))},
+                out / "hand.npz",
+                out / "sim_hand",
+                params,
+                oracle_count,
+                split_seed,
+            )
+            for o in objects
+        ]
         bar = tqdm(total=len(jobs), desc="oracle", unit="obj", disable=not progress)
         results = []
         if workers > 1:

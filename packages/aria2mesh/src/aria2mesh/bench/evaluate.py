@@ -177,7 +177,7 @@ def evaluate(
     title: str = "HUG-Bench results",
 ) -> dict:
     """Run the protocol on every grasp of the chosen split; write results.json, report.md, plots."""
-    from aria2mesh.bench.benchmark import bench_file, read_bench
+    from aria2mesh.bench.benchmark import bench_file, object_asset, read_bench
 
     doc = read_bench(bench)
     objects = {o["name"]: o for o in doc["objects"]}
@@ -202,7 +202,7 @@ def evaluate(
         jobs.append(
             ObjectJob(
                 n,
-                Path(objects[n]["asset"]),
+                object_asset(bench, objects[n]),
                 bench_file(bench, doc, "hand"),
                 bench / "sim_hand",
                 np.array(objects[n]["T_world_object"]),

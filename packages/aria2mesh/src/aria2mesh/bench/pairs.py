@@ -38,7 +38,7 @@ import numpy as np
 from tqdm import tqdm
 
 from aria2mesh import __version__
-from aria2mesh.bench.benchmark import bench_file, click_pixel, read_bench
+from aria2mesh.bench.benchmark import bench_file, click_pixel, object_asset, read_bench
 from aria2mesh.errors import InputError
 from aria2mesh.io.atomic import atomic_path, write_json
 from aria2mesh.io.canonical_hand import load_canonical_hand
@@ -287,7 +287,7 @@ def write_pairs(
         }
     scenes: dict[str, Path] = {}
     for o in doc["objects"]:
-        scene_dir = Path(o["asset"]).parent.parent
+        scene_dir = object_asset(bench, o).parent.parent
         if not (scene_dir / "scene.xml").is_file():
             raise InputError(f"{bench / 'bench.json'}: object {o['name']}: no scene.xml at {scene_dir}")
         scenes[o["scene"]] = scene_dir

@@ -58,6 +58,12 @@ def bench() -> None:
     show_default=True,
     help="Processes for the oracle synthesis (not used with --grasps).",
 )
+@click.option(
+    "--copy-assets",
+    is_flag=True,
+    help="Copy the built scenes into OUTPUT/assets/ and record the objects' assets relative to the "
+    "benchmark, so that the folder can be moved or published whole (default: absolute paths).",
+)
 @reports_input_errors
 def bench_build(
     assets: tuple[Path, ...],
@@ -68,6 +74,7 @@ def bench_build(
     human: Path | None,
     oracle_count: int,
     workers: int,
+    copy_assets: bool,
 ) -> None:
     """Build a benchmark from built scenes (ASSETS: 'aria2mesh build' output folders)."""
     from aria2mesh.bench.benchmark import build_bench
@@ -82,6 +89,7 @@ def bench_build(
         oracle_count=oracle_count,
         workers=workers,
         human_grasps=read_grasps(human) if human else None,
+        copy_assets=copy_assets,
     )
     click.echo(
         f"wrote {output}/bench.json: {len(doc['objects'])} objects, {len(doc['views'])} views, "

@@ -31,7 +31,7 @@ from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.search import search_grasp
 from hug_grasp.inference.bench import score
 from hug_grasp.io.atomic import write_json
-from hug_grasp.io.bench import read_bench
+from hug_grasp.io.bench import object_asset, read_bench
 from hug_grasp.io.robot_grasps import RobotGrasps
 from hug_grasp.robots.config import RobotHandConfig
 
@@ -73,7 +73,7 @@ def simulate_bench(
     bar = tqdm(total=len(rows), desc=f"sim {config.name}", disable=not progress)
     for name, ks in by_object.items():
         info = objects[name]
-        sim = RobotGraspSim(Path(info["asset"]) / "object.xml", config, protocol)
+        sim = RobotGraspSim(object_asset(bench, info) / "object.xml", config, protocol)
         T = sim.object_rest_pose @ np.linalg.inv(np.asarray(info["T_world_object"], np.float64))
         moved = replace(grasps, T_robot=T @ grasps.T_robot, T_pregrasp=T @ grasps.T_pregrasp)
         for k in ks:
