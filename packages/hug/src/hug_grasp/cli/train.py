@@ -170,9 +170,9 @@ def main(
         for k, v in {"steps": steps, "batch_size": batch, "warmup": warmup, "seed": seed}.items()
         if v is not None
     }
-    if lr is not None:
-        changes |= {"lr": lr, "lr_point_encoder": 4 * lr}
     cfg, train_cfg, _ = load_config(config, base)
+    if lr is not None:
+        train_cfg = train_cfg.with_lr(lr)
     weights = None if dinov2 is None else str(dinov2)
     val = None if bench is None else BenchValidation(bench, bench_every, bench_samples)
     try:

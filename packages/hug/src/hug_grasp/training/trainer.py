@@ -10,7 +10,7 @@ through safetensors, so a resumed run continues the same loss curve.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import torch
@@ -43,6 +43,12 @@ class TrainConfig:
     # Training augmentations that keep each grasp valid (data/samples.augment; 0: off, the paper)
     augment_roll_deg: float = 0.0  # the view, its points and the grasp rolled about the optical axis
     augment_colour_jitter: float = 0.0  # per-channel RGB gain in [1 - j, 1 + j]
+
+    POINT_ENCODER_LR_FACTOR = 4.0  # the paper's: PointNeXt learns at 4x the rest's rate
+
+    def with_lr(self, lr: float) -> TrainConfig:
+        """This config at learning rate ``lr``, the point encoder's at the paper's 4x of it."""
+        return replace(self, lr=lr, lr_point_encoder=self.POINT_ENCODER_LR_FACTOR * lr)
 
     @classmethod
     def small(cls) -> TrainConfig:
