@@ -1,5 +1,5 @@
 """The simulation protocol is declared twice, on purpose: aria2mesh's ``ProtocolParams`` (what
-``bench.json`` records and ``aria2mesh bench eval`` runs) and hug's ``Protocol`` (the numbers
+``bench.json`` records and ``aria2mesh bench eval`` runs) and hug's ``SimProtocol`` (the numbers
 its robot-hand simulations read from the same ``bench.json``; the packages share files, not
 code). Every field hug reads has aria2mesh's name and default, and a non-default ``bench.json``
 reads the same in both."""
@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields, make_dataclass
 
 from aria2mesh.bench.protocol import ProtocolParams
-from hug_grasp.execution.grasp_sim import Protocol
+from hug_grasp.execution.grasp_sim import SimProtocol
 
 
 def mismatches(theirs: type, ours: type) -> list[str]:
@@ -25,7 +25,7 @@ def mismatches(theirs: type, ours: type) -> list[str]:
 
 
 def test_hug_reads_aria2mesh_names_and_defaults() -> None:
-    assert mismatches(ProtocolParams, Protocol) == []
+    assert mismatches(ProtocolParams, SimProtocol) == []
 
 
 def test_the_detector_sees_a_renamed_or_changed_field() -> None:
@@ -46,7 +46,7 @@ def test_a_changed_bench_protocol_reads_the_same_in_both() -> None:
     )
     doc = asdict(changed)  # what bench.json holds, after a JSON round trip of its tuples
     doc = {k: list(v) if isinstance(v, tuple) else v for k, v in doc.items()}
-    ours = Protocol.from_bench(doc)
-    for f in fields(Protocol):
+    ours = SimProtocol.from_bench(doc)
+    for f in fields(SimProtocol):
         assert getattr(ours, f.name) == getattr(changed, f.name), f.name
     assert isinstance(ours.table_condim, int) and ours.table_condim == 3

@@ -53,7 +53,7 @@ from hug_grasp.data.samples import SampleParams
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import ESTIMATE_OBJECT_M
 from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
-from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
+from hug_grasp.execution.grasp_sim import RobotGraspSim, SimProtocol
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
@@ -109,7 +109,7 @@ class TrueObjects:
     """The benchmark's objects in simulation, one each when first asked for, to run a cleared
     plan on the true object as `hug sim` would (its frame: T_sim_object · T_world_object⁻¹)."""
 
-    def __init__(self, bench: Path, config, protocol: Protocol) -> None:
+    def __init__(self, bench: Path, config, protocol: SimProtocol) -> None:
         self.objects = {o["name"]: o for o in read_bench(bench)["objects"]}
         self.config, self.protocol, self.sims = config, protocol, {}
 
@@ -157,7 +157,7 @@ def main(
         raise click.UsageError("--grasps and --robot-grasps: expected the same rows, with view_id")
     config = load_robot_hand(robot.robot)
     clearance = SupportClearance(config)
-    protocol = Protocol.from_bench(read_bench(bench).get("protocol", {}))
+    protocol = SimProtocol.from_bench(read_bench(bench).get("protocol", {}))
     max_inside_m = protocol.max_penetration_m
     true_objects = TrueObjects(bench, config, protocol)
     clicks = {

@@ -331,7 +331,7 @@ def execute_cmd(
     Real robots stay in dry-run unless --send. Writes OUT/ (prediction, robot_grasps.npz, plan.npz,
     execution.json).
     """
-    from hug_grasp.execution.grasp_sim import Protocol
+    from hug_grasp.execution.grasp_sim import SimProtocol
     from hug_grasp.execution.session import RobotSetup, execute_prediction
     from hug_grasp.inference.frame import predict_frame
     from hug_grasp.inference.loading import checkpoint_summary
@@ -359,7 +359,7 @@ def execute_cmd(
     save_prediction(
         output / "prediction", prediction, frame, {**checkpoint_summary(checkpoint), "samples": samples}
     )
-    inside_m, limit_m = record["verify_object_penetration_m"], Protocol().max_penetration_m
+    inside_m, limit_m = record["verify_object_penetration_m"], SimProtocol().max_penetration_m
     if inside_m is not None and inside_m > limit_m:
         click.echo(
             f"warning: the planned grasp pose reaches {inside_m * 1000:.0f} mm into the observed object "

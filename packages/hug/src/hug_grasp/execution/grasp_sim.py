@@ -3,7 +3,7 @@
 
 The scene follows the benchmark's protocol (docs/formats.md §9, conventions.md §12), read from
 files only: its numbers come from ``bench.json``'s ``protocol`` (aria2mesh's ``ProtocolParams``,
-:class:`Protocol` here, with the same defaults for older benchmarks). The object's
+:class:`SimProtocol` here, with the same defaults for older benchmarks). The object's
 ``object.xml`` stands alone on the protocol's table (top at z = 0), settled under gravity with
 the hand parked a metre above; then, per grasp, from the settled state, the floating robot hand
 (its MJCF: palm welded to the mocap body ``target``, position actuators named after the
@@ -33,7 +33,7 @@ STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 @dataclass(frozen=True)
-class Protocol:
+class SimProtocol:
     """The protocol numbers a robot-hand simulation uses (names and meanings of ProtocolParams)."""
 
     settle_s: float = 0.5
@@ -50,7 +50,7 @@ class Protocol:
     max_penetration_m: float = 0.01  # the strict SR's: deeper into the object, not a strict success
 
     @classmethod
-    def from_bench(cls, protocol: dict) -> Protocol:
+    def from_bench(cls, protocol: dict) -> SimProtocol:
         """From ``bench.json``'s ``protocol``; keys it lacks keep their defaults."""
         kinds = {f.name: type(f.default) for f in fields(cls)}  # float, int or tuple
         read = {k: v for k, v in protocol.items() if k in kinds}
@@ -71,11 +71,11 @@ class SimOutcome:
 
 class RobotGraspSim:
     def __init__(
-        self, object_xml: Path | mujoco.MjSpec, config: RobotHandConfig, protocol: Protocol | None = None
+        self, object_xml: Path | mujoco.MjSpec, config: RobotHandConfig, protocol: SimProtocol | None = None
     ) -> None:
         """``object_xml``: the object's MJCF file, or its spec (one free body, built in memory:
         ``execution/verify.py``'s estimate of an observed object)."""
-        self.config, self.protocol = config, protocol or Protocol()
+        self.config, self.protocol = config, protocol or SimProtocol()
         if isinstance(object_xml, mujoco.MjSpec):
             spec = object_xml
         else:

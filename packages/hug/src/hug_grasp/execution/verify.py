@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 
 from hug_grasp.execution.clear import ClearedPose, cleared_plan
-from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim, SimOutcome
+from hug_grasp.execution.grasp_sim import RobotGraspSim, SimOutcome, SimProtocol
 from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.search import search_grasp
@@ -61,7 +61,7 @@ class GraspVerifier:
         observed: ObservedObject,
         config: RobotHandConfig,
         *,
-        protocol: Protocol | None = None,
+        protocol: SimProtocol | None = None,
         contact: ObservedContact | None = None,
         clear_object_m: float | None = None,
         search: int = 0,

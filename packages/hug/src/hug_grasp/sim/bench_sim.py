@@ -25,7 +25,7 @@ from tqdm import tqdm
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clear import cleared_plan
 from hug_grasp.execution.clearance import MAX_DEPTH_M
-from hug_grasp.execution.grasp_sim import Protocol, RobotGraspSim
+from hug_grasp.execution.grasp_sim import RobotGraspSim, SimProtocol
 from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.search import search_grasp
@@ -63,7 +63,7 @@ def simulate_bench(
     unknown = sorted(set(grasps.object_id) - set(objects))
     if unknown:
         raise InputError(f"--robot-grasps: object {unknown[0]!r} is not in {bench / 'bench.json'}")
-    protocol = Protocol.from_bench(doc.get("protocol", {}))
+    protocol = SimProtocol.from_bench(doc.get("protocol", {}))
     limits, max_object_m = PlanLimits(lift_m=protocol.lift_m), protocol.max_penetration_m
     rows = [k for k in range(len(grasps)) if split == "all" or objects[grasps.object_id[k]]["split"] == split]
     by_object = defaultdict(list)
