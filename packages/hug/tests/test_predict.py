@@ -279,6 +279,16 @@ def test_bad_frames_fail_in_one_line(tmp_path: Path, checkpoint: Path, changes, 
     assert "Usage:" not in result.output  # one line, not click's usage block
 
 
+@pytest.mark.parametrize("version", ["1", 2, True, None])
+def test_a_frame_header_of_another_version_is_named(tmp_path: Path, checkpoint: Path, version) -> None:
+    frame = write_frame(tmp_path / "f.npz")
+    with np.load(frame) as data:
+        arrays = {k: data[k] for k in data.files if k != "header"}
+    np.savez(frame, header=np.array(json.dumps({"format": "hug.rgbd_frame", "version": version})), **arrays)
+    result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint))
+    assert result.exit_code == 2 and "expected hug.rgbd_frame version 1" in result.output, result.output
+
+
 def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> None:
     frame = str(write_frame(tmp_path / "f.npz"))
     other = tmp_path / "other"

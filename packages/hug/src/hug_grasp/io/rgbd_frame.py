@@ -56,7 +56,10 @@ def read_rgbd_frame(path: str | os.PathLike[str]) -> RgbdFrame:
     path = Path(path)
     header, data = read_npz(path, "an npz RGB-D frame with rgb, depth and K")
     header = header or {}  # plain npz files (no header) are frames too
-    if header.get("format", "hug.rgbd_frame") != "hug.rgbd_frame" or header.get("version", 1) > 1:
+    version = header.get("version", 1)
+    if header.get("format", "hug.rgbd_frame") != "hug.rgbd_frame" or not (
+        isinstance(version, int) and not isinstance(version, bool) and version == 1
+    ):
         raise InputError(
             f"{path}: expected hug.rgbd_frame version 1, got {header.get('format')!r} "
             f"version {header.get('version')!r}"
