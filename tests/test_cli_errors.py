@@ -60,6 +60,8 @@ def inputs(tmp_path_factory: pytest.TempPathFactory, cli) -> Path:
         RobotGrasps("wuji", wuji, zeros, zeros, eye, eye, np.zeros((1, 5)), np.ones(1, bool), "world"),
     )
     # A recording whose calibration reference leaves its folder (never read).
+    (root / "list_rec").mkdir()
+    (root / "list_rec" / "recording.json").write_text("[1, 2]")
     (root / "escaping_rec").mkdir()
     (root / "outside.json").write_text("{}")
     camera = {"label": "camera-rgb", "kind": "rgb", "calibration": "../outside.json"}
@@ -187,6 +189,7 @@ CASES = {
     # One malformed input for every other command (test_every_command_has_a_bad_input_case).
     "validate: not a recording": ("aria2mano", "validate", "{root}/a_folder"),
     "validate: a calibration outside the recording": ("aria2mano", "validate", "{root}/escaping_rec"),
+    "validate: a list where the recording belongs": ("aria2mano", "validate", "{root}/list_rec"),
     "extract: not a VRS file": ("aria2mano", "extract", "{root}/empty.npz", "-o", "{root}/out_x"),
     "process: not a recording": ("aria2mano", "process", "{root}/a_folder", "--work", "{root}/out_w"),
     "review: not a work folder": ("aria2mano", "review", "{root}/a_folder", "--port", "0"),
@@ -399,6 +402,7 @@ CASES = {
 # Batch commands say one line per failing item before the summary line.
 BATCH = {
     "validate: not a recording",
+    "validate: a list where the recording belongs",
     "process: not a recording",
     "validate: a calibration outside the recording",
 }
@@ -406,6 +410,7 @@ BATCH = {
 NAMES = {
     "sim: grasps retargeted for another hand": "retargeted for the wuji hand (20 joints), not for ability",
     "validate: a calibration outside the recording": "calibration: '../outside.json' leaves",
+    "validate: a list where the recording belongs": "recording.json: expected a JSON object, got a list",
     "retarget: output is its input": "is the input --grasps",
     "build: output is the source folder": "is the input SCENE_DIRS",
     "build: output holds the source": "holds the input SCENE_DIRS",

@@ -12,6 +12,7 @@ from aria2mano.errors import InputError
 
 @click.command("validate")
 @click.argument("recordings", nargs=-1, required=True, type=click.Path(path_type=Path))
+@reports_input_errors
 def validate(recordings: tuple[Path, ...]) -> None:
     """Check extracted recording folders (docs/formats.md §4): layout, calibrations, frames,
     trajectory and hand-tracking CSVs. Prints one line per recording; exit code 2 if any fails."""

@@ -122,6 +122,10 @@ def _load_doc(root: Path) -> dict:
         doc = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}: invalid JSON ({exc.msg} at line {exc.lineno})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: expected UTF-8 JSON ({exc.reason} at byte {exc.start})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a JSON object, got a {type(doc).__name__}")
     if doc.get("format") != FORMAT:
         raise InputError(f"{path}: format: expected {FORMAT!r}, got {doc.get('format')!r}")
     if doc.get("version") != VERSION:
