@@ -167,18 +167,46 @@ def test_bad_objects_fail_alone(tmp_path: Path) -> None:
     assert len(doc["objects"]) == 1 and len(doc["failed"]) == 5
 
 
+def _object(**changes):
+    """An edit of scene.json: its first object with ``changes`` (None removes the key)."""
+
+    def edit(doc: dict) -> None:
+        first = doc["objects"][0] | changes
+        doc["objects"][0] = {k: v for k, v in first.items() if v is not None}
+
+    return edit
+
+
+def _scene_key(key: str, value):
+    def edit(doc: dict) -> None:
+        doc[key] = value(doc) if callable(value) else value
+
+    return edit
+
+
 @pytest.mark.parametrize(
-    "patch,match",
+    "edit,match",
     [
-        ({"mass_g": None}, "mass_g: expected a positive mass"),
-        ({"category": "weird"}, "category: expected one of"),
-        ({"mesh": None}, "give either 'mesh' or 'mask_id'"),
+        (_object(mass_g=None), "mass_g: expected a positive mass"),
+        (_object(category="weird"), "category: expected one of"),
+        (_object(mesh=None), "give either 'mesh' or 'mask_id'"),
+        (_object(scale=-2), "objects[0].scale: expected a positive number, got -2"),
+        (_object(scale="1"), "objects[0].scale: expected a positive number, got '1'"),
+        (_object(mesh=5), "objects[0].mesh: expected a file name, got 5"),
+        (_object(xy=[0.1]), "objects[0].xy: expected [x, y] in metres"),
+        (_object(repair="yes"), "objects[0].repair: expected true or false"),
+        (_object(T_world_object="eye"), "objects[0].T_world_object: expected a finite 4x4 matrix"),
+        (
+            _scene_key("objects", lambda d: {o["name"]: o for o in d["objects"]}),
+            "objects: expected a list of objects",
+        ),
+        (_scene_key("gravity", [0, 0, 0]), "gravity: expected 3 finite numbers, not all zero"),
     ],
 )
-def test_scene_file_errors_name_the_field(tmp_path: Path, patch: dict, match: str) -> None:
+def test_scene_file_errors_name_the_field(tmp_path: Path, edit, match: str) -> None:
     scene = synth_scene(tmp_path, [("prismatic", "small", 0)])
     doc = json.loads((scene / "scene.json").read_text())
-    doc["objects"][0] = {k: v for k, v in (doc["objects"][0] | patch).items() if v is not None}
+    edit(doc)
     (scene / "scene.json").write_text(json.dumps(doc))
     result = CliRunner().invoke(main, ["build", str(scene), "-o", str(tmp_path / "out")])
     assert result.exit_code == 2 and match in result.output and result.output.startswith("error: ")
