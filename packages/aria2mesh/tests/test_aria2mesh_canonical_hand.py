@@ -19,6 +19,10 @@ def write_hand(path: Path, version: int = 1, tamper: bool = False, drop: str | N
     arrays = {name: rng.normal(size=shape) for name, shape in REQUIRED.items() if name != drop}
     arrays["faces"] = rng.integers(0, 778, size=(1538, 3))
     arrays["tip_vertex_ids"] = np.array([744, 320, 443, 554, 671])
+    if "landmark_index" in arrays:  # the reader checks the indices, not only the shapes
+        arrays["landmark_index"] = np.array(
+            [0, 13, 14, 15, 16, 1, 2, 3, 17, 4, 5, 6, 18, 10, 11, 12, 19, 7, 8, 9, 20]
+        )
     header = {
         "format": "hug.canonical_hand",
         "version": version,

@@ -21,11 +21,12 @@ def write_hand(
     arrays = {name: rng.normal(size=shape) for name, shape in REQUIRED.items() if name != drop}
     arrays["faces"] = rng.integers(0, 778, size=(1538, 3))
     arrays["tip_vertex_ids"] = np.array([744, 320, 443, 554, 671])
-    if kinematic:  # a valid MANO tree, landmark order and skinning weights; random geometry
-        arrays["parents"] = np.array([-1, 0, 1, 2, 0, 4, 5, 0, 7, 8, 0, 10, 11, 0, 13, 14])
+    if "landmark_index" in arrays:  # the reader checks the indices, not only the shapes
         arrays["landmark_index"] = np.array(
             [0, 13, 14, 15, 16, 1, 2, 3, 17, 4, 5, 6, 18, 10, 11, 12, 19, 7, 8, 9, 20]
         )
+    if kinematic:  # a valid MANO tree and skinning weights; random geometry
+        arrays["parents"] = np.array([-1, 0, 1, 2, 0, 4, 5, 0, 7, 8, 0, 10, 11, 0, 13, 14])
         w = rng.random((778, 16))
         arrays["lbs_weights"] = w / w.sum(1, keepdims=True)
         q, _ = np.linalg.qr(rng.normal(size=(3, 3)))

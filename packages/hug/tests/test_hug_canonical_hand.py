@@ -48,3 +48,30 @@ def test_cli_reports_one_line_exit_2(tmp_path: Path, write_hand) -> None:
     assert result.output.startswith("error: ") and result.output.count("\n") == 1
     result = CliRunner().invoke(main, ["--version"])
     assert result.exit_code == 0 and "0.1.0" in result.output
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (lambda a, h: a["rest_vertices"].__setitem__((5, 0), np.nan), "rest_vertices: 1 values are NaN"),
+        (lambda a, h: a.__setitem__("faces", a["faces"] + 1000), "faces: expected integer indices in 0..777"),
+        (
+            lambda a, h: a.__setitem__("landmark_index", a["landmark_index"] * 1.0),
+            "landmark_index: expected integer",
+        ),
+        (lambda a, h: h.__setitem__("side", "both"), "side: expected 'right' or 'left'"),
+    ],
+)
+def test_what_the_checksum_cannot_tell_is_checked(tmp_path: Path, write_hand, change, match: str) -> None:
+    """A writer given NaN or bad indices checksums them faithfully: the reader refuses them."""
+    import json
+
+    write_hand(tmp_path / "h.npz")
+    with np.load(tmp_path / "h.npz") as z:
+        arrays = {k: z[k] for k in z.files if k != "header"}
+        header = json.loads(str(z["header"]))
+    change(arrays, header)
+    header["checksum"] = array_checksum(arrays)
+    np.savez(tmp_path / "h.npz", header=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(InputError, match=match):
+        load_canonical_hand(tmp_path / "h.npz")

@@ -64,7 +64,8 @@ def array_checksum(arrays: dict[str, np.ndarray]) -> str:
 
 
 def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
-    """Read a canonical hand and check its format, version, array shapes and checksum."""
+    """Read a canonical hand and check its format, version, array shapes, checksum and
+    plausibility (``check_plausible``)."""
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as npz:
@@ -90,7 +91,22 @@ def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
             raise InputError(f"{path}: {name} has shape {arrays[name].shape}, expected {shape}")
     if array_checksum(arrays) != header.get("checksum"):
         raise InputError(f"{path}: checksum mismatch (the arrays were modified or truncated)")
+    check_plausible(path, header, arrays)
     return CanonicalHand(path=path, header=header, arrays=arrays)
+
+
+def check_plausible(path: Path, header: dict, arrays: dict[str, np.ndarray]) -> None:
+    """What the checksum cannot tell: a side, finite numbers and indices inside their arrays
+    (its writer may have been given NaN)."""
+    if header.get("side") not in ("right", "left"):
+        raise InputError(f"{path}: side: expected 'right' or 'left', got {header.get('side')!r}")
+    for name, a in arrays.items():
+        if np.issubdtype(a.dtype, np.floating) and not np.isfinite(a).all():
+            raise InputError(f"{path}: {name}: {int((~np.isfinite(a)).sum())} values are NaN or infinite")
+    for name, count in (("faces", 778), ("tip_vertex_ids", 778), ("landmark_index", 21)):
+        a = arrays[name]
+        if not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() >= count:
+            raise InputError(f"{path}: {name}: expected integer indices in 0..{count - 1}")
 
 
 def describe(hand: CanonicalHand) -> str:
