@@ -90,6 +90,7 @@ ABLATIONS = {
     "points_only": {"use_image": False, "point_colours": False},
     "rgb_only": {"use_points": False},
     "gravity": {"frame": "gravity"},  # painting projects the model-frame centroids turned back
+    "fusion_norm": {"fusion_norm": True, "use_points": False},
 }
 
 

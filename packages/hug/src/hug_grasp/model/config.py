@@ -45,6 +45,10 @@ class HugConfig:
     use_image: bool = True  # ablation "point cloud only": False
     point_colours: bool = True  # "point cloud only" also drops the points' RGB
     frame: str = "camera"  # or "gravity": points, query and grasp in the view's gravity frame
+    # A LayerNorm after the pre-norm fusion stack (as ViT and DiT end theirs): without it the
+    # query token that conditions the flow grows to ~30x the time embedding's norm, nearly the
+    # same for every scene. Configs written before the field existed have none.
+    fusion_norm: bool = False
 
     def __post_init__(self) -> None:
         if self.frame not in FRAMES:

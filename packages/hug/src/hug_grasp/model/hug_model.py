@@ -7,7 +7,7 @@ Scene (once per frame and click):
   its point feature, 2-layer MLP to the fusion width, plus Fourier features of the centroid
   relative to the query point;
   fusion: a query token (Fourier features of the query) cross-attends to the 256 tokens, then a
-  4-layer pre-norm transformer over [query, tokens].
+  4-layer pre-norm transformer over [query, tokens] (with ``fusion_norm``, a final LayerNorm).
 Flow (50 Euler steps, K samples in one batch): 3 group tokens (wrist translation, wrist rotation,
 finger rotations) embedded from the normalised 99-d state, 6 DiT blocks conditioned on
 c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output heads -> velocity.
@@ -55,7 +55,8 @@ class SceneEncoder(nn.Module):
         layer = nn.TransformerEncoderLayer(
             d, cfg.fusion_heads, 4 * d, dropout=0.0, activation="gelu", batch_first=True, norm_first=True
         )
-        self.fusion = nn.TransformerEncoder(layer, cfg.fusion_layers, enable_nested_tensor=False)
+        norm = nn.LayerNorm(d) if cfg.fusion_norm else None
+        self.fusion = nn.TransformerEncoder(layer, cfg.fusion_layers, norm=norm, enable_nested_tensor=False)
 
     def forward(
         self,

@@ -323,6 +323,8 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
         x = x + multihead_attention(w, f"{p}.self_attn", cfg.fusion_heads, h, h)
         h = layer_norm(x, w.take(f"{p}.norm2.weight"), w.take(f"{p}.norm2.bias"))
         x = x + linear(w, f"{p}.linear2", gelu(linear(w, f"{p}.linear1", h)))
+    if cfg.fusion_norm:
+        x = layer_norm(x, w.take("scene.fusion.norm.weight"), w.take("scene.fusion.norm.bias"))
     return x.astype(F32)
 
 
