@@ -644,3 +644,18 @@ def test_ctrl_c_is_one_line_and_exit_130(package: str, capsys: pytest.CaptureFix
     with pytest.raises(SystemExit) as exit_info:
         group.main(["decline"], prog_name="tool")
     assert exit_info.value.code == 1
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback() -> None:
+    """``hug robot-info ability | head -1``: the pipe closes after a line; the command ends
+    quietly instead of printing a BrokenPipeError traceback as a bug."""
+    import subprocess
+    import sys
+
+    hug = Path(sys.executable).parent / "hug"
+    out = subprocess.run(
+        ["bash", "-c", f"'{hug}' robot-info ability | head -1"], capture_output=True, text=True, timeout=120
+    )
+    assert out.stdout.count("\n") == 1 and "Traceback" not in out.stderr and "bug" not in out.stderr, (
+        out.stderr
+    )
