@@ -3,13 +3,13 @@ its grasps for one object under different noise.
 
 For every (view, clicked object) of a benchmark split, K grasps are drawn with the same seed, so
 sample k of every click starts from the same noise. Two spreads of the wrist relative to the
-query point (cm) and of the approach direction (the wrist-to-middle-knuckle direction in the
-world, degrees):
+query point (cm) and of the approach direction (the wrist-to-middle-knuckle direction, degrees):
 - across clicks: for each sample index k, the spread over the clicks, averaged over k;
 - across noise: for each click, the spread over its K samples, averaged over the clicks.
-A model that ignores the scene gives the same grasp relative to the query for every click
-(across clicks ≈ 0); one that reads it moves its grasps with the object (across clicks
-comparable to across noise or larger). The heuristic has no noise (across noise = 0).
+Each is measured in two frames: the camera's, and the view's gravity frame
+(``hug_grasp.data.samples.gravity_rotation``: z up, x from the camera to the query), the frames
+of the two kinds of model. A model that ignores the scene gives the same grasp in its own frame
+for every object (across clicks ≈ 0 there); one that reads it moves its grasps with the object.
 
     python examples/value_chain/conditioning.py BENCH CHECKPOINT... [--split val] [-k 8] [--json OUT]
 """
@@ -23,6 +23,7 @@ import click
 import numpy as np
 
 from hug_grasp.api import load_model
+from hug_grasp.data.samples import gravity_rotation
 from hug_grasp.inference.frame import predict_frame
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
@@ -64,22 +65,27 @@ def main(
         models["heuristic"] = load_model(method="heuristic", hand=bench / "hand.npz")
     report = {}
     for name, model in models.items():
-        wrists, approach = [], []
+        by_frame = {"camera": ([], []), "gravity": ([], [])}
         for frame, click_uv in clicks:
             # benchmark clicks come from object masks: no support check (as hug bench)
             p = predict_frame(model.predictor, frame, click_uv, samples=samples, seed=0, check_support=False)
-            g, R = p.grasps, frame.T_world_camera[:3, :3]
-            wrists.append(g.wrist_position - p.query_point)
-            a = (g.landmarks[:, 9] - g.wrist_position) @ R.T
-            approach.append(a / np.linalg.norm(a, axis=1, keepdims=True))
-        report[name] = spreads(np.stack(wrists), np.stack(approach)) | {"clicks": len(clicks), "k": samples}
-        s = report[name]
-        click.echo(
-            f"{name}: wrist {s['wrist_cm']['across_clicks']:.1f} cm across clicks, "
-            f"{s['wrist_cm']['across_noise']:.1f} cm across noise; approach "
-            f"{s['approach_deg']['across_clicks']:.1f}° across clicks, "
-            f"{s['approach_deg']['across_noise']:.1f}° across noise ({len(clicks)} clicks, K = {samples})"
-        )
+            g = p.grasps
+            rel = g.wrist_position - p.query_point
+            a = g.landmarks[:, 9] - g.wrist_position
+            a /= np.linalg.norm(a, axis=1, keepdims=True)
+            R = gravity_rotation(frame.T_world_camera[2, :3], p.query_point)
+            for frame_name, turn in (("camera", np.eye(3)), ("gravity", R)):
+                by_frame[frame_name][0].append(rel @ turn.T)
+                by_frame[frame_name][1].append(a @ turn.T)
+        report[name] = {"clicks": len(clicks), "k": samples}
+        for frame_name, (wrists, approach) in by_frame.items():
+            s = report[name][frame_name] = spreads(np.stack(wrists), np.stack(approach))
+            click.echo(
+                f"{name}, {frame_name} frame: wrist {s['wrist_cm']['across_clicks']:.1f} cm across clicks, "
+                f"{s['wrist_cm']['across_noise']:.1f} cm across noise; approach "
+                f"{s['approach_deg']['across_clicks']:.1f}° across clicks, "
+                f"{s['approach_deg']['across_noise']:.1f}° across noise ({len(clicks)} clicks, K = {samples})"
+            )
     if json_out:
         Path(json_out).write_text(json.dumps(report, indent=2) + "\n")
 
