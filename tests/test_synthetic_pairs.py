@@ -198,7 +198,8 @@ def test_bad_outputs_are_refused(pairs: Path, world: Path, cli, tmp_path: Path) 
         check=False,
     )  # fmt: skip
     assert inside.returncode == 2 and len(inside.stderr.strip().splitlines()) == 1
-    assert "overlaps the benchmark" in inside.stderr and not (world / "bench" / "p").exists()
+    # the CLI's check for every command answers first, naming both flags
+    assert "is inside the input --bench" in inside.stderr and not (world / "bench" / "p").exists()
     again = cli("aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(pairs), check=False)
     assert again.returncode == 2 and "already holds a dataset" in again.stderr
     assert len(again.stderr.strip().splitlines()) == 1
