@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -148,17 +150,12 @@ def test_hug_trains_on_pairs_mixed_with_another_dataset(pairs: Path, tmp_path: P
     sample = make_sample(entry, SampleParams(random_query=False), np.random.default_rng(0))
     u, v = entry["record"]["click"]
     np.testing.assert_allclose(sample["query"][2], entry["depth"][v, u], atol=1e-6)
-    twin = tmp_path / "twin"
-    twin.mkdir()
-    for p in pairs.iterdir():
-        (twin / p.name).symlink_to(p)
+    twin = tmp_path / "twin"  # hard links: a dataset's files stay in its folder (symlinks out are refused)
+    shutil.copytree(pairs, twin, copy_function=os.link)
     mixed = GraspStream(open_datasets([pairs, twin]), StreamParams(shuffle_buffer=0))
     assert len(mixed.shards) == 2 * len(stream.shards)
     other = tmp_path / "other"
-    other.mkdir()
-    for p in pairs.iterdir():
-        if p.name != "dataset.json":
-            (other / p.name).symlink_to(p)
+    shutil.copytree(pairs, other, copy_function=os.link, ignore=shutil.ignore_patterns("dataset.json"))
     doc = json.loads((pairs / "dataset.json").read_text())
     (other / "dataset.json").write_text(json.dumps({**doc, "hand_checksum": "0" * 16}))
     with pytest.raises(InputError, match=r"other/dataset.json: hand_checksum .* differs"):
