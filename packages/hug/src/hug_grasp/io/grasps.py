@@ -15,7 +15,7 @@ import numpy as np
 
 from hug_grasp import __version__
 from hug_grasp.errors import InputError
-from hug_grasp.io.npz import check_format, read_npz, write_npz
+from hug_grasp.io.npz import check_format, finite_rows, read_npz, write_npz
 
 FORMAT, VERSION = "hug.grasps", 1
 SHAPES = {
@@ -94,18 +94,7 @@ def read_grasps(path: str | os.PathLike[str]) -> Grasps:
     header = check_format(path, header, FORMAT, VERSION)
     if header.get("frame") not in ("camera", "world"):
         raise InputError(f"{path}: header frame: expected 'camera' or 'world', got {header.get('frame')!r}")
-    arrays = {}
-    n = None
-    for name, shape in SHAPES.items():
-        if name not in data:
-            raise InputError(f"{path}: missing array {name}")
-        a = data[name].astype(np.float64)
-        n = len(a) if n is None else n
-        if a.shape != (n, *shape):
-            raise InputError(f"{path}: {name}: expected shape {(n, *shape)}, got {a.shape}")
-        if not np.isfinite(a).all():
-            raise InputError(f"{path}: {name}: not finite")
-        arrays[name] = a
+    arrays, n = finite_rows(path, data, SHAPES)
     for name in ("wrist_rotation", "finger_rotations"):
         r = arrays[name].reshape(-1, 3, 3)
         if len(r) and (

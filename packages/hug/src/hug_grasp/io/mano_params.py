@@ -29,7 +29,7 @@ from hug_grasp import __version__
 from hug_grasp.errors import InputError
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.grasps import Grasps
-from hug_grasp.io.npz import check_format, read_npz, write_npz
+from hug_grasp.io.npz import check_format, finite_rows, read_npz, write_npz
 
 FORMAT, VERSION = "hug.mano_params", 1
 SHAPES = {"global_orient": (3,), "hand_pose": (45,), "transl": (3,), "betas": (10,)}
@@ -111,17 +111,7 @@ def read_mano_params(path: str | os.PathLike[str]) -> tuple[ManoParams, dict]:
     path = Path(path)
     header, data = read_npz(path, "a hug.mano_params npz")
     header = check_format(path, header, FORMAT, VERSION)
-    arrays, n = {}, None
-    for name, shape in SHAPES.items():
-        if name not in data:
-            raise InputError(f"{path}: missing array {name}")
-        a = data[name].astype(np.float64)
-        n = len(a) if n is None else n
-        if a.shape != (n, *shape):
-            raise InputError(f"{path}: {name}: expected shape {(n, *shape)}, got {a.shape}")
-        if not np.isfinite(a).all():
-            raise InputError(f"{path}: {name}: not finite")
-        arrays[name] = a
+    arrays, _ = finite_rows(path, data, SHAPES)
     if header.get("side") not in ("right", "left"):
         raise InputError(f"{path}: header side: expected 'right' or 'left', got {header.get('side')!r}")
     T = header.get("T_world_camera")

@@ -45,3 +45,22 @@ def check_format(path: str | os.PathLike[str], header: dict | None, name: str, v
             f"version {header.get('version')!r}"
         )
     return header
+
+
+def finite_rows(
+    path: str | os.PathLike[str], data: dict[str, np.ndarray], shapes: dict[str, tuple[int, ...]]
+) -> tuple[dict[str, np.ndarray], int]:
+    """The arrays ``shapes`` names, as float64, each of shape (N, *shape) with one N and finite;
+    returns them and N. An ``InputError`` names the file and the array otherwise."""
+    arrays, n = {}, None
+    for name, shape in shapes.items():
+        if name not in data:
+            raise InputError(f"{path}: missing array {name}")
+        a = data[name].astype(np.float64)
+        n = len(a) if n is None else n
+        if a.shape != (n, *shape):
+            raise InputError(f"{path}: {name}: expected shape {(n, *shape)}, got {a.shape}")
+        if not np.isfinite(a).all():
+            raise InputError(f"{path}: {name}: not finite")
+        arrays[name] = a
+    return arrays, n or 0
