@@ -61,7 +61,8 @@ def test_click_through_one_recording(reviewed, world: Path, cli, tmp_path: Path)
         page.click("#clear")  # replace the file's prompt with the one clicked here
         box = page.locator("#frame").bounding_box()
         scale = box["width"] / view.width
-        page.mouse.click(box["x"] + u * scale, box["y"] + v * scale)
+        # Two view pixels off the file's point, so that the post is an edit and not the same point.
+        page.mouse.click(box["x"] + (u + 2.0) * scale, box["y"] + v * scale)
         page.click("#propagate")
         done = "document.getElementById('status').textContent.startsWith('re-propagate: ')"
         page.wait_for_function(done, timeout=120_000)

@@ -62,7 +62,7 @@ def test_edits_that_change_nothing_write_nothing(served) -> None:
         ("prompts", {"timestamp_ns": frame, "points": points}),  # and again, after another edit
     ):
         status, reply = call("POST", f"/api/rec/{rec_id}/{path}", doc)
-        assert status == 200, reply
+        assert status == 200 and reply["state"] == "unchanged", reply
     assert _snapshot(work) == before
 
 

@@ -26,7 +26,8 @@ Bodies are read by one request layer (``read_body``): ``Content-Length`` a non-n
 of at most 1 MiB, the whole body within the handler's time-out, a JSON object with finite numbers
 only; each field is then read by its type (``_integer``, ``_number``, ``_text``), so a wrong type
 is a 400 naming the field. An edit that changes nothing (the current prompts or grasp frame
-posted back, the same decision) leaves the work folder byte-identical.
+posted back, the same decision) leaves the work folder byte-identical and answers
+``{"state": "unchanged", "reason": ...}``.
 """
 
 from __future__ import annotations
@@ -239,8 +240,8 @@ class ReviewApp:
             raise InputError("points: expected at least one positive point on the object")
         stage = self.work / rec_id / "prompts" / "prompts.json"
         current = json.loads(stage.read_text()) if stage.exists() else {}
-        if _same_points(current.get("points", []), raw):  # posted back unchanged: nothing to do
-            return self.detail(rec_id)
+        if _same_points(current.get("points", []), raw):
+            return _unchanged("the points are those the recording has")
         doc = {
             "format": "hug.stage_status",
             "version": 1,
@@ -256,7 +257,7 @@ class ReviewApp:
         t_ns = self._frame(view, body)
         grasp = self.work / rec_id / "grasp_frame" / "grasp_frame.json"
         if grasp.exists() and json.loads(grasp.read_text()).get("timestamp_ns") == t_ns:
-            return self.detail(rec_id)  # the frame it has: nothing to do
+            return _unchanged("the recording already has this grasp frame")
         write_json(
             self.work / rec_id / "review" / "grasp_frame_choice.json", {"timestamp_ns": t_ns}, sort_keys=True
         )
@@ -278,6 +279,11 @@ class ReviewApp:
             doc["edited"] = sorted(set(doc.get("edited", [])) | {stage})
             write_json(edited, doc, sort_keys=True)
         return result
+
+
+def _unchanged(reason: str) -> dict:
+    """The answer to an edit that posts back what the recording has: nothing rerun or written."""
+    return {"state": "unchanged", "reason": reason}
 
 
 def _same_points(a: list[dict], b: list[dict], tolerance_px: float = 1e-6) -> bool:
