@@ -143,13 +143,16 @@ def load_model(
     device: str = "cpu",
     precision: str = "auto",
     dinov2: str | os.PathLike[str] | None = None,
+    guidance: float | None = None,
 ) -> GraspModel:
     """The grasp predictor ``hug predict`` runs.
 
     method "model": the checkpoint folder ``checkpoint``, else ``$HUG_CHECKPOINT``, else the
     shipped model, on ``engine`` ("auto", "numpy" or "torch"; ``inference/loading.py``) and
-    ``device``; its hand is the checkpoint's. method "heuristic": the geometric baseline for the
-    canonical hand ``hand`` (hand.npz). Raises ``InputError`` naming what is missing or wrong."""
+    ``device``, sampling with ``guidance`` (None: the checkpoint's ``sampling.guidance``; a
+    scale ≠ 1 needs a model trained with condition dropout); its hand is the checkpoint's.
+    method "heuristic": the geometric baseline for the canonical hand ``hand`` (hand.npz).
+    Raises ``InputError`` naming what is missing or wrong."""
     if method not in METHODS:
         raise InputError(f"method {method!r}: expected one of {', '.join(METHODS)}")
     if method == "heuristic":
@@ -159,11 +162,12 @@ def load_model(
             raise InputError("hand: the heuristic needs the canonical hand (hand.npz) to grasp with")
         canonical = load_canonical_hand(hand)
         return GraspModel(HeuristicPredictor(canonical), canonical, method, {"checkpoint": None})
-    predictor = load_predictor(checkpoint, None if dinov2 is None else str(dinov2), device, precision, engine)
-    folder, _ = checkpoint_origin(checkpoint)  # load_predictor checked it and its hand
-    return GraspModel(
-        predictor, load_canonical_hand(folder / "hand.npz"), method, checkpoint_summary(checkpoint)
+    predictor = load_predictor(
+        checkpoint, None if dinov2 is None else str(dinov2), device, precision, engine, guidance=guidance
     )
+    folder, _ = checkpoint_origin(checkpoint)  # load_predictor checked it and its hand
+    summary = {**checkpoint_summary(checkpoint), "guidance": predictor.guidance}
+    return GraspModel(predictor, load_canonical_hand(folder / "hand.npz"), method, summary)
 
 
 def _verified(

@@ -54,27 +54,53 @@ def method_option(f):
 
 
 def load_method(
-    method: str, checkpoint, dinov2, device: str, precision: str, mano_file: Path | None, engine: str = "auto"
+    method: str,
+    checkpoint,
+    dinov2,
+    device: str,
+    precision: str,
+    mano_file: Path | None,
+    engine: str = "auto",
+    *,
+    guidance: float | None = None,
 ):
-    """``api.load_model`` for the flags: a checkpoint's model on ``engine``, or the heuristic for
-    ``mano_file``'s hand (``--mano``)."""
+    """``api.load_model`` for the flags: a checkpoint's model on ``engine`` sampling with
+    ``guidance`` (``--guidance``), or the heuristic for ``mano_file``'s hand (``--mano``)."""
     from hug_grasp.api import load_model
 
     if method == "heuristic" and mano_file is None:
         raise InputError("--mano: --method heuristic needs the canonical hand (hand.npz) to grasp with")
-    return load_model(
-        checkpoint,
-        method=method,
-        hand=mano_file,
-        engine=engine,
-        device=device,
-        precision=precision,
-        dinov2=dinov2,
-    )
+    if method == "heuristic" and guidance is not None:
+        raise InputError("--guidance: scales the model's flow; --method heuristic has none")
+    try:
+        return load_model(
+            checkpoint,
+            method=method,
+            hand=mano_file,
+            engine=engine,
+            device=device,
+            precision=precision,
+            dinov2=dinov2,
+            guidance=guidance,
+        )
+    except InputError as exc:
+        if guidance is not None and str(exc).startswith("guidance "):
+            raise InputError(f"--{exc}") from None
+        raise
 
 
 def checkpoint_options(f):
-    """--checkpoint, --dinov2, --device, --precision and --engine, shared by predict, bench and execute."""
+    """--checkpoint, --dinov2, --device, --precision, --engine and --guidance, shared by predict,
+    bench and execute."""
+    f = click.option(
+        "--guidance",
+        type=float,
+        default=None,
+        metavar="W",
+        help="Classifier-free guidance scale of the flow: v(no scene) + W (v(scene) - v(no scene)); "
+        "1: the conditional flow alone. Needs a model trained with model.cond_dropout > 0. "
+        "Default: the checkpoint's sampling.guidance (1 when it has none).",
+    )(f)
     f = click.option(
         "--engine",
         type=click.Choice(ENGINES),

@@ -96,6 +96,7 @@ def predict(
     device: str,
     precision: str,
     engine: str,
+    guidance: float | None,
     samples: int,
     steps: int,
     seed: int,
@@ -126,7 +127,7 @@ def predict(
                 f"({', '.join(frame.clicks) or 'none'})"
             )
         click_uv = frame.clicks[object_name]
-    model = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine)
+    model = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine, guidance=guidance)
     out = output or Path("hug_predict") / rgbd.stem
     prediction = model.predict_frame(
         frame, click_uv, k=samples, steps=steps, seed=seed, rank=rank, verify=verify, workers=workers,
@@ -213,6 +214,7 @@ def bench(
     device: str,
     precision: str,
     engine: str,
+    guidance: float | None,
     split: str,
     samples: int,
     keep: int | None,
@@ -231,7 +233,7 @@ def bench(
     from hug_grasp.inference.bench import run_bench
 
     predictor = load_method(
-        method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine
+        method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine, guidance=guidance
     ).predictor
     table = run_bench(
         predictor,

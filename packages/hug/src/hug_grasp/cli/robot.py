@@ -306,6 +306,7 @@ def execute_cmd(
     device: str,
     precision: str,
     engine: str,
+    guidance: float | None,
     samples: int,
     T_file: Path | None,
     send: bool,
@@ -353,7 +354,9 @@ def execute_cmd(
     )
     setup.check()
     frame = read_rgbd_frame(rgbd)
-    predictor = load_method("model", checkpoint, dinov2, device, precision, None, engine).predictor
+    predictor = load_method(
+        "model", checkpoint, dinov2, device, precision, None, engine, guidance=guidance
+    ).predictor
     prediction = predict_frame(predictor, frame, click_uv, samples=samples, rank=True)
     record = execute_prediction(prediction, frame, predictor.hand, setup, output)
     save_prediction(

@@ -85,8 +85,11 @@ def load_predictor(
     device: str = "cpu",
     precision: str = "auto",
     engine: str = "auto",
+    *,
+    guidance: float | None = None,
 ):
-    """The model predictor of a checkpoint on ``engine`` (module docstring)."""
+    """The model predictor of a checkpoint on ``engine`` (module docstring), sampling with
+    ``guidance`` (None: the checkpoint's ``sampling.guidance``, 1 when it has none)."""
     if engine not in ENGINES:
         raise InputError(f"--engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     ckpt, hand = open_checkpoint(folder)
@@ -100,8 +103,8 @@ def load_predictor(
     if engine == "numpy" or (engine == "auto" and on_numpy):
         from hug_grasp.inference.numpy_predictor import NumpyPredictor
 
-        return NumpyPredictor.from_checkpoint(ckpt, hand)
+        return NumpyPredictor.from_checkpoint(ckpt, hand, guidance=guidance)
     from hug_grasp.inference.predictor import Predictor, torch_device
 
     torch_device(device)  # before the model is built: a device this torch lacks is one line
-    return Predictor.from_checkpoint(ckpt, hand, dinov2, device, precision)
+    return Predictor.from_checkpoint(ckpt, hand, dinov2, device, precision, guidance=guidance)

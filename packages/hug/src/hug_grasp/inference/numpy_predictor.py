@@ -30,12 +30,25 @@ class NumpyPredictor:
     hand_checksum: str
     side: str
     hand: CanonicalHand | None = None  # the checkpoint's hand (for retargeting its grasps)
+    guidance: float = 1.0  # NumpyHugModel.sample's guidance scale (1: none)
 
     @classmethod
-    def from_checkpoint(cls, ckpt: Checkpoint, hand: CanonicalHand) -> NumpyPredictor:
-        """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``."""
+    def from_checkpoint(
+        cls, ckpt: Checkpoint, hand: CanonicalHand, *, guidance: float | None = None
+    ) -> NumpyPredictor:
+        """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``, sampling
+        with ``guidance`` (None: the checkpoint's, ``Checkpoint.sampling_guidance``)."""
         model = NumpyHugModel(ckpt.config, ckpt.weights, str(ckpt.folder / "model.safetensors"))
-        return cls(model, ckpt.state_mean, ckpt.state_std, HandPosing(hand), hand.checksum, hand.side, hand)
+        return cls(
+            model,
+            ckpt.state_mean,
+            ckpt.state_std,
+            HandPosing(hand),
+            hand.checksum,
+            hand.side,
+            hand,
+            ckpt.sampling_guidance(guidance),
+        )
 
     @property
     def sample_params(self) -> SampleParams:
@@ -48,7 +61,7 @@ class NumpyPredictor:
         positions, rotations and landmarks, float64."""
         inputs = to_model_frame(inputs, inputs.get("up"), self.model.cfg.frame)
         noise = np.random.default_rng(seed).standard_normal((samples, STATE_DIM), dtype=np.float32)
-        z = self.model.sample(inputs, noise, steps)
+        z = self.model.sample(inputs, noise, steps, guidance=self.guidance)
         state = (z * self.state_std + self.state_mean).astype(np.float64)
         translation, rot, fingers = decode(state)
         wrist = translation + inputs["query"].astype(np.float64)

@@ -77,6 +77,7 @@ class Predictor:
     side: str
     device: torch.device = field(default_factory=lambda: torch.device("cpu"))
     hand: CanonicalHand | None = None  # the checkpoint's hand (for retargeting its grasps)
+    guidance: float = 1.0  # HugModel.sample's guidance scale (1: none)
 
     @classmethod
     def from_checkpoint(
@@ -86,11 +87,14 @@ class Predictor:
         dinov2: str | None = None,
         device: str | torch.device = "cpu",
         precision: str = "auto",
+        *,
+        guidance: float | None = None,
     ) -> Predictor:
         """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``; the DINOv2
         backbone comes from ``dinov2``. ``precision`` "bf16" runs the flow transformer's weights
         in bfloat16 (the state stays float32); "auto" picks it where the device computes bf16
-        natively."""
+        natively. ``guidance``: the scale to sample with; None: the checkpoint's
+        (``Checkpoint.guidance``)."""
         model = HugModel(ckpt.config, dinov2, load_dinov2=ckpt.config.image_encoder == "dinov2")
         weights = {k: torch.from_numpy(v) for k, v in ckpt.weights.items()}
         missing, unexpected = model.load_state_dict(weights, strict=False)
@@ -112,6 +116,7 @@ class Predictor:
             hand.side,
             device,
             hand,
+            ckpt.sampling_guidance(guidance),
         )
 
     @property
@@ -128,7 +133,7 @@ class Predictor:
         inputs = to_model_frame(inputs, inputs.get("up"), self.model.cfg.frame)
         batch = {k: torch.from_numpy(v)[None].to(self.device) for k, v in inputs.items()}
         gen = torch.Generator(device=self.device).manual_seed(seed)
-        z = self.model.sample(batch, samples=samples, steps=steps, generator=gen)[0]
+        z = self.model.sample(batch, samples=samples, steps=steps, generator=gen, guidance=self.guidance)[0]
         state = self.normaliser.denormalise(z.float())
         translation, rot, fingers = decode_state(state)
         wrist = translation + batch["query"]

@@ -29,7 +29,7 @@ from safetensors.numpy import load_file, save_file
 from hug_grasp import __version__
 from hug_grasp.errors import InputError
 from hug_grasp.io.atomic import atomic_dir, atomic_path, write_json
-from hug_grasp.model.config import HugConfig
+from hug_grasp.model.config import HugConfig, check_guidance
 
 if TYPE_CHECKING:
     import torch
@@ -48,6 +48,24 @@ class Checkpoint:
     state_std: np.ndarray  # (99,) float32
     doc: dict
     folder: Path
+
+    def sampling_guidance(self, override: float | None = None) -> float:
+        """The guidance scale to sample with: ``override``, else config.json's
+        ``sampling.guidance`` (1, no guidance, when absent), checked against the model
+        (``model.config.check_guidance``; the error names the file when it comes from it)."""
+        if override is not None:
+            check_guidance(override, self.config)
+            return float(override)
+        value = self.doc.get("sampling", {}).get("guidance", 1.0)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(
+                f"{self.folder / 'config.json'}: sampling.guidance: expected a number, got {value!r}"
+            )
+        try:
+            check_guidance(float(value), self.config)
+        except InputError as exc:
+            raise InputError(f"{self.folder / 'config.json'}: sampling.{exc}") from None
+        return float(value)
 
     @property
     def hand_file(self) -> Path | None:
@@ -95,7 +113,7 @@ def save_checkpoint(
             "version": VERSION,
             "model": config.to_json(),
             "train": train or {},
-            "sampling": {"steps": 50, "solver": "euler"},
+            "sampling": {"steps": 50, "solver": "euler", "guidance": 1.0},
             "step": step,
             "ema": ema,
             "hand_checksum": hand_checksum,

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields
 
 from hug_grasp.data.samples import FRAMES, SampleParams
@@ -49,10 +50,21 @@ class HugConfig:
     # query token that conditions the flow grows to ~30x the time embedding's norm, nearly the
     # same for every scene. Configs written before the field existed have none.
     fusion_norm: bool = False
+    # Condition dropout (Ho & Salimans 2022, classifier-free guidance): this share of the training
+    # scenes is replaced by a learned null scene, so that the flow also learns the unconditional
+    # velocity and sampling can guide with it (``HugModel.sample(guidance=w)``). 0: no null scene.
+    cond_dropout: float = 0.0
 
     def __post_init__(self) -> None:
         if self.frame not in FRAMES:
             raise InputError(f"model.frame {self.frame!r}: expected one of {', '.join(FRAMES)}")
+        if not 0.0 <= self.cond_dropout < 1.0:
+            raise InputError(f"model.cond_dropout {self.cond_dropout!r}: expected a share in [0, 1)")
+
+    @property
+    def guidable(self) -> bool:
+        """Whether the model has the null scene that guidance ≠ 1 samples with."""
+        return self.cond_dropout > 0
 
     @classmethod
     def small(cls) -> HugConfig:
@@ -99,3 +111,15 @@ class HugConfig:
         pn = doc["pointnext"]
         pointnext = PointNeXtConfig(**{**pn, "blocks": tuple(pn["blocks"]), "strides": tuple(pn["strides"])})
         return cls(**{**doc, "pointnext": pointnext})
+
+
+def check_guidance(guidance: float, cfg: HugConfig) -> None:
+    """Raises ``InputError`` for a guidance scale that is not finite and ≥ 0, or ≠ 1 for a model
+    trained without condition dropout (it has no null scene to guide with)."""
+    if not (math.isfinite(guidance) and guidance >= 0):
+        raise InputError(f"guidance {guidance!r}: expected a finite scale >= 0 (1: no guidance)")
+    if guidance != 1.0 and not cfg.guidable:
+        raise InputError(
+            f"guidance {guidance}: this model was trained without condition dropout "
+            "(model.cond_dropout 0), so it has no unconditional velocity to guide with; use 1"
+        )

@@ -11,6 +11,9 @@ Scene (once per frame and click):
 Flow (50 Euler steps, K samples in one batch): 3 group tokens (wrist translation, wrist rotation,
 finger rotations) embedded from the normalised 99-d state, 6 DiT blocks conditioned on
 c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output heads -> velocity.
+Guidance (with ``cond_dropout`` > 0): a learned null scene, one conditioning vector and one
+context token, stands in for the dropped scenes when training; sampling with guidance w follows
+v = v(x, t | ∅) + w · (v(x, t | scene) − v(x, t | ∅)) (w = 1: the conditional velocity alone).
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import torch
 from torch import nn
 
 from hug_grasp.data.grasp_state import GROUPS
-from hug_grasp.model.config import HugConfig
+from hug_grasp.model.config import HugConfig, check_guidance
 from hug_grasp.model.dit import DiTBlock, FinalLayer, zero_init
 from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
 from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
@@ -103,6 +106,9 @@ class FlowTransformer(nn.Module):
         self.context = nn.Linear(cfg.fusion_dim, d)
         self.blocks = nn.ModuleList(DiTBlock(d, cfg.flow_heads) for _ in range(cfg.flow_blocks))
         self.final = FinalLayer(d, GROUPS)
+        if cfg.guidable:  # the null scene: its conditioning vector and its one context token
+            self.null_cond = nn.Parameter(torch.zeros(1, d))
+            self.null_context = nn.Parameter(torch.zeros(1, 1, d))
         self._init()
 
     def _init(self) -> None:
@@ -120,12 +126,22 @@ class FlowTransformer(nn.Module):
         for head in self.final.heads:
             zero_init(head)
 
-    def prepare(self, scene: torch.Tensor) -> tuple[torch.Tensor, list]:
+    def prepare(self, scene: torch.Tensor, drop: torch.Tensor | None = None) -> tuple[torch.Tensor, list]:
         """Once per scene: the query token's conditioning and each block's cross-attention keys
-        and values, shared by all samples of that scene."""
+        and values, shared by all samples of that scene. ``drop`` (b,) bool (training with
+        ``cond_dropout``): those scenes are replaced by the null scene."""
         scene = scene.to(self.dtype)
-        context = self.context(scene)
-        return self.cond(scene[:, 0]), [block.cross.keys_values(context) for block in self.blocks]
+        context, cond = self.context(scene), self.cond(scene[:, 0])
+        if drop is not None:
+            cond = torch.where(drop[:, None], self.null_cond.to(cond.dtype), cond)
+            context = torch.where(drop[:, None, None], self.null_context.to(context.dtype), context)
+        return cond, [block.cross.keys_values(context) for block in self.blocks]
+
+    def prepare_null(self, scenes: int) -> tuple[torch.Tensor, list]:
+        """``prepare`` of the null scene for ``scenes`` scenes (guided sampling)."""
+        cond = self.null_cond.to(self.dtype).expand(scenes, -1)
+        context = self.null_context.to(self.dtype).expand(scenes, -1, -1)
+        return cond, [block.cross.keys_values(context) for block in self.blocks]
 
     @property
     def dtype(self) -> torch.dtype:
@@ -138,10 +154,13 @@ class FlowTransformer(nn.Module):
         t: torch.Tensor,
         scene: torch.Tensor | None = None,
         prepared: tuple[torch.Tensor, list] | None = None,
+        *,
+        drop: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Velocity of x (b * S, 99) at times t, (b * S,) or one per scene (b,): S samples of each
-        of b scenes, given the scene tokens (b, T, fusion_dim) or their ``prepare``d form."""
-        cond, kvs = prepared if prepared is not None else self.prepare(scene)
+        of b scenes, given the scene tokens (b, T, fusion_dim) or their ``prepare``d form;
+        ``drop`` as in ``prepare``."""
+        cond, kvs = prepared if prepared is not None else self.prepare(scene, drop)
         parts = torch.split(x.to(self.dtype), GROUPS, -1)
         h = torch.stack([emb(p) for emb, p in zip(self.embed, parts, strict=True)], 1) + self.group_pos
         # One flow time per scene (sampling) conditions once per scene; one per row (training) per row.
@@ -173,26 +192,42 @@ class HugModel(nn.Module):
             R_model_camera=batch.get("R_model_camera"),
         )
 
-    def forward(self, batch: dict, x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
-        """Velocity at (x_t, t), (B * S, 99) and (B * S,): S consecutive rows per scene."""
+    def forward(
+        self, batch: dict, x_t: torch.Tensor, t: torch.Tensor, *, drop: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """Velocity at (x_t, t), (B * S, 99) and (B * S,): S consecutive rows per scene;
+        ``drop`` (B,) bool: the scenes replaced by the null scene (``cond_dropout``)."""
         scene = self.encode_scene(batch)
-        return self.flow(x_t, t, scene)
+        return self.flow(x_t, t, scene, drop=drop)
 
     @torch.no_grad()
     def sample(
-        self, batch: dict, samples: int = 1, steps: int = 50, generator: torch.Generator | None = None
+        self,
+        batch: dict,
+        samples: int = 1,
+        steps: int = 50,
+        generator: torch.Generator | None = None,
+        *,
+        guidance: float = 1.0,
     ) -> torch.Tensor:
         """(B, samples, 99) normalised states by Euler integration from noise (t = 1) to data:
         the scene is encoded once, its cross-attention keys/values computed once, and the
-        ``samples`` flows run as one batch."""
+        ``samples`` flows run as one batch. ``guidance`` w ≠ 1 (a ``guidable`` config) follows
+        v(∅) + w · (v(scene) − v(∅)); an ``InputError`` for a model without the null scene."""
+        check_guidance(guidance, self.cfg)
         scene = self.encode_scene(batch)
         prepared = self.flow.prepare(scene)
+        null = self.flow.prepare_null(scene.shape[0]) if guidance != 1.0 else None
         n = scene.shape[0] * samples
         # The state and the flow time stay float32 whatever the flow's weights are.
         x = torch.randn(n, sum(GROUPS), generator=generator, device=scene.device)
         for k in range(steps):
             t = torch.full((scene.shape[0],), 1.0 - k / steps, device=scene.device)
-            x = x - self.flow(x, t, prepared=prepared) / steps
+            v = self.flow(x, t, prepared=prepared)
+            if null is not None:
+                v_null = self.flow(x, t, prepared=null)
+                v = v_null + guidance * (v - v_null)
+            x = x - v / steps
         return x.reshape(scene.shape[0], samples, -1)
 
 

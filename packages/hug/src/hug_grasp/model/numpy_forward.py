@@ -24,7 +24,7 @@ import numpy as np
 
 from hug_grasp.data.grasp_state import GROUPS
 from hug_grasp.errors import InputError
-from hug_grasp.model.config import HugConfig
+from hug_grasp.model.config import HugConfig, check_guidance
 
 F32 = np.float32
 
@@ -338,22 +338,34 @@ class NumpyHugModel:
         self.cfg, self.w, self.where = cfg, Weights(arrays), where
         self.checked = False  # the first sample checks that the weights are those of the config
 
-    def sample(self, inputs: dict[str, np.ndarray], noise: np.ndarray, steps: int = 50) -> np.ndarray:
+    def sample(
+        self, inputs: dict[str, np.ndarray], noise: np.ndarray, steps: int = 50, *, guidance: float = 1.0
+    ) -> np.ndarray:
         """(S, 99) normalised states by Euler integration from ``noise`` (t = 1) to data, the
-        scene encoded once and its cross-attention keys/values computed once."""
+        scene encoded once and its cross-attention keys/values computed once; ``guidance`` as in
+        ``HugModel.sample``."""
+        check_guidance(guidance, self.cfg)
         try:
             scene = scene_encoder(self.w, self.cfg, inputs)
             cond, kvs = self._prepare(scene)
+            null = self._prepare_null() if guidance != 1.0 else None
             x = noise.astype(F32)
             for k in range(steps):
-                x = x - self.velocity(x, F32(1.0 - k / steps), cond, kvs) / F32(steps)
+                t = F32(1.0 - k / steps)
+                v = self.velocity(x, t, cond, kvs)
+                if null is not None:
+                    v_null = self.velocity(x, t, *null)
+                    v = v_null + F32(guidance) * (v - v_null)
+                x = x - v / F32(steps)
         except KeyError as exc:
             raise InputError(
                 f"{self.where}: weights do not match the config (missing {exc.args[0]})"
             ) from None
         if not self.checked:
-            # The torch model builds the position projection even when no point tokens use it.
+            # The torch model builds the position projection even when no point tokens use it,
+            # and the null scene whether or not this sampling guides with it.
             idle = set() if self.cfg.use_points else {"scene.pos.weight", "scene.pos.bias"}
+            idle |= {"flow.null_cond", "flow.null_context"} if null is None else set()
             unread = [k for k in self.w.unread() if k not in idle]
             if unread:
                 raise InputError(
@@ -365,12 +377,20 @@ class NumpyHugModel:
 
     def _prepare(self, scene: np.ndarray) -> tuple[np.ndarray, list]:
         """``FlowTransformer.prepare``: the query token's conditioning, each block's keys/values."""
-        w, heads = self.w, self.cfg.flow_heads
+        w = self.w
         context = linear(w, "flow.context", scene)
         cond = linear(w, "flow.cond.2", silu(linear(w, "flow.cond.0", scene[:1])))
+        return cond, self._keys_values(context)
+
+    def _prepare_null(self) -> tuple[np.ndarray, list]:
+        """``FlowTransformer.prepare_null``: the null scene's conditioning and keys/values."""
+        return self.w.take("flow.null_cond"), self._keys_values(self.w.take("flow.null_context")[0])
+
+    def _keys_values(self, context: np.ndarray) -> list:
+        """Each block's cross-attention keys and values of ``context`` (T, d)."""
+        w, heads = self.w, self.cfg.flow_heads
         cross = [f"flow.blocks.{i}.cross.attn" for i in range(self.cfg.flow_blocks)]
-        kvs = [tuple(split_heads(in_projection(w, c, context, j), heads) for j in (1, 2)) for c in cross]
-        return cond, kvs
+        return [tuple(split_heads(in_projection(w, c, context, j), heads) for j in (1, 2)) for c in cross]
 
     def velocity(self, x: np.ndarray, t: float, cond: np.ndarray, kvs: list) -> np.ndarray:
         """``FlowTransformer.forward`` for S samples of one scene at flow time t: (S, 99)."""

@@ -104,8 +104,12 @@ class Trainer:
         b = len(x0)
         noise = torch.randn(b, x0.shape[1], generator=self.generator).to(self.device)
         t = torch.rand(b, generator=self.generator).to(self.device)
+        drop = None  # condition dropout: the scenes the null scene replaces (none drawn without it)
+        if self.model.cfg.guidable:
+            drop = torch.rand(len(batch["target"]), generator=self.generator) < self.model.cfg.cond_dropout
+            drop = drop.to(self.device)
         with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.autocast):
-            v = self.forward(batch, interpolate(x0, noise, t), t)
+            v = self.forward(batch, interpolate(x0, noise, t), t, drop=drop)
         parts = flow_matching_loss(
             v.float(),
             x0,
