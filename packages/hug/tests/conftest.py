@@ -7,10 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from hug_grasp.io.canonical_hand import REQUIRED, array_checksum
 from hug_grasp.io.grasps import Grasps
-from hug_grasp.model.hug_model import HugConfig
+from hug_grasp.model.hug_model import HugConfig, HugModel
 from hug_grasp.model.pointnext import PointNeXtConfig
 
 
@@ -95,3 +96,64 @@ def bench_grasps(views: list[str], objects: list[str]) -> Grasps:
 @pytest.fixture(name="bench_grasps")
 def bench_grasps_fixture():
     return bench_grasps
+
+
+# --- random models and scenes for the engine tests (test_numpy_engine, test_guidance) ---
+
+
+def random_model(cfg) -> HugModel:
+    """A model whose every weight and BatchNorm statistic is random (AdaLN-Zero starts at zero:
+    an untrained flow would output 0 whatever the engine)."""
+    torch.manual_seed(0)
+    model = HugModel(cfg).eval()
+    with torch.no_grad():
+        for name, p in model.named_parameters():
+            p.add_(torch.randn_like(p) * (0.3 if "weight" in name else 0.1))
+        for name, b in model.named_buffers():
+            if name.endswith("running_mean"):
+                b.normal_(0, 0.2)
+            elif name.endswith("running_var"):
+                b.uniform_(0.5, 2.0)
+    return model
+
+
+def torch_run(model: HugModel, inputs: dict, noise: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The torch model's scene tokens and sampled states from ``noise`` (the loop of HugModel.sample)."""
+    batch = {k: torch.from_numpy(v)[None] for k, v in inputs.items()}
+    with torch.no_grad():
+        scene = model.encode_scene(batch)
+        prepared = model.flow.prepare(scene)
+        x = torch.from_numpy(noise)
+        for k in range(steps):
+            x = x - model.flow(x, torch.full((1,), 1.0 - k / steps), prepared=prepared) / steps
+    return scene[0].numpy(), x.numpy()
+
+
+def scene_inputs(num_points: int) -> dict[str, np.ndarray]:
+    """A view's inputs: a textured image, a bumpy surface 0.5 m away around the query."""
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(-0.15, 0.15, (num_points, 2)).astype(np.float32)
+    z = 0.5 + 0.05 * np.sin(20 * xy[:, :1]) * np.cos(15 * xy[:, 1:])
+    return {
+        "image": rng.integers(0, 256, (3, 224, 224), dtype=np.uint8),
+        "points": np.concatenate([xy, z], 1).astype(np.float32),
+        "colours": rng.uniform(0, 1, (num_points, 3)).astype(np.float32),
+        "query": np.array([0.01, -0.02, 0.5], np.float32),
+        "query_pixel": np.array([116.0, 103.0], np.float32),
+        "K": np.array([[220.0, 0, 112], [0, 220.0, 112], [0, 0, 1]], np.float32),
+    }
+
+
+@pytest.fixture(name="random_model")
+def random_model_fixture():
+    return random_model
+
+
+@pytest.fixture(name="torch_run")
+def torch_run_fixture():
+    return torch_run
+
+
+@pytest.fixture(name="scene_inputs")
+def scene_inputs_fixture():
+    return scene_inputs

@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 import torch
 from click.testing import CliRunner
-from test_numpy_engine import FRAME, random_model, scene_inputs, torch_run
 
 from hug_grasp.cli import main
 from hug_grasp.data.normalise import Normaliser
@@ -25,6 +24,8 @@ from hug_grasp.errors import InputError
 from hug_grasp.io.checkpoint import load_checkpoint, save_checkpoint
 from hug_grasp.model.numpy_forward import NumpyHugModel
 from hug_grasp.training.trainer import TrainConfig, Trainer
+
+FRAME = Path(__file__).resolve().parents[3] / "examples" / "frame.npz"
 
 
 def guided_config(tiny_config, **changes):
@@ -48,7 +49,7 @@ def torch_noise(seed: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("guidance", [0.0, 1.0, 2.5])
-def test_both_engines_guide_alike(tiny_config, guidance: float) -> None:
+def test_both_engines_guide_alike(tiny_config, random_model, scene_inputs, guidance: float) -> None:
     cfg = guided_config(tiny_config)
     model = random_model(cfg)
     inputs = scene_inputs(cfg.num_points)
@@ -59,7 +60,9 @@ def test_both_engines_guide_alike(tiny_config, guidance: float) -> None:
     assert np.abs(states_n - states_t).max() <= 1e-5 * np.abs(states_t).max()
 
 
-def test_guidance_one_is_the_conditional_flow_and_zero_ignores_the_scene(tiny_config) -> None:
+def test_guidance_one_is_the_conditional_flow_and_zero_ignores_the_scene(
+    tiny_config, random_model, scene_inputs, torch_run
+) -> None:
     cfg = guided_config(tiny_config)
     model = random_model(cfg)
     inputs = scene_inputs(cfg.num_points)
@@ -71,7 +74,7 @@ def test_guidance_one_is_the_conditional_flow_and_zero_ignores_the_scene(tiny_co
     assert np.abs(guided[0] - guided[1]).max() > 10 * np.abs(a - b).max() + 1e-3  # the scene counts
 
 
-def test_a_model_without_the_null_scene_refuses_guidance(tiny_config) -> None:
+def test_a_model_without_the_null_scene_refuses_guidance(tiny_config, random_model, scene_inputs) -> None:
     cfg = replace(tiny_config(), num_points=512, use_points=False)
     model = random_model(cfg)
     inputs = scene_inputs(cfg.num_points)
@@ -87,7 +90,7 @@ def test_a_model_without_the_null_scene_refuses_guidance(tiny_config) -> None:
         guided_config(tiny_config, cond_dropout=1.0)
 
 
-def test_training_drops_scenes_for_the_null_scene(tiny_config) -> None:
+def test_training_drops_scenes_for_the_null_scene(tiny_config, random_model, scene_inputs) -> None:
     cfg = guided_config(tiny_config, cond_dropout=0.9)
     model = random_model(cfg)
     inputs = scene_inputs(cfg.num_points)
@@ -107,7 +110,7 @@ def test_training_drops_scenes_for_the_null_scene(tiny_config) -> None:
     assert not torch.equal(model.flow.null_cond, before)  # the null scene learns
 
 
-def test_the_checkpoint_holds_the_guidance_to_sample_with(tiny_config, tmp_path: Path) -> None:
+def test_the_checkpoint_holds_the_guidance_to_sample_with(tiny_config, random_model, tmp_path: Path) -> None:
     norm = Normaliser(torch.zeros(99), torch.ones(99))
     guided, plain = guided_config(tiny_config), replace(guided_config(tiny_config), cond_dropout=0.0)
     for name, cfg in (("guided", guided), ("plain", plain)):

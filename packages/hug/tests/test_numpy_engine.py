@@ -37,51 +37,8 @@ from hug_grasp.model.numpy_forward import NumpyHugModel, scene_encoder
 FRAME = Path(__file__).resolve().parents[3] / "examples" / "frame.npz"
 
 
-def random_model(cfg) -> HugModel:
-    """A model whose every weight and BatchNorm statistic is random (AdaLN-Zero starts at zero:
-    an untrained flow would output 0 whatever the engine)."""
-    torch.manual_seed(0)
-    model = HugModel(cfg).eval()
-    with torch.no_grad():
-        for name, p in model.named_parameters():
-            p.add_(torch.randn_like(p) * (0.3 if "weight" in name else 0.1))
-        for name, b in model.named_buffers():
-            if name.endswith("running_mean"):
-                b.normal_(0, 0.2)
-            elif name.endswith("running_var"):
-                b.uniform_(0.5, 2.0)
-    return model
-
-
-def torch_run(model: HugModel, inputs: dict, noise: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """The torch model's scene tokens and sampled states from ``noise`` (the loop of HugModel.sample)."""
-    batch = {k: torch.from_numpy(v)[None] for k, v in inputs.items()}
-    with torch.no_grad():
-        scene = model.encode_scene(batch)
-        prepared = model.flow.prepare(scene)
-        x = torch.from_numpy(noise)
-        for k in range(steps):
-            x = x - model.flow(x, torch.full((1,), 1.0 - k / steps), prepared=prepared) / steps
-    return scene[0].numpy(), x.numpy()
-
-
 def close(a: np.ndarray, b: np.ndarray, relative: float = 1e-5) -> bool:
     return a.shape == b.shape and float(np.abs(a - b).max()) <= relative * float(np.abs(b).max())
-
-
-def scene_inputs(num_points: int) -> dict[str, np.ndarray]:
-    """A view's inputs: a textured image, a bumpy surface 0.5 m away around the query."""
-    rng = np.random.default_rng(3)
-    xy = rng.uniform(-0.15, 0.15, (num_points, 2)).astype(np.float32)
-    z = 0.5 + 0.05 * np.sin(20 * xy[:, :1]) * np.cos(15 * xy[:, 1:])
-    return {
-        "image": rng.integers(0, 256, (3, 224, 224), dtype=np.uint8),
-        "points": np.concatenate([xy, z], 1).astype(np.float32),
-        "colours": rng.uniform(0, 1, (num_points, 3)).astype(np.float32),
-        "query": np.array([0.01, -0.02, 0.5], np.float32),
-        "query_pixel": np.array([116.0, 103.0], np.float32),
-        "K": np.array([[220.0, 0, 112], [0, 220.0, 112], [0, 0, 1]], np.float32),
-    }
 
 
 ABLATIONS = {
@@ -95,7 +52,9 @@ ABLATIONS = {
 
 
 @pytest.mark.parametrize("ablation", sorted(ABLATIONS))
-def test_engines_agree_on_the_configs_numpy_runs(tiny_config, ablation: str) -> None:
+def test_engines_agree_on_the_configs_numpy_runs(
+    tiny_config, random_model, scene_inputs, torch_run, ablation: str
+) -> None:
     cfg = replace(tiny_config(), num_points=512, **ABLATIONS[ablation])
     model = random_model(cfg)
     inputs = scene_inputs(cfg.num_points)
@@ -110,7 +69,7 @@ def test_engines_agree_on_the_configs_numpy_runs(tiny_config, ablation: str) -> 
     assert close(scene_n, scene_t) and close(engine.sample(inputs, noise, steps=4), states_t)
 
 
-def test_the_shipped_model_gives_the_same_grasps_on_both_engines() -> None:
+def test_the_shipped_model_gives_the_same_grasps_on_both_engines(torch_run) -> None:
     ckpt, hand = open_checkpoint(None)
     on_torch = Predictor.from_checkpoint(ckpt, hand, precision="fp32")
     on_numpy = NumpyPredictor.from_checkpoint(ckpt, hand)
@@ -153,7 +112,7 @@ def test_posing_matches_the_torch_kinematics(tmp_path: Path, write_hand, blend_s
     assert np.allclose(HandPosing(hand)(wrist, rot, fingers), expected.numpy(), atol=1e-10)
 
 
-def test_weights_of_another_config_are_refused(tiny_config) -> None:
+def test_weights_of_another_config_are_refused(tiny_config, scene_inputs) -> None:
     cfg = tiny_config()
     arrays = {k: v.numpy() for k, v in HugModel(cfg).state_dict().items()}
     inputs = scene_inputs(cfg.num_points)

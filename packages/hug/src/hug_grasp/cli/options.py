@@ -94,7 +94,7 @@ def checkpoint_options(f):
     bench and execute."""
     f = click.option(
         "--guidance",
-        type=float,
+        type=click.FloatRange(min=0.0),
         default=None,
         metavar="W",
         help="Classifier-free guidance scale of the flow: v(no scene) + W (v(scene) - v(no scene)); "

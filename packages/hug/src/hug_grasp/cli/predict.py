@@ -232,11 +232,11 @@ def bench(
     """
     from hug_grasp.inference.bench import run_bench
 
-    predictor = load_method(
+    model = load_method(
         method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine, guidance=guidance
-    ).predictor
+    )
     table = run_bench(
-        predictor,
+        model.predictor,
         bench,
         output,
         split=split,
@@ -247,6 +247,7 @@ def bench(
         keep=keep,
         draws=draws,
         verify=verify,
+        produced_by={"method": method, **model.checkpoint, "engine": type(model.predictor).__name__},
     )
     sr = table.get("success_rate_pct", {})
     spread = ""

@@ -288,9 +288,12 @@ def run_bench(
     keep: int | None = None,
     draws: int = 1,
     verify: bool = False,
+    produced_by: dict | None = None,
 ) -> dict:
     """Predict (:func:`predict_bench`), write ``OUT/predicted.grasps.npz`` and evaluate it into
     ``OUT/`` (results.json, report.md and the plot of aria2mesh); returns the ``all`` metric table.
+    ``produced_by`` (what made the grasps: method, checkpoint, sampling) joins the grasps file's
+    header under that key, with the split, samples, steps, keep, draws and verify of this run.
     With ``draws`` > 1 the table's SR is the mean over the draws, and ``OUT/draws.json``
     (:func:`draw_summary`) adds each draw's SR and the SE over views. With ``verify`` the
     observed benchmark and its results go to ``OUT/verify/``."""
@@ -309,7 +312,14 @@ def run_bench(
         workers=workers,
     )
     out.mkdir(parents=True, exist_ok=True)
-    path = write_grasps(out / "predicted.grasps.npz", grasps, seed=seed, source="hug bench")
+    run = {"split": split, "samples": samples, "steps": steps, "keep": keep, "draws": draws, "verify": verify}
+    path = write_grasps(
+        out / "predicted.grasps.npz",
+        grasps,
+        seed=seed,
+        source="hug bench",
+        produced_by={**(produced_by or {}), **run},
+    )
     table = evaluate(bench, path, out, split, workers)
     if draws > 1:
         records = json.loads((out / "results.json").read_text())["grasps"]
