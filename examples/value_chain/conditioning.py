@@ -11,7 +11,11 @@ Each is measured in two frames: the camera's, and the view's gravity frame
 of the two kinds of model. A model that ignores the scene gives the same grasp in its own frame
 for every object (across clicks ≈ 0 there); one that reads it moves its grasps with the object.
 
-    python examples/value_chain/conditioning.py BENCH CHECKPOINT... [--split val] [-k 8] [--json OUT]
+    python examples/value_chain/conditioning.py BENCH CHECKPOINT... [--split val] [-k 8]
+        [--guidance W]... [--json OUT]
+
+With ``--guidance`` (repeatable; models trained with condition dropout) each checkpoint is
+measured at each scale, named ``CHECKPOINT@W``.
 """
 
 from __future__ import annotations
@@ -52,15 +56,32 @@ def spreads(wrists: np.ndarray, approach: np.ndarray) -> dict:
 @click.option("--split", type=click.Choice(["val", "test"]), default="val", show_default=True)
 @click.option("-k", "samples", type=click.IntRange(2), default=8, show_default=True)
 @click.option("--heuristic", is_flag=True, help="Also measure the heuristic (the benchmark's hand).")
+@click.option(
+    "--guidance",
+    "scales",
+    type=click.FloatRange(min=0.0),
+    multiple=True,
+    help="Guidance scales to measure each checkpoint at (default: the checkpoint's own).",
+)
 @click.option("--json", "json_out", type=click.Path(path_type=Path), default=None)
 def main(
-    bench: Path, checkpoints: tuple[Path, ...], split: str, samples: int, heuristic: bool, json_out
+    bench: Path,
+    checkpoints: tuple[Path, ...],
+    split: str,
+    samples: int,
+    heuristic: bool,
+    scales: tuple[float, ...],
+    json_out,
 ) -> None:
     doc = read_bench(bench)
     split_of = {o["name"]: o["split"] for o in doc["objects"]}
     frames = [read_rgbd_frame(bench / v["file"]) for v in doc["views"]]
     clicks = [(f, c) for f in frames for name, c in f.clicks.items() if split_of.get(name) == split]
-    models = {str(c): load_model(c, engine="numpy") for c in checkpoints}
+    models = {
+        str(c) if w is None else f"{c}@{w:g}": load_model(c, engine="numpy", guidance=w)
+        for c in checkpoints
+        for w in (scales or (None,))
+    }
     if heuristic:
         models["heuristic"] = load_model(method="heuristic", hand=bench / "hand.npz")
     report = {}
