@@ -3,8 +3,9 @@ camera frame, without importing torch (the numpy engine, ``inference/loading.py`
 
 The scene is encoded once per (frame, click) and the K flows run as one batch of Euler steps
 (``model/numpy_forward.NumpyHugModel``) from noise drawn by NumPy's generator seeded with
-``seed``; the 99-d states are denormalised with the checkpoint's statistics, decoded
-(``data/grasp_state.decode``) and posed with the checkpoint's own hand (``hand/posing.py``).
+``seed``; :func:`grasps_from_states`, which the torch engine shares, turns the 99-d states into
+grasps: denormalised with the checkpoint's statistics, decoded (``data/grasp_state.decode``) and
+posed with the checkpoint's own hand (``hand/posing.py``).
 """
 
 from __future__ import annotations
@@ -62,13 +63,25 @@ class NumpyPredictor:
         inputs = to_model_frame(inputs, inputs.get("up"), self.model.cfg.frame)
         noise = np.random.default_rng(seed).standard_normal((samples, STATE_DIM), dtype=np.float32)
         z = self.model.sample(inputs, noise, steps, guidance=self.guidance)
-        state = (z * self.state_std + self.state_mean).astype(np.float64)
-        translation, rot, fingers = decode(state)
-        wrist = translation + inputs["query"].astype(np.float64)
-        out = {
-            "wrist_position": wrist,
-            "wrist_rotation": rot,
-            "finger_rotations": fingers,
-            "landmarks": self.posing(wrist, rot, fingers),
-        }
-        return from_model_frame(out, inputs.get("R_model_camera"))
+        return grasps_from_states(z, inputs, mean=self.state_mean, std=self.state_std, posing=self.posing)
+
+
+def grasps_from_states(
+    z: np.ndarray, inputs: dict[str, np.ndarray], *, mean: np.ndarray, std: np.ndarray, posing: HandPosing
+) -> dict[str, np.ndarray]:
+    """Both engines' sampled states (K, 99), normalised, in the model's frame -> camera-frame
+    ``wrist_position`` (K, 3), ``wrist_rotation`` (K, 3, 3), ``finger_rotations`` (K, 15, 3, 3)
+    and ``landmarks`` (K, 21, 3), float64: denormalised with the checkpoint's ``mean`` and
+    ``std`` (99,), decoded (``data/grasp_state.decode``), the wrist put back at the query point
+    of ``inputs`` (the model's frame), posed by ``posing``, and turned back by the inputs'
+    ``R_model_camera`` when the model has its own frame."""
+    state = (z * std + mean).astype(np.float64)
+    translation, rot, fingers = decode(state)
+    wrist = translation + inputs["query"].astype(np.float64)
+    out = {
+        "wrist_position": wrist,
+        "wrist_rotation": rot,
+        "finger_rotations": fingers,
+        "landmarks": posing(wrist, rot, fingers),
+    }
+    return from_model_frame(out, inputs.get("R_model_camera"))

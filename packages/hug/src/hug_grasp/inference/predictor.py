@@ -2,8 +2,9 @@
 camera frame (the torch engine, ``inference/loading.py``; any config, any device).
 
 The scene is encoded once per (frame, click) and the K flows run as one batch of 50 Euler steps
-(``HugModel.sample``); the 99-d states are denormalised with the checkpoint's statistics and
-posed with the checkpoint's own hand to give landmarks.
+(``HugModel.sample``); the sampled states go the NumPy engine's way from there
+(``numpy_predictor.grasps_from_states``: denormalised, decoded, posed with the checkpoint's own
+hand), so the two engines differ only in what computes the flow.
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from hug_grasp.data.normalise import Normaliser
-from hug_grasp.data.samples import SampleParams, from_model_frame, to_model_frame
+from hug_grasp.data.samples import SampleParams, to_model_frame
 from hug_grasp.errors import InputError
-from hug_grasp.hand.kinematics import HandKinematics, decode_state
+from hug_grasp.hand.posing import HandPosing
+from hug_grasp.inference.numpy_predictor import grasps_from_states
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.checkpoint import BACKBONE_PREFIX, Checkpoint
 from hug_grasp.model.hug_model import HugModel
@@ -71,8 +72,9 @@ def native_bf16(device: torch.device) -> bool:
 @dataclass
 class Predictor:
     model: HugModel
-    normaliser: Normaliser
-    kin: HandKinematics
+    state_mean: np.ndarray  # (99,) float32: the checkpoint's normalisation statistics
+    state_std: np.ndarray  # (99,) float32
+    posing: HandPosing
     hand_checksum: str
     side: str
     device: torch.device = field(default_factory=lambda: torch.device("cpu"))
@@ -110,8 +112,9 @@ class Predictor:
             model.flow.to(torch.bfloat16)
         return cls(
             model.to(device).eval(),
-            Normaliser(torch.from_numpy(ckpt.state_mean), torch.from_numpy(ckpt.state_std)),
-            HandKinematics(hand).to(device),
+            ckpt.state_mean,
+            ckpt.state_std,
+            HandPosing(hand),
             hand.checksum,
             hand.side,
             device,
@@ -134,14 +137,5 @@ class Predictor:
         batch = {k: torch.from_numpy(v)[None].to(self.device) for k, v in inputs.items()}
         gen = torch.Generator(device=self.device).manual_seed(seed)
         z = self.model.sample(batch, samples=samples, steps=steps, generator=gen, guidance=self.guidance)[0]
-        state = self.normaliser.denormalise(z.float())
-        translation, rot, fingers = decode_state(state)
-        wrist = translation + batch["query"]
-        out = {
-            "wrist_position": wrist,
-            "wrist_rotation": rot,
-            "finger_rotations": fingers,
-            "landmarks": self.kin(wrist, rot, fingers),
-        }
-        out = {k: v.cpu().numpy().astype(np.float64) for k, v in out.items()}
-        return from_model_frame(out, inputs.get("R_model_camera"))
+        z = z.float().cpu().numpy()
+        return grasps_from_states(z, inputs, mean=self.state_mean, std=self.state_std, posing=self.posing)

@@ -143,14 +143,16 @@ class BenchValidation:
     steps: int = 50
 
 
-def validate(trainer: Trainer, kin: HandKinematics, hand, val: BenchValidation, out: Path) -> dict:
+def validate(trainer: Trainer, hand, val: BenchValidation, out: Path) -> dict:
     """The ``all`` metric table of the current EMA weights on the val split."""
+    from hug_grasp.hand.posing import HandPosing
     from hug_grasp.inference.bench import run_bench
     from hug_grasp.inference.predictor import Predictor
 
     model = copy.deepcopy(trainer.model)
     model.load_state_dict(trainer.ema_state_dict())
-    predictor = Predictor(model.eval(), trainer.normaliser, kin, hand.checksum, hand.side, trainer.device)
+    stats = [a.cpu().numpy() for a in (trainer.normaliser.mean, trainer.normaliser.std)]
+    predictor = Predictor(model.eval(), *stats, HandPosing(hand), hand.checksum, hand.side, trainer.device)
     return run_bench(
         predictor, val.bench, out, split="val", samples=val.samples, steps=val.steps, progress=False
     )
@@ -332,7 +334,7 @@ def _train(
         done = trainer.step_count == train_cfg.steps
         if bench is not None and (trainer.step_count % bench.every == 0 or done):
             if rank == 0:
-                table = validate(trainer, kin, hand, bench, out / "bench" / f"step_{trainer.step_count:07d}")
+                table = validate(trainer, hand, bench, out / "bench" / f"step_{trainer.step_count:07d}")
                 sr = table.get("success_rate_pct", {}).get("mean") or 0.0
                 _append_bench(out / "bench.csv", trainer.step_count, sr, table.get("grasps", 0))
                 if writer is not None:
