@@ -191,7 +191,7 @@ def predict(
     default=1,
     show_default=True,
     help="Repeat with seeds SEED, SEED+1, ... and report the mean SR over the draws, each draw's "
-    "SR and the SE over views (OUT/draws.json): one draw moves by 8-10 points with its noise.",
+    "SR and the SE over views (OUT/draws.json), since one draw's SR moves with its noise.",
 )
 @click.option(
     "--verify",
