@@ -7,6 +7,7 @@ import pytest
 
 from hug_grasp.data.grasp_state import decode
 from hug_grasp.data.samples import (
+    FINGERTIPS,
     SampleParams,
     augment,
     back_project,
@@ -17,6 +18,7 @@ from hug_grasp.data.samples import (
     up_in_camera,
 )
 from hug_grasp.errors import InputError
+from hug_grasp.training.trainer import TrainConfig
 
 K = np.array([[210.0, 0.0, 110.0], [0.0, 205.0, 115.0], [0.0, 0.0, 1.0]])
 
@@ -198,3 +200,48 @@ def test_a_gravity_sample_decodes_to_the_entry_grasp_and_ignores_the_roll():
 def test_a_gravity_sample_needs_the_camera_pose():
     with pytest.raises(InputError, match="e0: T_world_camera"):
         make_sample(_entry(), SampleParams(n_points=256, frame="gravity"), np.random.default_rng(0))
+
+
+def _with_tips(entry: dict, centre: np.ndarray) -> dict:
+    """The entry with grasp landmarks whose five fingertips sit 1 cm around ``centre``."""
+    landmarks = np.tile(centre, (21, 1)) + np.random.default_rng(5).normal(scale=0.01, size=(21, 3))
+    tips = centre + 0.01 * np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 0]])
+    landmarks[FINGERTIPS] = tips
+    grasp = {**entry["record"]["grasp"], "landmarks": landmarks.tolist()}
+    return {**entry, "record": {**entry["record"], "grasp": grasp}}
+
+
+@pytest.mark.parametrize("roll_deg", [0.0, 170.0])
+def test_a_contact_query_falls_where_the_fingertips_touch(roll_deg):
+    """The disc's left edge (pixel u = 127) holds the fingertips: every contact query lies within
+    2 cm of the object point nearest them, before and after a roll; mask queries spread over
+    the whole disc."""
+    entry = _entry()
+    edge = np.array([(127 - K[0, 2]) / K[0, 0] * 0.55, (80 - K[1, 2]) / K[1, 1] * 0.55, 0.55])
+    entry = _with_tips(entry, edge + np.array([-0.01, 0.0, 0.0]))  # just off the edge
+    params = SampleParams(n_points=256, query="contact", roll_deg=roll_deg)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        sample = make_sample(entry, params, rng)
+        if roll_deg:  # the roll turned the fingertips with the view: compare in the view it drew
+            continue
+        assert np.linalg.norm(sample["query"] - edge) < 0.02 + 0.002
+    # Rolled: the query stays by the rolled fingertips (landmarks turn with the grasp).
+    rolled = roll_entry(entry, np.deg2rad(roll_deg))
+    tips = np.asarray(rolled["record"]["grasp"]["landmarks"])[FINGERTIPS].mean(0)
+    assert np.linalg.norm(tips - edge) > 0.05 or roll_deg == 0  # a roll of 170° moves them
+    fixed = SampleParams(n_points=256, query="contact")
+    for _ in range(10):
+        query = make_sample(rolled, fixed, rng)["query"]
+        assert np.linalg.norm(query - tips) < 0.01 + 0.02 + 0.003
+    spread = [make_sample(entry, SampleParams(n_points=256), rng)["query"] for _ in range(40)]
+    assert max(np.linalg.norm(q - edge) for q in spread) > 0.03  # the mask query: anywhere
+
+
+def test_a_contact_query_needs_landmarks_and_the_mode_is_checked():
+    with pytest.raises(InputError, match=r"e0: grasp\.landmarks: expected 21 x 3 for train\.query contact"):
+        make_sample(_entry(), SampleParams(n_points=256, query="contact"), np.random.default_rng(0))
+    with pytest.raises(InputError, match=r"train\.query 'tips': expected one of mask, contact"):
+        TrainConfig(query="tips")
+    with pytest.raises(InputError, match=r"train\.schedule 'cosinee'"):
+        TrainConfig(schedule="cosinee")

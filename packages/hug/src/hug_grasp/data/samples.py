@@ -40,6 +40,32 @@ class SampleParams:
     roll_deg: float = 0.0  # the whole view rolled about the optical axis by U(-roll, roll)
     colour_jitter: float = 0.0  # RGB scaled by U(1 - j, 1 + j) per channel (image and points)
     frame: str = "camera"  # or "gravity": points, query and target in the view's gravity frame
+    # Where a training query falls (random_query): "mask", any pixel of the object mask (the
+    # paper's); "contact", a mask pixel whose point lies within query_contact_m of the point
+    # nearest the grasp's fingertips (:func:`contact_pixels`), so that the query says where
+    # on the object the hand goes.
+    query: str = "mask"
+    query_contact_m: float = 0.02
+
+    def __post_init__(self) -> None:
+        if self.query not in QUERIES:
+            raise InputError(f"train.query {self.query!r}: expected one of {', '.join(QUERIES)}")
+
+
+def contact_pixels(
+    xyz: np.ndarray, flat: np.ndarray, landmarks: np.ndarray, within_m: float, where: str
+) -> np.ndarray:
+    """The flat pixel indices among ``flat`` (valid depth on the object mask; ``xyz`` (3, len(flat))
+    their back-projected points, metres) whose points lie within ``within_m`` of the one nearest
+    the centre of the grasp's fingertips (``landmarks`` (21, 3), camera frame): where the hand
+    touches the object as the view sees it. An ``InputError`` naming ``where`` when the grasp has
+    no landmarks of that shape."""
+    tips = np.asarray(landmarks, np.float64)
+    if tips.shape != (21, 3):
+        raise InputError(f"{where}: grasp.landmarks: expected 21 x 3 for train.query contact")
+    centre = tips[FINGERTIPS].mean(0)
+    d = np.sqrt(np.square(xyz - centre[:, None].astype(np.float32)).sum(0))
+    return flat[d <= d.min() + within_m]
 
 
 def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
@@ -48,6 +74,8 @@ def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
 
 
 FRAMES = ("camera", "gravity")
+QUERIES = ("mask", "contact")
+FINGERTIPS = [4, 8, 12, 16, 20]  # OpenPose landmark indices of the thumb and finger tips
 
 
 def gravity_rotation(up: np.ndarray, query: np.ndarray) -> np.ndarray:
@@ -198,6 +226,8 @@ def roll_entry(entry: dict, angle_rad: float) -> dict:
     grasp = dict(record["grasp"])
     grasp["wrist_position"] = (R @ np.asarray(grasp["wrist_position"], np.float64)).tolist()
     grasp["wrist_rotation"] = (R @ np.asarray(grasp["wrist_rotation"], np.float64)).tolist()
+    if grasp.get("landmarks") is not None:
+        grasp["landmarks"] = (np.asarray(grasp["landmarks"], np.float64) @ R.T).tolist()
     rolled = {**record, "grasp": grasp}
     if record.get("T_world_camera") is not None:  # the rolled camera: x_new = R x, so T R^T
         T = np.asarray(record["T_world_camera"], np.float64).copy()
@@ -234,7 +264,11 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
     if not len(flat):
         raise InputError(f"{where}: no valid depth on the object mask")
     w = depth.shape[1]
-    if params.random_query:
+    if params.random_query and params.query == "contact":
+        xyz = projected[0][:, np.searchsorted(projected[1], flat)]
+        near = contact_pixels(xyz, flat, record["grasp"].get("landmarks"), params.query_contact_m, where)
+        v, u = divmod(int(near[rng.integers(len(near))]), w)
+    elif params.random_query:
         v, u = divmod(int(flat[rng.integers(len(flat))]), w)
     else:
         u, v = record["click"]

@@ -240,6 +240,7 @@ def _train(
             roll_deg=train_cfg.augment_roll_deg,
             colour_jitter=train_cfg.augment_colour_jitter,
             frame=model_cfg.frame,
+            query=train_cfg.query,
         ),
         subset=subset,
         seed=train_cfg.seed,

@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from hug_grasp.data.normalise import Normaliser
+from hug_grasp.data.samples import QUERIES
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.checkpoint import load_trainer_state, save_trainer_state
@@ -43,8 +44,18 @@ class TrainConfig:
     # Training augmentations that keep each grasp valid (data/samples.augment; 0: off, the paper)
     augment_roll_deg: float = 0.0  # the view, its points and the grasp rolled about the optical axis
     augment_colour_jitter: float = 0.0  # per-channel RGB gain in [1 - j, 1 + j]
+    # Where each training query falls (data/samples.SampleParams.query): "mask" (the paper's,
+    # anywhere on the object) or "contact" (where the grasp's fingertips touch it)
+    query: str = "mask"
 
     POINT_ENCODER_LR_FACTOR = 4.0  # the paper's: PointNeXt learns at 4x the rest's rate
+
+    def __post_init__(self) -> None:
+        for name, allowed in (("schedule", ("constant", "cosine")), ("query", QUERIES)):
+            if getattr(self, name) not in allowed:
+                raise InputError(
+                    f"train.{name} {getattr(self, name)!r}: expected one of {', '.join(allowed)}"
+                )
 
     def with_lr(self, lr: float) -> TrainConfig:
         """This config at learning rate ``lr``, the point encoder's at the paper's 4x of it."""
