@@ -55,9 +55,12 @@ def cli():
     return run
 
 
-def interrupt_when(args: list[str], ready: Callable[[], bool], sig: str, timeout: float = 300) -> int:
+def interrupt_when(
+    args: list[str], ready: Callable[[], bool], sig: str, timeout: float = 300, *, group: bool = False
+) -> int:
     """Start a command line, send it ``sig`` ("SIGINT": Ctrl-C, "SIGKILL": kill -9) as soon as
-    ``ready()`` holds, and return its exit code.
+    ``ready()`` holds, and return its exit code. ``group``: the command runs in its own process
+    group and the signal goes to all of it, as a terminal's Ctrl-C or Slurm's ``scancel`` does.
 
     The child gets SIGINT's default disposition back: a test run started in the background
     (``pytest ... &`` from a script) ignores SIGINT, its children inherit that, and Ctrl-C
@@ -70,11 +73,15 @@ def interrupt_when(args: list[str], ready: Callable[[], bool], sig: str, timeout
         stderr=subprocess.DEVNULL,
         env=env,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        start_new_session=group,
     )
     deadline = time.monotonic() + timeout
     while not ready() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
-    process.send_signal(getattr(signal, sig))
+    if group:
+        os.killpg(process.pid, getattr(signal, sig))
+    else:
+        process.send_signal(getattr(signal, sig))
     return process.wait(timeout=60)
 
 

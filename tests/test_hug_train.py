@@ -115,6 +115,26 @@ def test_a_stopped_run_resumes_to_the_same_weights(
     assert [p.name for p in run.rglob(".*")] == []  # no temporary left behind
 
 
+@pytest.mark.parametrize("sig, code", [("SIGTERM", 143), ("SIGINT", 130)], ids=["scancel", "ctrl-c"])
+def test_a_signal_to_the_process_group_saves_the_step(
+    processed, interrupt, tmp_path: Path, sig: str, code: int
+) -> None:
+    """The signal reaches the loader's worker too (a terminal's Ctrl-C, Slurm's scancel): the
+    worker leaves it to the main process, which saves the step it stopped after."""
+    _, dataset = processed
+    run = tmp_path / "run"
+    args = ["train", "--data", str(dataset), *TEN_STEPS[:4], *SMALL, "--workers", "1", "-o", str(run)]
+    hug = str(Path(sys.executable).parent / "hug")
+
+    def logged_past_the_save() -> bool:
+        log = run / "log.csv"
+        return (run / "last" / "trainer_state.json").exists() and len(log.read_text().splitlines()) > 6
+
+    assert interrupt([hug, *args], logged_past_the_save, sig, group=True) == code
+    saved = load_checkpoint(run / "last").doc["step"]
+    assert saved >= 6 and len(losses(run)) == saved, (saved, len(losses(run)))
+
+
 def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
     _, dataset = processed
     assert len(json.loads((dataset / "dataset.json").read_text())["shards"]) >= 2  # one per rank at least

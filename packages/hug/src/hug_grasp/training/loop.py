@@ -85,6 +85,16 @@ def stop_requests() -> Iterator[list[int]]:
             signal.signal(s, handler)
 
 
+def _leave_stops_to_the_main_process(worker_id: int) -> None:
+    """In each loader worker: SIGINT and SIGTERM ignored. Ctrl-C and a scheduler's SIGTERM
+    (Slurm's ``scancel``) reach the whole process group; a worker that died of them would end
+    the run with "DataLoader worker killed" before the main process saved its step. The main
+    process stops at the end of its step (:func:`stop_requests`) and closes the workers; a
+    worker whose main process is gone exits by itself (the loader's watchdog)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
 def _digest(model: torch.nn.Module) -> str:
     """sha256 of the parameters (not buffers: BatchNorm statistics are per rank, as in DDP)."""
     h = hashlib.sha256()
@@ -117,7 +127,14 @@ def _epochs(data: list[Dataset], params: StreamParams, batch: int, rank: int, wo
     epoch = 0
     while True:
         stream = GraspStream(data, params, rank=rank, world_size=world, epoch=epoch)
-        loader = DataLoader(stream, batch_size=batch, num_workers=workers, collate_fn=collate, drop_last=True)
+        loader = DataLoader(
+            stream,
+            batch_size=batch,
+            num_workers=workers,
+            collate_fn=collate,
+            drop_last=True,
+            worker_init_fn=_leave_stops_to_the_main_process if workers else None,
+        )
         count = 0
         for item in loader:
             count += 1
