@@ -260,12 +260,13 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
     K = np.asarray(record["K"], np.float64)
     where = f"{record.get('key', '?')}"
     projected = back_project(depth, K)
-    flat = projected[1][mask.reshape(-1)[projected[1]]]  # valid depth on the mask, flat indices
+    on_mask = mask.reshape(-1)[projected[1]]  # which of the valid-depth pixels lie on the mask
+    flat = projected[1][on_mask]  # their flat indices
     if not len(flat):
         raise InputError(f"{where}: no valid depth on the object mask")
     w = depth.shape[1]
     if params.random_query and params.query == "contact":
-        xyz = projected[0][:, np.searchsorted(projected[1], flat)]
+        xyz = projected[0][:, on_mask]
         near = contact_pixels(xyz, flat, record["grasp"].get("landmarks"), params.query_contact_m, where)
         v, u = divmod(int(near[rng.integers(len(near))]), w)
     elif params.random_query:

@@ -96,7 +96,7 @@ class Predictor:
         backbone comes from ``dinov2``. ``precision`` "bf16" runs the flow transformer's weights
         in bfloat16 (the state stays float32); "auto" picks it where the device computes bf16
         natively. ``guidance``: the scale to sample with; None: the checkpoint's
-        (``Checkpoint.guidance``)."""
+        (``Checkpoint.sampling_guidance``)."""
         model = HugModel(ckpt.config, dinov2, load_dinov2=ckpt.config.image_encoder == "dinov2")
         weights = {k: torch.from_numpy(v) for k, v in ckpt.weights.items()}
         missing, unexpected = model.load_state_dict(weights, strict=False)
