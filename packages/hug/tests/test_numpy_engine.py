@@ -48,6 +48,9 @@ ABLATIONS = {
     "rgb_only": {"use_points": False},
     "gravity": {"frame": "gravity"},  # painting projects the model-frame centroids turned back
     "fusion_norm": {"fusion_norm": True, "use_points": False},
+    # the local shape code on the RGB-only tokens, and beside the point tokens in the gravity frame
+    "shape_code": {"shape_points": 64, "use_points": False, "fusion_norm": True},
+    "shape_code_points": {"shape_points": 32, "frame": "gravity"},
 }
 
 

@@ -54,12 +54,25 @@ class HugConfig:
     # scenes is replaced by a learned null scene, so that the flow also learns the unconditional
     # velocity and sampling can guide with it (``HugModel.sample(guidance=w)``). 0: no null scene.
     cond_dropout: float = 0.0
+    # The local shape code (Qi et al. 2017, PointNet): the ``shape_points`` crop points nearest
+    # the query, relative to it in the model's frame, through a shared per-point MLP (3 ->
+    # shape_width -> 2 shape_width -> 4 shape_width), max-pooled and projected to the fusion
+    # width, added to the fused query token. A max of linear maps of the points is their extent
+    # along learned directions, so the flow's conditioning reads the object's size and the
+    # click's place on it without going through the token stack. 0: no shape code.
+    shape_points: int = 0
+    shape_width: int = 64
 
     def __post_init__(self) -> None:
         if self.frame not in FRAMES:
             raise InputError(f"model.frame {self.frame!r}: expected one of {', '.join(FRAMES)}")
         if not 0.0 <= self.cond_dropout < 1.0:
             raise InputError(f"model.cond_dropout {self.cond_dropout!r}: expected a share in [0, 1)")
+        if not (isinstance(self.shape_points, int) and 0 <= self.shape_points <= self.num_points):
+            raise InputError(
+                f"model.shape_points {self.shape_points!r}: expected a count from 0 (none) "
+                f"to num_points ({self.num_points})"
+            )
 
     @property
     def guidable(self) -> bool:

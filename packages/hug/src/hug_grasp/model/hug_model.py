@@ -7,7 +7,9 @@ Scene (once per frame and click):
   its point feature, 2-layer MLP to the fusion width, plus Fourier features of the centroid
   relative to the query point;
   fusion: a query token (Fourier features of the query) cross-attends to the 256 tokens, then a
-  4-layer pre-norm transformer over [query, tokens] (with ``fusion_norm``, a final LayerNorm).
+  4-layer pre-norm transformer over [query, tokens] (with ``fusion_norm``, a final LayerNorm);
+  with ``shape_points`` k > 0, the local shape code is added to the fused query token:
+  code = MLP(max_i PointMLP(p_i - q)) over the k crop points p_i nearest the query q.
 Flow (50 Euler steps, K samples in one batch): 3 group tokens (wrist translation, wrist rotation,
 finger rotations) embedded from the normalised 99-d state, 6 DiT blocks conditioned on
 c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output heads -> velocity.
@@ -28,6 +30,26 @@ from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
 from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
 from hug_grasp.model.painting import paint
 from hug_grasp.model.pointnext import PointNeXt
+
+
+class LocalShapeCode(nn.Module):
+    """(B, N, 3) crop points and (B, 3) query, model frame (metres) -> (B, fusion_dim): a
+    PointNet over the ``cfg.shape_points`` points nearest the query, relative to it."""
+
+    def __init__(self, cfg: HugConfig) -> None:
+        super().__init__()
+        w, d = cfg.shape_width, cfg.fusion_dim
+        self.k = cfg.shape_points
+        self.point_mlp = nn.Sequential(
+            nn.Linear(3, w), nn.GELU(), nn.Linear(w, 2 * w), nn.GELU(), nn.Linear(2 * w, 4 * w)
+        )
+        self.out = nn.Sequential(nn.Linear(4 * w, d), nn.GELU(), nn.Linear(d, d))
+
+    def forward(self, points: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
+        rel = points - query[:, None]
+        nearest = rel.square().sum(-1).topk(self.k, dim=1, largest=False).indices
+        local = torch.gather(rel, 1, nearest[..., None].expand(-1, -1, 3))
+        return self.out(self.point_mlp(local).amax(1))
 
 
 class SceneEncoder(nn.Module):
@@ -60,6 +82,7 @@ class SceneEncoder(nn.Module):
         )
         norm = nn.LayerNorm(d) if cfg.fusion_norm else None
         self.fusion = nn.TransformerEncoder(layer, cfg.fusion_layers, norm=norm, enable_nested_tensor=False)
+        self.shape = LocalShapeCode(cfg) if cfg.shape_points else None
 
     def forward(
         self,
@@ -90,7 +113,10 @@ class SceneEncoder(nn.Module):
             tokens = self.image_tokens(patches.flatten(2).transpose(1, 2))
         q = self.query_embed(self.fourier(query))[:, None]
         q = q + self.query_attn(q, tokens, tokens, need_weights=False)[0]
-        return self.fusion(torch.cat([q, tokens], 1))
+        fused = self.fusion(torch.cat([q, tokens], 1))
+        if self.shape is None:
+            return fused
+        return torch.cat([fused[:, :1] + self.shape(points, query)[:, None], fused[:, 1:]], 1)
 
 
 class FlowTransformer(nn.Module):
@@ -244,5 +270,6 @@ def parameter_counts(model: HugModel) -> dict[str, int]:
         "point painting + token MLP": count(s.token_mlp) + count(s.image_tokens),
         "Fourier projections + query": count(s.pos) + count(s.query_embed) + count(s.query_attn),
         "fusion transformer": count(s.fusion),
+        "local shape code": count(s.shape),
         "flow transformer": count(model.flow),
     }

@@ -8,6 +8,7 @@ torch module it computes; the shapes are those of the small config (d = 128, 409
     points (4096, 3) - query -> PointNeXt -> level-2 centroids (256, 3), features (64, 256)
     tokens = MLP([features | patches sampled at the centroids]) + pos(Fourier(centroids))  (256, d)
     q = query_embed(Fourier(query)) + attn(q, tokens);  scene = fusion([q, tokens])       (257, d)
+    (shape_points k > 0) scene[0] += MLP(max over the k points nearest the query of MLP(p - q))
     x ~ N(0, I) (S, 99);  50 Euler steps  x <- x - v(x, t, scene) / 50,  t = 1 ... 1/50
 
 Operators follow torch's: farthest-point sampling from index 0, the ball query's first k
@@ -325,7 +326,20 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
         x = x + linear(w, f"{p}.linear2", gelu(linear(w, f"{p}.linear1", h)))
     if cfg.fusion_norm:
         x = layer_norm(x, w.take("scene.fusion.norm.weight"), w.take("scene.fusion.norm.bias"))
+    if cfg.shape_points:
+        x[0] += local_shape_code(w, cfg.shape_points, inputs["points"], query)
     return x.astype(F32)
+
+
+def local_shape_code(w: Weights, k: int, points: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """``LocalShapeCode``: the PointNet code of the ``k`` points nearest the query, (fusion_dim,).
+    The max over points makes their order irrelevant, so ``argpartition`` picks the same set as
+    torch's ``topk`` (up to exact ties of distance)."""
+    rel = points - query
+    local = rel[np.argpartition(np.square(rel).sum(-1), k - 1)[:k]]
+    h = gelu(linear(w, "scene.shape.point_mlp.0", local))
+    h = linear(w, "scene.shape.point_mlp.4", gelu(linear(w, "scene.shape.point_mlp.2", h)))
+    return linear(w, "scene.shape.out.2", gelu(linear(w, "scene.shape.out.0", h.max(0))))
 
 
 # --- flow transformer ------------------------------------------------------------------------
