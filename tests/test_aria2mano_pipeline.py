@@ -85,7 +85,8 @@ def test_fit_accuracy(processed, world_recordings) -> None:
         t = rec.rgb.timestamps_ns[lo : hi + 1]
         hands = hands_at(t, read_hand_tracking(gt / "hand_tracking_noise_free.csv"), rec.trajectory())
         result = fitter.fit(hands.landmarks[:, 1], valid=hands.valid(1))
-        assert result.fingertip_error_m.mean() < 0.001 and (result.anatomy_loss == 0).all()
+        assert result.fingertip_error_m.mean() < 0.001
+        assert (result.anatomy_loss == 0).all()
 
 
 def test_exported_grasps_match_the_truth(processed, world: Path) -> None:
@@ -158,11 +159,13 @@ def test_dataset_layout(processed) -> None:
     doc = json.loads((dataset / "dataset.json").read_text())
     with open(dataset / "index.csv", newline="") as f:
         index = list(csv.DictReader(f))
-    assert doc["format"] == "hug.dataset" and doc["counts"]["entries"] == len(index) > 0
+    assert doc["format"] == "hug.dataset"
+    assert doc["counts"]["entries"] == len(index) > 0
     assert doc["name"] == "hugs"  # export's --name default
     assert [int(r["rank"]) for r in index] == list(range(len(index)))
     sizes = [s["size"] for s in doc["subsets"]]
-    assert sizes == sorted(sizes) and doc["subsets"][-1] == {"name": "all", "size": len(index)}
+    assert sizes == sorted(sizes)
+    assert doc["subsets"][-1] == {"name": "all", "size": len(index)}
     # Nested video-level subsets: whole recordings, each a prefix of the next in rank order.
     for s in doc["subsets"]:
         inside = {r["recording"] for r in index[: s["size"]]}
@@ -180,9 +183,11 @@ def test_dataset_layout(processed) -> None:
                 [kind, "depth.png", "mask.png", "json"]
             )
             _, camera, stamp = key.rsplit("__", 2)
-            assert stamp.isdigit() and camera in ("camera-rgb", "slam-front-left")
+            assert stamp.isdigit()
+            assert camera in ("camera-rgb", "slam-front-left")
     e = entries(dataset)[0]
-    assert e["width"] == e["height"] == 224 and e["quality"]["confident_depth_fraction"] >= 0.6
+    assert e["width"] == e["height"] == 224
+    assert e["quality"]["confident_depth_fraction"] >= 0.6
     assert e["frame_index"] >= 20
     assert (dataset / "hand.npz").exists()
 
@@ -209,14 +214,16 @@ def test_a_killed_export_reruns_to_the_same_files(
     args = [str(Path(sys.executable).parent / "aria2mano"), "export", str(work), "-o", str(out)]
     args += ["--subsets", "20,40", "--shard-size", "10"]
     code = interrupt(args, lambda: any(out.glob("shards/*.tar")), sig)
-    assert code != 0 and not (out / "dataset.json").exists()
+    assert code != 0
+    assert not (out / "dataset.json").exists()
     cli(*args, timeout=600)  # the environment of the session's export (BLAS settings change last bits)
     rerun_files, reference = files_of(out), files_of(dataset)
     assert rerun_files.keys() == reference.keys()
     for name, content in reference.items():
         if name == "dataset.json":  # the same document, but for when it was made
             a, b = json.loads(rerun_files[name]), json.loads(content)
-            assert a.pop("created_at") >= b.pop("created_at") and a == b
+            assert a.pop("created_at") >= b.pop("created_at")
+            assert a == b
         else:
             assert rerun_files[name] == content, name
     assert [p.name for p in out.rglob(".*")] == []  # no temporary left behind
@@ -242,12 +249,14 @@ def test_bad_recordings_fail_alone(world: Path, cli, tmp_path: Path) -> None:
     work = tmp_path / "work"
     inputs = [str(broken), str(no_prompt), str(tmp_path / "missing")]
     out = cli("aria2mano", "process", *inputs, "--work", str(work), "--prompts", str(prompts), check=False)
-    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
     assert "closed_loop_trajectory.csv: line 11" in out.stdout
     assert "rejected no_prompt: prompts: no_prompts" in out.stdout
     assert "not an extracted recording" in out.stdout
     status = json.loads((work / "no_prompt" / "prompts" / "status.json").read_text())
-    assert status["state"] == "rejected" and status["reason"] == "no_prompts"
+    assert status["state"] == "rejected"
+    assert status["reason"] == "no_prompts"
     assert (work / "no_prompt" / "depth" / "status.json").exists()  # the stages before it finished
 
 
@@ -265,7 +274,8 @@ def test_all_rejected_is_not_success(world: Path, cli, tmp_path: Path) -> None:
         str(tmp_path / "prompts"),
         check=False,
     )
-    assert out.returncode == 1 and "Traceback" not in out.stderr
+    assert out.returncode == 1
+    assert "Traceback" not in out.stderr
     assert "warning: 0 of 1 recordings done, 1 rejected" in out.stderr
 
 
@@ -288,12 +298,14 @@ def test_recordings_with_one_id_do_not_share_a_work_folder(world: Path, cli, tmp
         str(world / "prompts"),
         check=False,
     )
-    assert out.returncode == 2 and f"is also the id of {a}" in out.stdout
+    assert out.returncode == 2
+    assert f"is also the id of {a}" in out.stdout
     assert json.loads((work / rec.name / "source.json").read_text())["recording"] == str(a.resolve())
     again = cli(
         "aria2mano", "process", str(b), "--work", str(work), "--prompts", str(world / "prompts"), check=False
     )
-    assert again.returncode == 2 and "is already used in" in again.stdout
+    assert again.returncode == 2
+    assert "is already used in" in again.stdout
 
 
 def _turn_world(csv_path: Path, Q: np.ndarray) -> None:
@@ -351,7 +363,8 @@ def test_a_world_that_is_not_z_up_works_alike(processed, world: Path, cli, tmp_p
                 assert (a & b).sum() / (a | b).sum() >= 0.95, (name, mask.name)
         original = {e["key"]: e for e in entries(processed[1]) if e["recording"] == rec.name}
         turned = {e["key"]: e for e in entries(tmp_path / f"ds_{name}")}
-        assert turned and set(turned) <= set(original)
+        assert turned
+        assert set(turned) <= set(original)
         for key, e in turned.items():
             o = original[key]["grasp"]
             assert np.abs(np.array(e["grasp"]["wrist_position"]) - o["wrist_position"]).max() <= 0.001
@@ -427,16 +440,16 @@ def test_a_recording_without_hand_tracking_gets_depth_and_masks(world: Path, cli
         str(world / "prompts"),
         check=False,
     )
-    assert out.returncode == 1 and "Traceback" not in out.stderr, out.stderr
+    assert out.returncode == 1, out.stderr
+    assert "Traceback" not in out.stderr, out.stderr
     state = {
         s: json.loads((work / rec.name / s / "status.json").read_text())
         for s in ("depth", "masks", "grasp_frame")
     }
     assert state["depth"]["state"] == state["masks"]["state"] == "done"
     assert any((work / rec.name / "masks").rglob("*.png"))
-    assert (
-        state["grasp_frame"]["state"] == "rejected" and state["grasp_frame"]["reason"] == "no_hand_tracking"
-    )
+    assert state["grasp_frame"]["state"] == "rejected"
+    assert state["grasp_frame"]["reason"] == "no_hand_tracking"
 
 
 def test_frames_on_threads_write_the_same_files(processed, world: Path, tmp_path: Path, files_of) -> None:
@@ -457,7 +470,8 @@ def test_frames_on_threads_write_the_same_files(processed, world: Path, tmp_path
         masks = run_masks(rec, out / "masks", out / "depth", prompts, MaskParams(), threads=threads)
         files[threads] = files_of(out)
         listed[threads] = [p.relative_to(out) for p in depth.outputs + masks.outputs]
-    assert len(files[1]) > 20 and sum(name.endswith(".mask.png") for name in files[1]) > 5
+    assert len(files[1]) > 20
+    assert sum(name.endswith(".mask.png") for name in files[1]) > 5
     assert files[1] == files[3]
     assert listed[1] == listed[3]
 
@@ -497,9 +511,12 @@ def test_prompts_from_a_locator_service(world: Path, cli, tmp_path: Path) -> Non
         cli("aria2mano", "process", str(rec), "--work", str(work), "--locator-url", url)
     finally:
         server.shutdown()
-    assert len(asked) == 1 and asked[0]["camera"] == "camera-rgb" and asked[0]["image_jpeg_base64"]
+    assert len(asked) == 1
+    assert asked[0]["camera"] == "camera-rgb"
+    assert asked[0]["image_jpeg_base64"]
     prompts = json.loads((work / rec.name / "prompts" / "prompts.json").read_text())
-    assert prompts["source"] == "locator" and click["camera"] == prompts["points"][0]["camera"]
+    assert prompts["source"] == "locator"
+    assert click["camera"] == prompts["points"][0]["camera"]
     assert json.loads((work / rec.name / "mano_fit" / "status.json").read_text())["state"] == "done"
 
 
@@ -527,7 +544,8 @@ def test_a_processed_frame_is_what_hug_predict_reads(
         raw_depth = cv2.imread(str(gt / "depth" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED)
         true = view.remap(raw_depth.astype(np.float32), nearest=True) / 1000.0
         valid = (frame.depth > 0) & (true > 0)
-        assert np.median(np.abs(frame.depth[valid] - true[valid])) < 0.01 and np.allclose(frame.K, view.K)
+        assert np.median(np.abs(frame.depth[valid] - true[valid])) < 0.01
+        assert np.allclose(frame.K, view.K)
         labels = view.remap(
             cv2.imread(str(gt / "labels" / "camera-rgb" / f"{t}.png"), cv2.IMREAD_UNCHANGED), nearest=True
         )
@@ -544,4 +562,5 @@ def test_a_processed_frame_is_what_hug_predict_reads(
         str(out),
         check=False,
     )
-    assert bad.returncode == 2 and "--index 100000" in bad.stderr
+    assert bad.returncode == 2
+    assert "--index 100000" in bad.stderr

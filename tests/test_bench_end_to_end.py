@@ -60,11 +60,13 @@ def results(folder: Path) -> dict:
 @pytest.mark.slow
 def test_bench_layout(bench: Path) -> None:
     doc = json.loads((bench / "bench.json").read_text())
-    assert doc["format"] == "hug.bench" and len(doc["objects"]) == 30
+    assert doc["format"] == "hug.bench"
+    assert len(doc["objects"]) == 30
     assert {o["split"] for o in doc["objects"]} == {"val", "test"}
     for view in doc["views"]:
         frame = np.load(bench / view["file"])
-        assert frame["depth"].dtype == np.float32 and frame["K"].shape == (3, 3)
+        assert frame["depth"].dtype == np.float32
+        assert frame["K"].shape == (3, 3)
         for name, (u, v) in view["clicks"].items():
             label = doc["objects"].index(next(o for o in doc["objects"] if o["name"] == name))
             assert frame["labels"][v, u] > 0, (name, label)
@@ -83,7 +85,8 @@ def test_oracle_replay(bench: Path, tmp_path: Path) -> None:
     for r in a["grasps"]:  # strict successes are paper successes without deep penetration
         deep = (r["penetration_depth_m"] or 0.0) > a["protocol"].get("max_penetration_m", 0.01)
         assert r["strict_success"] == (r["success"] and not deep)
-    assert (tmp_path / "a" / "report.md").is_file() and (tmp_path / "a" / "sr_by_category_size.png").is_file()
+    assert (tmp_path / "a" / "report.md").is_file()
+    assert (tmp_path / "a" / "sr_by_category_size.png").is_file()
     # Serial and parallel runs are identical.
     cli("aria2mesh", "bench", "oracle", "--bench", str(bench), "-o", str(tmp_path / "b"), "--workers", "1")
     assert results(tmp_path / "b")["grasps"] == a["grasps"]
@@ -227,9 +230,9 @@ def test_bad_grasps_fail_cleanly(bench: Path, tmp_path: Path, problem: str) -> N
         text=True,
         timeout=600,
     )
-    assert out.returncode == 2 and out.stderr.startswith("error: ") and out.stderr.count("\n") == 1, (
-        out.stderr
-    )
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.startswith("error: "), out.stderr
+    assert out.stderr.count("\n") == 1, out.stderr
     assert not (tmp_path / "out" / "results.json").exists()
 
 
@@ -251,7 +254,8 @@ def test_score_aggregates_outside_records_as_eval_does(world: Path, cli, tmp_pat
         str(tmp_path / "scored"),
     )
     scored = json.loads((tmp_path / "scored" / "results.json").read_text())
-    assert scored["aggregates"] == done["aggregates"] and scored["stages"] == done["stages"]
+    assert scored["aggregates"] == done["aggregates"]
+    assert scored["stages"] == done["stages"]
     assert (tmp_path / "scored" / "report.md").is_file()
     bad = dict(records, grasps=[dict(done["grasps"][0], object="nope")])
     (tmp_path / "bad.json").write_text(json.dumps(bad))
@@ -267,4 +271,6 @@ def test_score_aggregates_outside_records_as_eval_does(world: Path, cli, tmp_pat
         str(tmp_path / "b"),
         check=False,
     )
-    assert out.returncode == 2 and "grasps[0].object" in out.stderr and not (tmp_path / "b").exists()
+    assert out.returncode == 2
+    assert "grasps[0].object" in out.stderr
+    assert not (tmp_path / "b").exists()

@@ -29,7 +29,8 @@ def test_versions(cli: str) -> None:
 @pytest.mark.parametrize("cli", CLIS)
 def test_help_lists_commands(cli: str) -> None:
     out = run(cli, "--help")
-    assert out.returncode == 0 and "Commands:" in out.stdout
+    assert out.returncode == 0
+    assert "Commands:" in out.stdout
 
 
 @pytest.mark.parametrize("side", ["right", "left"])
@@ -42,10 +43,12 @@ def test_export_then_read_elsewhere(tmp_path: Path, side: str) -> None:
     descriptions = [run("hug", "hand-info", str(hand)), run("aria2mesh", "hand", "info", str(hand))]
     for d in descriptions:
         assert d.returncode == 0, d.stderr
-        assert f"{side} hand from surrogate" in d.stdout and checksum in d.stdout
+        assert f"{side} hand from surrogate" in d.stdout
+        assert checksum in d.stdout
     # Both readers measure the same hand (overall size beta 0.5 -> 1.025 x 18.6 cm).
     lengths = {re.search(r"wrist to middle tip ([\d.]+) cm", d.stdout).group(1) for d in descriptions}
-    assert len(lengths) == 1 and 18.8 <= float(lengths.pop()) <= 19.4
+    assert len(lengths) == 1
+    assert 18.8 <= float(lengths.pop()) <= 19.4
 
 
 def test_corrupt_file_fails_cleanly_everywhere(tmp_path: Path) -> None:
@@ -54,4 +57,5 @@ def test_corrupt_file_fails_cleanly_everywhere(tmp_path: Path) -> None:
     for args in (["hug", "hand-info"], ["aria2mesh", "hand", "info"]):
         out = run(*args, str(bad))
         assert out.returncode == 2
-        assert out.stderr.startswith("error: ") and out.stderr.count("\n") == 1
+        assert out.stderr.startswith("error: ")
+        assert out.stderr.count("\n") == 1

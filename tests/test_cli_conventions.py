@@ -57,7 +57,8 @@ def test_every_command_follows_the_convention() -> None:
 def test_every_command_answers_dash_h() -> None:
     for root, path, _ in all_commands():
         result = CliRunner().invoke(root, [*path[1:], "-h"])
-        assert result.exit_code == 0 and "Usage:" in result.output, (path, result.output[-500:])
+        assert result.exit_code == 0, (path, result.output[-500:])
+        assert "Usage:" in result.output, (path, result.output[-500:])
 
 
 @pytest.mark.parametrize(

@@ -452,7 +452,9 @@ def test_bad_paths_and_archives_fail_in_one_line(case: str, inputs: Path, cli) -
     out = cli(*(a.format(root=inputs) for a in CASES[case]), check=False, timeout=120)
     lines = out.stderr.strip().splitlines()
     assert out.returncode == 2, (case, out.stdout[-1000:], out.stderr[-2000:])
-    assert lines and lines[-1].startswith("error: ") and "Traceback" not in out.stderr, out.stderr
+    assert lines, out.stderr
+    assert lines[-1].startswith("error: "), out.stderr
+    assert "Traceback" not in out.stderr, out.stderr
     assert len(lines) == 1 or case in BATCH, out.stderr
     named = out.stdout + out.stderr if case in BATCH else lines[-1]  # batches name the item in its own line
     assert NAMES.get(case, "") in named, named
@@ -491,7 +493,8 @@ def test_a_bug_says_it_is_one(tmp_path: Path) -> None:
         json.dumps(object())  # TypeError: a bug, not bad input
 
     result = CliRunner().invoke(broken, [])
-    assert result.exit_code == 1 and "a bug in aria2mesh" in result.output
+    assert result.exit_code == 1
+    assert "a bug in aria2mesh" in result.output
 
 
 def _leaf_commands(group, path: list[str]):
@@ -564,9 +567,9 @@ def test_review_on_a_port_in_use_is_one_line(tmp_path: Path, cli) -> None:
         port = held.getsockname()[1]
         out = cli("aria2mano", "review", str(tmp_path / "work"), "--port", str(port), check=False, timeout=60)
     lines = out.stderr.strip().splitlines()
-    assert (
-        out.returncode == 2 and len(lines) == 1 and lines[0].startswith(f"error: --port {port}: cannot serve")
-    )
+    assert out.returncode == 2
+    assert len(lines) == 1
+    assert lines[0].startswith(f"error: --port {port}: cannot serve")
 
 
 @pytest.mark.parametrize("package", ["aria2mano", "aria2mesh", "hug_grasp"])
@@ -656,6 +659,6 @@ def test_a_reader_that_leaves_early_gets_no_traceback() -> None:
     out = subprocess.run(
         ["bash", "-c", f"'{hug}' robot-info ability | head -1"], capture_output=True, text=True, timeout=120
     )
-    assert out.stdout.count("\n") == 1 and "Traceback" not in out.stderr and "bug" not in out.stderr, (
-        out.stderr
-    )
+    assert out.stdout.count("\n") == 1, out.stderr
+    assert "Traceback" not in out.stderr, out.stderr
+    assert "bug" not in out.stderr, out.stderr

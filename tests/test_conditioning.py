@@ -26,7 +26,8 @@ def test_an_unconditional_model_has_no_spread_across_clicks() -> None:
     wrists = np.repeat(per_noise, 20, axis=0)
     approach = np.tile([0.0, 0.0, 1.0], (20, 8, 1))
     s = _module().spreads(wrists, approach)
-    assert s["wrist_cm"]["across_clicks"] < 1e-9 and s["wrist_cm"]["across_noise"] > 5
+    assert s["wrist_cm"]["across_clicks"] < 1e-9
+    assert s["wrist_cm"]["across_noise"] > 5
     assert s["approach_deg"]["across_clicks"] < 1e-6
 
 
@@ -36,6 +37,8 @@ def test_a_deterministic_model_has_no_spread_across_noise() -> None:
     turned = np.stack([np.cos(np.linspace(0, 1, 20)), np.sin(np.linspace(0, 1, 20)), np.zeros(20)], 1)
     approach = np.repeat(turned[:, None], 8, axis=1)
     s = _module().spreads(wrists, approach)
-    assert s["wrist_cm"]["across_noise"] < 1e-9 and s["wrist_cm"]["across_clicks"] > 5
+    assert s["wrist_cm"]["across_noise"] < 1e-9
+    assert s["wrist_cm"]["across_clicks"] > 5
     # the directions span 1 rad: their mean angle to the mean direction is about a quarter of it
-    assert 10 < s["approach_deg"]["across_clicks"] < 20 and s["approach_deg"]["across_noise"] < 1e-6
+    assert 10 < s["approach_deg"]["across_clicks"] < 20
+    assert s["approach_deg"]["across_noise"] < 1e-6

@@ -40,8 +40,10 @@ def test_samples_decode_back_to_the_grasp(processed) -> None:
     assert {s["key"] for s in samples} == set(truth)
     for s in samples:
         r = truth[s["key"]]
-        assert s["image"].shape == (3, 224, 224) and s["points"].shape == (4096, 3)
-        assert s["image"].dtype == np.uint8 and s["points"].dtype == s["colours"].dtype == np.float32
+        assert s["image"].shape == (3, 224, 224)
+        assert s["points"].shape == (4096, 3)
+        assert s["image"].dtype == np.uint8
+        assert s["points"].dtype == s["colours"].dtype == np.float32
         assert float(np.linalg.norm(s["points"] - s["query"], axis=1).max()) <= 0.3 + 1e-6
         t = s["target"].astype(np.float64)
         assert np.allclose(t[:3] + s["query"], r["grasp"]["wrist_position"], atol=1e-5)
@@ -64,7 +66,8 @@ def test_ranks_and_workers_split_the_shards(processed) -> None:
         loader = DataLoader(stream, batch_size=4, num_workers=2, collate_fn=collate)
         seen.append([k for batch in loader for k in batch["key"]])
     assert len(seen[0]) + len(seen[1]) == len(everything)  # every entry exactly once per epoch
-    assert set(seen[0]) | set(seen[1]) == everything and not set(seen[0]) & set(seen[1])
+    assert set(seen[0]) | set(seen[1]) == everything
+    assert not set(seen[0]) & set(seen[1])
 
 
 def test_subsets_and_bad_input(processed, tmp_path: Path) -> None:
@@ -74,7 +77,8 @@ def test_subsets_and_bad_input(processed, tmp_path: Path) -> None:
     keys = {s["key"] for s in GraspStream(dataset, StreamParams(subset="20", shuffle_buffer=0))}
     with open(dataset / "index.csv", newline="") as f:
         ranked = {r["key"] for r in csv.DictReader(f) if int(r["rank"]) < small["size"]}
-    assert keys == ranked and len(keys) == small["size"]
+    assert keys == ranked
+    assert len(keys) == small["size"]
     with pytest.raises(InputError, match=r"dataset\.json: subset 'huge' is not one of"):
         GraspStream(dataset, StreamParams(subset="huge"))
     with pytest.raises(InputError, match=r"dataset\.json: expected an aria2mano dataset"):

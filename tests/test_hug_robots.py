@@ -18,11 +18,15 @@ def test_sim_reports_a_success_rate_per_hand(world: Path, cli, tmp_path: Path, h
     done = cli("hug", "sim", "--bench", str(world / "bench"), "--robot-hand", hand, "-o", str(out))
     results = json.loads((out / "results.json").read_text())
     oracle = json.loads((world / "bench" / "bench.json").read_text())["oracle"]["grasps"]
-    assert results["format"] == "hug.bench_results" and results["robot"] == hand
-    assert len(results["grasps"]) == oracle and sum(results["stages"].values()) == oracle
+    assert results["format"] == "hug.bench_results"
+    assert results["robot"] == hand
+    assert len(results["grasps"]) == oracle
+    assert sum(results["stages"].values()) == oracle
     sr = results["aggregates"]["all"]["success_rate_pct"]
-    assert sr["n"] == oracle and 0 <= sr["mean"] <= 100
-    assert done.stdout.startswith(f"{hand}: SR ") and (out / "report.md").is_file()
+    assert sr["n"] == oracle
+    assert 0 <= sr["mean"] <= 100
+    assert done.stdout.startswith(f"{hand}: SR ")
+    assert (out / "report.md").is_file()
     assert (out / f"{hand}.robot_grasps.npz").is_file()
     fingers = (out / "fingers.md").read_text()
     assert all(f"| {finger} |" in fingers for finger in ("thumb", "index", "middle", "ring", "pinky"))
@@ -99,7 +103,8 @@ def test_a_search_keeps_every_grasp_that_holds_and_only_adds(world: Path, cli, t
         cli("hug", "sim", "--bench", str(world / "bench"), "--robot-hand", "wuji", *flags, "-o", str(out))
         runs[flags] = json.loads((out / "records.json").read_text())
     cleared, searched = runs[("--clear",)], runs[("--clear", "--search", "12")]
-    assert searched["searched"] == 12 < len(MOVES) and cleared["searched"] == 0
+    assert searched["searched"] == 12 < len(MOVES)
+    assert cleared["searched"] == 0
 
     def strict(r: dict) -> bool:
         return r["success"] and r["object_penetration_m"] <= 0.01 and r["table_penetration_m"] <= 0.005
@@ -107,11 +112,13 @@ def test_a_search_keeps_every_grasp_that_holds_and_only_adds(world: Path, cli, t
     for before, after in zip(cleared["grasps"], searched["grasps"], strict=True):
         unmoved = {key: value for key, value in after.items() if not key.startswith("search_")}
         if before["success"] and before["cleared_left_m"] == 0.0:
-            assert after["search_move"] == 0 and after["search_tried"] == 1
+            assert after["search_move"] == 0
+            assert after["search_tried"] == 1
         if after["search_move"] in (0, -1):
             assert unmoved == before
         if after["search_move"] >= 0:
-            assert strict(after) and after["search_tried"] == after["search_move"] + 1
+            assert strict(after)
+            assert after["search_tried"] == after["search_move"] + 1
         else:
             assert after["search_tried"] == 12
     assert sum(map(strict, searched["grasps"])) >= sum(map(strict, cleared["grasps"]))

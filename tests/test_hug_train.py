@@ -41,9 +41,12 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     cli("hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "3", *SMALL)
     hand = load_canonical_hand(dataset / "hand.npz")
     ckpt = load_checkpoint(run / "last", hand_checksum=hand.checksum)
-    assert ckpt.doc["step"] == 3 and ckpt.doc["ema"] and ckpt.config.image_encoder == "small"
+    assert ckpt.doc["step"] == 3
+    assert ckpt.doc["ema"]
+    assert ckpt.config.image_encoder == "small"
     cli("hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "5", "--resume", *SMALL)
-    assert len(losses(run)) == 5 and load_checkpoint(run / "last").doc["step"] == 5
+    assert len(losses(run)) == 5
+    assert load_checkpoint(run / "last").doc["step"] == 5
     # Resuming with other targets than the weights were trained on is refused, naming RUN/last.
     for change, says in (
         (["--seed", "1"], "other training data"),
@@ -51,11 +54,15 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     ):
         args = ["hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "6", "--resume", *SMALL]
         refused = cli(*args, *change, check=False)
-        assert refused.returncode == 2 and says in refused.stderr and "Traceback" not in refused.stderr
+        assert refused.returncode == 2
+        assert says in refused.stderr
+        assert "Traceback" not in refused.stderr
     assert load_checkpoint(run / "last").doc["step"] == 5  # untouched
     (tmp_path / "not_a_dataset").mkdir()
     bad = cli("hug", "train", "--data", str(tmp_path / "not_a_dataset"), "-o", str(run), *SMALL, check=False)
-    assert bad.returncode == 2 and "dataset.json" in bad.stderr and "Traceback" not in bad.stderr
+    assert bad.returncode == 2
+    assert "dataset.json" in bad.stderr
+    assert "Traceback" not in bad.stderr
 
 
 TEN_STEPS = ["--steps", "10", "--save-every", "4", *SMALL]
@@ -105,7 +112,8 @@ def test_a_stopped_run_resumes_to_the_same_weights(
     if sig == "SIGKILL":
         assert saved == 4 if not cadence else saved > 4, saved
     else:  # the step it stopped after, every step of it logged
-        assert saved >= 6 and len(losses(run)) == saved, (saved, len(losses(run)))
+        assert saved >= 6, (saved, len(losses(run)))
+        assert len(losses(run)) == saved, (saved, len(losses(run)))
     cli("hug", *args, "-o", str(run), "--resume")
     reference, resumed = files_of(reference_run), files_of(run)
     assert resumed.keys() == reference.keys()
@@ -132,7 +140,8 @@ def test_a_signal_to_the_process_group_saves_the_step(
 
     assert interrupt([hug, *args], logged_past_the_save, sig, group=True) == code
     saved = load_checkpoint(run / "last").doc["step"]
-    assert saved >= 6 and len(losses(run)) == saved, (saved, len(losses(run)))
+    assert saved >= 6, (saved, len(losses(run)))
+    assert len(losses(run)) == saved, (saved, len(losses(run)))
 
 
 def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
@@ -155,9 +164,13 @@ def test_ddp_two_processes_agree(processed, cli, tmp_path: Path) -> None:
         *SMALL,
     )
     digests = {p.read_text() for p in run.glob("weights_rank*.sha256")}
-    assert len(list(run.glob("weights_rank*.sha256"))) == 2 and len(digests) == 1  # identical weights
+    # identical weights
+    assert len(list(run.glob("weights_rank*.sha256"))) == 2
+    assert len(digests) == 1
     curve = losses(run)
-    assert len(curve) == 12 and sum(curve[-4:]) < sum(curve[:4])  # the loss falls
+    # the loss falls
+    assert len(curve) == 12
+    assert sum(curve[-4:]) < sum(curve[:4])
 
 
 def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, tmp_path: Path) -> None:
@@ -184,7 +197,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     )
     with open(run / "bench.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert [r["step"] for r in rows] == ["3"] and int(rows[0]["grasps"]) > 0
+    assert [r["step"] for r in rows] == ["3"]
+    assert int(rows[0]["grasps"]) > 0
     best = load_checkpoint(run / "best")
     assert best.doc["bench"]["success_rate_pct"] == float(rows[0]["success_rate_pct"])
 
@@ -213,9 +227,11 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     clicked = depth[v, u] * np.array([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], 1.0])
     grasps = read_grasps(out / "grasps.grasps.npz")
     R = np.concatenate([grasps.wrist_rotation, grasps.finger_rotations.reshape(-1, 3, 3)])
-    assert len(grasps) == 4 and np.abs(R @ R.transpose(0, 2, 1) - np.eye(3)).max() < 1e-5
+    assert len(grasps) == 4
+    assert np.abs(R @ R.transpose(0, 2, 1) - np.eye(3)).max() < 1e-5
     assert (np.linalg.norm(grasps.wrist_position - clicked, axis=1) < 0.3).all()
-    assert list(grasps.object_id) == [name] * 4 and (out / "overlay.png").stat().st_size > 10_000
+    assert list(grasps.object_id) == [name] * 4
+    assert (out / "overlay.png").stat().st_size > 10_000
 
     results = tmp_path / "bench"
     done = cli(
@@ -238,9 +254,12 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     )
     doc = json.loads((results / "results.json").read_text())
     predicted = read_grasps(results / "predicted.grasps.npz")
-    assert doc["split"] == "all" and len(doc["grasps"]) == len(predicted)
+    assert doc["split"] == "all"
+    assert len(doc["grasps"]) == len(predicted)
     clicked = sum(len(view["clicks"]) for view in bench["views"])
-    assert len(predicted) == 2 * clicked and np.isfinite(predicted.score).all()  # the best of 2, twice
+    # the best of 2, twice
+    assert len(predicted) == 2 * clicked
+    assert np.isfinite(predicted.score).all()
     first, second = predicted.select(np.arange(clicked)), predicted.select(np.arange(clicked, 2 * clicked))
     assert list(first.object_id) == list(second.object_id)  # the same clicks in the same order
     assert not np.allclose(first.wrist_position, second.wrist_position)  # other noise
@@ -248,7 +267,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     sr = doc["aggregates"]["all"]["success_rate_pct"]["mean"]
     assert draws["seeds"] == [0, 1]
     assert np.mean(draws["success_rate_pct_per_draw"]) == pytest.approx(sr, abs=0.01)
-    assert done.stdout.startswith("SR ") and "mean of 2 draws" in done.stdout
+    assert done.stdout.startswith("SR ")
+    assert "mean of 2 draws" in done.stdout
 
     # --verify: every ranked sample first runs on the object as its view sees it (an observed
     # benchmark of hull estimates, scored by aria2mesh); the kept one is, of those that hold,
@@ -260,7 +280,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
     tried = json.loads((verified / "verify" / "results" / "results.json").read_text())["grasps"]
     samples = read_grasps(verified / "verify" / "samples.grasps.npz")
     kept = read_grasps(verified / "predicted.grasps.npz")
-    assert 0 < len(observed["objects"]) <= clicked and len(samples) == 2 * len(observed["objects"])
+    assert 0 < len(observed["objects"]) <= clicked
+    assert len(samples) == 2 * len(observed["objects"])
     assert all(Path(o["asset"]).parent.parent == verified / "verify" / "bench" for o in observed["objects"])
     holds = {r["grasp"]: r["success"] for r in tried}
     depth = {r["grasp"]: r["penetration_depth_m"] or 0.0 for r in tried}
@@ -270,7 +291,8 @@ def test_predict_bench_and_validation_on_the_world(processed, world: Path, cli, 
         first = min(lifters, key=lambda r: depth[r]) if lifters else rows[0]  # else the best-ranked
         view = str(samples.view_id[first])
         mine = np.flatnonzero((kept.view_id == view) & (kept.object_id == estimate.split("_", 2)[2]))
-        assert len(mine) == 1 and np.allclose(kept.wrist_position[mine[0]], samples.wrist_position[first])
+        assert len(mine) == 1
+        assert np.allclose(kept.wrist_position[mine[0]], samples.wrist_position[first])
 
 
 def test_overfitting_eight_samples(processed) -> None:

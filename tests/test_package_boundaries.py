@@ -235,7 +235,8 @@ def test_layer_check_catches_an_upward_import(tmp_path: Path) -> None:
     (src / "io" / "__init__.py").write_text("")
     (src / "io" / "files.py").write_text("def f():\n    from pkg.cli import main\n")
     graph = _module_imports(src, "pkg")
-    assert graph["io.files"] == {"cli"} and graph["cli"] >= {"io.files"}
+    assert graph["io.files"] == {"cli"}
+    assert graph["cli"] >= {"io.files"}
     layers = [{"io"}, {"cli"}]
     assert _layer(layers, "cli") > _layer(layers, "io.files")
     assert _find_cycle(graph) == ["cli", "io.files", "cli"]

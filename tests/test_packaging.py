@@ -65,7 +65,8 @@ def test_artefacts_are_complete(artefacts: Path, package: str) -> None:
         f"{imp}/cli.py" in names or f"{imp}/cli/__init__.py" in names
     )  # the command line, a module or a package
     assert any(n.endswith("/licenses/LICENSE") for n in names)
-    assert "License-Expression: Apache-2.0" in metadata and "Project-URL: Source" in metadata
+    assert "License-Expression: Apache-2.0" in metadata
+    assert "Project-URL: Source" in metadata
 
 
 def fresh_env(root: Path, wheel: Path) -> Path:
@@ -87,7 +88,8 @@ def test_aria2mano_alone(artefacts: Path, tmp_path: Path) -> None:
     assert "Usage" in sh(bin_dir / "python", "-m", "aria2mano", "--help", env=env)
     sh(bin_dir / "aria2mano", "hand", "export", "-o", tmp_path / "hand.npz", env=env)
     sh(bin_dir / "aria2mano", "hand", "show", "--pose", "fist", "-o", tmp_path / "hand.png", env=env)
-    assert (tmp_path / "hand.npz").stat().st_size > 0 and (tmp_path / "hand.png").stat().st_size > 0
+    assert (tmp_path / "hand.npz").stat().st_size > 0
+    assert (tmp_path / "hand.png").stat().st_size > 0
 
 
 def test_aria2mesh_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
@@ -112,7 +114,8 @@ def test_aria2mesh_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
         out,
         env=env,
     )
-    assert (out / "results.json").is_file() and (out / "report.md").is_file()
+    assert (out / "results.json").is_file()
+    assert (out / "report.md").is_file()
 
 
 def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
@@ -128,7 +131,9 @@ def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
     frame = ROOT / "examples" / "frame.npz"
     out = tmp_path / "predict"
     said = sh(bin_dir / "hug", "predict", "--rgbd", frame, "--click", "112,98", "-o", out, env=env)
-    assert "16 grasps" in said and (out / "grasps.grasps.npz").is_file() and (out / "view3d.png").is_file()
+    assert "16 grasps" in said
+    assert (out / "grasps.grasps.npz").is_file()
+    assert (out / "view3d.png").is_file()
     bench = world / "bench"
     sh(
         bin_dir / "hug",
@@ -162,7 +167,11 @@ def test_hug_alone(artefacts: Path, tmp_path: Path, world: Path) -> None:
         env=env,
         timeout=1200,
     )
-    assert sim.returncode == 2 and "Traceback" not in sim.stderr, sim.stderr[-3000:]
-    assert "hug-grasp[bench]" in sim.stderr and len(sim.stderr.strip().splitlines()) == 1, sim.stderr
+    assert sim.returncode == 2, sim.stderr[-3000:]
+    assert "Traceback" not in sim.stderr, sim.stderr[-3000:]
+    assert "hug-grasp[bench]" in sim.stderr, sim.stderr
+    assert len(sim.stderr.strip().splitlines()) == 1, sim.stderr
     listed = sh(bin_dir / "python", "-m", "pip", "list", "--format=freeze", env=env).lower()
-    assert "nvidia-" not in listed and "timm" not in listed and "aria2mesh" not in listed
+    assert "nvidia-" not in listed
+    assert "timm" not in listed
+    assert "aria2mesh" not in listed

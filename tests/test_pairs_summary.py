@@ -54,9 +54,8 @@ def test_table_and_scaling_rows_come_from_each_run(tmp_path: Path) -> None:
         "| rgb_only | test | 31.0 ± 2.0 | 15.5 ± 2.0 | 12.3 ± 1.0 | 45.6 ± 2.0 | 55.0 ± 3.0 | 27.5 ± 3.0 |"
         in text
     )
-    assert (
-        "| heuristic | val | 12.0 ± 1.0 |" in text and "| rgb_only_10obj | val" not in text
-    )  # scaling apart
+    assert "| heuristic | val | 12.0 ± 1.0 |" in text
+    assert "| rgb_only_10obj | val" not in text
     rows = json.loads((out / "summary.json").read_text())["scaling"]
     assert [(r["run"], r["grasps"]) for r in rows] == [
         ("rgb_only_10obj", 190),

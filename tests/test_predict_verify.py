@@ -32,11 +32,14 @@ def test_predict_verify_orders_by_what_lifts_the_estimate(tmp_path: Path, cli) -
     for r in tried:
         holds[r["grasp"]], depth[r["grasp"]] = r["success"], r["penetration_depth_m"] or 0.0
     order = np.array(v["sampled_index"])
-    assert sorted(order) == list(range(8)) and v["lifted"] == int(holds.sum())
+    assert sorted(order) == list(range(8))
+    assert v["lifted"] == int(holds.sum())
     assert v["lifts"] == holds[order].tolist()
     assert np.allclose(v["depth_in_estimate_m"], depth[order], atol=1e-5)
     lifters = order[: v["lifted"]]
-    assert holds[lifters].all() and (np.diff(depth[lifters]) >= 0).all()  # the shallowest first
+    # the shallowest first
+    assert holds[lifters].all()
+    assert (np.diff(depth[lifters]) >= 0).all()
     assert (np.diff(order[v["lifted"] :]) > 0).all()  # the rest keep their rank order
     # The grasps file holds the samples in that order (the simulated ones are world frame).
     samples = read_grasps(out / "verify" / "samples.grasps.npz")
@@ -45,7 +48,8 @@ def test_predict_verify_orders_by_what_lifts_the_estimate(tmp_path: Path, cli) -
     scores = np.array([g["score"] for g in doc["grasps"]])
     assert (np.diff(scores[v["lifted"] :]) <= 0).all()  # the rest best-ranked first
     assert f"{v['lifted']} of 8 lift the observed object" in done.stdout
-    assert doc["timing_s"]["verify"] > 0 and (out / "verify" / "sim_hand" / "hand.json").is_file()
+    assert doc["timing_s"]["verify"] > 0
+    assert (out / "verify" / "sim_hand" / "hand.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["hand.npz", "pred"]  # nothing outside OUT
 
 
@@ -60,5 +64,7 @@ def test_predict_verify_without_aria2mesh_fails_in_one_line(tmp_path: Path, cli)
         out = tmp_path / "out"
         done = subprocess.run([*args, "-o", str(out)], capture_output=True, text=True, env=env, timeout=120)
         lines = done.stderr.strip().splitlines()
-        assert done.returncode == 2 and len(lines) == 1 and expected in lines[0], done.stderr
+        assert done.returncode == 2, done.stderr
+        assert len(lines) == 1, done.stderr
+        assert expected in lines[0], done.stderr
         assert not out.exists()

@@ -35,7 +35,9 @@ def test_the_detector_sees_a_renamed_or_changed_field() -> None:
         lift_height_m: float = 0.5
 
     found = mismatches(ProtocolParams, Changed)
-    assert len(found) == 2 and found[0].startswith("lifted_m") and "not in" in found[1]
+    assert len(found) == 2
+    assert found[0].startswith("lifted_m")
+    assert "not in" in found[1]
     same = make_dataclass("Same", [("table_solref", tuple, ProtocolParams().table_solref)])
     assert mismatches(ProtocolParams, same) == []
 
@@ -49,4 +51,5 @@ def test_a_changed_bench_protocol_reads_the_same_in_both() -> None:
     ours = SimProtocol.from_bench(doc)
     for f in fields(SimProtocol):
         assert getattr(ours, f.name) == getattr(changed, f.name), f.name
-    assert isinstance(ours.table_condim, int) and ours.table_condim == 3
+    assert isinstance(ours.table_condim, int)
+    assert ours.table_condim == 3

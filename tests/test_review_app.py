@@ -74,7 +74,8 @@ def test_click_through_one_recording(reviewed, world: Path, cli, tmp_path: Path)
     review = json.loads((work / rec_id / "review" / "review.json").read_text())
     assert review["decision"] == "accept"
     prompts = json.loads((work / rec_id / "prompts" / "prompts.json").read_text())
-    assert prompts["source"] == "review" and len(prompts["points"]) == 1
+    assert prompts["source"] == "review"
+    assert len(prompts["points"]) == 1
     # The clicked point is on the object in the recorded (raw) frame.
     stamp = prompt["timestamp_ns"]
     labels = cv2.imread(
@@ -85,7 +86,8 @@ def test_click_through_one_recording(reviewed, world: Path, cli, tmp_path: Path)
     dataset = tmp_path / "dataset"
     cli("aria2mano", "export", str(work), "-o", str(dataset))
     doc = json.loads((dataset / "dataset.json").read_text())
-    assert [r["id"] for r in doc["recordings"]] == [rec_id] and doc["counts"]["entries"] > 0
+    assert [r["id"] for r in doc["recordings"]] == [rec_id]
+    assert doc["counts"]["entries"] > 0
 
 
 def test_serves_only_the_work_folder(reviewed) -> None:

@@ -53,7 +53,9 @@ def test_edits_that_change_nothing_write_nothing(served) -> None:
     call, work, rec_id = served
     before = _snapshot(work)
     status, detail = call("GET", f"/api/rec/{rec_id}")
-    assert status == 200 and detail["points"] and detail["grasp_frame"] is not None
+    assert status == 200
+    assert detail["points"]
+    assert detail["grasp_frame"] is not None
     frame = detail["points"][0]["timestamp_ns"]
     points = [{"u": p["u"], "v": p["v"], "positive": p["positive"]} for p in detail["points"]]
     for path, doc in (
@@ -62,7 +64,8 @@ def test_edits_that_change_nothing_write_nothing(served) -> None:
         ("prompts", {"timestamp_ns": frame, "points": points}),  # and again, after another edit
     ):
         status, reply = call("POST", f"/api/rec/{rec_id}/{path}", doc)
-        assert status == 200 and reply["state"] == "unchanged", reply
+        assert status == 200, reply
+        assert reply["state"] == "unchanged", reply
     assert _snapshot(work) == before
 
 
@@ -76,7 +79,8 @@ def test_a_prompt_edit_keeps_the_object_id(served) -> None:
     status, reply = call("POST", f"/api/rec/{rec_id}/prompts", {"timestamp_ns": frame, "points": moved})
     assert status == 200, reply
     prompts = json.loads((work / rec_id / "prompts" / "prompts.json").read_text())
-    assert prompts["source"] == "review" and prompts["object_id"] == object_id
+    assert prompts["source"] == "review"
+    assert prompts["object_id"] == object_id
     for bad, names in (
         ({"timestamp_ns": frame, "points": [{"u": -5.0, "v": 3.0}]}, "outside"),
         ({"timestamp_ns": frame, "points": [{"u": 5.0, "v": 3.0, "positive": "yes"}]}, "positive"),
@@ -88,4 +92,5 @@ def test_a_prompt_edit_keeps_the_object_id(served) -> None:
         assert (status, names in reply["error"]) == (400, True), reply
         assert _snapshot(work) == before
     status, reply = call("POST", f"/api/rec/{rec_id}/decision", {"decision": "accept", "reviewer": ["x"]})
-    assert status == 400 and "reviewer: expected a string" in reply["error"]
+    assert status == 400
+    assert "reviewer: expected a string" in reply["error"]

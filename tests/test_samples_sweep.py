@@ -68,7 +68,8 @@ def test_the_policies_on_a_known_folder(tmp_path: Path) -> None:
     pairs = sweep_module.pairs(tmp_path)
     assert [list(t) for t, _ in pairs] == [true_rank_a, true_rank_b]
     lifts, depth_m = pairs[0][1]
-    assert list(lifts) == [False, True, False, True] and list(depth_m) == [0.02, 0.009, 0.0, 0.004]
+    assert list(lifts) == [False, True, False, True]
+    assert list(depth_m) == [0.02, 0.009, 0.0, 0.004]
     assert pairs[1][1] is None
 
     table = sweep_module.sweep(tmp_path, [K], subsets=1)["sr_pct"][K]

@@ -96,7 +96,8 @@ def test_random_targets_stay_stable(baked: Path) -> None:
         for j in balls:
             q = data.qpos[model.jnt_qposadr[j] : model.jnt_qposadr[j] + 4]
             worst = max(worst, 2 * np.arccos(min(1.0, abs(q[0]))) - model.jnt_range[j, 1])
-    assert np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()
+    assert np.isfinite(data.qpos).all()
+    assert np.isfinite(data.qvel).all()
     assert np.abs(data.qvel).max() < 50
     assert worst < 0.05  # radians past a ball joint's limit, at most (soft constraints)
     # With the fingers relaxed, the wrist servo settles on its target within half a second.

@@ -91,5 +91,7 @@ def test_a_hand_that_is_not_the_grasps_is_refused(tmp_path: Path) -> None:
         "hug", "export-grasps", str(tmp_path / "g.grasps.npz"), "--hand", str(tmp_path / "b.npz"),
         "-o", str(tmp_path / "g.smplx.npz"),
     )  # fmt: skip
-    assert out.returncode == 2 and "b.npz: checksum" in out.stderr and out.stderr.count("\n") == 1, out.stderr
+    assert out.returncode == 2, out.stderr
+    assert "b.npz: checksum" in out.stderr, out.stderr
+    assert out.stderr.count("\n") == 1, out.stderr
     assert not (tmp_path / "g.smplx.npz").exists()

@@ -145,7 +145,8 @@ def test_hug_trains_on_pairs_mixed_with_another_dataset(pairs: Path, tmp_path: P
     samples = [s for _, s in zip(range(20), stream, strict=False)]
     assert len(samples) == 20
     for s in samples:
-        assert np.isfinite(s["target"]).all() and s["points"].shape == (4096, 3)
+        assert np.isfinite(s["target"]).all()
+        assert s["points"].shape == (4096, 3)
     entry = _entries(pairs)[0]
     sample = make_sample(entry, SampleParams(random_query=False), np.random.default_rng(0))
     u, v = entry["record"]["click"]
@@ -178,7 +179,8 @@ def test_subsets_nest_by_object(pairs: Path) -> None:
         assert dataset.subset_keys(f"{n}obj") == {r["key"] for r in mine}
         # distinct grasps: (object, oracle grasp) pairs, read from each entry's own record
         grasps = {(r["recording"], records[r["key"]]["grasp_index"]) for r in mine}
-        assert subsets[f"{n}obj"]["objects"] == n and subsets[f"{n}obj"]["grasps"] == len(grasps)
+        assert subsets[f"{n}obj"]["objects"] == n
+        assert subsets[f"{n}obj"]["grasps"] == len(grasps)
     assert subsets["all"]["grasps"] == dataset.doc["counts"]["grasps"]
     assert dataset.subset_keys("2obj") < dataset.subset_keys("4obj") < dataset.subset_keys("all")
 
@@ -188,17 +190,22 @@ def test_bad_outputs_are_refused(pairs: Path, world: Path, cli, tmp_path: Path) 
         "aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(tmp_path / "many"),
         "--subsets", "99", check=False,
     )  # fmt: skip
-    assert many.returncode == 2 and "99 objects asked for" in many.stderr
-    assert len(many.stderr.strip().splitlines()) == 1 and not (tmp_path / "many" / "shards").exists()
+    assert many.returncode == 2
+    assert "99 objects asked for" in many.stderr
+    assert len(many.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "many" / "shards").exists()
     inside = cli(
         "aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(world / "bench" / "p"),
         check=False,
     )  # fmt: skip
-    assert inside.returncode == 2 and len(inside.stderr.strip().splitlines()) == 1
+    assert inside.returncode == 2
+    assert len(inside.stderr.strip().splitlines()) == 1
     # the CLI's check for every command answers first, naming both flags
-    assert "is inside the input --bench" in inside.stderr and not (world / "bench" / "p").exists()
+    assert "is inside the input --bench" in inside.stderr
+    assert not (world / "bench" / "p").exists()
     again = cli("aria2mesh", "bench", "pairs", "--bench", str(world / "bench"), "-o", str(pairs), check=False)
-    assert again.returncode == 2 and "already holds a dataset" in again.stderr
+    assert again.returncode == 2
+    assert "already holds a dataset" in again.stderr
     assert len(again.stderr.strip().splitlines()) == 1
 
 
@@ -208,4 +215,6 @@ def test_help_names_the_format() -> None:
     from aria2mesh.cli import main
 
     out = CliRunner().invoke(main, ["bench", "pairs", "--help"])
-    assert out.exit_code == 0 and "hug.dataset" in out.output and sys.executable
+    assert out.exit_code == 0
+    assert "hug.dataset" in out.output
+    assert sys.executable

@@ -24,9 +24,11 @@ pytestmark = pytest.mark.slow
 
 def test_layout_and_validator(world: Path, world_recordings: list, cli) -> None:
     doc = json.loads((world / "world.json").read_text())
-    assert doc["preset"] == "tiny" and len(doc["recordings"]) == 2
+    assert doc["preset"] == "tiny"
+    assert len(doc["recordings"]) == 2
     bench = json.loads((world / "bench" / "bench.json").read_text())
-    assert len(bench["objects"]) == 10 and {o["category"] for o in bench["objects"]} >= {
+    assert len(bench["objects"]) == 10
+    assert {o["category"] for o in bench["objects"]} >= {
         "cylindrical",
         "prismatic",
     }
@@ -34,8 +36,10 @@ def test_layout_and_validator(world: Path, world_recordings: list, cli) -> None:
     for rec_dir, _gt, _doc in world_recordings:
         rec = read_recording(rec_dir)
         models.add(rec.rgb.camera.model)
-        assert {s.kind for s in rec.cameras.values()} == {"rgb", "gray"} and rec.stereo_pairs
-        assert not (rec_dir / "_gt").exists() and "ground_truth" not in {p.name for p in rec_dir.iterdir()}
+        assert {s.kind for s in rec.cameras.values()} == {"rgb", "gray"}
+        assert rec.stereo_pairs
+        assert not (rec_dir / "_gt").exists()
+        assert "ground_truth" not in {p.name for p in rec_dir.iterdir()}
     assert models == {"pinhole", "fisheye624"}
     out = cli("aria2mano", "validate", *[str(r) for r, _, _ in world_recordings])
     assert out.stdout.count("ok ") == 2
@@ -43,7 +47,8 @@ def test_layout_and_validator(world: Path, world_recordings: list, cli) -> None:
 
 def test_oracle_success_rate(world: Path, world_recordings: list, cli) -> None:
     agg = json.loads((world / "oracle" / "results.json").read_text())["aggregates"]["all"]
-    assert agg["success_rate_pct"]["mean"] >= 85.0 and agg["objects"] == 10
+    assert agg["success_rate_pct"]["mean"] >= 85.0
+    assert agg["objects"] == 10
 
 
 def test_hand_tracking_matches_the_rendered_hand(world: Path, world_recordings: list, cli) -> None:
@@ -76,7 +81,9 @@ def test_hand_tracking_matches_the_rendered_hand(world: Path, world_recordings: 
                 for t in stream.timestamps_ns[:first:7]
             ]
             assert all(not (b == 2).any() for b in before)  # no hand while looking around
-        assert total > 100 and on_hand / total > 0.8 and on_any / total > 0.95, (on_hand, on_any, total)
+        assert total > 100, (on_hand, on_any, total)
+        assert on_hand / total > 0.8, (on_hand, on_any, total)
+        assert on_any / total > 0.95, (on_hand, on_any, total)
         # Tracking noise is realistic but bounded; dropouts remove some tracked frames.
         both = noisy.tracked("right") & truth.tracked("right")
         err = np.linalg.norm(noisy.landmarks[both, 1] - truth.landmarks[both, 1], axis=-1)
@@ -115,7 +122,8 @@ def test_ground_truth_grasp_passes_the_protocol(
         grasps = str(gt / "grasp.grasps.npz")
         cli("aria2mesh", "bench", "eval", "--bench", str(world / "bench"), "--grasps", grasps, "-o", str(out))
         agg = json.loads((out / "results.json").read_text())["aggregates"]["all"]
-        assert agg["grasps"] == 1 and agg["success_rate_pct"]["mean"] == 100.0
+        assert agg["grasps"] == 1
+        assert agg["success_rate_pct"]["mean"] == 100.0
 
 
 def test_bad_recordings_fail_alone(world: Path, tmp_path: Path, world_recordings: list, cli) -> None:
@@ -130,7 +138,8 @@ def test_bad_recordings_fail_alone(world: Path, tmp_path: Path, world_recordings
     lines[5] = lines[5][:40]
     csv.write_text("\n".join(lines) + "\n")
     out = cli("aria2mano", "validate", str(good), str(no_cal), str(bad_csv), check=False)
-    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
     assert f"ok   {good}" in out.stdout
     assert "camera-rgb.json: missing calibration" in out.stderr
     assert "hand_tracking_results.csv: line 6: expected 155 numeric fields" in out.stderr
@@ -197,7 +206,8 @@ def test_bench_views_and_recordings_draw_objects_alike(world: Path, world_record
                 frame = world / "recordings" / doc["recording"] / "cameras" / "camera-rgb" / f"{png.stem}.jpg"
                 in_recording.append(_object_pixels(cv2.imread(str(frame))[..., ::-1], mask))
         a, b = np.concatenate(in_bench), np.concatenate(in_recording)
-        assert len(a) >= 100 and len(b) >= 100, target
+        assert len(a) >= 100, target
+        assert len(b) >= 100, target
         # Mean colour within 12 % of full scale per channel; contrast (dots) alike.
         assert np.abs(a.mean(0) - b.mean(0)).max() < 30, (target, a.mean(0), b.mean(0))
         assert 0.6 < a.std(0).mean() / b.std(0).mean() < 1.6, (target, a.std(0), b.std(0))

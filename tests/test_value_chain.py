@@ -55,7 +55,8 @@ def test_the_recipe_runs_end_to_end(world: Path, tmp_path: Path) -> None:
 
     # Disjoint by construction and by an independent measurement (other samples).
     train = json.loads((out / "train_world" / "world.json").read_text())
-    assert train["role"] == "train" and train["disjoint"]["nearest_chamfer_mm"] >= 2.0
+    assert train["role"] == "train"
+    assert train["disjoint"]["nearest_chamfer_mm"] >= 2.0
     bench_meshes, train_meshes = _meshes(world / "objects"), _meshes(out / "train_world" / "objects")
     assert not set(bench_meshes) & set(train_meshes)
     bench_surfaces = [surface(m, seed=5) for m in bench_meshes.values()]
@@ -65,10 +66,12 @@ def test_the_recipe_runs_end_to_end(world: Path, tmp_path: Path) -> None:
     # Only training recordings (of training objects) reach the dataset.
     with open(out / "dataset" / "index.csv", newline="") as f:
         recordings = {r["recording"] for r in csv.DictReader(f)}
-    assert recordings and all("_train_" in r for r in recordings)
+    assert recordings
+    assert all("_train_" in r for r in recordings)
 
     # Trained, validated, scored, reported.
-    assert (out / "run" / "best" / "model.safetensors").is_file() and (out / "run" / "bench.csv").is_file()
+    assert (out / "run" / "best" / "model.safetensors").is_file()
+    assert (out / "run" / "bench.csv").is_file()
     for name in (
         "model_val",
         "heuristic_val",
@@ -80,7 +83,7 @@ def test_the_recipe_runs_end_to_end(world: Path, tmp_path: Path) -> None:
         results = json.loads((out / "results" / name / "results.json").read_text())
         assert results["aggregates"]["all"]["grasps"] > 0, name
     report = (out / "results.md").read_text()
-    assert "| heuristic |" in report and "| model (best val checkpoint) |" in report
-    assert (out / "plots" / "val_sr.png").is_file() and (
-        out / "results" / "model_val_k16" / "DIVERSITY.json"
-    ).is_file()
+    assert "| heuristic |" in report
+    assert "| model (best val checkpoint) |" in report
+    assert (out / "plots" / "val_sr.png").is_file()
+    assert (out / "results" / "model_val_k16" / "DIVERSITY.json").is_file()

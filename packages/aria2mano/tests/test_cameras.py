@@ -41,7 +41,8 @@ def fisheye() -> Camera:
 def test_pinhole_known_answer() -> None:
     cam = Camera("c", "pinhole", np.array([500.0, 400.0, 320.0, 240.0]), 640, 480)
     uv, front = cam.project(np.array([[0.1, -0.2, 2.0], [0.0, 0.0, -1.0]]))
-    assert np.allclose(uv[0], [320 + 25, 240 - 40]) and front.tolist() == [True, False]
+    assert np.allclose(uv[0], [320 + 25, 240 - 40])
+    assert front.tolist() == [True, False]
     ray = cam.unproject(uv[0])
     assert np.allclose(ray, np.array([0.1, -0.2, 2.0]) / np.linalg.norm([0.1, -0.2, 2.0]))
 
@@ -52,7 +53,8 @@ def test_fisheye_round_trip_inside_valid_circle() -> None:
     uv = rng.uniform(0, 512, (5000, 2))
     uv = uv[cam.in_image(uv)]
     back, front = cam.project(cam.unproject(uv))
-    assert front.all() and np.abs(back - uv).max() < 1e-6
+    assert front.all()
+    assert np.abs(back - uv).max() < 1e-6
 
 
 def test_fisheye_without_distortion_is_equidistant() -> None:
@@ -69,13 +71,17 @@ def test_pinhole_maps_identity_for_a_pinhole_source() -> None:
     cam = Camera("c", "pinhole", np.array([300.0, 300.0, 99.5, 79.5]), 200, 160)
     mx, my, valid = pinhole_maps(cam, K, 200, 160)
     u, v = np.meshgrid(np.arange(200), np.arange(160))
-    assert valid.all() and np.allclose(mx, u, atol=1e-4) and np.allclose(my, v, atol=1e-4)
+    assert valid.all()
+    assert np.allclose(mx, u, atol=1e-4)
+    assert np.allclose(my, v, atol=1e-4)
 
 
 def test_calibration_json_round_trip_and_errors() -> None:
     cam = fisheye()
     back = camera_from_json(cam.to_json(), "x.json")
-    assert back.model == cam.model and np.allclose(back.params, cam.params) and back.valid_radius == 240.0
+    assert back.model == cam.model
+    assert np.allclose(back.params, cam.params)
+    assert back.valid_radius == 240.0
     doc = cam.to_json()
     doc["params"] = doc["params"][:4]
     with pytest.raises(InputError, match=r"x\.json: params: expected 15"):

@@ -19,7 +19,8 @@ def test_round_trip(right: ManoModel, tmp_path: Path) -> None:
     path = save_canonical_hand(hand, tmp_path / "hand.npz")
     back = load_canonical_hand(path)
     assert back.header == hand.header
-    assert back.header["source"] == "surrogate" and back.header["betas"] == beta.tolist()
+    assert back.header["source"] == "surrogate"
+    assert back.header["betas"] == beta.tolist()
     for k, v in hand.arrays.items():
         np.testing.assert_array_equal(back.arrays[k], v)
     assert "posedirs" not in back.arrays  # the surrogate's pose blend shapes are zero

@@ -20,11 +20,15 @@ def run(*args: str) -> tuple[int, str]:
 
 def test_version_and_help() -> None:
     code, out = run("--version")
-    assert code == 0 and __version__ in out
+    assert code == 0
+    assert __version__ in out
     code, out = run("--help")
-    assert code == 0 and "hand" in out
+    assert code == 0
+    assert "hand" in out
     code, out = run("hand", "export", "--help")
-    assert code == 0 and "--mano-dir" in out and "MANO_DIR" in out
+    assert code == 0
+    assert "--mano-dir" in out
+    assert "MANO_DIR" in out
 
 
 def test_export_without_mano(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -65,12 +69,15 @@ def test_bad_input_is_one_line_exit_2(tmp_path: Path, args: list[str], match: st
     args = [subst.get(a, a) for a in args] + ["-o", str(tmp_path / "out.npz")]
     code, out = run(*args)
     assert code == 2
-    assert out.startswith("error: ") and match in out
-    assert out.count("\n") == 1 and "Traceback" not in out
+    assert out.startswith("error: ")
+    assert match in out
+    assert out.count("\n") == 1
+    assert "Traceback" not in out
     assert not (tmp_path / "out.npz").exists()
 
 
 def test_empty_mano_dir_env_is_surrogate(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("MANO_DIR", str(tmp_path / "absent"))
     code, out = run("hand", "export", "-o", str(tmp_path / "hand.npz"))
-    assert code == 2 and "$MANO_DIR" in out
+    assert code == 2
+    assert "$MANO_DIR" in out

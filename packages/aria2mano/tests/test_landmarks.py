@@ -7,7 +7,8 @@ from aria2mano.hand import landmarks as lm
 
 def test_orders_have_21_unique_names() -> None:
     for names in (lm.MANO16_TIPS_NAMES, lm.OPENPOSE21_NAMES, lm.ARIA21_NAMES):
-        assert len(names) == 21 and len(set(names)) == 21
+        assert len(names) == 21
+        assert len(set(names)) == 21
 
 
 def test_openpose_from_mano_is_a_permutation_by_name() -> None:
@@ -47,4 +48,5 @@ def test_aria_maps_agree_with_each_other_and_by_name() -> None:
 def test_finger_joints_follow_the_tree() -> None:
     for joints in lm.FINGER_JOINTS.values():
         assert lm.MANO_PARENTS[joints[0]] == 0
-        assert lm.MANO_PARENTS[joints[1]] == joints[0] and lm.MANO_PARENTS[joints[2]] == joints[1]
+        assert lm.MANO_PARENTS[joints[1]] == joints[0]
+        assert lm.MANO_PARENTS[joints[2]] == joints[1]

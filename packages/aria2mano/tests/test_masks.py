@@ -85,8 +85,10 @@ def test_the_windowed_mask_steps_equal_the_whole_frame(seed: int) -> None:
     filled = close_and_fill(splat)
     win, labels = grabcut_seed(filled, 12)
     win_full, labels_full = grabcut_seed(filled, 12, window=False)
-    assert win == win_full and np.array_equal(labels, labels_full)
-    assert (labels == cv2.GC_FGD).any() and (labels == cv2.GC_PR_BGD).any()
+    assert win == win_full
+    assert np.array_equal(labels, labels_full)
+    assert (labels == cv2.GC_FGD).any()
+    assert (labels == cv2.GC_PR_BGD).any()
 
 
 def test_the_window_is_the_grown_bounding_box_of_the_mask() -> None:

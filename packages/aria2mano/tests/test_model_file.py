@@ -73,9 +73,12 @@ def official_like_pickle(model: ManoModel, path: Path, protocol: int = 2) -> Non
 
 def test_surrogate_schema(right: ManoModel) -> None:
     assert right.source == "surrogate"
-    assert right.v_template.shape == (778, 3) and right.faces.shape == (1538, 3)
-    assert right.shapedirs.shape == (778, 3, 10) and right.posedirs.shape == (778, 3, 135)
-    assert right.parents[0] == -1 and right.parents.tolist()[1:4] == [0, 1, 2]
+    assert right.v_template.shape == (778, 3)
+    assert right.faces.shape == (1538, 3)
+    assert right.shapedirs.shape == (778, 3, 10)
+    assert right.posedirs.shape == (778, 3, 135)
+    assert right.parents[0] == -1
+    assert right.parents.tolist()[1:4] == [0, 1, 2]
     raw = pickle.loads(surrogate_path("right").read_bytes())  # plain numpy/scipy: loads as is
     assert scipy.sparse.issparse(raw["J_regressor"])
 
@@ -99,7 +102,8 @@ def test_mano_dir_and_env(right: ManoModel, tmp_path: Path, monkeypatch: pytest.
     assert load_mano("right", tmp_path).source == "mano"
     monkeypatch.setenv("MANO_DIR", os.fspath(tmp_path))
     model = load_mano("right")
-    assert model.source == "mano" and model.path == tmp_path / "MANO_RIGHT.pkl"
+    assert model.source == "mano"
+    assert model.path == tmp_path / "MANO_RIGHT.pkl"
     with pytest.raises(InputError, match=r"missing MANO_LEFT\.pkl"):
         load_mano("left")
 

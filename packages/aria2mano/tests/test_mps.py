@@ -31,14 +31,16 @@ def _poses(n: int, seed: int = 0) -> np.ndarray:
 
 
 def test_column_counts() -> None:
-    assert len(hand_tracking_columns(1)) == 143 and len(hand_tracking_columns(2)) == 155
+    assert len(hand_tracking_columns(1)) == 143
+    assert len(hand_tracking_columns(2)) == 155
 
 
 def test_trajectory_round_trip_and_interpolation(tmp_path: Path) -> None:
     t = np.arange(5, dtype=np.int64) * 10_000_000 + 1_000_000_000
     traj = Trajectory(t, _poses(5))
     back = read_trajectory(write_trajectory(tmp_path / "t.csv", traj))
-    assert np.array_equal(back.t_ns, t) and np.allclose(back.T_world_device, traj.T_world_device, atol=1e-12)
+    assert np.array_equal(back.t_ns, t)
+    assert np.allclose(back.T_world_device, traj.T_world_device, atol=1e-12)
     mid = back.at(t[1] + 5_000_000)[0]
     assert np.allclose(mid[:3, 3], traj.T_world_device[1:3, :3, 3].mean(0))
     assert np.allclose(back.at(t[2]), traj.T_world_device[2], atol=1e-9)
@@ -53,9 +55,11 @@ def test_hand_tracking_round_trip(tmp_path: Path) -> None:
     wrist[:, 1] = _poses(n)
     ht = HandTracking(np.arange(n, dtype=np.int64) * 1000 + 5000, conf, lms, wrist, 2)
     back = read_hand_tracking(write_hand_tracking(tmp_path / "h.csv", ht))
-    assert back.version == 2 and np.array_equal(back.confidence, conf)
+    assert back.version == 2
+    assert np.array_equal(back.confidence, conf)
     seen = conf > 0
-    assert np.allclose(back.landmarks[seen], lms[seen]) and np.isnan(back.landmarks[~seen]).all()
+    assert np.allclose(back.landmarks[seen], lms[seen])
+    assert np.isnan(back.landmarks[~seen]).all()
     assert np.allclose(back.T_device_wrist[:, 1][seen[:, 1]], wrist[:, 1][seen[:, 1]], atol=1e-12)
 
 
@@ -97,7 +101,8 @@ def test_aria_sample_hand_tracking_matches_projectaria_tools(name: str) -> None:
         pytest.skip("reference MPS samples not available")
     ours = read_hand_tracking(path)
     theirs = mps.hand_tracking.read_hand_tracking_results(str(path))
-    assert len(theirs) == len(ours.t_ns) and ours.version == (2 if "v2" in name else 1)
+    assert len(theirs) == len(ours.t_ns)
+    assert ours.version == (2 if "v2" in name else 1)
     for k, row in enumerate(theirs):
         assert int(row.tracking_timestamp.total_seconds() * 1e6) == ours.t_ns[k] // 1000
         for s, hand in enumerate((row.left_hand, row.right_hand)):

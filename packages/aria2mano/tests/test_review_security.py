@@ -47,7 +47,8 @@ def test_only_the_served_page_may_change_state(served: int) -> None:
     port = served
     status, page = request(port, "GET", "/")
     token = re.search(rb'const TOKEN = "([^"]+)"', page)[1].decode()
-    assert status == 200 and len(token) >= 24
+    assert status == 200
+    assert len(token) >= 24
     assert request(port, "GET", "/api/recordings")[0] == 200
     assert request(port, "GET", "/api/recordings", Host=f"localhost:{port}")[0] == 200
     assert request(port, "GET", "/api/recordings", Host="attacker.example:80")[0] == 403  # rebinding
@@ -61,7 +62,8 @@ def test_only_the_served_page_may_change_state(served: int) -> None:
     assert request(port, "POST", url, decision, Content_Type="text/plain", X_Review_Token=token)[0] == 415
     for body in (b"[]", b"null", b"{not json"):
         status, reply = request(port, "POST", url, body, **good)
-        assert status == 400 and "error" in json.loads(reply)
+        assert status == 400
+        assert "error" in json.loads(reply)
     assert (
         request(port, "POST", url, decision, **good, Origin=f"http://127.0.0.1:{port}")[0] == 404
     )  # allowed
@@ -91,7 +93,8 @@ def test_the_request_layer_refuses_malformed_bodies_with_a_json_error(served: in
         assert (got, names in json.loads(reply)["error"]) == (status, True), (body[:40], length, reply)
     # A body shorter than its Content-Length: answered after the time-out, not held open.
     got, reply = request(port, "POST", url, b"{}", length="50", **good)
-    assert got == 408 and "within" in json.loads(reply)["error"]
+    assert got == 408
+    assert "within" in json.loads(reply)["error"]
 
 
 def test_fields_are_read_by_their_type(tmp_path: Path) -> None:
@@ -105,7 +108,8 @@ def test_fields_are_read_by_their_type(tmp_path: Path) -> None:
     assert _number({"u": 3}, "u") == 3.0
     with pytest.raises(InputError, match="u: expected a number"):
         _number({"u": "3"}, "u")
-    assert _text({}, "notes", "") == "" and _text({"reviewer": None}, "reviewer", None) is None
+    assert _text({}, "notes", "") == ""
+    assert _text({"reviewer": None}, "reviewer", None) is None
     with pytest.raises(InputError, match="reviewer: expected a string"):
         _text({"reviewer": ["x"]}, "reviewer", None)
 

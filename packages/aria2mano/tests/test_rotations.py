@@ -64,7 +64,8 @@ def test_6d_round_trip(dtype: torch.dtype, tol: float) -> None:
 def test_6d_uses_columns() -> None:
     r = axis_angle_to_matrix(torch.tensor([0.3, -0.2, 0.9], dtype=torch.float64))
     d6 = matrix_to_6d(r)
-    assert torch.equal(d6[:3], r[:, 0]) and torch.equal(d6[3:], r[:, 1])
+    assert torch.equal(d6[:3], r[:, 0])
+    assert torch.equal(d6[3:], r[:, 1])
 
 
 def test_6d_axis_angle_chain_round_trip() -> None:

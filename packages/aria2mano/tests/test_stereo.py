@@ -155,7 +155,8 @@ def test_a_turned_right_camera_is_found_and_fixed(axis: str) -> None:
     reference_pair = rectify(left, true_right, min_depth_m=0.5)  # what a right calibration gives
     reference, ok_ref = stereo_depth(reference_pair, *frames[0])
     pair, check = self_check(left, right, frames, min_depth_m=0.5)
-    assert check.residual_before_px > 1.0 and check.residual_after_px < 0.3, check
+    assert check.residual_before_px > 1.0, check
+    assert check.residual_after_px < 0.3, check
     depth, ok = stereo_depth(pair, *frames[0])
     band = ok & ok_ref & (reference > 1.0) & (reference < 2.0)
     assert band.sum() > 1000
@@ -192,7 +193,8 @@ def test_a_turn_about_the_vertical_axis_is_not_seen_in_the_rows() -> None:
     frames = [(_render_slanted_plane(left, texture), _render_slanted_plane(true_right, texture))]
     reference, ok_ref = stereo_depth(rectify(left, true_right, min_depth_m=0.5), *frames[0])
     pair, check = self_check(left, right, frames, min_depth_m=0.5)
-    assert check.residual_before_px < 1.0 and check.disparity_offset_before_px is None
+    assert check.residual_before_px < 1.0
+    assert check.disparity_offset_before_px is None
     depth, ok = stereo_depth(pair, *frames[0])
     band = ok & ok_ref & (reference > 1.0) & (reference < 2.0)
     assert np.median(np.abs(depth[band] - reference[band]) / reference[band]) > 0.05
@@ -211,7 +213,8 @@ def test_the_head_motion_finds_and_fixes_a_turn_about_the_vertical_axis() -> Non
     reference, ok_ref = stereo_depth(rectify(left, true_right, min_depth_m=0.5), *frames[0])
     pair, check = self_check(left, right, frames, min_depth_m=0.5, T_world_device=poses)
     assert check.metric_points > 100, check
-    assert abs(check.disparity_offset_before_px) > 1.0 and abs(check.disparity_offset_after_px) < 0.3, check
+    assert abs(check.disparity_offset_before_px) > 1.0, check
+    assert abs(check.disparity_offset_after_px) < 0.3, check
     assert abs(check.correction_deg[1]) == pytest.approx(0.7, abs=0.1), check
     depth, ok = stereo_depth(pair, *frames[0])
     band = ok & ok_ref & (reference > 1.0) & (reference < 2.0)
@@ -227,5 +230,6 @@ def test_a_right_pair_is_left_alone_by_the_metric_check() -> None:
     poses[1, :3, 3] = [0.07, 0.01, 0.04]
     frames = [_seen_from(T, left, right, texture) for T in poses]
     _, check = self_check(left, right, frames, min_depth_m=0.5, T_world_device=poses)
-    assert check.metric_points > 100 and abs(check.disparity_offset_before_px) < 0.3, check
+    assert check.metric_points > 100, check
+    assert abs(check.disparity_offset_before_px) < 0.3, check
     assert check.correction_deg == (0.0, 0.0, 0.0)

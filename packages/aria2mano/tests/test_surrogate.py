@@ -13,7 +13,9 @@ from aria2mano.hand.model_file import ManoModel, surrogate_path
 
 def test_topology(right: ManoModel) -> None:
     f = right.faces
-    assert f.min() == 0 and f.max() == 777 and len(np.unique(f)) == 778
+    assert f.min() == 0
+    assert f.max() == 777
+    assert len(np.unique(f)) == 778
     edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
     _, counts = np.unique(edges, axis=0, return_counts=True)
     assert counts.max() == 2  # manifold
@@ -40,7 +42,9 @@ def test_mano_layout(right: ManoModel) -> None:
         assert mcp[0] < wrist[0] - 0.07
     index, pinky, thumb = j[1], j[7], j[15]
     assert index[2] > j[4][2] > j[10][2] > pinky[2]  # index at +z, pinky at -z
-    assert thumb[2] > index[2] and j[13][0] > index[0]  # thumb on the +z / +x side
+    # thumb on the +z / +x side
+    assert thumb[2] > index[2]
+    assert j[13][0] > index[0]
     assert np.abs(j[:13, 1]).max() < 0.01  # finger joints near y = 0
 
 
@@ -62,8 +66,10 @@ def test_proportions_and_tips(right: ManoModel) -> None:
 
 def test_skinning_and_regressor(right: ManoModel) -> None:
     w, reg = right.weights, right.J_regressor
-    assert w.min() >= 0 and np.allclose(w.sum(1), 1.0)
-    assert reg.min() >= 0 and np.allclose(reg.sum(1), 1.0)
+    assert w.min() >= 0
+    assert np.allclose(w.sum(1), 1.0)
+    assert reg.min() >= 0
+    assert np.allclose(reg.sum(1), 1.0)
     # Every bone drives some vertices; the regressor uses only vertices near its joint.
     assert (w.max(0) > 0.8).all()
     j = right.rest_joints()
@@ -150,4 +156,5 @@ def test_generator_reproduces_committed_pickles(tmp_path) -> None:
             elif isinstance(value, np.ndarray):
                 np.testing.assert_allclose(fresh[key], value, rtol=0, atol=1e-12, err_msg=key)
         regressor = fresh["J_regressor"] - committed["J_regressor"]
-        assert abs(regressor).max() <= 1e-12 and fresh["J_regressor"].nnz == committed["J_regressor"].nnz
+        assert abs(regressor).max() <= 1e-12
+        assert fresh["J_regressor"].nnz == committed["J_regressor"].nnz

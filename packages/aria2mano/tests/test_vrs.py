@@ -28,7 +28,8 @@ def extracted(tmp_path_factory: pytest.TempPathFactory):
 def test_cameras_and_calibrations(extracted) -> None:
     rec, provider = extracted
     device = provider.get_device_calibration()
-    assert rec.device == "aria_gen2" and rec.stereo_pairs == [("slam-front-left", "slam-front-right")]
+    assert rec.device == "aria_gen2"
+    assert rec.stereo_pairs == [("slam-front-left", "slam-front-right")]
     for label, stream in rec.cameras.items():
         ref = device.get_camera_calib(label)
         assert np.allclose(stream.camera.params, ref.get_projection_params())
@@ -71,7 +72,8 @@ def test_missing_vrs_is_a_clear_error(tmp_path: Path) -> None:
     from aria2mano.cli import main
 
     result = CliRunner().invoke(main, ["extract", str(tmp_path / "nope.vrs"), "-o", str(tmp_path / "out")])
-    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert result.exit_code == 2
+    assert "Traceback" not in result.output
     assert "nope.vrs" in result.output
 
 
@@ -122,7 +124,9 @@ def test_a_failed_extract_leaves_nothing_and_a_full_folder_is_refused(tmp_path: 
     out = tmp_path / "rec"
     with pytest.raises(OSError, match="disk full"):
         extract(GEN2.resolve(), out, progress=False)
-    assert written and not out.exists() and list(tmp_path.iterdir()) == []
+    assert written
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
     out.mkdir()
     (out / "something.txt").write_text("mine")
     with pytest.raises(InputError, match="exists and is not empty"):

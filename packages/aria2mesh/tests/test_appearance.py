@@ -23,7 +23,8 @@ def test_mesh_colours_are_kept() -> None:
 def test_plain_meshes_get_a_stable_seeded_colour() -> None:
     plain = trimesh.creation.box((0.05, 0.05, 0.05))
     a, b = mesh_appearance(plain, "can_small_00"), seeded_appearance("can_small_00")
-    assert a == b and a.source == "seeded"
+    assert a == b
+    assert a.source == "seeded"
     assert seeded_appearance("bar_medium_00").rgb != a.rgb
     assert Appearance.from_json(a.to_json()).rgb == tuple(round(c, 4) for c in a.rgb)
 
@@ -34,7 +35,9 @@ def test_surroundings_stay_in_their_ranges() -> None:
     for key in ("floor_grey", "head_ambient", "head_diffuse", "light_diffuse"):
         lo, hi = SURROUNDINGS_RANGES[key]
         values = np.array([getattr(d, key) for d in draws])
-        assert lo <= values.min() and values.max() <= hi and values.std() > 0.1 * (hi - lo), key
+        assert lo <= values.min(), key
+        assert values.max() <= hi, key
+        assert values.std() > 0.1 * (hi - lo), key
     tilt = np.degrees(np.arccos([-d.light_dir[2] for d in draws]))
     assert tilt.max() <= SURROUNDINGS_RANGES["light_tilt_deg"][1] + 1e-6
 

@@ -24,7 +24,8 @@ def test_sdf_of_a_box_matches_the_analytic_distance() -> None:
 
 def test_mean_and_standard_error() -> None:
     s = mean_se([1.0, 2.0, 3.0, 4.0])
-    assert s["mean"] == 2.5 and s["se"] == pytest.approx(np.std([1, 2, 3, 4], ddof=1) / 2)
+    assert s["mean"] == 2.5
+    assert s["se"] == pytest.approx(np.std([1, 2, 3, 4], ddof=1) / 2)
     assert mean_se([]) == {"mean": None, "se": None, "n": 0}
 
 
@@ -41,11 +42,12 @@ def test_aggregate_counts() -> None:
     agg = aggregate(
         [rec("a", True, True), rec("a", False, False), rec("b", False, False), rec("b", False, True)]
     )
-    assert (
-        agg["success_rate_pct"]["mean"] == 25.0 and agg["objects_with_success"] == 1 and agg["objects"] == 2
-    )
+    assert agg["success_rate_pct"]["mean"] == 25.0
+    assert agg["objects_with_success"] == 1
+    assert agg["objects"] == 2
     assert agg["intersection_pct"]["mean"] == 50.0
-    assert agg["penetration_depth_m"]["n"] == 2 and agg["miss_distance_m"]["n"] == 2
+    assert agg["penetration_depth_m"]["n"] == 2
+    assert agg["miss_distance_m"]["n"] == 2
 
 
 def test_strict_success_fails_deep_penetration() -> None:
@@ -86,4 +88,5 @@ def test_strict_success_fails_deep_penetration() -> None:
         },
     ]
     agg = aggregate(records)
-    assert agg["success_rate_pct"]["mean"] == 100.0 and agg["strict_success_rate_pct"]["mean"] == 50.0
+    assert agg["success_rate_pct"]["mean"] == 100.0
+    assert agg["strict_success_rate_pct"]["mean"] == 50.0

@@ -55,7 +55,8 @@ def test_assets_are_complete_and_valid(built: tuple[Path, dict]) -> None:
     for meta in results["scene"]:
         folder = out / "objects" / meta["name"]
         on_disk = json.loads((folder / "meta.json").read_text())
-        assert on_disk["format"] == "hug.object_asset" and on_disk["watertight"]
+        assert on_disk["format"] == "hug.object_asset"
+        assert on_disk["watertight"]
         visual = trimesh.load(folder / "visual.obj", force="mesh")
         assert visual.is_watertight
         assert abs(visual.volume - meta["volume_m3"]) / meta["volume_m3"] < 1e-6
@@ -63,12 +64,15 @@ def test_assets_are_complete_and_valid(built: tuple[Path, dict]) -> None:
         for part in meta["files"]:
             if part.startswith("collision/"):
                 hull = trimesh.load(folder / part, force="mesh")
-                assert hull.is_convex and hull.volume > 0
+                assert hull.is_convex
+                assert hull.volume > 0
         model = mujoco.MjModel.from_xml_path(str(folder / "object.xml"))
-        assert model.nbody == 2 and abs(model.body_mass[1] - meta["mass_kg"]) < 1e-9
+        assert model.nbody == 2
+        assert abs(model.body_mass[1] - meta["mass_kg"]) < 1e-9
         urdf = mujoco.MjModel.from_xml_path(str(folder / "object.urdf"))  # MuJoCo parses URDF too
         assert urdf.ngeom >= 1 + meta["parts"] - 1
-        assert meta["settle"]["ok"] and meta["settle"]["drift_after_1s_m"] < 1e-3
+        assert meta["settle"]["ok"]
+        assert meta["settle"]["drift_after_1s_m"] < 1e-3
 
 
 def test_mass_properties_match_uniform_density(built: tuple[Path, dict]) -> None:
@@ -84,7 +88,9 @@ def test_mass_properties_match_uniform_density(built: tuple[Path, dict]) -> None
 def test_scene_files(built: tuple[Path, dict]) -> None:
     out, _ = built
     doc = json.loads((out / "scene.json").read_text())
-    assert doc["format"] == "hug.scene" and len(doc["objects"]) == 3 and doc["table"]["top_z_m"] == 0.0
+    assert doc["format"] == "hug.scene"
+    assert len(doc["objects"]) == 3
+    assert doc["table"]["top_z_m"] == 0.0
     model = mujoco.MjModel.from_xml_path(str(out / "scene.xml"))
     data = mujoco.MjData(model)
     mujoco.mj_step(model, data, 500)
@@ -164,7 +170,8 @@ def test_bad_objects_fail_alone(tmp_path: Path) -> None:
     objects_dir = tmp_path / "out" / "scene" / "objects"
     assert sorted(p.name for p in objects_dir.iterdir()) == [good["name"]]  # nothing half-written
     doc = json.loads((tmp_path / "out" / "scene" / "scene.json").read_text())
-    assert len(doc["objects"]) == 1 and len(doc["failed"]) == 5
+    assert len(doc["objects"]) == 1
+    assert len(doc["failed"]) == 5
 
 
 def _object(**changes):
@@ -209,7 +216,9 @@ def test_scene_file_errors_name_the_field(tmp_path: Path, edit, match: str) -> N
     edit(doc)
     (scene / "scene.json").write_text(json.dumps(doc))
     result = CliRunner().invoke(main, ["build", str(scene), "-o", str(tmp_path / "out")])
-    assert result.exit_code == 2 and match in result.output and result.output.startswith("error: ")
+    assert result.exit_code == 2
+    assert match in result.output
+    assert result.output.startswith("error: ")
 
 
 @pytest.mark.parametrize(
@@ -236,9 +245,12 @@ def test_hostile_names_are_refused_before_any_write(tmp_path: Path, field: str, 
     (scene / "scene.json").write_text(json.dumps(doc))
     before = sorted(p for p in tmp_path.rglob("*"))
     result = CliRunner().invoke(main, ["build", str(scene), "-o", str(tmp_path / "run" / "out")])
-    assert result.exit_code == 2 and "expected a plain name" in result.output, result.output
-    assert result.output.startswith("error: ") and len(result.output.strip().splitlines()) == 1
-    assert sorted(p for p in tmp_path.rglob("*")) == before and not Path("/tmp/absolute").exists()
+    assert result.exit_code == 2, result.output
+    assert "expected a plain name" in result.output, result.output
+    assert result.output.startswith("error: ")
+    assert len(result.output.strip().splitlines()) == 1
+    assert sorted(p for p in tmp_path.rglob("*")) == before
+    assert not Path("/tmp/absolute").exists()
 
 
 def test_a_hostile_name_in_a_rebuild_keeps_what_was_built(tmp_path: Path) -> None:
@@ -253,7 +265,8 @@ def test_a_hostile_name_in_a_rebuild_keeps_what_was_built(tmp_path: Path) -> Non
     doc["objects"].append(dict(doc["objects"][0], name="."))
     (scene / "scene.json").write_text(json.dumps(doc))
     result = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check"])
-    assert result.exit_code == 2 and "expected a plain name" in result.output, result.output
+    assert result.exit_code == 2, result.output
+    assert "expected a plain name" in result.output, result.output
     assert sorted(p.relative_to(out) for p in out.rglob("*")) == built
 
 
@@ -266,7 +279,8 @@ def test_shards_partition_the_objects(tmp_path: Path) -> None:
     for i in range(2):
         res = build_scenes([scene], tmp_path / f"out{i}", params, shard=(i, 2), progress=False)["scene"]
         names.append({m["name"] for m in res})
-    assert names[0].isdisjoint(names[1]) and len(names[0] | names[1]) == 3
+    assert names[0].isdisjoint(names[1])
+    assert len(names[0] | names[1]) == 3
     with pytest.raises(InputError):
         parse_shard("2/2")
 
@@ -280,7 +294,8 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     from aria2mesh.mesh.plausibility import plausibility_warnings
 
     lemon = plausibility_warnings("lemon", np.array([44.0, 30.0, 30.0]), "small", 0.1, 20.0)
-    assert "largest extent 44 m" in lemon[0] and "millimetres" in lemon[0]
+    assert "largest extent 44 m" in lemon[0]
+    assert "millimetres" in lemon[0]
     km = plausibility_warnings("km", np.array([1000.0, 5.0, 5.0]), "large", 1.0, 1e4)
     assert "largest extent 1000 m" in km[0]
     blob = plausibility_warnings("blob", np.array([2.0, 2.0, 1.9]), "large", 1.5, 6.2)
@@ -300,13 +315,17 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     (scene / "scene.json").write_text(json.dumps(doc))
     out = tmp_path / "out"
     strict = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check", "--strict"])
-    assert strict.exit_code == 1 and "huge: largest extent" in strict.output and "(--strict)" in strict.output
+    assert strict.exit_code == 1
+    assert "huge: largest extent" in strict.output
+    assert "(--strict)" in strict.output
     assert (out / "scene" / "objects" / good / "meta.json").is_file()
     assert not (out / "scene" / "objects" / "huge").exists()
     lenient = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check"])
-    assert lenient.exit_code == 0 and "warning: huge: largest extent" in lenient.output
+    assert lenient.exit_code == 0
+    assert "warning: huge: largest extent" in lenient.output
     meta = json.loads((out / "scene" / "objects" / "huge" / "meta.json").read_text())
-    assert meta["warnings"] and "millimetres" in meta["warnings"][0]
+    assert meta["warnings"]
+    assert "millimetres" in meta["warnings"][0]
     assert json.loads((out / "scene" / "objects" / good / "meta.json").read_text())["warnings"] == []
 
 
@@ -324,7 +343,9 @@ def test_a_warm_cache_build_writes_the_same_bytes_as_a_cold_one(tmp_path: Path) 
     first = build_scenes([scene], cold, params, workers=1, progress=False)["scene"][0]
     shutil.copytree(cold / ".cache", warm / ".cache")
     second = build_scenes([scene], warm, params, workers=1, progress=False)["scene"][0]
-    assert not first["coacd_cached"] and second["coacd_cached"] and first["parts"] > 1
+    assert not first["coacd_cached"]
+    assert second["coacd_cached"]
+    assert first["parts"] > 1
     assert second["files"] == first["files"]
 
     def built(root: Path) -> dict[str, object]:
@@ -420,12 +441,13 @@ def test_repair_auto_wraps_what_fails_the_checks_and_says_so(tmp_path: Path) -> 
         m["name"]: m for m in build_scenes([scene_dir], tmp_path / "auto", auto, progress=False)["scene"]
     }
     by_default = {m["name"]: m for m in never["scene"]}
-    assert "non-manifold" in by_default["fin"]["error"] and "--repair auto" in by_default["fin"]["error"]
+    assert "non-manifold" in by_default["fin"]["error"]
+    assert "--repair auto" in by_default["fin"]["error"]
     assert built["fin"]["watertight_method"] == "alpha_wrap"
-    assert (
-        built["fin"]["repaired"].startswith("--repair auto: ") and "non-manifold" in built["fin"]["repaired"]
-    )
-    assert built[good["name"]]["repaired"] is None and built[good["name"]]["watertight_method"] == "input"
+    assert built["fin"]["repaired"].startswith("--repair auto: ")
+    assert "non-manifold" in built["fin"]["repaired"]
+    assert built[good["name"]]["repaired"] is None
+    assert built[good["name"]]["watertight_method"] == "input"
     assert built[good["name"]]["fingerprint"] == by_default[good["name"]]["fingerprint"]
     # Built again without it, the repaired object is not taken from the cache: it fails again.
     again = build_scenes([scene_dir], tmp_path / "auto", BuildParams(sim_check=False), progress=False)

@@ -31,11 +31,13 @@ def check_built(out: Path, results: dict[str, list[dict]]) -> list[dict]:
         assert trimesh.load(folder / "visual.obj", force="mesh").is_watertight, meta["name"]
         for i in range(meta["parts"]):
             part = trimesh.load(folder / "collision" / f"part_{i:02d}.stl", force="mesh")
-            assert part.is_convex and part.volume > 0, (meta["name"], i)
+            assert part.is_convex, (meta["name"], i)
+            assert part.volume > 0, (meta["name"], i)
         mujoco.MjModel.from_xml_path(str(folder / "object.xml"))
         mujoco.MjModel.from_xml_path(str(folder / "object.urdf"))
         settle = meta["settle"]
-        assert settle["settled_after_s"] <= 1.0 and settle["drift_after_1s_m"] < 1e-3, (meta["name"], settle)
+        assert settle["settled_after_s"] <= 1.0, (meta["name"], settle)
+        assert settle["drift_after_1s_m"] < 1e-3, (meta["name"], settle)
         if meta["input_volume_m3"]:
             assert abs(meta["volume_m3"] / meta["input_volume_m3"] - 1) < 0.05, meta["name"]
     return metas

@@ -32,7 +32,8 @@ def write(path: Path, grasps) -> Path:
 
 def test_a_good_file_reads(tmp_path: Path) -> None:
     header, records = read_grasp_records(write(tmp_path / "r.json", [record(0), record(1)]), {"mug"})
-    assert header["robot"] == "ability" and [r["grasp"] for r in records] == [0, 1]
+    assert header["robot"] == "ability"
+    assert [r["grasp"] for r in records] == [0, 1]
 
 
 @pytest.mark.parametrize(

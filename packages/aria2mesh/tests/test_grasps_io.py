@@ -31,7 +31,9 @@ def test_round_trip(tmp_path: Path) -> None:
     back = read_grasps(write_grasps(g, tmp_path / "g.grasps.npz"))
     np.testing.assert_allclose(back.wrist_position, g.wrist_position, atol=1e-6)
     np.testing.assert_allclose(back.finger_rotations, g.finger_rotations, atol=1e-6)
-    assert list(back.object_id) == ["a", "b", "c"] and back.seed == 4 and back.frame == "world"
+    assert list(back.object_id) == ["a", "b", "c"]
+    assert back.seed == 4
+    assert back.frame == "world"
 
 
 def _corrupt(tmp_path: Path, **changes: object) -> Path:

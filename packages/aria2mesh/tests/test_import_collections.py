@@ -88,14 +88,18 @@ def test_an_mjcf_and_urdf_collection_imports_object_by_object(collection: Path, 
     mug = trimesh.load(by_name["mug"].mesh, force="mesh").bounds
     assert mug[:, 0] == pytest.approx([-0.04, 0.06], abs=1e-3)  # the handle's pos: it reaches x = 0.06
     assert extents["mug"] == pytest.approx([0.08, 0.10, 0.10], abs=1e-3)
-    assert by_name["mug"].repair and not by_name["bottle"].repair  # two visual parts: merged, repaired
+    # two visual parts: merged, repaired
+    assert by_name["mug"].repair
+    assert not by_name["bottle"].repair
     box = trimesh.load(by_name["box"].mesh, force="mesh")
     assert box.extents == pytest.approx([0.06, 0.08, 0.03], abs=1e-3)  # turned 90 deg about z by rpy
     assert box.bounds[:, 2] == pytest.approx([0.085, 0.115], abs=1e-3)  # lifted by the origin's xyz
-    assert by_name["bottle"].size == "large" and by_name["box"].size == "small"
+    assert by_name["bottle"].size == "large"
+    assert by_name["box"].size == "small"
     assert any("lemon" in w and "largest extent" in w for w in result.warnings)
     assert not any(w.startswith(("bottle", "mug", "box")) for w in result.warnings)
-    assert len(result.skipped) == 1 and "broken.xml: MuJoCo cannot load it" in result.skipped[0]
+    assert len(result.skipped) == 1
+    assert "broken.xml: MuJoCo cannot load it" in result.skipped[0]
 
 
 def test_one_file_loose_meshes_and_the_command(collection: Path, tmp_path: Path) -> None:
@@ -109,7 +113,8 @@ def test_one_file_loose_meshes_and_the_command(collection: Path, tmp_path: Path)
     assert sorted(o.name for o in import_collection(loose, tmp_path / "w2").objects) == ["bottle", "bottle_1"]
     result = CliRunner().invoke(main, ["objects", "import", str(collection), "-o", str(tmp_path / "scenes")])
     assert result.exit_code == 0, result.output
-    assert "imported 4 objects (1 skipped)" in result.output and "warning: lemon" in result.output
+    assert "imported 4 objects (1 skipped)" in result.output
+    assert "warning: lemon" in result.output
     assert (tmp_path / "scenes" / "imported_000" / "scene.json").is_file()
     with pytest.raises(InputError, match="expected an MJCF model, a URDF or a mesh file"):
         import_collection(collection / "meshes" / "mug_handle.msh", tmp_path / "w3")

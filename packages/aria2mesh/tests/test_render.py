@@ -56,6 +56,7 @@ def test_moved_vertices_move_the_rendered_mesh(tmp_path: Path) -> None:
         assert np.linalg.norm(moved - shift) < 2.0, (moved, shift)
         hidden = r.render(K, T, hidden_groups=(1,))
         blob = after.labels == 1
-        assert not (hidden.labels == 1).any() and (hidden.depth[blob] > after.depth[blob]).all()
+        assert not (hidden.labels == 1).any()
+        assert (hidden.depth[blob] > after.depth[blob]).all()
     finally:
         r.close()

@@ -15,7 +15,9 @@ def test_covers_every_cell_with_valid_solids() -> None:
         lo, hi = SIZE_LIMITS_M[o.size]
         assert lo < o.mesh.extents.max() <= hi, o.name
         assert size_bin(o.mesh.extents.max()) == o.size
-        assert o.mesh.is_watertight and o.mesh.is_winding_consistent and o.mesh.volume > 0, o.name
+        assert o.mesh.is_watertight, o.name
+        assert o.mesh.is_winding_consistent, o.name
+        assert o.mesh.volume > 0, o.name
         assert abs(o.mesh.bounds[0][2]) < 1e-9  # base on the table plane
         assert 20.0 <= o.mass_g <= 1500.0
 
@@ -23,7 +25,8 @@ def test_covers_every_cell_with_valid_solids() -> None:
 def test_thin_slabs_exist() -> None:
     slabs = [make_object("prismatic", s, i, 0) for s in SIZES for i in range(3)]
     heights = [o.mesh.extents[2] for o in slabs if o.kind == "slab"]
-    assert heights and min(heights) <= 0.012
+    assert heights
+    assert min(heights) <= 0.012
 
 
 def test_deterministic_in_seed() -> None:
@@ -63,5 +66,6 @@ def test_a_library_can_avoid_another() -> None:
     train = library(1, 0, limit=5, avoid=avoided, min_chamfer_m=0.002, prefix="train_", stretch=0.2)
     assert [o.category for o in train] == [o.category for o in bench]
     for o in train:
-        assert o.name.startswith("train_") and o.nearest_avoided_m >= 0.002
+        assert o.name.startswith("train_")
+        assert o.nearest_avoided_m >= 0.002
         assert min(chamfer_m(a, surface(o.mesh, seed=11)) for a in avoided) >= 0.0017, o.name

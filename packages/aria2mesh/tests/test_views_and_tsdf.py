@@ -74,7 +74,8 @@ def test_depth_backprojects_onto_the_surface(one_object_scene: tuple[Path, trime
     pts = backproject(view, view.mask == 1)
     dense = true.sample(200_000, seed=3)  # ~0.3 mm apart
     dist = cKDTree(dense).query(pts)[0]
-    assert np.median(dist) < 1e-3 and np.percentile(dist, 95) < 3e-3
+    assert np.median(dist) < 1e-3
+    assert np.percentile(dist, 95) < 3e-3
 
 
 def test_tsdf_reconstruction_within_3mm(
@@ -122,7 +123,9 @@ def test_umeyama_recovers_a_similarity() -> None:
     r *= np.sign(np.linalg.det(r))
     dst = 1.3 * src @ r.T + np.array([0.1, -0.2, 0.3])
     s, r_est, t = umeyama(src, dst)
-    assert s == pytest.approx(1.3) and np.allclose(r_est, r) and np.allclose(t, [0.1, -0.2, 0.3])
+    assert s == pytest.approx(1.3)
+    assert np.allclose(r_est, r)
+    assert np.allclose(t, [0.1, -0.2, 0.3])
 
 
 def test_icp_refines_scale_and_pose(one_object_scene: tuple[Path, trimesh.Trimesh], tmp_path: Path) -> None:

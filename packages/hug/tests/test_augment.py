@@ -150,7 +150,9 @@ def test_the_gravity_rotation_puts_up_on_z_and_the_query_ahead(elevation, roll):
     assert abs(np.linalg.det(R) - 1) < 1e-12
     np.testing.assert_allclose(R @ up, [0, 0, 1], atol=1e-12)
     ahead = R @ query
-    assert ahead[0] > 0 and abs(ahead[1]) < 1e-12  # the query straight ahead, horizontally
+    # the query straight ahead, horizontally
+    assert ahead[0] > 0
+    assert abs(ahead[1]) < 1e-12
     # A camera rolled about its axis sees the same gravity frame: R(Q up, Q q) = R(up, q) Q^T.
     Q = _rotation(np.array([0.0, 0.0, 1.0]), 0.7)
     np.testing.assert_allclose(gravity_rotation(Q @ up, Q @ query), R @ Q.T, atol=1e-9)

@@ -22,7 +22,8 @@ def test_round_trip_is_bit_exact(tmp_path: Path) -> None:
     norm = Normaliser(torch.randn(99), torch.rand(99) + 0.1)
     save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", side="right", step=7)
     ckpt = load_checkpoint(tmp_path / "ckpt", hand_checksum="abc123")
-    assert ckpt.config == cfg and ckpt.doc["step"] == 7
+    assert ckpt.config == cfg
+    assert ckpt.doc["step"] == 7
     assert all(torch.equal(torch.from_numpy(ckpt.weights[k]), v) for k, v in flow.state_dict().items())
     assert torch.equal(torch.from_numpy(ckpt.state_mean), norm.mean)
     assert torch.equal(torch.from_numpy(ckpt.state_std), norm.std)

@@ -63,7 +63,9 @@ def test_clearance_is_the_simulations_table_depth_in_any_frame(tmp_path: Path, n
     T[:, :3, 3] = np.c_[rng.uniform(0.2, 0.4, 6), rng.uniform(-0.1, 0.1, 6), rng.uniform(-0.03, 0.15, 6)]
     q = config.lower + rng.uniform(0, 1, (6, len(config.joints))) * (config.upper - config.lower)
     expected = np.array([sim.planned_table_penetration(T[k], q[k]) for k in range(6)])
-    assert (expected > 0.005).sum() >= 2 and (expected == 0).sum() >= 1  # deep and clear poses both
+    # deep and clear poses both
+    assert (expected > 0.005).sum() >= 2
+    assert (expected == 0).sum() >= 1
     clearance = SupportClearance(config)
     up = np.array([0.0, 0.0, 1.0])
     assert clearance.depths_m(_grasps(config, T, q), up, 0.0) == pytest.approx(expected, abs=1e-9)

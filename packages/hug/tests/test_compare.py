@@ -42,7 +42,8 @@ def test_paired_difference_known_answer(tmp_path: Path, results_folder) -> None:
     r = compare(a, b)
     assert r["views"] == 3
     sr = r["success"]
-    assert sr["a_pct"]["mean"] == pytest.approx(50.0) and sr["b_pct"]["mean"] == pytest.approx(200 / 3)
+    assert sr["a_pct"]["mean"] == pytest.approx(50.0)
+    assert sr["b_pct"]["mean"] == pytest.approx(200 / 3)
     d = np.array([0.0, 50.0, 0.0])
     assert sr["b_minus_a_points"]["mean"] == pytest.approx(d.mean())
     assert sr["b_minus_a_points"]["se"] == pytest.approx(d.std(ddof=1) / np.sqrt(3))
@@ -51,7 +52,8 @@ def test_paired_difference_known_answer(tmp_path: Path, results_folder) -> None:
     assert sr["b_minus_a_points"]["mean"] == pytest.approx(sr["b_pct"]["mean"] - sr["a_pct"]["mean"])
     # Compared with itself: no difference, every pair equal.
     same = compare(a, a)["strict_success"]
-    assert same["b_minus_a_points"] == {"mean": 0.0, "se": 0.0} and same["equal"] == 3
+    assert same["b_minus_a_points"] == {"mean": 0.0, "se": 0.0}
+    assert same["equal"] == 3
 
 
 def test_cli_prints_and_writes_json(tmp_path: Path, results_folder) -> None:
@@ -75,6 +77,6 @@ def test_bad_input_is_one_line_exit_2(tmp_path: Path, problem: str, results_fold
         expected = "predicted.grasps.npz: not found"
     out = CliRunner().invoke(main, ["compare", str(a), str(b)])
     assert out.exit_code == 2
-    assert (
-        expected in out.output and len(out.output.strip().splitlines()) == 1 and "Traceback" not in out.output
-    )
+    assert expected in out.output
+    assert len(out.output.strip().splitlines()) == 1
+    assert "Traceback" not in out.output

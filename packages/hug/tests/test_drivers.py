@@ -90,19 +90,24 @@ class FakeXArmAPI:
 def test_ability_position_frame_layout() -> None:
     degrees = np.array([10.0, 20.0, 30.0, 45.0, 60.0, -30.0])
     frame = position_frame(degrees, reply_mode=1)
-    assert frame[0] == 0x50 and frame[1] == 0x11 and len(frame) == 2 + 12 + 1
+    assert frame[0] == 0x50
+    assert frame[1] == 0x11
+    assert len(frame) == 2 + 12 + 1
     values = struct.unpack("<6h", frame[2:14])
     assert list(values) == [round(d * 32767 / 150) for d in degrees]
     assert sum(frame) & 0xFF == 0  # the checksum byte makes the byte sum vanish
     # Out-of-range angles are clamped: fingers 0..100 deg, the rotator -100..0 deg.
     clamped = struct.unpack("<6h", position_frame(np.array([150.0, -5, 0, 0, 0, 20.0]))[2:14])
-    assert clamped[0] == round(100 * 32767 / 150) and clamped[1] == 0 and clamped[5] == 0
+    assert clamped[0] == round(100 * 32767 / 150)
+    assert clamped[1] == 0
+    assert clamped[5] == 0
 
 
 def test_byte_stuffing_round_trip() -> None:
     raw = bytes([0x50, 0x7E, 0x01, 0x7D, 0x20])
     stuffed = stuff(raw)
-    assert stuffed[0] == stuffed[-1] == 0x7E and 0x7E not in stuffed[1:-1]
+    assert stuffed[0] == stuffed[-1] == 0x7E
+    assert 0x7E not in stuffed[1:-1]
     assert stuffed[1:-1] == bytes([0x50, 0x7D, 0x5E, 0x01, 0x7D, 0x5D, 0x20])
     assert unstuff(stuffed) == raw
 
@@ -114,7 +119,8 @@ def test_ability_hand_dry_run_never_sends() -> None:
     dry = AbilitySerialHand(joints, transport=port)  # dry-run is the default
     dry.connect()
     dry.command(q)
-    assert port.written == [] and len(dry.log.sent) == 1
+    assert port.written == []
+    assert len(dry.log.sent) == 1
     live = AbilitySerialHand(joints, transport=port, dry_run=False)
     live.command(q)
     values = struct.unpack("<6h", unstuff(port.written[0])[2:14])
@@ -124,12 +130,16 @@ def test_ability_hand_dry_run_never_sends() -> None:
 
 def test_ability_replies_parse_to_known_values() -> None:
     v0 = parse_reply(REPLY_V0)
-    assert v0.variant == 0 and v0.status == 0 and v0.velocities_deg_s is None
+    assert v0.variant == 0
+    assert v0.status == 0
+    assert v0.velocities_deg_s is None
     assert v0.positions_deg == pytest.approx([10, 20, 30, 45, 60, -30], abs=150 / 32767)
     assert v0.currents_a == pytest.approx([0.1, 0.2, 0.3, 0.4, 0.5, -0.6], abs=1 / 620)
     assert v0.touch.tolist() == [137 * k % 4096 for k in range(30)]
     v2 = parse_reply(REPLY_V2)
-    assert v2.variant == 2 and v2.status == 3 and v2.touch is None
+    assert v2.variant == 2
+    assert v2.status == 3
+    assert v2.touch is None
     assert v2.velocities_deg_s == pytest.approx([100, -200, 300, 0, 50, -1000], abs=3000 / 32767)
     assert v2.currents_a == pytest.approx(v0.currents_a)
     # Through the wire: stuffed (the touch bytes hold 0x7E and 0x7D), after a stray byte.
@@ -219,8 +229,12 @@ def test_a_reply_that_does_not_parse_stops_every_device() -> None:
     safety = Safety(Limits(config.lower, config.upper, max_joint_step=1.0), [hand, other], heartbeat_s=5.0)
     with pytest.raises(DeviceError, match="variant 0 has 71 bytes"):
         execute(plan, hand, None, safety, np.eye(4), realtime=False)
-    assert safety.stopped and other.stops == 1 and "variant 0 has 71 bytes" in safety.stopped_reason
-    assert "\n" not in safety.stopped_reason and len(hand.sdk.written) == 3  # nothing sent after
+    assert safety.stopped
+    assert other.stops == 1
+    assert "variant 0 has 71 bytes" in safety.stopped_reason
+    # nothing sent after
+    assert "\n" not in safety.stopped_reason
+    assert len(hand.sdk.written) == 3
 
 
 def test_xarm_with_a_fake_api() -> None:
@@ -230,7 +244,8 @@ def test_xarm_with_a_fake_api() -> None:
     dry = XArm(api=api)
     dry.connect()
     dry.move_to(T)
-    assert api.calls == [] and dry.log.sent[0][1][:3] == pytest.approx([300.0, -100.0, 250.0])
+    assert api.calls == []
+    assert dry.log.sent[0][1][:3] == pytest.approx([300.0, -100.0, 250.0])
     live = XArm(api=api, dry_run=False)
     live.connect()
     live.move_to(T)
@@ -244,7 +259,9 @@ def test_xarm_with_a_fake_api() -> None:
         "set_servo_cartesian",
         "set_state",
     ]
-    assert api.calls[2][1] == (1,) and api.calls[-1][1] == (4,)  # servo mode; stop state
+    # servo mode; stop state
+    assert api.calls[2][1] == (1,)
+    assert api.calls[-1][1] == (4,)
     assert api.calls[4][1][0][:3] == pytest.approx([300.0, -100.0, 250.0])
     api.connected = False
     with pytest.raises(InputError, match="cannot connect"):
@@ -267,7 +284,9 @@ def test_wuji_rows_are_fingers() -> None:
     hand.connect()
     assert not hasattr(device, "effort_limit")  # no max_effort: the hand keeps its own limit
     hand.command(np.arange(20) / 100)
-    assert device.targets[0].shape == (5, 4) and device.targets[0][1, 0] == pytest.approx(0.04)  # index J1
+    # index J1
+    assert device.targets[0].shape == (5, 4)
+    assert device.targets[0][1, 0] == pytest.approx(0.04)
     hand.stop()
     assert device.enabled is False
     with pytest.raises(InputError, match="20 joints"):
@@ -320,17 +339,21 @@ def test_missed_heartbeat_and_exceptions_stop_the_devices() -> None:
     safety = Safety(Limits(np.zeros(1), np.ones(1)), [device], heartbeat_s=0.1)
     with safety.guard():
         time.sleep(0.4)  # the loop stalls: no heartbeat
-    assert safety.stopped and "missed heartbeat" in safety.stopped_reason and device.stops >= 1
+    assert safety.stopped
+    assert "missed heartbeat" in safety.stopped_reason
+    assert device.stops >= 1
     device = Recorder()
     safety = Safety(Limits(np.zeros(1), np.ones(1)), [device], heartbeat_s=5.0)
     with pytest.raises(RuntimeError), safety.guard():
         raise RuntimeError("encoder fault")
-    assert device.stops == 1 and safety.stopped_reason == "RuntimeError: encoder fault"
+    assert device.stops == 1
+    assert safety.stopped_reason == "RuntimeError: encoder fault"
     device = Recorder()
     safety = Safety(Limits(np.zeros(1), np.ones(1)), [device], heartbeat_s=5.0)
     with safety.guard():
         safety.heartbeat()
-    assert not safety.stopped and device.stops == 0
+    assert not safety.stopped
+    assert device.stops == 0
 
 
 def test_cameras_write_frames_that_predict_reads(tmp_path) -> None:
@@ -346,11 +369,9 @@ def test_cameras_write_frames_that_predict_reads(tmp_path) -> None:
     }
     path = save_frame(tmp_path / "capture.npz", frame)
     read = read_rgbd_frame(path)
-    assert (
-        np.array_equal(read.rgb, frame["rgb"])
-        and np.allclose(read.depth, 0.7)
-        and np.allclose(read.K, frame["K"])
-    )
+    assert np.array_equal(read.rgb, frame["rgb"])
+    assert np.allclose(read.depth, 0.7)
+    assert np.allclose(read.K, frame["K"])
     camera = FrameFileCamera([path, path])
     camera.connect()
     assert np.array_equal(camera.capture()["rgb"], frame["rgb"])
@@ -386,10 +407,12 @@ def test_every_driver_is_a_device_that_never_calls_its_sdk_in_dry_run() -> None:
     ):
         sdk = FakeXArmAPI()
         device = make(sdk)
-        assert isinstance(device, Device) and device.dry_run
+        assert isinstance(device, Device)
+        assert device.dry_run
         with device as d:
             act(d)
-        assert sdk.calls == [] and len(device.log.sent) >= 1, type(device).__name__
+        assert sdk.calls == [], type(device).__name__
+        assert len(device.log.sent) >= 1, type(device).__name__
     live = XArm(api=FakeXArmAPI(), dry_run=False)
     with live:
         live.move_to(T)

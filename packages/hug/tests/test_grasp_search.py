@@ -29,23 +29,27 @@ def test_moves_turn_about_the_centre_and_shift_along_the_approach() -> None:
     a = approach / np.linalg.norm(approach)
     palm_x = rng.normal(size=3)
     assert np.allclose(move_transform(Move(), centre, approach, palm_x), np.eye(4))
-    assert MOVES[0] == Move() and len(set(MOVES)) == len(MOVES)
+    assert MOVES[0] == Move()
+    assert len(set(MOVES)) == len(MOVES)
 
     def apply(D: np.ndarray, p: np.ndarray) -> np.ndarray:
         return D[:3, :3] @ p + D[:3, 3]
 
     spin = move_transform(Move(spin_deg=30.0), centre, approach, palm_x)
-    assert np.allclose(apply(spin, centre), centre) and np.allclose(apply(spin, centre + a), centre + a)
+    assert np.allclose(apply(spin, centre), centre)
+    assert np.allclose(apply(spin, centre + a), centre + a)
     assert Rotation.from_matrix(spin[:3, :3]).magnitude() == pytest.approx(np.deg2rad(30.0))
     for tilt in (Move(tilt_u_deg=15.0), Move(tilt_v_deg=-15.0)):
         D = move_transform(tilt, centre, approach, palm_x)
         assert np.allclose(apply(D, centre), centre)
         assert np.degrees(np.arccos(np.clip(a @ D[:3, :3] @ a, -1, 1))) == pytest.approx(15.0)
     deeper = move_transform(Move(along_m=-0.01), centre, approach, palm_x)
-    assert np.allclose(deeper[:3, :3], np.eye(3)) and np.allclose(deeper[:3, 3], -0.01 * a)
+    assert np.allclose(deeper[:3, :3], np.eye(3))
+    assert np.allclose(deeper[:3, 3], -0.01 * a)
     # The palm's x along the approach: any perpendicular still gives a proper rotation.
     D = move_transform(Move(tilt_u_deg=10.0), centre, a, 2 * a)
-    assert np.allclose(D[:3, :3] @ D[:3, :3].T, np.eye(3)) and np.linalg.det(D[:3, :3]) == pytest.approx(1.0)
+    assert np.allclose(D[:3, :3] @ D[:3, :3].T, np.eye(3))
+    assert np.linalg.det(D[:3, :3]) == pytest.approx(1.0)
 
 
 def test_a_search_with_nothing_to_hold_tries_every_move(tmp_path: Path) -> None:
@@ -66,8 +70,12 @@ def test_a_search_with_nothing_to_hold_tries_every_move(tmp_path: Path) -> None:
     )  # fmt: skip
     moves = (Move(), Move(spin_deg=15.0))
     found = search_grasp(sim, grasps, 0, config, PlanLimits(lift_m=0.2), clear_object_m=None, moves=moves)
-    assert found.move == -1 and found.tried == 2 and found.pose is None
-    assert not found.outcome.success and found.outcome.stage == "drop"
+    assert found.move == -1
+    assert found.tried == 2
+    assert found.pose is None
+    assert not found.outcome.success
+    assert found.outcome.stage == "drop"
     assert found.outcome.object_rise_m == pytest.approx(0.0, abs=1e-3)
     tips = sim.planned_tip_positions(T, q_open)
-    assert tips.shape == (len(config.tip_links), 3) and (tips[:, 2] > 0.2).all()
+    assert tips.shape == (len(config.tip_links), 3)
+    assert (tips[:, 2] > 0.2).all()

@@ -99,13 +99,16 @@ def test_a_pose_in_the_object_is_cleared_to_the_limit(tmp_path: Path, name: str)
     T_pre[2, 3] += 0.05
     assert sim.planned_object_penetration(T, q_open) == pytest.approx(0.020, abs=3e-4)
     pose = clear_grasp(sim, T, T_pre, q_open, q_open, max_object_m=0.01)
-    assert pose.backed_m == pytest.approx(0.010, abs=3e-4) and pose.depth_m == 0.0
+    assert pose.backed_m == pytest.approx(0.010, abs=3e-4)
+    assert pose.depth_m == 0.0
     assert sim.planned_object_penetration(pose.T_robot, pose.q) <= 0.01 + 1e-5
     # Already clear (5 mm in): unchanged.
     T_in5 = T.copy()
     T_in5[2, 3] += 0.015
     same = clear_grasp(sim, T_in5, T_pre, q_open, q_open, max_object_m=0.01)
-    assert same.opened == 0.0 and same.backed_m == 0.0 and np.array_equal(same.T_robot, T_in5)
+    assert same.opened == 0.0
+    assert same.backed_m == 0.0
+    assert np.array_equal(same.T_robot, T_in5)
     # Half-closed fingers, 20 mm in: cleared within the limit, minimally.
     q = 0.5 * (config.lower + config.upper)
     T[2, 3] = 0.0
@@ -128,7 +131,8 @@ def test_a_pose_in_the_object_is_cleared_to_the_limit(tmp_path: Path, name: str)
     )  # fmt: skip
     plan, cleared = cleared_plan(sim, grasps, 0, config, PlanLimits(), max_object_m=0.01)
     k_grasp = int(np.searchsorted(plan.t, plan.phases["approach"][1]))
-    assert np.allclose(plan.T_robot[k_grasp], cleared.T_robot) and np.allclose(plan.q[k_grasp], cleared.q)
+    assert np.allclose(plan.T_robot[k_grasp], cleared.T_robot)
+    assert np.allclose(plan.q[k_grasp], cleared.q)
     assert np.allclose(plan.q[-1], closing_targets(q, q_open, config))
 
 

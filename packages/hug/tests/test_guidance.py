@@ -139,4 +139,5 @@ def test_the_cli_names_the_flag() -> None:
     assert len(result.output.strip().splitlines()) == 1
     heuristic = [*argv[:5], "--method", "heuristic", "--mano", str(FRAME), "--guidance", "2"]
     result = CliRunner().invoke(main, heuristic)
-    assert result.exit_code == 2 and "--guidance: scales the model's flow" in result.output
+    assert result.exit_code == 2
+    assert "--guidance: scales the model's flow" in result.output

@@ -45,9 +45,11 @@ def test_cli_reports_one_line_exit_2(tmp_path: Path, write_hand) -> None:
     args = ["hand-info"] if "hug" == "hug" else ["hand", "info"]
     result = CliRunner().invoke(main, [*args, str(tmp_path / "hand.npz")])
     assert result.exit_code == 2
-    assert result.output.startswith("error: ") and result.output.count("\n") == 1
+    assert result.output.startswith("error: ")
+    assert result.output.count("\n") == 1
     result = CliRunner().invoke(main, ["--version"])
-    assert result.exit_code == 0 and "0.1.0" in result.output
+    assert result.exit_code == 0
+    assert "0.1.0" in result.output
 
 
 @pytest.mark.parametrize(

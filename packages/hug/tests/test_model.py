@@ -54,7 +54,8 @@ def test_parameter_counts() -> None:
     assert sum(p.numel() for p in DiTBlock(512, 8).parameters()) == 5_776_896  # DiT block + cross-attention
     counts = parameter_counts(HugModel(HugConfig(), load_dinov2=False))
     # PointNeXt-B at width 64, decoded to the 256-point token level (the two finer stages unused).
-    assert counts["PointNeXt"] == 15_259_072 - 66_048 - 16_640 and counts["image encoder"] == 85_727_232
+    assert counts["PointNeXt"] == 15_259_072 - 66_048 - 16_640
+    assert counts["image encoder"] == 85_727_232
     assert abs(counts["flow transformer"] - 37_682_374) / 37_682_374 < 0.02  # the paper's figure
 
 
@@ -79,7 +80,9 @@ def test_sampling_encodes_the_scene_once() -> None:
     calls = []
     model.scene.register_forward_hook(lambda *a: calls.append(1))
     x = model.sample(batch(2), samples=3, steps=4, generator=torch.Generator().manual_seed(0))
-    assert x.shape == (2, 3, 99) and len(calls) == 1 and torch.isfinite(x).all()
+    assert x.shape == (2, 3, 99)
+    assert len(calls) == 1
+    assert torch.isfinite(x).all()
     again = model.sample(batch(2), samples=3, steps=4, generator=torch.Generator().manual_seed(0))
     assert torch.equal(x, again)
 

@@ -67,9 +67,12 @@ def test_engines_agree_on_the_configs_numpy_runs(
     scene_t, states_t = torch_run(model, inputs, noise, steps=4)
     engine = NumpyHugModel(cfg, {k: v.numpy() for k, v in model.state_dict().items()})
     scene_n = scene_encoder(engine.w, cfg, inputs)
-    assert np.abs(scene_t).max() > 0.5 and np.abs(states_t - noise).max() > 0.1  # not trivial
+    # not trivial
+    assert np.abs(scene_t).max() > 0.5
+    assert np.abs(states_t - noise).max() > 0.1
     # float32 both ways: within 1e-5 of the largest value (random weights make values of ~100)
-    assert close(scene_n, scene_t) and close(engine.sample(inputs, noise, steps=4), states_t)
+    assert close(scene_n, scene_t)
+    assert close(engine.sample(inputs, noise, steps=4), states_t)
 
 
 def test_the_shipped_model_gives_the_same_grasps_on_both_engines(torch_run) -> None:
@@ -134,7 +137,8 @@ def test_engine_choice_and_refusals() -> None:
         load_predictor(None, device="cuda", engine="numpy")
     argv = ["predict", "--rgbd", str(FRAME), "--click", "112,98", "--engine", "numpy", "--device", "cuda"]
     result = CliRunner().invoke(main, argv)
-    assert result.exit_code == 2 and result.output.startswith("error: --engine numpy:")
+    assert result.exit_code == 2
+    assert result.output.startswith("error: --engine numpy:")
     assert len(result.output.strip().splitlines()) == 1
 
 

@@ -40,17 +40,20 @@ def test_plan_phases_limits_and_lift() -> None:
     names = list(plan.phases)
     assert names == ["pregrasp", "approach", "close", "lift"]
     assert all(plan.phases[a][1] == plan.phases[b][0] for a, b in itertools.pairwise(names))
-    assert np.all(np.diff(plan.t) > 0) and np.allclose(plan.T_robot[0], rg.T_pregrasp[0])
+    assert np.all(np.diff(plan.t) > 0)
+    assert np.allclose(plan.T_robot[0], rg.T_pregrasp[0])
     dt = np.diff(plan.t)
     speed = np.linalg.norm(np.diff(plan.T_robot[:, :3, 3], axis=0), axis=1) / dt
     assert speed.max() <= 0.25 + 1e-9  # the lift is the fastest phase
     assert (np.abs(np.diff(plan.q, axis=0)) / dt[:, None]).max() <= 1.5 + 1e-9
     # The grasp pose is reached at the end of the approach, then lifted 0.5 m straight up.
     k = np.searchsorted(plan.t, plan.phases["approach"][1])
-    assert np.allclose(plan.T_robot[k], rg.T_robot[0]) and np.allclose(plan.q[k], rg.q[0])
+    assert np.allclose(plan.T_robot[k], rg.T_robot[0])
+    assert np.allclose(plan.q[k], rg.q[0])
     assert np.allclose(plan.T_robot[-1][:3, 3] - rg.T_robot[0][:3, 3], [0, 0, 0.5])
     assert np.allclose(plan.q[-1], closing_targets(rg.q[0], rg.q_pregrasp[0], config))
-    assert (plan.q >= config.lower - 1e-12).all() and (plan.q <= config.upper + 1e-12).all()
+    assert (plan.q >= config.lower - 1e-12).all()
+    assert (plan.q <= config.upper + 1e-12).all()
 
 
 def test_the_best_ranked_reachable_grasp_clear_of_the_support_is_executed_else_refused() -> None:
@@ -109,7 +112,8 @@ def test_the_best_ranked_reachable_grasp_clear_of_the_support_is_executed_else_r
     assert choose_grasp(four, holds=as_is, search=moved) == 3
     assert calls == [("as is", 1), ("as is", 2), ("as is", 3), ("moved", 1), ("moved", 2), ("moved", 3)]
     calls.clear()
-    assert choose_grasp(four, holds=lambda row: row == 2, search=moved) == 2 and not calls
+    assert choose_grasp(four, holds=lambda row: row == 2, search=moved) == 2
+    assert not calls
     assert choose_grasp(four, holds=as_is, search=lambda row: False) == 1  # none: the best-ranked
 
 
@@ -133,4 +137,5 @@ def test_robot_grasps_select_keeps_every_per_grasp_field_in_step() -> None:
         assert np.array_equal(part.q[:, 0] - three.q[0, 0], rows)
         assert np.array_equal(part.tip_error_m, three.tip_error_m[rows])
         assert list(part.object_id) == [["a", "b", "c"][r] for r in rows]
-        assert np.array_equal(part.reachable, three.reachable[rows]) and part.robot == three.robot
+        assert np.array_equal(part.reachable, three.reachable[rows])
+        assert part.robot == three.robot

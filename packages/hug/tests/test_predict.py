@@ -80,7 +80,8 @@ def run(*args: str):
 def test_model_view_keeps_the_click_and_intrinsics(tmp_path: Path) -> None:
     frame = read_rgbd_frame(write_frame(tmp_path / "f.npz"))
     view = model_view(frame, (160, 120))
-    assert view.image.shape == (224, 224, 3) and view.depth.shape == (224, 224)
+    assert view.image.shape == (224, 224, 3)
+    assert view.depth.shape == (224, 224)
     u, v = view.click
     assert view.depth[v, u] == pytest.approx(0.6)  # still on the box
     # The same 3-D point projects to corresponding pixels in the frame and in the view.
@@ -112,27 +113,32 @@ def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpo
     )
     assert result.exit_code == 0, result.output
     grasps = read_grasps(out / "grasps.grasps.npz")  # the format's own checks: rotations, shapes
-    assert len(grasps) == 6 and grasps.frame == "camera"
+    assert len(grasps) == 6
+    assert grasps.frame == "camera"
     R = np.concatenate([grasps.wrist_rotation, grasps.finger_rotations.reshape(-1, 3, 3)])
     assert np.abs(R @ R.transpose(0, 2, 1) - np.eye(3)).max() < 1e-5
     clicked = np.array([(160 - K[0, 2]) / K[0, 0] * 0.6, (120 - K[1, 2]) / K[1, 1] * 0.6, 0.6])
     assert (np.linalg.norm(grasps.wrist_position - clicked, axis=1) < 0.3).all()
     assert list(grasps.object_id) == ["box"] * 6  # named through the header's click
     summary = json.loads((out / "prediction.json").read_text())
-    assert summary["checkpoint"] == str(checkpoint) and summary["checkpoint_origin"] == "--checkpoint"
+    assert summary["checkpoint"] == str(checkpoint)
+    assert summary["checkpoint_origin"] == "--checkpoint"
     assert (
         summary["checkpoint_weights_sha256"]
         == json.loads((checkpoint / "config.json").read_text())["files"]["model.safetensors"]
     )
     scores = [g["score"] for g in summary["grasps"]]
-    assert summary["ranked"] and scores == sorted(scores, reverse=True)
+    assert summary["ranked"]
+    assert scores == sorted(scores, reverse=True)
     overlay = cv2.imread(str(out / "overlay.png"))[..., ::-1]
     assert overlay.shape == (480, 640 + 4 + 480, 3)  # the frame at 480 high, a 480 x 480 zoom
     zoom = overlay[:, 644:]
     green = (zoom[..., 1] > 150) & (zoom[..., 0] < 100) & (zoom[..., 2] < 120)
     assert green.sum() > 50  # the best hand, drawn in its rank colour on the zoom
     view = cv2.imread(str(out / "view3d.png"))
-    assert view.shape[1] == 840 and view.shape[0] == 420 + 22 * 4 + 8  # two views, a 3-line legend
+    # two views, a 3-line legend
+    assert view.shape[1] == 840
+    assert view.shape[0] == 420 + 22 * 4 + 8
 
 
 def test_3d_view_orbits_about_up() -> None:
@@ -223,7 +229,8 @@ def test_kept_grasps_keep_their_rows_and_scores(tmp_path: Path) -> None:
     a, b = grasps(4, "v0"), grasps(3, "v1")
     best = a.select(np.array([2, 0]))
     assert np.array_equal(best.wrist_position, a.wrist_position[[2, 0]])
-    assert list(best.object_id) == ["obj2", "obj0"] and np.array_equal(best.score, a.score[[2, 0]])
+    assert list(best.object_id) == ["obj2", "obj0"]
+    assert np.array_equal(best.score, a.score[[2, 0]])
     both = concatenate([best, b.select(np.arange(1))])
     write_grasps(tmp_path / "g.grasps.npz", both)
     back = read_grasps(tmp_path / "g.grasps.npz")
@@ -274,8 +281,10 @@ def test_bad_frames_fail_in_one_line(tmp_path: Path, checkpoint: Path, changes, 
         "-o",
         str(tmp_path / "out"),
     )
-    assert result.exit_code == 2 and expected in result.output, result.output
-    assert "Traceback" not in result.output and not (tmp_path / "out").exists()
+    assert result.exit_code == 2, result.output
+    assert expected in result.output, result.output
+    assert "Traceback" not in result.output
+    assert not (tmp_path / "out").exists()
     assert "Usage:" not in result.output  # one line, not click's usage block
 
 
@@ -286,7 +295,8 @@ def test_a_frame_header_of_another_version_is_named(tmp_path: Path, checkpoint: 
         arrays = {k: data[k] for k in data.files if k != "header"}
     np.savez(frame, header=np.array(json.dumps({"format": "hug.rgbd_frame", "version": version})), **arrays)
     result = run("predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint))
-    assert result.exit_code == 2 and "expected hug.rgbd_frame version 1" in result.output, result.output
+    assert result.exit_code == 2, result.output
+    assert "expected hug.rgbd_frame version 1" in result.output, result.output
 
 
 def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> None:
@@ -295,16 +305,19 @@ def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> N
     other.mkdir()
     (other / "config.json").write_text(json.dumps({"format": "hug.dataset", "version": 1}))
     result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(other))
-    assert result.exit_code == 2 and "expected hug.checkpoint version 1" in result.output
+    assert result.exit_code == 2
+    assert "expected hug.checkpoint version 1" in result.output
     doc = json.loads((checkpoint / "config.json").read_text())
     newer = {**doc, "model": {**doc["model"], "dropout": 0.1}}  # a field this hug does not compute
     (checkpoint / "config.json").write_text(json.dumps(newer))
     result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint))
-    assert result.exit_code == 2 and "config.json: model: unknown keys dropout" in result.output
+    assert result.exit_code == 2
+    assert "config.json: model: unknown keys dropout" in result.output
     (checkpoint / "config.json").write_text(json.dumps(doc))
     (checkpoint / "hand.npz").write_bytes((checkpoint / "hand.npz").read_bytes() + b"x")  # another hand
     result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint))
-    assert result.exit_code == 2 and "hand.npz: missing or changed" in result.output
+    assert result.exit_code == 2
+    assert "hand.npz: missing or changed" in result.output
 
 
 def test_bench_refuses_another_hand(tmp_path: Path, checkpoint: Path) -> None:
@@ -313,7 +326,8 @@ def test_bench_refuses_another_hand(tmp_path: Path, checkpoint: Path) -> None:
     doc = {"format": "hug.bench", "version": 1, "hand_checksum": "0" * 64, "objects": [], "views": []}
     (bench / "bench.json").write_text(json.dumps(doc))
     result = run("bench", "--bench", str(bench), "--checkpoint", str(checkpoint), "-o", str(tmp_path / "r"))
-    assert result.exit_code == 2 and "is not the checkpoint's hand" in result.output
+    assert result.exit_code == 2
+    assert "is not the checkpoint's hand" in result.output
 
 
 def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None:
@@ -326,19 +340,25 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     assert result.exit_code == 0, result.output
     doc = json.loads((tmp_path / "sim" / "execution.json").read_text())
     plan = np.load(tmp_path / "sim" / "plan.npz")
-    assert doc["completed"] and doc["commands"] == len(plan["t"]) and doc["final_palm_error_m"] < 0.02
+    assert doc["completed"]
+    assert doc["commands"] == len(plan["t"])
+    assert doc["final_palm_error_m"] < 0.02
     assert doc["support_depth_m"] >= 0.0  # the box stands on a table: the grasp was measured against it
     # Simulated on the observed box first: the executed row was tried exactly when any was.
     assert (doc["verified"] is None) == (doc["verified_candidates"] == 0)
     stages = (None, "success", "pregrasp_contact", "closing_collision", "slip", "drop", "unstable")
-    assert doc["verified_candidates"] <= 2 and doc["verify_stage"] in stages
+    assert doc["verified_candidates"] <= 2
+    assert doc["verify_stage"] in stages
     # ... and how deep the executed plan reaches into that box, said when past the strict 10 mm:
     # cleared out of it first (--clear, the default), at most 4 mm unless it could not be.
     inside_m = doc["verify_object_penetration_m"]
-    assert (inside_m is None) == (doc["verified"] is None) and (inside_m is None or inside_m >= 0)
+    assert (inside_m is None) == (doc["verified"] is None)
+    assert inside_m is None or inside_m >= 0
     assert (doc["cleared_opened"] is None) == (doc["verified"] is None)
     if doc["cleared_left_m"] == 0.0:
-        assert inside_m <= 0.004 and 0 <= doc["cleared_opened"] <= 1 and doc["cleared_back_m"] >= 0
+        assert inside_m <= 0.004
+        assert 0 <= doc["cleared_opened"] <= 1
+        assert doc["cleared_back_m"] >= 0
     warned = "mm into the observed object (the strict limit is 10 mm)" in result.output
     assert warned == (inside_m is not None and inside_m > 0.01)
     # --search (16 by default): only when no candidate lifts the box as it is; a move kept is
@@ -348,14 +368,19 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
         *base, "--robot", "sim", "--robot-hand", "wuji", "--search", "0", "-o", str(tmp_path / "as-is")
     )
     as_is = json.loads((tmp_path / "as-is" / "execution.json").read_text())
-    assert result.exit_code == 0 and as_is["search_move"] is None
+    assert result.exit_code == 0
+    assert as_is["search_move"] is None
     if as_is["verified"] is not False:  # held as it is, or not simulated: nothing to search
-        assert doc["search_move"] is None and doc["grasp"] == as_is["grasp"]
+        assert doc["search_move"] is None
+        assert doc["grasp"] == as_is["grasp"]
     result = run(*base, "--robot", "xarm-ability", "-o", str(tmp_path / "dry"))
     doc = json.loads((tmp_path / "dry" / "execution.json").read_text())
-    assert result.exit_code == 0 and doc["dry_run"] and doc["completed"]
+    assert result.exit_code == 0
+    assert doc["dry_run"]
+    assert doc["completed"]
     result = run(*base, "--robot", "xarm-ability", "--send", "-o", str(tmp_path / "live"))
-    assert result.exit_code == 2 and "--camera-pose: required with --send" in result.output
+    assert result.exit_code == 2
+    assert "--camera-pose: required with --send" in result.output
     np.save(tmp_path / "T.npy", np.eye(4))
     result = run(
         *base,
@@ -367,7 +392,9 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
         "-o",
         str(tmp_path / "live"),
     )
-    assert result.exit_code == 2 and "--ip is required" in result.output and "Traceback" not in result.output
+    assert result.exit_code == 2
+    assert "--ip is required" in result.output
+    assert "Traceback" not in result.output
 
 
 def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -> None:
@@ -426,11 +453,14 @@ def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -
         "-o",
         str(tmp_path / "t"),
     )
-    assert table.exit_code == 2 and "on the support surface" in table.output and not (tmp_path / "t").exists()
+    assert table.exit_code == 2
+    assert "on the support surface" in table.output
+    assert not (tmp_path / "t").exists()
     bad = run(
         "predict", "--rgbd", str(frame), "--click", "160,120", "--method", "oracle", "-o", str(tmp_path / "b")
     )
-    assert bad.exit_code == 2 and "--method" in bad.output
+    assert bad.exit_code == 2
+    assert "--method" in bad.output
 
 
 def test_a_click_on_the_table_is_refused_for_the_model(tmp_path: Path, checkpoint: Path) -> None:
@@ -449,7 +479,9 @@ def test_a_click_on_the_table_is_refused_for_the_model(tmp_path: Path, checkpoin
         "-o",
         str(tmp_path / "t"),
     )
-    assert out.exit_code == 2 and "on the support surface" in out.output and not (tmp_path / "t").exists()
+    assert out.exit_code == 2
+    assert "on the support surface" in out.output
+    assert not (tmp_path / "t").exists()
     ok = run(
         "predict",
         "--rgbd",
@@ -473,7 +505,8 @@ def test_draw_summary_known_answer(bench_grasps) -> None:
     success = [True, False, False, True, True, False]  # draw 0: 1 of 3, draw 1: 2 of 3
     records = [{"grasp": i, "success": s} for i, s in enumerate(success)]
     summary = draw_summary(grasps, records[::-1], [3, 4])  # records in any order
-    assert summary["seeds"] == [3, 4] and summary["views"] == 3
+    assert summary["seeds"] == [3, 4]
+    assert summary["views"] == 3
     assert summary["success_rate_pct_per_draw"] == [33.33, 66.67]
     assert summary["success_rate_pct"]["mean"] == pytest.approx(50.0)
     per_pair = np.array([100.0, 50.0, 0.0])  # (v0, a) held twice, (v0, b) once, (v1, a) never
@@ -521,7 +554,8 @@ def test_predict_on_an_unusable_device_is_one_line(tmp_path: Path, checkpoint: P
     frame = write_frame(tmp_path / "f.npz")
     args = ["predict", "--rgbd", str(frame), "--click", "160,120", "--checkpoint", str(checkpoint)]
     result = run(*args, "--device", "cuda:99", "-o", str(tmp_path / "out"))
-    assert result.exit_code == 2 and "--device cuda:99" in result.output, result.output
+    assert result.exit_code == 2, result.output
+    assert "--device cuda:99" in result.output, result.output
     assert not (tmp_path / "out").exists()
 
 
@@ -545,8 +579,11 @@ def test_predict_from_arrays_writes_what_the_command_writes(tmp_path: Path, chec
     pred = model.predict(
         a["rgb"], a["depth"], a["K"], (160, 120), k=6, T_world_camera=a["T_world_camera"], name="f"
     )
-    assert len(pred.grasps) == 6 and pred.grasps.frame == "camera"
-    assert pred.scores is not None and np.all(np.diff(pred.scores) <= 0)  # best first
+    assert len(pred.grasps) == 6
+    assert pred.grasps.frame == "camera"
+    # best first
+    assert pred.scores is not None
+    assert np.all(np.diff(pred.scores) <= 0)
     pred.save(tmp_path / "api")
     for name in ("overlay.png", "view3d.png"):
         assert (tmp_path / "api" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
@@ -554,13 +591,15 @@ def test_predict_from_arrays_writes_what_the_command_writes(tmp_path: Path, chec
     for name in ("wrist_position", "wrist_rotation", "finger_rotations", "landmarks", "score", "view_id"):
         np.testing.assert_array_equal(getattr(g_api, name), getattr(g_cli, name), err_msg=name)
     # the file's header names the clicked object ("box"); arrays carry no names
-    assert g_cli.object_id[0] == "box" and g_api.object_id is None
+    assert g_cli.object_id[0] == "box"
+    assert g_api.object_id is None
     docs = [json.loads((tmp_path / d / "prediction.json").read_text()) for d in ("cli", "api")]
     for doc in docs:
         doc.pop("timing_s"), doc.pop("object_id")
         doc["frame"] = Path(doc["frame"]).stem
     assert docs[0] == docs[1]
-    assert docs[1]["checkpoint"] == str(checkpoint) and docs[1]["checkpoint_origin"] == "--checkpoint"
+    assert docs[1]["checkpoint"] == str(checkpoint)
+    assert docs[1]["checkpoint_origin"] == "--checkpoint"
 
 
 def test_mano_params_of_a_prediction(tmp_path: Path, checkpoint: Path) -> None:
@@ -569,7 +608,8 @@ def test_mano_params_of_a_prediction(tmp_path: Path, checkpoint: Path) -> None:
     params = pred.to_mano_params()
     rest_wrist = np.asarray(pred.hand["rest_joints"])[0]
     np.testing.assert_allclose(params.transl, pred.grasps.wrist_position - rest_wrist)
-    assert params.hand_pose.shape == (3, 45) and params.betas.shape == (3, 10)
+    assert params.hand_pose.shape == (3, 45)
+    assert params.betas.shape == (3, 10)
     np.testing.assert_allclose(params.betas[0], pred.hand["betas"])
 
 
@@ -594,7 +634,9 @@ def test_heuristic_through_the_api(tmp_path: Path, checkpoint: Path) -> None:
     a = arrays_of(write_frame(tmp_path / "f.npz"))
     model = hug_grasp.load_model(method="heuristic", hand=checkpoint / "hand.npz")
     pred = model.predict(a["rgb"], a["depth"], a["K"], (160, 120), k=2)
-    assert pred.meta["method"] == "heuristic" and pred.meta["checkpoint"] is None and len(pred.grasps) == 2
+    assert pred.meta["method"] == "heuristic"
+    assert pred.meta["checkpoint"] is None
+    assert len(pred.grasps) == 2
 
 
 def test_the_package_exports_its_readers_lazily() -> None:
@@ -603,7 +645,8 @@ def test_the_package_exports_its_readers_lazily() -> None:
         "[getattr(hug_grasp, n) for n in hug_grasp.__all__]; print(light)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0 and out.stdout.strip() == "True", out.stderr
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True", out.stderr
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         hug_grasp.nope  # noqa: B018
 
@@ -632,7 +675,8 @@ def test_the_scene_glb_opens_in_trimesh_where_the_grasps_are(tmp_path: Path, che
         transform, geometry = scene.graph.get(name)
         mesh = scene.geometry[geometry]
         placed = trimesh.transform_points(mesh.vertices, transform)
-        assert np.abs(placed - gltf[k]).max() < 1e-5 and len(mesh.faces) == len(hand["faces"])
+        assert np.abs(placed - gltf[k]).max() < 1e-5
+        assert len(mesh.faces) == len(hand["faces"])
     assert len(scene.geometry["observed_points"].vertices) > 1000
 
 

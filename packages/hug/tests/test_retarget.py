@@ -59,7 +59,8 @@ def test_descriptions_agree_with_the_vendors(name: str) -> None:
     assert float(np.linalg.norm(ours - theirs, axis=-1).max()) < 0.002  # 2 mm
     # The joints' torque limits too: the simulated hand is as strong as the vendor says, no more.
     shipped = _efforts(hand.config.urdf.read_text(), "")
-    assert shipped == _efforts(urdf.read_text(), prefix) and shipped
+    assert shipped == _efforts(urdf.read_text(), prefix)
+    assert shipped
 
 
 def _efforts(urdf_text: str, prefix: str) -> dict[str, float]:
@@ -81,7 +82,8 @@ def test_reachable_targets_are_reached_within_limits(name: str) -> None:
     result = retarget(hand, hand.points(truth))
     tips = [hand.links.index(link) for link in hand.tip_links]
     assert result.error_m[:, tips].max() <= 0.003
-    assert (result.q >= hand.config.lower).all() and (result.q <= hand.config.upper).all()
+    assert (result.q >= hand.config.lower).all()
+    assert (result.q <= hand.config.upper).all()
     names = hand.kin.joint_names
     for c in hand.config.coupled:  # couplings hold exactly in the full joint vector
         source = result.q_full[:, names.index(c.source)]
@@ -127,9 +129,11 @@ def test_mano_grasps_made_from_the_robot_retarget_to_it(tmp_path: Path, write_ha
     truth = random_q(hand, 16, seed=2)
     grasps = grasps_from_robot(hand, mano, truth)
     out = retarget_grasps(grasps, mano, hand, palm="fixed")  # fingertip matching: exact
-    assert out.tip_error_m.max() <= 0.003 and out.reachable.all()
+    assert out.tip_error_m.max() <= 0.003
+    assert out.reachable.all()
     free = retarget_grasps(grasps, mano, hand)  # the default, free palm: as exact on reachable targets
-    assert free.tip_error_m.max() <= 0.003 and free.reachable.all()
+    assert free.tip_error_m.max() <= 0.003
+    assert free.reachable.all()
     # The frame chain: the (wrist-anchored) palm pose times T_palm_robot is the robot pose.
     palm = palm_poses(grasps, mano)
     palm[:, :3, 3] = grasps.wrist_position
@@ -150,23 +154,30 @@ def test_cli_writes_flags_and_refuses(tmp_path: Path, write_hand) -> None:
     result = run(main, [*base, "--robot-hand", "ability", "-o", str(tmp_path / "out.npz")])
     assert result.exit_code == 0, result.output
     out = read_robot_grasps(tmp_path / "out.npz")
-    assert out.reachable.tolist() == [False, True, True, True] and "1 grasps unreachable" in result.output
+    assert out.reachable.tolist() == [False, True, True, True]
+    assert "1 grasps unreachable" in result.output
     # The residual is reported, not hidden: 30 cm off, of which the (default) free palm makes up
     # at most 3 cm and the finger's reach some.
     assert out.tip_error_m[0, 1] > 0.15
-    assert out.joint_names == hand.config.joints and out.q.shape == (4, 6)
+    assert out.joint_names == hand.config.joints
+    assert out.q.shape == (4, 6)
 
     result = run(main, [*base, "--robot-hand", "shadow", "-o", str(tmp_path / "x.npz")])
-    assert result.exit_code == 2 and "expected ability, wuji or a hug.robot_hand JSON file" in result.output
+    assert result.exit_code == 2
+    assert "expected ability, wuji or a hug.robot_hand JSON file" in result.output
     config = json.loads(Path(hand.config.path).read_text())
     config["tip_links"]["index"] = "index_fingernail"
     shutil.copy(hand.config.urdf, tmp_path / hand.config.urdf.name)
     (tmp_path / "broken.json").write_text(json.dumps(config))
     result = run(main, [*base, "--robot-hand", str(tmp_path / "broken.json"), "-o", str(tmp_path / "x.npz")])
-    assert result.exit_code == 2 and "no link 'index_fingernail'" in result.output
-    assert "Traceback" not in result.output and not (tmp_path / "x.npz").exists()
+    assert result.exit_code == 2
+    assert "no link 'index_fingernail'" in result.output
+    assert "Traceback" not in result.output
+    assert not (tmp_path / "x.npz").exists()
     result = run(main, [*base, "--robot-hand", "ability", "--max-error", "-1", "-o", str(tmp_path / "x.npz")])
-    assert result.exit_code == 2 and "--max-error" in result.output and not (tmp_path / "x.npz").exists()
+    assert result.exit_code == 2
+    assert "--max-error" in result.output
+    assert not (tmp_path / "x.npz").exists()
 
 
 def vendor_ability(tmp_path: Path) -> RobotHand:
@@ -209,7 +220,8 @@ def test_no_worse_than_dex_retargeting(tmp_path: Path) -> None:
         tips = hand.kin.points(q_full, list(hand.config.tip_links.values()), "base_link")[0]
         theirs.append(np.linalg.norm(tips - t, axis=1))
     theirs = np.array(theirs)
-    assert ours.mean() <= theirs.mean() + 1e-4 and ours.max() <= max(theirs.max(), 0.003)
+    assert ours.mean() <= theirs.mean() + 1e-4
+    assert ours.max() <= max(theirs.max(), 0.003)
 
 
 def test_sequences_warm_start_and_smooth(tmp_path: Path, write_hand) -> None:
@@ -230,9 +242,12 @@ def test_hand_words_say_which_hand() -> None:
     """--robot-hand names the robot hand, --mano the MANO hand file; --hand, which meant either
     in pre-releases, is gone."""
     help_text = CliRunner().invoke(main, ["retarget", "--help"]).output
-    assert "--robot-hand" in help_text and "--mano" in help_text and "--hand " not in help_text
+    assert "--robot-hand" in help_text
+    assert "--mano" in help_text
+    assert "--hand " not in help_text
     old = CliRunner().invoke(main, ["retarget", "--grasps", "g.npz", "--hand", "ability"])
-    assert old.exit_code == 2 and "No such option '--hand'" in old.output
+    assert old.exit_code == 2
+    assert "No such option '--hand'" in old.output
 
 
 @pytest.mark.parametrize("name", ["ability", "wuji"])
@@ -255,7 +270,8 @@ def test_a_free_palm_reaches_targets_the_fixed_offset_cannot(name: str) -> None:
     fixed = retarget(hand, targets).error_m[:, tips].max(1)
     free, C = retarget_palm_free(hand, targets)
     reached = free.error_m[:, tips].max(1)
-    assert np.median(fixed) > 0.008 and np.median(reached) < 0.004, (np.median(fixed), np.median(reached))
+    assert np.median(fixed) > 0.008, (np.median(fixed), np.median(reached))
+    assert np.median(reached) < 0.004, (np.median(fixed), np.median(reached))
     assert (np.linalg.norm(C[:, :3, 3], axis=1) <= PalmFreedom().max_shift_m + 1e-9).all()
     assert (
         np.degrees(Rotation.from_matrix(C[:, :3, :3]).magnitude()) <= PalmFreedom().max_turn_deg + 1e-6

@@ -35,10 +35,10 @@ def _set(path: list, value):
 
 def test_an_unchanged_copy_reads_as_the_shipped_hand(tmp_path: Path) -> None:
     copy, shipped = read_robot_hand(_edited(tmp_path, lambda d: None)), load_robot_hand("ability")
-    assert copy.joints == shipped.joints and np.array_equal(copy.upper, shipped.upper)
-    assert copy.correspondences == shipped.correspondences and np.array_equal(
-        copy.T_palm_robot, shipped.T_palm_robot
-    )
+    assert copy.joints == shipped.joints
+    assert np.array_equal(copy.upper, shipped.upper)
+    assert copy.correspondences == shipped.correspondences
+    assert np.array_equal(copy.T_palm_robot, shipped.T_palm_robot)
 
 
 MIRROR = np.diag([-1.0, 1, 1, 1]).tolist()
@@ -72,4 +72,5 @@ def test_a_bad_field_is_named(case: str, tmp_path: Path) -> None:
     edit, says = CASES[case]
     with pytest.raises(InputError, match=None) as error:
         read_robot_hand(_edited(tmp_path, edit))
-    assert says in str(error.value) and str(tmp_path / "hand.json") in str(error.value)
+    assert says in str(error.value)
+    assert str(tmp_path / "hand.json") in str(error.value)

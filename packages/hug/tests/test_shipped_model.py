@@ -46,7 +46,8 @@ def test_headline_command_predicts_valid_grasps_near_the_click(tmp_path: Path, m
     grasps = read_grasps(out / "grasps.grasps.npz")
     summary = json.loads((out / "prediction.json").read_text())
     folder = shipped_checkpoint()
-    assert summary["checkpoint"] == str(folder) and summary["checkpoint_origin"] == "shipped"
+    assert summary["checkpoint"] == str(folder)
+    assert summary["checkpoint_origin"] == "shipped"
     stored = json.loads((folder / "config.json").read_text())["files"]["model.safetensors"]
     assert (
         summary["checkpoint_weights_sha256"]
@@ -56,7 +57,8 @@ def test_headline_command_predicts_valid_grasps_near_the_click(tmp_path: Path, m
     query = np.asarray(summary["query_point_m"])
     assert len(grasps) == 16  # the default K
     # Valid: finite, proper rotations, a hand of plausible size.
-    assert np.isfinite(grasps.landmarks).all() and np.isfinite(grasps.wrist_position).all()
+    assert np.isfinite(grasps.landmarks).all()
+    assert np.isfinite(grasps.wrist_position).all()
     R = grasps.wrist_rotation
     assert np.allclose(R @ R.transpose(0, 2, 1), np.eye(3), atol=1e-4)
     assert np.allclose(np.linalg.det(R), 1.0, atol=1e-4)
@@ -69,7 +71,8 @@ def test_headline_command_predicts_valid_grasps_near_the_click(tmp_path: Path, m
     wrist = np.linalg.norm(grasps.wrist_position - query, axis=1)
     tips = grasps.landmarks[:, [4, 8, 12, 16, 20]]
     nearest_tip = np.linalg.norm(tips - query, axis=-1).min(axis=1)
-    assert wrist.max() < 0.25 and np.median(nearest_tip) < 0.06, (wrist, nearest_tip)
+    assert wrist.max() < 0.25, (wrist, nearest_tip)
+    assert np.median(nearest_tip) < 0.06, (wrist, nearest_tip)
     tip_to_object = np.linalg.norm(tips[:, :, None] - _clicked_object_points(112, 98), axis=-1).min(
         axis=(1, 2)
     )
@@ -90,4 +93,6 @@ def test_headline_command_refuses_bad_input_in_one_line(tmp_path: Path, args: li
     for k in range(0, len(args), 2):
         base[args[k]] = args[k + 1]
     result = CliRunner().invoke(main, ["predict", *[x for kv in base.items() for x in kv]])
-    assert result.exit_code == 2 and message in result.output and "Traceback" not in result.output
+    assert result.exit_code == 2
+    assert message in result.output
+    assert "Traceback" not in result.output

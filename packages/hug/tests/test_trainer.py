@@ -94,14 +94,18 @@ def test_configs_carry_the_training_budget_they_are_meant_for() -> None:
         if model.image_encoder != "small":
             continue
         assert train.batch_size <= 16
-        assert train.warmup < train.steps / 10 and train.ema_start < train.steps / 5
+        assert train.warmup < train.steps / 10
+        assert train.ema_start < train.steps / 5
     _, ablation, _ = load_config("no_3d_loss")  # based on the paper's model: the paper's budget
-    assert ablation.landmark_weight == 0.0 and ablation.batch_size == paper.batch_size
+    assert ablation.landmark_weight == 0.0
+    assert ablation.batch_size == paper.batch_size
     small_model, small, _ = load_config("small")
     for name in ("no_crop", "no_painting", "no_3d_loss", "points_only", "rgb_only"):  # --base small
         model, train, description = load_config(name, "small")
-        assert model.image_encoder == small_model.image_encoder and train.batch_size == small.batch_size
-        assert train.steps == small.steps and "(on small)" in description
+        assert model.image_encoder == small_model.image_encoder
+        assert train.batch_size == small.batch_size
+        assert train.steps == small.steps
+        assert "(on small)" in description
     model, _, _ = load_config("no_crop", "small")
     assert model.crop_radius_m is None  # the ablation's own change survives the new base
 

@@ -59,11 +59,11 @@ def test_normaliser_round_trip() -> None:
     norm = Normaliser.fit(samples)
     x = torch.stack([s["target"] for s in samples])
     z = norm.normalise(x)
-    assert torch.allclose(z.mean(0), torch.zeros(99), atol=1e-5) and torch.allclose(
-        norm.denormalise(z), x, atol=1e-5
-    )
+    assert torch.allclose(z.mean(0), torch.zeros(99), atol=1e-5)
+    assert torch.allclose(norm.denormalise(z), x, atol=1e-5)
     again = Normaliser.from_state_dict(norm.state_dict())
-    assert torch.equal(again.mean, norm.mean) and torch.equal(again.std, norm.std)
+    assert torch.equal(again.mean, norm.mean)
+    assert torch.equal(again.std, norm.std)
 
 
 def test_flow_loss_is_zero_for_the_true_velocity_and_positive_otherwise(kin: HandKinematics) -> None:
@@ -76,13 +76,16 @@ def test_flow_loss_is_zero_for_the_true_velocity_and_positive_otherwise(kin: Han
     noise = torch.randn(b, 99, generator=g, dtype=torch.float64)
     t = torch.rand(b, generator=g, dtype=torch.float64)
     exact = flow_matching_loss(noise - state, state, noise, t, kin, normaliser=norm)
-    assert exact.total.item() < 1e-12 and exact.landmarks.item() < 1e-9
+    assert exact.total.item() < 1e-12
+    assert exact.landmarks.item() < 1e-9
     # x̂₀ of the true velocity is the data point itself.
     assert torch.allclose(interpolate(state, noise, t) - t[:, None] * (noise - state), state)
     wrong = (noise - state + 0.1 * torch.randn(b, 99, generator=g, dtype=torch.float64)).requires_grad_(True)
     parts = flow_matching_loss(wrong, state, noise, t, kin, normaliser=norm)
     parts.total.backward()
-    assert parts.velocity.item() > 0 and parts.landmarks.item() > 0 and wrong.grad.abs().sum() > 0
+    assert parts.velocity.item() > 0
+    assert parts.landmarks.item() > 0
+    assert wrong.grad.abs().sum() > 0
     # Near noise (t = 1) the landmark term switches off; near data (t = 0) it counts fully.
     ones = flow_matching_loss(
         wrong.detach(), state, noise, torch.ones(b, dtype=torch.float64), kin, normaliser=norm

@@ -65,7 +65,8 @@ def test_a_cylinder_seen_from_above_comes_back_whole_and_from_the_side_as_its_fr
     whole = observe_object(seen(points, normals, T), table_in_camera(T))
     assert whole.volume_m3 == pytest.approx(np.pi * r**2 * h, rel=0.05)
     v = whole.vertices_support
-    assert v[:, 2].min() == pytest.approx(0.0, abs=1e-9) and v[:, 2].max() == pytest.approx(h, abs=0.003)
+    assert v[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+    assert v[:, 2].max() == pytest.approx(h, abs=0.003)
     assert v[:, :2].max(0) - v[:, :2].min(0) == pytest.approx([2 * r, 2 * r], abs=0.003)
     T = camera_looking_at(np.array([0.0, 0.0, 0.05]), 0.5, 5.0)
     front = observe_object(seen(points, normals, T), table_in_camera(T))
@@ -102,11 +103,13 @@ def test_the_verifier_simulates_where_the_camera_sees_the_grasps(name: str) -> N
         np.zeros((6, 5)), np.ones(6, bool), "camera", T_world_camera,
     )  # fmt: skip
     expected = SupportClearance(config).depths_m(grasps, *support)
-    assert (expected > 0.005).sum() >= 2 and (expected == 0).sum() >= 1
+    assert (expected > 0.005).sum() >= 2
+    assert (expected == 0).sum() >= 1
     verifier = GraspVerifier(grasps, observed, config)
     depths = [verifier.sim.planned_table_penetration(verifier.grasps.T_robot[k], q[k]) for k in range(6)]
     assert depths == pytest.approx(expected, abs=0.001)
-    assert verifier(0) in (True, False) and list(verifier.outcomes) == [0]
+    assert verifier(0) in (True, False)
+    assert list(verifier.outcomes) == [0]
 
 
 def test_the_observed_object_files_are_a_closed_hull_of_the_right_mass() -> None:
@@ -130,7 +133,8 @@ def test_the_observed_object_files_are_a_closed_hull_of_the_right_mass() -> None
     assert signed == pytest.approx(observed.volume_m3, rel=1e-6)
     spec = mujoco.MjSpec.from_string(files["object.xml"].decode(), assets={"visual.obj": files["visual.obj"]})
     model = spec.compile()
-    assert model.nbody == 2 and model.body_mass[1] == pytest.approx(800.0 * observed.volume_m3, rel=1e-3)
+    assert model.nbody == 2
+    assert model.body_mass[1] == pytest.approx(800.0 * observed.volume_m3, rel=1e-3)
     assert entry_name("d0_", "../a b/c") == "d0_.._a_b_c"  # a name from a file: one path component
 
 
