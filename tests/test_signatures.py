@@ -1,6 +1,7 @@
 """No public library function takes more than five positional parameters: the ones beyond the
 core are keyword-only, so a call reads by name and a reordered signature cannot silently swap
-two arguments. Commands (``cli/``) are exempt: click passes their options by name."""
+two arguments. Commands (``cli/``) too: click passes their options by name, so theirs are all
+keyword-only."""
 
 from __future__ import annotations
 
@@ -43,12 +44,11 @@ def test_the_detector_finds_long_positional_signatures() -> None:
     assert long_positional(source, "m.py") == ["m.py:2 too_long (6)", "m.py:5 __init__ (6)"]
 
 
-def test_library_functions_take_at_most_five_positional_parameters() -> None:
+def test_public_functions_take_at_most_five_positional_parameters() -> None:
     found = [
         hit
         for src in SOURCES
         for path in sorted(src.rglob("*.py"))
-        if "cli" not in path.relative_to(src).parts
         for hit in long_positional(path.read_text(), str(path.relative_to(ROOT)))
     ]
     assert found == []

@@ -69,6 +69,7 @@ def hand_export(mano_dir: Path | None, side: str, beta: str | None, output: Path
 @click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="PNG to write.")
 @reports_input_errors
 def hand_show(
+    *,
     mano_dir: Path | None,
     side: str,
     beta: str | None,

@@ -56,6 +56,7 @@ from aria2mano.cli_errors import CliError, OutputPath, reports_input_errors
 )
 @reports_input_errors
 def process(
+    *,
     recordings: tuple[Path, ...],
     work: Path,
     prompts: Path | None,
@@ -123,7 +124,7 @@ def process(
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
 @reports_input_errors
 def review(
-    work: Path, host: str, port: int, prompts: Path | None, mano_dir: Path | None, beta: str | None
+    *, work: Path, host: str, port: int, prompts: Path | None, mano_dir: Path | None, beta: str | None
 ) -> None:
     """Serve a local page to step through processed recordings (WORK/<id>), add or remove
     object points and re-propagate the mask, pick the grasp frame, and approve or mark "no
@@ -204,6 +205,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
 @click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
 @reports_input_errors
 def export(
+    *,
     works: tuple[Path, ...],
     output: Path,
     workers: int,

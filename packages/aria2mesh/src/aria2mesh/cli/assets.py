@@ -41,6 +41,7 @@ from aria2mesh.errors import InputError
 )
 @reports_input_errors
 def build(
+    *,
     scene_dirs: tuple[Path, ...],
     output: Path,
     workers: int,
@@ -105,7 +106,7 @@ def build(
 )
 @reports_input_errors
 def render(
-    scene_xml: Path, output: Path, count: int, size: str, distance: float, elevation: float, target: str
+    *, scene_xml: Path, output: Path, count: int, size: str, distance: float, elevation: float, target: str
 ) -> None:
     """Render RGB, depth (uint16 mm) and object masks of a built scene from a ring of cameras."""
     import numpy as np

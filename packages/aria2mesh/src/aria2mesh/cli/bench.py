@@ -66,6 +66,7 @@ def bench() -> None:
 )
 @reports_input_errors
 def bench_build(
+    *,
     assets: tuple[Path, ...],
     hand_file: Path,
     output: Path,
@@ -299,7 +300,7 @@ def bench_offset(bench_dir: Path, deltas: str, workers: int, output: Path) -> No
     help="Processes rendering the scenes.",
 )
 @reports_input_errors
-def bench_pairs(bench_dir: Path, output: Path, views: int, subsets: str, seed: int, workers: int) -> None:
+def bench_pairs(*, bench_dir: Path, output: Path, views: int, subsets: str, seed: int, workers: int) -> None:
     """Synthetic training pairs: render each scene from VIEWS cameras drawn around it and pair every
     object seen with each of its oracle grasps, written as a hug.dataset that 'hug train' reads
     (source "synthetic"; docs/formats.md §6)."""

@@ -70,6 +70,7 @@ def objects() -> None:
 @click.option("--prefix", default="", help="Start every object name with this (e.g. train_).")
 @reports_input_errors
 def objects_synth(
+    *,
     output: Path,
     seed: int,
     per_cell: int,

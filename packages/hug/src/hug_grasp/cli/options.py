@@ -56,12 +56,12 @@ def method_option(f):
 def load_method(
     method: str,
     checkpoint,
-    dinov2,
-    device: str,
-    precision: str,
-    mano_file: Path | None,
-    engine: str = "auto",
     *,
+    dinov2=None,
+    device: str = "cpu",
+    precision: str = "auto",
+    mano_file: Path | None = None,
+    engine: str = "auto",
     guidance: float | None = None,
 ):
     """``api.load_model`` for the flags: a checkpoint's model on ``engine`` sampling with

@@ -86,6 +86,7 @@ from hug_grasp.errors import InputError
 )
 @reports_input_errors
 def predict(
+    *,
     rgbd: Path,
     click_uv: tuple[int, int] | None,
     object_name: str | None,
@@ -127,7 +128,16 @@ def predict(
                 f"({', '.join(frame.clicks) or 'none'})"
             )
         click_uv = frame.clicks[object_name]
-    model = load_method(method, checkpoint, dinov2, device, precision, mano_file, engine, guidance=guidance)
+    model = load_method(
+        method,
+        checkpoint,
+        dinov2=dinov2,
+        device=device,
+        precision=precision,
+        mano_file=mano_file,
+        engine=engine,
+        guidance=guidance,
+    )
     out = output or Path("hug_predict") / rgbd.stem
     prediction = model.predict_frame(
         frame, click_uv, k=samples, steps=steps, seed=seed, rank=rank, verify=verify, workers=workers,
@@ -207,6 +217,7 @@ def predict(
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
 def bench(
+    *,
     bench: Path,
     method: str,
     checkpoint: Path | None,
@@ -233,7 +244,14 @@ def bench(
     from hug_grasp.inference.bench import run_bench
 
     model = load_method(
-        method, checkpoint, dinov2, device, precision, bench / "hand.npz", engine, guidance=guidance
+        method,
+        checkpoint,
+        dinov2=dinov2,
+        device=device,
+        precision=precision,
+        mano_file=bench / "hand.npz",
+        engine=engine,
+        guidance=guidance,
     )
     table = run_bench(
         model.predictor,

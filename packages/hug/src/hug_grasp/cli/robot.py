@@ -63,6 +63,7 @@ from hug_grasp.errors import InputError
 @click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="Output .npz file.")
 @reports_input_errors
 def retarget_cmd(
+    *,
     grasps_file: Path,
     robot: str,
     mano_file: Path,
@@ -158,6 +159,7 @@ def retarget_cmd(
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Results folder.")
 @reports_input_errors
 def sim_cmd(
+    *,
     bench: Path,
     robot: str,
     grasps_file: Path | None,
@@ -297,6 +299,7 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 @click.option("-o", "--output", type=OutputPath(folder=True), required=True, help="Output folder.")
 @reports_input_errors
 def execute_cmd(
+    *,
     robot: str,
     sim_hand: str,
     rgbd: Path,
@@ -355,7 +358,13 @@ def execute_cmd(
     setup.check()
     frame = read_rgbd_frame(rgbd)
     predictor = load_method(
-        "model", checkpoint, dinov2, device, precision, None, engine, guidance=guidance
+        "model",
+        checkpoint,
+        dinov2=dinov2,
+        device=device,
+        precision=precision,
+        engine=engine,
+        guidance=guidance,
     ).predictor
     prediction = predict_frame(predictor, frame, click_uv, samples=samples, rank=True)
     record = execute_prediction(prediction, frame, predictor.hand, setup, output)

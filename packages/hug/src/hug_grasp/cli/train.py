@@ -129,6 +129,7 @@ from hug_grasp.errors import InputError
 @click.option("--tensorboard", is_flag=True, help="Also log to RUN/tensorboard (needs tensorboard).")
 @reports_input_errors
 def main(
+    *,
     data: tuple[Path, ...],
     require_source: tuple[str, ...],
     output: Path,
