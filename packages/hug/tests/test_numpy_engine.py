@@ -51,6 +51,7 @@ ABLATIONS = {
     # the local shape code on the RGB-only tokens, and beside the point tokens in the gravity frame
     "shape_code": {"shape_points": 64, "use_points": False, "fusion_norm": True},
     "shape_code_points": {"shape_points": 32, "frame": "gravity"},
+    "shape_only": {"shape_points": 64, "use_points": False, "use_image": False, "fusion_norm": True},
 }
 
 
@@ -133,7 +134,7 @@ def test_engine_choice_and_refusals() -> None:
     assert type(load_predictor(None)).__name__ == "NumpyPredictor"  # auto: the CPU-sized model on the CPU
     assert type(load_predictor(None, engine="torch")).__name__ == "Predictor"
     assert type(load_predictor(None, precision="bf16")).__name__ == "Predictor"
-    with pytest.raises(InputError, match="--engine numpy: runs CPU-sized configs"):
+    with pytest.raises(InputError, match=r"^engine numpy: runs CPU-sized configs"):
         load_predictor(None, device="cuda", engine="numpy")
     argv = ["predict", "--rgbd", str(FRAME), "--click", "112,98", "--engine", "numpy", "--device", "cuda"]
     result = CliRunner().invoke(main, argv)

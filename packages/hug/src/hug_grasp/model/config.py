@@ -73,6 +73,11 @@ class HugConfig:
                 f"model.shape_points {self.shape_points!r}: expected a count from 0 (none) "
                 f"to num_points ({self.num_points})"
             )
+        if not (self.use_points or self.use_image or self.shape_points):
+            raise InputError(
+                "model: no scene input (use_points and use_image false, shape_points 0); "
+                "expected at least one"
+            )
 
     @property
     def guidable(self) -> bool:

@@ -9,7 +9,8 @@ Scene (once per frame and click):
   fusion: a query token (Fourier features of the query) cross-attends to the 256 tokens, then a
   4-layer pre-norm transformer over [query, tokens] (with ``fusion_norm``, a final LayerNorm);
   with ``shape_points`` k > 0, the local shape code is added to the fused query token:
-  code = MLP(max_i PointMLP(p_i - q)) over the k crop points p_i nearest the query q.
+  code = MLP(max_i PointMLP(p_i - q)) over the k crop points p_i nearest the query q; with
+  neither points nor image ("shape only") the code is also the one scene token.
 Flow (50 Euler steps, K samples in one batch): 3 group tokens (wrist translation, wrist rotation,
 finger rotations) embedded from the normalised 99-d state, 6 DiT blocks conditioned on
 c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output heads -> velocity.
@@ -71,7 +72,7 @@ class SceneEncoder(nn.Module):
             paint_dim = self.image.dim if self.image is not None else 0
             token_in = self.points.widths[cfg.token_level] + paint_dim
             self.token_mlp = nn.Sequential(nn.Linear(token_in, d), nn.GELU(), nn.Linear(d, d))
-        else:  # "RGB only": the patch features are the tokens
+        elif cfg.use_image:  # "RGB only": the patch features are the tokens
             self.image_tokens = nn.Linear(self.image.dim, d)
         self.fourier = FourierFeatures(3, cfg.fourier_size, cfg.fourier_scale)
         self.pos = nn.Linear(self.fourier.out_dim, d)
@@ -109,14 +110,17 @@ class SceneEncoder(nn.Module):
                 seen = centroids if R_model_camera is None else centroids @ R_model_camera
                 tok = torch.cat([tok, paint(patches, seen, K)], -1)
             tokens = self.token_mlp(tok) + self.pos(self.fourier(centroids))
-        else:
+        elif cfg.use_image:
             tokens = self.image_tokens(patches.flatten(2).transpose(1, 2))
+        code = self.shape(points, query)[:, None] if self.shape is not None else None
+        if not (cfg.use_points or cfg.use_image):  # "shape only": the code is the one token
+            tokens = code
         q = self.query_embed(self.fourier(query))[:, None]
         q = q + self.query_attn(q, tokens, tokens, need_weights=False)[0]
         fused = self.fusion(torch.cat([q, tokens], 1))
-        if self.shape is None:
+        if code is None:
             return fused
-        return torch.cat([fused[:, :1] + self.shape(points, query)[:, None], fused[:, 1:]], 1)
+        return torch.cat([fused[:, :1] + code, fused[:, 1:]], 1)
 
 
 class FlowTransformer(nn.Module):

@@ -313,8 +313,11 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
             tok = np.concatenate([tok, paint(patches, seen, K)], -1)
         hidden = gelu(linear(w, "scene.token_mlp.0", tok))
         tokens = linear(w, "scene.token_mlp.2", hidden) + linear(w, "scene.pos", fourier(w, centroids))
-    else:  # "RGB only": the patch features are the tokens
+    elif cfg.use_image:  # "RGB only": the patch features are the tokens
         tokens = linear(w, "scene.image_tokens", patches.reshape(len(patches), -1).T)
+    code = local_shape_code(w, cfg.shape_points, inputs["points"], query) if cfg.shape_points else None
+    if not (cfg.use_points or cfg.use_image):  # "shape only": the code is the one token
+        tokens = code[None]
     q = linear(w, "scene.query_embed.2", gelu(linear(w, "scene.query_embed.0", fourier(w, query[None]))))
     q = q + multihead_attention(w, "scene.query_attn", cfg.fusion_heads, q, tokens)
     x = np.concatenate([q, tokens])
@@ -326,8 +329,8 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
         x = x + linear(w, f"{p}.linear2", gelu(linear(w, f"{p}.linear1", h)))
     if cfg.fusion_norm:
         x = layer_norm(x, w.take("scene.fusion.norm.weight"), w.take("scene.fusion.norm.bias"))
-    if cfg.shape_points:
-        x[0] += local_shape_code(w, cfg.shape_points, inputs["points"], query)
+    if code is not None:
+        x[0] += code
     return x.astype(F32)
 
 
