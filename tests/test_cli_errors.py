@@ -442,7 +442,7 @@ NAMES = {
     "truncated npz (hug)": "truncated.npz",
     "malformed scene.json": "scene.json",
     "bench: --keep above --samples": "--keep 3: expected 1..2",
-    "bench: --verify without --keep": "--verify: needs --keep",
+    "bench: --verify without --keep": "--verify: needs keep",
 }
 
 

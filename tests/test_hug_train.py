@@ -49,8 +49,8 @@ def test_train_checkpoint_and_resume(processed, cli, tmp_path: Path) -> None:
     assert load_checkpoint(run / "last").doc["step"] == 5
     # Resuming with other targets than the weights were trained on is refused, naming RUN/last.
     for change, says in (
-        (["--seed", "1"], "other training data"),
-        (["--config", "rgb_only", "--base", "small"], "another --config"),
+        (["--seed", "1"], "resumed with other training data"),
+        (["--config", "rgb_only", "--base", "small"], "resumed with another config"),
     ):
         args = ["hug", "train", "--data", str(dataset), "-o", str(run), "--steps", "6", "--resume", *SMALL]
         refused = cli(*args, *change, check=False)

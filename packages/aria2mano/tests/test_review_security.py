@@ -115,5 +115,5 @@ def test_fields_are_read_by_their_type(tmp_path: Path) -> None:
 
 
 def test_a_port_in_use_is_a_clean_error(served: int, tmp_path: Path) -> None:
-    with pytest.raises(InputError, match=f"--port {served}: cannot serve"):
+    with pytest.raises(InputError, match=f"^port {served}: cannot serve"):
         make_server(ReviewApp(tmp_path, ProcessConfig(work=tmp_path)), "127.0.0.1", served)

@@ -317,7 +317,7 @@ def test_implausible_sizes_and_densities_warn_and_fail_with_strict(tmp_path: Pat
     strict = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check", "--strict"])
     assert strict.exit_code == 1
     assert "huge: largest extent" in strict.output
-    assert "(--strict)" in strict.output
+    assert "(strict)" in strict.output
     assert (out / "scene" / "objects" / good / "meta.json").is_file()
     assert not (out / "scene" / "objects" / "huge").exists()
     lenient = CliRunner().invoke(main, ["build", str(scene), "-o", str(out), "--no-sim-check"])
@@ -442,7 +442,7 @@ def test_repair_auto_wraps_what_fails_the_checks_and_says_so(tmp_path: Path) -> 
     }
     by_default = {m["name"]: m for m in never["scene"]}
     assert "non-manifold" in by_default["fin"]["error"]
-    assert "--repair auto" in by_default["fin"]["error"]
+    assert "or build with repair auto" in by_default["fin"]["error"]
     assert built["fin"]["watertight_method"] == "alpha_wrap"
     assert built["fin"]["repaired"].startswith("--repair auto: ")
     assert "non-manifold" in built["fin"]["repaired"]

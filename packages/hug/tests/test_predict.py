@@ -380,7 +380,7 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     assert doc["completed"]
     result = run(*base, "--robot", "xarm-ability", "--send", "-o", str(tmp_path / "live"))
     assert result.exit_code == 2
-    assert "--camera-pose: required with --send" in result.output
+    assert "--camera-pose: required to send to a real arm" in result.output
     np.save(tmp_path / "T.npy", np.eye(4))
     result = run(
         *base,
@@ -393,7 +393,7 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
         str(tmp_path / "live"),
     )
     assert result.exit_code == 2
-    assert "--ip is required" in result.output
+    assert "--ip: required to talk to the xArm controller" in result.output
     assert "Traceback" not in result.output
 
 
@@ -544,7 +544,7 @@ def test_an_unusable_device_is_named(name: str, expected: str) -> None:
     from hug_grasp.errors import InputError
     from hug_grasp.inference.predictor import torch_device
 
-    with pytest.raises(InputError, match=f"^--device {name}: .*{expected}"):
+    with pytest.raises(InputError, match=f"^device {name}: .*{expected}"):
         torch_device(name)
     assert torch_device("cpu") == torch.device("cpu")
 

@@ -41,10 +41,11 @@ class CliError(click.ClickException):
         click.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
-def describe(exc: BaseException) -> str | None:
-    """The one-line message of an anticipated failure, or None for a bug."""
+def describe(exc: BaseException, command: click.Command | None = None) -> str | None:
+    """The one-line message of an anticipated failure, or None for a bug; an ``InputError``
+    about a library parameter named by ``command``'s flag for it (:func:`by_flag`)."""
     if isinstance(exc, InputError):
-        return str(exc)
+        return by_flag(str(exc), getattr(exc, "param", None), command)
     if isinstance(exc, OSError) and exc.filename is not None:
         return f"{exc.filename}: {exc.strerror or exc}"
     if isinstance(exc, zipfile.BadZipFile | EOFError):
@@ -52,6 +53,26 @@ def describe(exc: BaseException) -> str | None:
     if isinstance(exc, json.JSONDecodeError):
         return f"malformed JSON ({exc})"
     return None
+
+
+def by_flag(message: str, param: str | None, command: click.Command | None) -> str:
+    """``message`` (about the library parameter ``param``, whose name starts it) with that name
+    replaced by ``command``'s option of the same parameter name (its longest flag): the library
+    says ``keep 0: ...``, ``hug bench`` says ``--keep 0: ...``. Failing that, by the option whose
+    long flag spells the name (``click`` is ``--click``, whose parameter is ``click_uv``).
+    Unchanged when there is no such option (the command passes the value under another name, or
+    not from a flag)."""
+    if param is None or command is None:
+        return message
+    options = [option for option in command.params if isinstance(option, click.Option)]
+    for option in options:
+        if option.name == param:
+            return max(option.opts, key=len) + message[len(param) :]
+    for option in options:
+        for flag in option.opts:
+            if flag.startswith("--") and flag[2:].replace("-", "_") == param:
+                return flag + message[len(param) :]
+    return message
 
 
 def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -73,7 +94,7 @@ def reports_input_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             raise SystemExit(141) from None
         except Exception as exc:
-            message = describe(exc)
+            message = describe(exc, ctx.command if ctx is not None else None)
             if message is not None:
                 raise CliError(message) from None
             traceback.print_exc()

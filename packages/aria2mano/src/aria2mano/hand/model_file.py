@@ -140,12 +140,14 @@ def resolve_model_path(side: Side, mano_dir: str | os.PathLike[str] | None) -> P
     if folder is None:
         return None
     folder = Path(folder)
-    origin = "--mano-dir" if mano_dir is not None else f"${MANO_DIR_ENV}"
+    origin, param = ("mano_dir", "mano_dir") if mano_dir is not None else (f"${MANO_DIR_ENV}", None)
     if not folder.is_dir():
-        raise InputError(f"{origin} {folder}: not a folder (expected one holding MANO_RIGHT.pkl)")
+        raise InputError(
+            f"{origin} {folder}: not a folder (expected one holding MANO_RIGHT.pkl)", param=param
+        )
     path = folder / OFFICIAL_FILES[side]
     if not path.is_file():
-        raise InputError(f"{origin} {folder}: missing {OFFICIAL_FILES[side]}")
+        raise InputError(f"{origin} {folder}: missing {OFFICIAL_FILES[side]}", param=param)
     return path
 
 

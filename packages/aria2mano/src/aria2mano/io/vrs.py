@@ -128,7 +128,7 @@ def _trajectory(provider, mps: Path | None, out: Path) -> str:
     except Exception:  # older files lack the stream
         sid = None
     if sid is None or provider.get_num_data(sid) == 0:
-        raise InputError("trajectory: no MPS closed-loop trajectory (--mps) and no on-device VIO stream")
+        raise InputError("trajectory: no MPS closed-loop trajectory (mps) and no on-device VIO stream")
     rows = [provider.get_vio_high_freq_data_by_index(sid, i) for i in range(provider.get_num_data(sid))]
     t = np.array([_ns(r.tracking_timestamp) for r in rows], np.int64)
     T = np.array([r.transform_odometry_device.to_matrix() for r in rows])
@@ -190,9 +190,9 @@ def extract(
     returns ``out``. ``rec_id`` defaults to :func:`default_id`."""
     rec_id = rec_id or default_id(vrs)
     if not re.fullmatch(r"[A-Za-z0-9_-]+", rec_id):
-        raise InputError(f"--id: expected letters, digits, '_' or '-', got {rec_id!r}")
+        raise InputError(f"rec_id: expected letters, digits, '_' or '-', got {rec_id!r}", param="rec_id")
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise InputError(f"-o {out}: exists and is not empty; remove it or choose another folder")
+        raise InputError(f"{out}: exists and is not empty; remove it or choose another folder")
     provider = _provider(vrs)
     staging = out.parent / f".{out.name}.tmp-{os.getpid()}"
     shutil.rmtree(staging, ignore_errors=True)

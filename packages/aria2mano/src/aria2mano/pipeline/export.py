@@ -120,14 +120,16 @@ def export_job(
     return summary
 
 
-def parse_subsets(text: str) -> list[int]:
+def parse_subsets(subsets: str) -> list[int]:
     sizes = []
-    for part in filter(None, (s.strip() for s in text.split(","))):
+    for part in filter(None, (s.strip() for s in subsets.split(","))):
         scale = {"k": 1_000, "m": 1_000_000}.get(part[-1].lower(), 1)
         try:
             sizes.append(int(float(part[:-1] if scale > 1 else part) * scale))
         except ValueError:
-            raise InputError(f"--subsets: {part!r}: expected a size like 25k, 1m or 500") from None
+            raise InputError(
+                f"subsets: {part!r}: expected a size like 25k, 1m or 500", param="subsets"
+            ) from None
     return sorted(sizes)
 
 

@@ -33,7 +33,7 @@ def export_frame(work: Path, out: Path, camera: str = "camera-rgb", index: int |
         ) from None
     rec = read_recording(source["recording"])
     if camera not in rec.cameras:
-        raise InputError(f"--camera {camera}: not one of {', '.join(rec.cameras)}")
+        raise InputError(f"camera {camera}: not one of {', '.join(rec.cameras)}", param="camera")
     view = pinhole_view(rec.cameras[camera])
     stamps = view.stream.timestamps_ns
     prompts_file = work / "prompts" / "prompts.json"
@@ -42,7 +42,7 @@ def export_frame(work: Path, out: Path, camera: str = "camera-rgb", index: int |
     if index is None:
         index = int(np.searchsorted(stamps, prompts[0]["timestamp_ns"])) if prompts else len(stamps) // 2
     if not 0 <= index < len(stamps):
-        raise InputError(f"--index {index}: {camera} has frames 0..{len(stamps) - 1}")
+        raise InputError(f"index {index}: {camera} has frames 0..{len(stamps) - 1}", param="index")
     t = int(stamps[index])
     depth_file = work / "depth" / camera / f"{t}.depth.png"
     if not depth_file.exists():

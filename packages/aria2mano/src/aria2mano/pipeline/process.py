@@ -82,7 +82,7 @@ def process_recording(path: Path, cfg: ProcessConfig) -> dict:
         if other != source:
             error = (
                 f"{path}: id {rec.id!r} is already used in {work} by {other}; give one of them "
-                "another id (recording.json 'id', or aria2mano extract --id)"
+                "another id (recording.json 'id', or the id given to aria2mano extract)"
             )
             return {"recording": str(path), "state": "failed", "error": error, "stages": {}}
     write_json(work / "source.json", {"recording": source, "id": rec.id}, sort_keys=True)

@@ -134,7 +134,7 @@ def run_prompts(
     elif locator is not None:
         points, object_id, kind = locator.locate(rec), None, "locator"
     else:
-        raise Rejected("no_prompts", "no prompts file given (--prompts) and no locator")
+        raise Rejected("no_prompts", "no prompts file given (prompts) and no locator")
     if not any(p.positive for p in points):
         raise Rejected("no_prompts", "the prompts hold no positive point")
     doc = {

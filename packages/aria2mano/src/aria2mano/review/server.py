@@ -406,7 +406,9 @@ def make_server(
     try:
         server = ThreadingHTTPServer((host, port), handler)
     except OSError as exc:
-        raise InputError(f"--port {port}: cannot serve on {host} ({exc.strerror or exc})") from None
+        raise InputError(
+            f"port {port}: cannot serve on {host} ({exc.strerror or exc})", param="port"
+        ) from None
     bound = server.server_address[1]
     names = {host, "127.0.0.1", "localhost"} if host in ("127.0.0.1", "localhost") else {host}
     handler.hosts = frozenset(f"{name}:{bound}" for name in names)

@@ -162,7 +162,7 @@ def build_object(
 
     warnings = plausibility_warnings(spec.name, solid.extents, spec.size, spec.mass_kg, volume)
     if warnings and params.strict:
-        raise InputError(warnings[0] + " (--strict)")
+        raise InputError(warnings[0] + " (strict)")
 
     t0 = time.perf_counter()
     world_centre = solid.center_mass

@@ -13,16 +13,16 @@ from aria2mesh.errors import InputError
 from aria2mesh.io.scene_source import SceneSource, read_scene_source
 
 
-def parse_shard(text: str | None) -> tuple[int, int]:
+def parse_shard(shard: str | None) -> tuple[int, int]:
     """'i/n' (0-based) -> (i, n); None -> (0, 1)."""
-    if text is None:
+    if shard is None:
         return 0, 1
     try:
-        i, n = (int(v) for v in text.split("/"))
+        i, n = (int(v) for v in shard.split("/"))
     except ValueError:
-        raise InputError(f"--shard: expected i/n with integers, got {text!r}") from None
+        raise InputError(f"shard: expected i/n with integers, got {shard!r}", param="shard") from None
     if not (n >= 1 and 0 <= i < n):
-        raise InputError(f"--shard: expected 0 <= i < n, got {text!r}")
+        raise InputError(f"shard: expected 0 <= i < n, got {shard!r}", param="shard")
     return i, n
 
 

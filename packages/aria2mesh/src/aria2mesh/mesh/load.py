@@ -47,6 +47,6 @@ def clean_mesh(mesh: trimesh.Trimesh, name: str) -> trimesh.Trimesh:
     if (counts > 2).any():
         raise NonManifoldMesh(
             f"{name}: non-manifold mesh ({int((counts > 2).sum())} edges shared by more than two faces); "
-            'set "repair": true for this object, or build with --repair auto, to rebuild it by alpha wrapping'
+            'set "repair": true for this object, or build with repair auto, to rebuild it by alpha wrapping'
         )
     return mesh

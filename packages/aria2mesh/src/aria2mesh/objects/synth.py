@@ -310,7 +310,7 @@ def library(
         else:
             raise InputError(
                 f"{c} {s} #{i}: no shape {min_chamfer_m * 1000:.1f} mm from every avoided "
-                f"object in {max_attempts} draws; lower --min-chamfer-mm"
+                f"object in {max_attempts} draws; lower min_chamfer_m"
             )
         out.append(obj)
     return out

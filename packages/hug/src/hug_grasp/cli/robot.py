@@ -259,7 +259,7 @@ def _load_transform(path: Path | None) -> np.ndarray | None:
 )
 @click.option(
     "--camera-pose",
-    "T_file",
+    "T_base_camera",
     type=click.Path(path_type=Path),
     default=None,
     help="The camera's pose in the arm's base frame (T_base_camera: 4x4 rigid, .npy or JSON); needed "
@@ -311,7 +311,7 @@ def execute_cmd(
     engine: str,
     guidance: float | None,
     samples: int,
-    T_file: Path | None,
+    T_base_camera: Path | None,
     send: bool,
     port: str | None,
     ip: str | None,
@@ -349,7 +349,7 @@ def execute_cmd(
         port,
         ip,
         channel,
-        _load_transform(T_file),
+        _load_transform(T_base_camera),
         force=force,
         verify=verify,
         clear=clear,

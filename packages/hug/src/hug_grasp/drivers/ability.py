@@ -175,7 +175,9 @@ class AbilitySerialHand(Device):
 
     def open_sdk(self):
         if not self.port:
-            raise InputError("ability_serial: --port is required to talk to the hand (e.g. /dev/ttyUSB0)")
+            raise InputError(
+                "port: required to talk to the Ability hand over serial (e.g. /dev/ttyUSB0)", param="port"
+            )
         try:
             import serial
         except ImportError:

@@ -29,7 +29,7 @@ class XArm(Device):
 
     def open_sdk(self):
         if not self.ip:
-            raise InputError("xarm: --ip is required to talk to the controller")
+            raise InputError("ip: required to talk to the xArm controller", param="ip")
         try:
             from xarm.wrapper import XArmAPI
         except ImportError:

@@ -65,10 +65,11 @@ class RobotSetup:
 
     def check(self) -> None:
         if self.robot not in ROBOTS:
-            raise InputError(f"--robot: expected one of {', '.join(ROBOTS)}, got {self.robot!r}")
+            raise InputError(f"robot: expected one of {', '.join(ROBOTS)}, got {self.robot!r}", param="robot")
         if self.send and self.robot != "sim" and self.T_base_camera is None:
             raise InputError(
-                "--camera-pose: required with --send (where the camera sits in the arm's base frame)"
+                "T_base_camera: required to send to a real arm (where the camera sits in its base frame)",
+                param="T_base_camera",
             )
 
 
@@ -133,13 +134,13 @@ def choose_grasp(
         raise InputError(
             f"no reachable grasp stays clear of the support surface (the shallowest of "
             f"{int(reachable.sum())} puts the hand {depth[reachable].min() * 1000:.1f} mm into it, "
-            f"{max_depth_m * 1000:.0f} mm allowed); --force executes the best-ranked reachable one anyway"
+            f"{max_depth_m * 1000:.0f} mm allowed); force executes the best-ranked reachable one anyway"
         )
     worst_tip = retargeted.tip_error_m.max(axis=1)
     raise InputError(
         f"no predicted grasp is reachable by this hand (smallest worst-fingertip residual "
         f"{worst_tip.min() * 1000:.1f} mm over {len(worst_tip)} grasps); "
-        "--force executes the best-ranked one anyway"
+        "force executes the best-ranked one anyway"
     )
 
 

@@ -87,11 +87,13 @@ def predict_bench(
     that ``seed``) and returns the draws one after the other: one draw's SR moves with its noise
     by about as much as with its views (docs/results.md)."""
     if keep is not None and not 1 <= keep <= samples:
-        raise InputError(f"--keep {keep}: expected 1..{samples} (the samples per object)")
+        raise InputError(f"keep {keep}: expected 1..{samples} (the samples per object)", param="keep")
     if draws < 1:
-        raise InputError(f"--draws {draws}: expected at least 1")
+        raise InputError(f"draws {draws}: expected at least 1", param="draws")
     if verify is not None and keep is None:
-        raise InputError("--verify: needs --keep (it re-orders the ranked samples before keeping them)")
+        raise InputError(
+            "verify: needs keep (it re-orders the ranked samples before keeping them)", param="verify"
+        )
     doc = read_bench(bench)
     if doc.get("hand_checksum") and doc["hand_checksum"] != predictor.hand_checksum:
         raise InputError(

@@ -24,6 +24,7 @@ from typing import Protocol
 import numpy as np
 
 from hug_grasp.data.samples import SampleParams, make_inputs
+from hug_grasp.errors import InputError
 from hug_grasp.inference.ranking import GeometricScore, geometric_scores
 from hug_grasp.inference.support import object_points, observe_support, points_near, support_of
 from hug_grasp.io.grasps import Grasps
@@ -44,9 +45,12 @@ class GraspPredictor(Protocol):
 
 def view_inputs(view: ModelView, params: SampleParams, seed: int) -> dict[str, np.ndarray]:
     """The model inputs of ``view``: the query at its click, the point crop (one view, unbatched)."""
-    return make_inputs(
-        view.image, view.depth, view.K, view.click, params, rng=np.random.default_rng(seed), where="--click"
-    )
+    try:
+        return make_inputs(
+            view.image, view.depth, view.K, view.click, params, rng=np.random.default_rng(seed), where="click"
+        )
+    except InputError as exc:  # named by ``where``: the click, a parameter of predict_frame
+        raise InputError(str(exc), param="click") from None
 
 
 @dataclass

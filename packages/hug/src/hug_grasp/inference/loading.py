@@ -62,8 +62,9 @@ def open_checkpoint(folder: str | os.PathLike[str] | None) -> tuple[Checkpoint, 
     folder, _ = checkpoint_origin(folder)
     if not folder:
         raise InputError(
-            f"--checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV}); "
-            "this build ships no trained model"
+            f"checkpoint: expected a hug checkpoint folder (or ${CHECKPOINT_ENV}); "
+            "this build ships no trained model",
+            param="checkpoint",
         )
     ckpt = load_checkpoint(folder)
     if ckpt.hand_file is None:
@@ -91,14 +92,15 @@ def load_predictor(
     """The model predictor of a checkpoint on ``engine`` (module docstring), sampling with
     ``guidance`` (None: the checkpoint's ``sampling.guidance``, 1 when it has none)."""
     if engine not in ENGINES:
-        raise InputError(f"--engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+        raise InputError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}", param="engine")
     ckpt, hand = open_checkpoint(folder)
     on_numpy = numpy_runs(ckpt.config) and device == "cpu" and precision in ("auto", "fp32")
     if engine == "numpy" and not on_numpy:
         raise InputError(
-            "--engine numpy: runs CPU-sized configs (not the DINOv2 backbone) on --device cpu at "
-            f"fp32; got image encoder {ckpt.config.image_encoder!r}, --device {device}, "
-            f"--precision {precision} (use --engine torch)"
+            "engine numpy: runs CPU-sized configs (not the DINOv2 backbone) on device cpu at "
+            f"fp32; got image encoder {ckpt.config.image_encoder!r}, device {device}, "
+            f"precision {precision} (use engine torch)",
+            param="engine",
         )
     if engine == "numpy" or (engine == "auto" and on_numpy):
         from hug_grasp.inference.numpy_predictor import NumpyPredictor

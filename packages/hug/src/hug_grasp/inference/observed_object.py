@@ -67,14 +67,17 @@ def observe_object(points_camera: np.ndarray, support: tuple[np.ndarray, float])
     inside = points @ T[:3, :3].T + T[:3, 3]
     if (inside[:, 2] > 0).sum() < MIN_POINTS:
         raise InputError(
-            f"--click: {int((inside[:, 2] > 0).sum())} observed points of the object stand above its "
-            f"support, expected at least {MIN_POINTS} to estimate its shape"
+            f"click: {int((inside[:, 2] > 0).sum())} observed points of the object stand above its "
+            f"support, expected at least {MIN_POINTS} to estimate its shape",
+            param="click",
         )
     solid = with_shadows(inside)
     try:
         hull = ConvexHull(solid)
     except QhullError as error:
-        raise InputError(f"--click: the object's observed points span no volume ({error})") from None
+        raise InputError(
+            f"click: the object's observed points span no volume ({error})", param="click"
+        ) from None
     index = np.full(len(solid), -1)
     index[hull.vertices] = np.arange(len(hull.vertices))
     faces = index[hull.simplices]

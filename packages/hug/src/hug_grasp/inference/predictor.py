@@ -27,33 +27,37 @@ def torch_device(name: str | torch.device) -> torch.device:
     """``name`` ("cpu", "cuda", "cuda:1", "mps", ...) as a device this torch build and machine
     can compute on.
 
-    Raises ``InputError`` naming ``--device`` when ``name`` is not a device, when this torch is a
+    Raises ``InputError`` naming ``device`` when ``name`` is not a device, when this torch is a
     build without it (a CPU wheel asked for CUDA), or when the machine has no such device (no
     visible GPU, an index past the GPUs present)."""
     try:
         device = torch.device(name)
     except (RuntimeError, TypeError):
-        raise InputError(f"--device {name}: expected cpu, cuda, cuda:N or mps") from None
+        raise InputError(f"device {name}: expected cpu, cuda, cuda:N or mps", param="device") from None
     if device.type == "cpu":
         return device
     if device.type == "cuda" and torch.version.cuda is None:
         raise InputError(
-            f"--device {name}: this torch ({torch.__version__}) is built without CUDA; install a CUDA "
-            "build (packages/hug/README.md, GPU) or pass --device cpu"
+            f"device {name}: this torch ({torch.__version__}) is built without CUDA; install a CUDA "
+            "build (packages/hug/README.md, GPU) or use device cpu",
+            param="device",
         )
     if device.type == "cuda" and (count := torch.cuda.device_count()) <= (device.index or 0):
         raise InputError(
-            f"--device {name}: {count} CUDA device(s) visible to torch {torch.__version__} "
-            f"(CUDA {torch.version.cuda}); check nvidia-smi and CUDA_VISIBLE_DEVICES"
+            f"device {name}: {count} CUDA device(s) visible to torch {torch.__version__} "
+            f"(CUDA {torch.version.cuda}); check nvidia-smi and CUDA_VISIBLE_DEVICES",
+            param="device",
         )
     if device.type == "mps" and not torch.backends.mps.is_available():
-        raise InputError(f"--device {name}: this machine or torch build has no MPS (Apple GPU) backend")
+        raise InputError(
+            f"device {name}: this machine or torch build has no MPS (Apple GPU) backend", param="device"
+        )
     try:
         torch.empty(1, device=device)
     except (RuntimeError, AssertionError) as exc:  # a backend this build or machine lacks (xpu, ...)
         reason = str(exc).split(". ")[0].splitlines()[0][:160]
         raise InputError(
-            f"--device {name}: not usable with torch {torch.__version__} here ({reason})"
+            f"device {name}: not usable with torch {torch.__version__} here ({reason})", param="device"
         ) from None
     return device
 

@@ -38,7 +38,9 @@ def support_plane(points: np.ndarray, rng: np.random.Generator, trials: int = 20
         if count > best_count:
             best, best_count = (n, float(n @ a)), count
     if best is None:
-        raise InputError("--click: the observed points around it are degenerate (no support plane)")
+        raise InputError(
+            "click: the observed points around it are degenerate (no support plane)", param="click"
+        )
     return best
 
 
@@ -50,7 +52,7 @@ def support_of(
     ``InputError`` when there is no surface around the object to stand on."""
     near = np.linalg.norm(points - query, axis=1) < p.object_radius_m
     if (~near).sum() < 3:
-        raise InputError("--click: no observed surface around the object to stand on")
+        raise InputError("click: no observed surface around the object to stand on", param="click")
     n, d = support_plane(points[~near], np.random.default_rng(seed))
     if d > 0:  # orient the normal toward the camera (the origin): n·0 - d > 0
         n, d = -n, -d
@@ -73,7 +75,9 @@ def object_points(
     obj = points[near & (height > p.above_support_m)]
     raised = (np.linalg.norm(points - query, axis=1) < p.click_radius_m) & (height > p.click_above_m)
     if len(obj) < 10 or not raised.any():
-        raise InputError("--click: the clicked point lies on the support surface, not on an object")
+        raise InputError(
+            "click: the clicked point lies on the support surface, not on an object", param="click"
+        )
     return obj
 
 

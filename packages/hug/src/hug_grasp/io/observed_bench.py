@@ -95,7 +95,7 @@ def write_observed_bench(
     hand, sim_hand = Path(source) / source_doc.get("hand", "hand.npz"), Path(source) / "sim_hand"
     for path in (hand, sim_hand / "hand.json"):
         if not path.is_file():
-            raise InputError(f"{path}: not found (--verify simulates with the benchmark's hand)")
+            raise InputError(f"{path}: not found (verify simulates with the benchmark's hand)")
     out.mkdir(parents=True, exist_ok=True)
     shutil.copy2(hand, out / "hand.npz")
     shutil.copytree(sim_hand, out / "sim_hand", dirs_exist_ok=True)

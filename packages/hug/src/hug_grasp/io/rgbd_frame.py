@@ -153,10 +153,11 @@ def check_click(frame: RgbdFrame, click: tuple[int, int]) -> None:
     u, v = click
     w, h = frame.size
     if not (0 <= u < w and 0 <= v < h):
-        raise InputError(f"--click {u},{v}: outside the {w}x{h} image of {frame.path}")
+        raise InputError(f"click {u},{v}: outside the {w}x{h} image of {frame.path}", param="click")
     if frame.depth[v, u] <= 0:
         raise InputError(
-            f"--click {u},{v}: no valid depth at that pixel of {frame.path} (click on the object)"
+            f"click {u},{v}: no valid depth at that pixel of {frame.path} (click on the object)",
+            param="click",
         )
 
 

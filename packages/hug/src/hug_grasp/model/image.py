@@ -69,8 +69,9 @@ class Dinov2Encoder(nn.Module):
             path = Path(weights or os.environ.get(DINOV2_ENV, ""))
             if not str(weights or os.environ.get(DINOV2_ENV, "")) or not path.is_file():
                 raise InputError(
-                    f"--dinov2: expected the DINOv2-B/14-reg4 weights file (or ${DINOV2_ENV}); "
-                    f"got {str(path) if str(path) != '.' else 'nothing'}"
+                    f"dinov2: expected the DINOv2-B/14-reg4 weights file (or ${DINOV2_ENV}); "
+                    f"got {str(path) if str(path) != '.' else 'nothing'}",
+                    param="dinov2",
                 )
             self.vit.load_state_dict(read_dinov2_weights(path, set(self.vit.state_dict())))
         self.vit.requires_grad_(False)

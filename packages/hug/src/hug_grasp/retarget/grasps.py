@@ -51,16 +51,19 @@ def retarget_grasps(
     if palm is None:
         palm = "fixed" if sequence else "free"
     if palm not in PALM_MODES:
-        raise InputError(f"--palm: expected one of {', '.join(PALM_MODES)}, got {palm!r}")
+        raise InputError(f"palm: expected one of {', '.join(PALM_MODES)}, got {palm!r}", param="palm")
     if palm == "free" and sequence:
-        raise InputError("--palm free: not with --sequence (a moving palm would jitter between frames)")
+        raise InputError(
+            "palm free: not with sequence (a moving palm would jitter between frames)", param="palm"
+        )
     config = robot.config
     if grasps.hand_checksum and grasps.hand_checksum != hand.checksum:
         raise InputError(
-            f"--mano: the grasps were made for hand {grasps.hand_checksum[:12]}, not {hand.checksum[:12]}"
+            f"{hand.path}: the grasps were made for hand {grasps.hand_checksum[:12]}, not for this one "
+            f"({hand.checksum[:12]})"
         )
     if not len(grasps):
-        raise InputError("--grasps: the file holds no grasp")
+        raise InputError("grasps: the file holds no grasp", param="grasps")
     if grasps.side != config.side:
         raise InputError(
             f"robot hand {config.name}: a {config.side} hand cannot take {grasps.side}-hand grasps"

@@ -57,12 +57,13 @@ def simulate_bench(
     doc = read_bench(bench)
     if grasps.frame != "world" or grasps.object_id is None:
         raise InputError(
-            "--robot-grasps: expected world-frame grasps with object_id (hug bench / oracle grasps)"
+            f"{grasps_file or 'grasps'}: expected world-frame grasps with object_id (hug bench / oracle "
+            "grasps)"
         )
     objects = {o["name"]: o for o in doc["objects"]}
     unknown = sorted(set(grasps.object_id) - set(objects))
     if unknown:
-        raise InputError(f"--robot-grasps: object {unknown[0]!r} is not in {bench / 'bench.json'}")
+        raise InputError(f"{grasps_file or 'grasps'}: object {unknown[0]!r} is not in {bench / 'bench.json'}")
     protocol = SimProtocol.from_bench(doc.get("protocol", {}))
     limits, max_object_m = PlanLimits(lift_m=protocol.lift_m), protocol.max_penetration_m
     rows = [k for k in range(len(grasps)) if split == "all" or objects[grasps.object_id[k]]["split"] == split]

@@ -79,23 +79,24 @@ def _same_type(value: object, default: object, where: str, nullable: set[str]) -
         raise InputError(f"{where}: expected {expected} like the default {default!r}, got {value!r}")
 
 
-def load_config(name_or_path: str, base: str | None = None) -> tuple[HugConfig, TrainConfig, str]:
-    """(model config, training config, a short description) of a name or a JSON file; ``base``
-    replaces a file's own base (``--base small`` runs the paper's ablations on the CPU model,
-    with its budget)."""
+def load_config(config: str, base: str | None = None) -> tuple[HugConfig, TrainConfig, str]:
+    """(model config, training config, a short description) of ``config``, a name or a JSON file;
+    ``base`` replaces a file's own base (``--base small`` runs the paper's ablations on the CPU
+    model, with its budget)."""
     if base is not None and base not in BASES:
-        raise InputError(f"--base: expected one of {', '.join(BASES)}, got {base!r}")
-    if name_or_path in BASES:
-        name = base or name_or_path
+        raise InputError(f"base: expected one of {', '.join(BASES)}, got {base!r}", param="base")
+    if config in BASES:
+        name = base or config
         return BASES[name](), TRAIN_BASES[name](), name
-    shipped = resources.files("hug_grasp.configs") / f"{name_or_path}.json"
-    path = Path(str(shipped)) if shipped.is_file() else Path(name_or_path)
+    shipped = resources.files("hug_grasp.configs") / f"{config}.json"
+    path = Path(str(shipped)) if shipped.is_file() else Path(config)
     try:
         doc = read_train_config(path, tuple(BASES))
     except (OSError, json.JSONDecodeError) as exc:
         raise InputError(
-            f"--config {name_or_path}: expected one of {', '.join(shipped_configs())} or a "
-            f"hug.train_config JSON file ({exc})"
+            f"config {config}: expected one of {', '.join(shipped_configs())} or a "
+            f"hug.train_config JSON file ({exc})",
+            param="config",
         ) from None
     base = base or doc.get("base", "default")
     model = BASES[base]().to_json()

@@ -142,9 +142,8 @@ def _epochs(data: list[Dataset], params: StreamParams, batch: int, rank: int, wo
         if count == 0:
             raise InputError(
                 f"{', '.join(str(d.root) for d in data)}: rank {rank} got no full batch of {batch}: "
-                f"{len(stream.shards)} shards for"
-                f" {world} ranks x {max(workers, 1)} workers (pass a smaller --batch, fewer --workers,"
-                " or export with a smaller --shard-size)"
+                f"{len(stream.shards)} shards for {world} ranks x {max(workers, 1)} workers (train with a "
+                "smaller batch_size or fewer workers, or export with a smaller shard_size)"
             )
         epoch += 1
 
@@ -289,7 +288,8 @@ def _train(
             from torch.utils.tensorboard import SummaryWriter
         except ImportError:
             raise InputError(
-                "--tensorboard: needs the tensorboard package (pip install 'hug-grasp[tensorboard]')"
+                "tensorboard: needs the tensorboard package (pip install 'hug-grasp[tensorboard]')",
+                param="tensorboard",
             ) from None
         writer = SummaryWriter(str(out / "tensorboard"), purge_step=trainer.step_count + 1)
 
@@ -404,15 +404,16 @@ def _check_same_targets(last: Path, normaliser: Normaliser, model_cfg: HugConfig
 
     saved = load_checkpoint(last)
     if saved.config != model_cfg:
-        raise InputError(f"{last}: --resume with another --config than the run was started with")
+        raise InputError(f"{last}: resumed with another config than the run was started with")
     for name, before, now in (
         ("mean", saved.state_mean, normaliser.mean),
         ("std", saved.state_std, normaliser.std),
     ):
         if not np.allclose(before, now.numpy(), rtol=1e-5, atol=1e-7):
             raise InputError(
-                f"{last}: --resume with other training data than the run was started with (its target "
-                f"normalisation's {name} differs); pass the same --data, --subset and --seed, or a new -o"
+                f"{last}: resumed with other training data than the run was started with (its target "
+                f"normalisation's {name} differs); resume with the same data, subset and seed, or train "
+                "into a new output folder"
             )
 
 
