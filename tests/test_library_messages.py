@@ -121,7 +121,7 @@ def test_the_detector_finds_flags_in_messages_only() -> None:
 
 def test_the_library_modules_are_found() -> None:
     modules = {str(p.relative_to(ROOT)) for p in library_modules()}
-    assert "packages/hug/src/hug_grasp/inference/bench.py" in modules
+    assert "packages/hug/src/hug_grasp/evaluation/bench.py" in modules
     assert "packages/aria2mano/src/aria2mano/review/server.py" in modules
     assert not [m for m in modules if "/cli/" in m or m.endswith("cli_errors.py")]
 

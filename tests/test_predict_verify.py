@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hug_grasp.inference.bench import to_world
 from hug_grasp.io.grasps import read_grasps
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,7 +42,7 @@ def test_predict_verify_orders_by_what_lifts_the_estimate(tmp_path: Path, cli) -
     assert (np.diff(order[v["lifted"] :]) > 0).all()  # the rest keep their rank order
     # The grasps file holds the samples in that order (the simulated ones are world frame).
     samples = read_grasps(out / "verify" / "samples.grasps.npz")
-    written = to_world(read_grasps(out / "grasps.grasps.npz"))
+    written = read_grasps(out / "grasps.grasps.npz").to_world()
     assert np.allclose(written.wrist_position, samples.wrist_position[order], atol=1e-6)
     scores = np.array([g["score"] for g in doc["grasps"]])
     assert (np.diff(scores[v["lifted"] :]) <= 0).all()  # the rest best-ranked first

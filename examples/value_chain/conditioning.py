@@ -28,9 +28,9 @@ import numpy as np
 
 from hug_grasp.api import load_model
 from hug_grasp.data.samples import gravity_rotation
-from hug_grasp.inference.frame import predict_frame
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
+from hug_grasp.prediction.frame import predict_frame
 
 
 def spreads(wrists: np.ndarray, approach: np.ndarray) -> dict:

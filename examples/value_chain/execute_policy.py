@@ -57,13 +57,13 @@ from hug_grasp.execution.grasp_sim import RobotGraspSim, SimProtocol
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.session import choose_grasp
 from hug_grasp.execution.verify import GraspVerifier
-from hug_grasp.inference.frame import view_inputs
-from hug_grasp.inference.observed_object import observe_object
-from hug_grasp.inference.support import observe_support
 from hug_grasp.io.bench import read_bench
 from hug_grasp.io.grasps import read_grasps
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
 from hug_grasp.io.robot_grasps import read_robot_grasps
+from hug_grasp.perception.observed_object import observe_object
+from hug_grasp.perception.support import observe_support
+from hug_grasp.prediction.frame import view_inputs
 from hug_grasp.robots.config import load_robot_hand
 
 VERIFIED, CLEARED = "... and holds on the observed object", "... each cleared out of it first"
@@ -81,7 +81,7 @@ POLICIES = (
 
 
 def observed(frame, click: tuple[int, int]):
-    """What `hug predict` sees under ``click``: the support plane (``inference/support.py``) and
+    """What `hug predict` sees under ``click``: the support plane (``perception/support.py``) and
     the object's points off it, camera frame; (None, None) when it finds no support or object."""
     inputs = view_inputs(model_view(frame, click), SampleParams(random_query=False), 0)
     return observe_support(*(inputs[key].astype(np.float64) for key in ("query", "points")), 0)

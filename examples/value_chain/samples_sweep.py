@@ -12,7 +12,7 @@ is known without simulating again:
 
 - ranked: the best-ranked of the k (``hug bench --keep 1``);
 - verified: of those that lift the estimate, the one least inside it (ties by rank), else
-  the best-ranked (``hug bench --keep 1 --verify``, ``inference.bench.lifters_first``);
+  the best-ranked (``hug bench --keep 1 --verify``, ``evaluation.bench.lifters_first``);
 - any: the pair holds if any of the k does (what no policy exceeds).
 
 SR is the mean over pairs of the chosen sample's success, each pair averaged over ``--subsets``
@@ -28,8 +28,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from hug_grasp.inference.bench import lifters_first
-from hug_grasp.inference.compare import read_results
+from hug_grasp.evaluation.bench import lifters_first
+from hug_grasp.evaluation.compare import read_results
 from hug_grasp.io.grasps import read_grasps
 
 POLICIES = ("ranked", "verified", "any")

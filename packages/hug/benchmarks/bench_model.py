@@ -29,11 +29,11 @@ import torch
 
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.hand.kinematics import HandKinematics
-from hug_grasp.inference.frame import predict_frame
-from hug_grasp.inference.predictor import Predictor, native_bf16
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.rgbd_frame import RgbdFrame
 from hug_grasp.model.hug_model import HugConfig, HugModel
+from hug_grasp.prediction.frame import predict_frame
+from hug_grasp.prediction.predictor import Predictor, native_bf16
 from hug_grasp.training.configs import load_config, shipped_configs
 from hug_grasp.training.trainer import TrainConfig, Trainer
 

@@ -32,12 +32,12 @@ from pathlib import Path
 
 import torch
 
-from hug_grasp.inference.frame import predict_frame
-from hug_grasp.inference.heuristic import HeuristicPredictor
-from hug_grasp.inference.loading import load_predictor
-from hug_grasp.inference.outputs import save_prediction
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
+from hug_grasp.prediction.frame import predict_frame
+from hug_grasp.prediction.heuristic import HeuristicPredictor
+from hug_grasp.prediction.loading import load_predictor
+from hug_grasp.prediction.outputs import save_prediction
 from hug_grasp.weights import shipped_checkpoint
 
 CLICK = (112, 98)

@@ -26,8 +26,8 @@ def test_the_support_estimated_from_the_shipped_frame_is_its_table() -> None:
     """The shipped frame is a benchmark view: its table top is the world's z = 0 (its floor,
     0.75 m lower, fills more of the frame). The support that ``hug predict`` estimates under the
     README's click, in the camera frame, is that table top seen through T_world_camera."""
-    from hug_grasp.inference.frame import predict_frame
-    from hug_grasp.inference.loading import load_predictor
+    from hug_grasp.prediction.frame import predict_frame
+    from hug_grasp.prediction.loading import load_predictor
 
     frame = read_rgbd_frame(FRAME)
     prediction = predict_frame(

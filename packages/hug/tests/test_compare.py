@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from hug_grasp.cli import main
-from hug_grasp.inference.compare import compare
+from hug_grasp.evaluation.compare import compare
 from hug_grasp.io.grasps import write_grasps
 
 

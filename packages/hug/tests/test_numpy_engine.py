@@ -25,14 +25,14 @@ from hug_grasp.data.samples import to_model_frame
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics, decode_state
 from hug_grasp.hand.posing import HandPosing
-from hug_grasp.inference.frame import view_inputs
-from hug_grasp.inference.loading import load_predictor, open_checkpoint
-from hug_grasp.inference.numpy_predictor import NumpyPredictor
-from hug_grasp.inference.predictor import Predictor
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
 from hug_grasp.model.hug_model import HugModel
 from hug_grasp.model.numpy_forward import NumpyHugModel, scene_encoder
+from hug_grasp.prediction.frame import view_inputs
+from hug_grasp.prediction.loading import load_predictor, open_checkpoint
+from hug_grasp.prediction.numpy_predictor import NumpyPredictor
+from hug_grasp.prediction.predictor import Predictor
 
 FRAME = Path(__file__).resolve().parents[3] / "examples" / "frame.npz"
 

@@ -16,13 +16,13 @@ from click.testing import CliRunner
 import hug_grasp
 from hug_grasp.cli import main
 from hug_grasp.data.normalise import Normaliser
-from hug_grasp.inference.bench import draw_summary, lifters_first
-from hug_grasp.inference.ranking import geometric_scores
+from hug_grasp.evaluation.bench import draw_summary, lifters_first
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
 from hug_grasp.io.grasps import Grasps, read_grasps
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
 from hug_grasp.model.hug_model import HugModel
+from hug_grasp.prediction.ranking import geometric_scores
 
 H, W = 240, 320
 K = np.array([[300.0, 0, 159.5], [0, 300.0, 119.5], [0, 0, 1]])
@@ -144,7 +144,7 @@ def test_predict_writes_valid_grasps_summary_and_overlay(tmp_path: Path, checkpo
 def test_3d_view_orbits_about_up() -> None:
     """Up points up in both views, the query point sits in each view's centre, the first ranked
     hand is drawn green, and the points keep their colours."""
-    from hug_grasp.inference.view3d import _turn, draw_3d_view
+    from hug_grasp.drawing.view3d import _turn, draw_3d_view
 
     up = np.array([0.0, -0.8, -0.6])  # a camera looking down at 37 degrees
     for azimuth in (60.0, -60.0):
@@ -173,7 +173,7 @@ def test_ranking_prefers_the_palm_at_the_object() -> None:
     the palm 1 cm off the table beside it. The score is minus the palm landmarks' mean distance to
     the box's points (not the table's), so the one at the box ranks first; the diagnostics say
     where the fingertips and landmarks are."""
-    from hug_grasp.inference.ranking import PALM, observed_points
+    from hug_grasp.prediction.ranking import PALM, observed_points
 
     depth = scene_depth()
     cloud = observed_points(depth, K)
@@ -196,7 +196,7 @@ def test_nearest_distances_agree_with_a_kd_tree() -> None:
     over several chunks, queries near it and far from it."""
     from scipy.spatial import cKDTree
 
-    from hug_grasp.inference.ranking import nearest_distances
+    from hug_grasp.prediction.ranking import nearest_distances
 
     rng = np.random.default_rng(0)
     points = rng.uniform([-0.5, -0.5, 0.3], [0.5, 0.5, 1.5], (5000, 3))
@@ -206,9 +206,8 @@ def test_nearest_distances_agree_with_a_kd_tree() -> None:
 
 
 def test_kept_grasps_keep_their_rows_and_scores(tmp_path: Path) -> None:
-    """``Grasps.select`` and the bench's ``concatenate`` carry every per-grasp field, the
+    """``Grasps.select`` and ``Grasps.concatenate`` carry every per-grasp field, the
     ranking's scores included, through a world-frame file."""
-    from hug_grasp.inference.bench import concatenate
     from hug_grasp.io.grasps import Grasps, read_grasps, write_grasps
 
     rng = np.random.default_rng(0)
@@ -231,7 +230,7 @@ def test_kept_grasps_keep_their_rows_and_scores(tmp_path: Path) -> None:
     assert np.array_equal(best.wrist_position, a.wrist_position[[2, 0]])
     assert list(best.object_id) == ["obj2", "obj0"]
     assert np.array_equal(best.score, a.score[[2, 0]])
-    both = concatenate([best, b.select(np.arange(1))])
+    both = Grasps.concatenate([best, b.select(np.arange(1))])
     write_grasps(tmp_path / "g.grasps.npz", both)
     back = read_grasps(tmp_path / "g.grasps.npz")
     assert list(back.view_id) == ["v0", "v0", "v1"]
@@ -401,9 +400,9 @@ def test_heuristic_baseline_grasps_the_clicked_box(tmp_path: Path, write_hand) -
     """``--method heuristic`` on the box scene: the palm faces the box along the view ray just in
     front of it, a power grasp (the box is 12 cm wide), fingers closed until they touch it, K
     rolls about the ray; a click on the table is refused in one line."""
-    from hug_grasp.inference.frame import view_inputs
-    from hug_grasp.inference.heuristic import HeuristicPredictor
-    from hug_grasp.inference.support import object_points
+    from hug_grasp.perception.support import object_points
+    from hug_grasp.prediction.frame import view_inputs
+    from hug_grasp.prediction.heuristic import HeuristicPredictor
 
     write_hand(tmp_path / "hand.npz", kinematic=True)
     frame = write_frame(tmp_path / "f.npz")
@@ -542,7 +541,7 @@ def test_lifters_first_known_answer() -> None:
 )
 def test_an_unusable_device_is_named(name: str, expected: str) -> None:
     from hug_grasp.errors import InputError
-    from hug_grasp.inference.predictor import torch_device
+    from hug_grasp.prediction.predictor import torch_device
 
     with pytest.raises(InputError, match=f"^device {name}: .*{expected}"):
         torch_device(name)
@@ -696,8 +695,8 @@ def test_a_glb_item_of_the_wrong_shape_is_named(tmp_path: Path) -> None:
 def test_3d_view_draws_the_hand_meshes_and_a_scale_bar(write_hand, tmp_path: Path) -> None:
     """Given the posed vertices, the view fills the hands' surfaces (far more pixels than a
     skeleton) in the rank colours, and the scale bar is 5 cm at the view's scale."""
+    from hug_grasp.drawing.view3d import SCALE_BAR_M, SPAN_M, draw_3d_view
     from hug_grasp.hand.posing import HandPosing
-    from hug_grasp.inference.view3d import SCALE_BAR_M, SPAN_M, draw_3d_view
 
     write_hand(tmp_path / "hand.npz", kinematic=True)
     posing = HandPosing(load_canonical_hand(tmp_path / "hand.npz"))

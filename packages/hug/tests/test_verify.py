@@ -10,8 +10,8 @@ from scipy.spatial.transform import Rotation
 from hug_grasp.errors import InputError
 from hug_grasp.execution.clearance import SupportClearance
 from hug_grasp.execution.verify import GraspVerifier
-from hug_grasp.inference.observed_object import observe_object
 from hug_grasp.io.robot_grasps import RobotGrasps
+from hug_grasp.perception.observed_object import observe_object
 from hug_grasp.robots.config import load_robot_hand
 
 

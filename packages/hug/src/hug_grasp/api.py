@@ -25,12 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from hug_grasp.errors import InputError
-from hug_grasp.inference.frame import Prediction, predict_frame
-from hug_grasp.inference.loading import checkpoint_origin, checkpoint_summary, load_predictor
 from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.mano_params import ManoParams, mano_params
 from hug_grasp.io.rgbd_frame import RgbdFrame, rgbd_frame
+from hug_grasp.prediction.frame import Prediction, predict_frame
+from hug_grasp.prediction.loading import checkpoint_origin, checkpoint_summary, load_predictor
 
 METHODS = ("model", "heuristic")
 
@@ -61,7 +61,7 @@ class GraspPrediction:
     def save(self, folder: str | os.PathLike[str]) -> dict:
         """Write hug predict's files into ``folder`` (grasps.grasps.npz, prediction.json,
         overlay.png, view3d.png, scene.glb); returns prediction.json's content."""
-        from hug_grasp.inference.outputs import save_prediction
+        from hug_grasp.prediction.outputs import save_prediction
 
         return save_prediction(Path(folder), self.result, self.frame, self.meta, hand=self.hand)
 
@@ -70,7 +70,7 @@ class GraspPrediction:
 class GraspModel:
     """A loaded predictor with the hand it grasps with (``load_model``)."""
 
-    predictor: object  # inference.frame.GraspPredictor: the model on its engine, or the heuristic
+    predictor: object  # prediction.frame.GraspPredictor: the model on its engine, or the heuristic
     hand: CanonicalHand
     method: str
     checkpoint: dict  # checkpoint, checkpoint_origin, checkpoint_weights_sha256 (None for the heuristic)
@@ -120,7 +120,7 @@ class GraspModel:
         if k < 1 or steps < 1:
             raise InputError(f"k {k}, steps {steps}: expected at least 1 each")
         if verify:
-            from hug_grasp.inference.bench import aria2mesh_command
+            from hug_grasp.evaluation.aria2mesh import aria2mesh_command
 
             aria2mesh_command()  # before any work: an InputError naming the extra when missing
         result = predict_frame(self.predictor, frame, click, samples=k, steps=steps, seed=seed, rank=rank)
@@ -148,7 +148,7 @@ def load_model(
     """The grasp predictor ``hug predict`` runs.
 
     method "model": the checkpoint folder ``checkpoint``, else ``$HUG_CHECKPOINT``, else the
-    shipped model, on ``engine`` ("auto", "numpy" or "torch"; ``inference/loading.py``) and
+    shipped model, on ``engine`` ("auto", "numpy" or "torch"; ``prediction/loading.py``) and
     ``device``, sampling with ``guidance`` (None: the checkpoint's ``sampling.guidance``; a
     scale ≠ 1 needs a model trained with condition dropout); its hand is the checkpoint's.
     method "heuristic": the geometric baseline for the canonical hand ``hand`` (hand.npz).
@@ -156,7 +156,7 @@ def load_model(
     if method not in METHODS:
         raise InputError(f"method {method!r}: expected one of {', '.join(METHODS)}")
     if method == "heuristic":
-        from hug_grasp.inference.heuristic import HeuristicPredictor
+        from hug_grasp.prediction.heuristic import HeuristicPredictor
 
         if hand is None:
             raise InputError("hand: the heuristic needs the canonical hand (hand.npz) to grasp with")
@@ -176,7 +176,7 @@ def _verified(
     """The prediction in its verified order and what prediction.json says of it (``verify``:
     counts, each sample's outcome in the new order, the protocol, ``files``: the folder of the
     simulation's files by name, None when they were temporary)."""
-    from hug_grasp.inference.frame_verify import verify_prediction
+    from hug_grasp.evaluation.frame_verify import verify_prediction
 
     start = time.perf_counter()
     checked = verify_prediction(result, hand_file, work, workers=workers)

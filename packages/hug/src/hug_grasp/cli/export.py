@@ -41,10 +41,10 @@ def export_grasps(grasps_file: Path, hand_file: Path | None, fmt: str, checkpoin
         layer = smplx.MANO('MANO_RIGHT.pkl', use_pca=False, flat_hand_mean=True); \\
         out = layer(**{k: torch.from_numpy(p[k]) for k in ('global_orient', 'hand_pose', 'transl', 'betas')})"
     """
-    from hug_grasp.inference.loading import checkpoint_origin
     from hug_grasp.io.canonical_hand import load_canonical_hand
     from hug_grasp.io.grasps import read_grasps
     from hug_grasp.io.mano_params import mano_params, write_mano_params
+    from hug_grasp.prediction.loading import checkpoint_origin
 
     grasps = read_grasps(grasps_file)
     if hand_file is None:

@@ -9,7 +9,7 @@ import click
 from hug_grasp.cli_errors import CliError
 from hug_grasp.errors import InputError
 from hug_grasp.execution.moves import MOVES
-from hug_grasp.inference.loading import ENGINES
+from hug_grasp.prediction.loading import ENGINES
 
 
 def parse_click(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[int, int] | None:

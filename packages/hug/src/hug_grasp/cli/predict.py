@@ -115,7 +115,7 @@ def predict(
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
 
     if verify:
-        from hug_grasp.inference.bench import aria2mesh_command
+        from hug_grasp.evaluation.aria2mesh import aria2mesh_command
 
         aria2mesh_command()  # before any work: an InputError naming the extra when missing
     frame = read_rgbd_frame(rgbd)
@@ -241,7 +241,7 @@ def bench(
     Writes OUT/predicted.grasps.npz (world frame) and aria2mesh's OUT/results.json, report.md
     and plot; with --draws, OUT/draws.json too.
     """
-    from hug_grasp.inference.bench import run_bench
+    from hug_grasp.evaluation.bench import run_bench
 
     model = load_method(
         method,
@@ -300,7 +300,7 @@ def compare_cmd(a: Path, b: Path, json_out: Path | None) -> None:
     for both cancel, so this SE is smaller than either SR's: it is the one to quote when saying
     that B beats A.
     """
-    from hug_grasp.inference.compare import compare
+    from hug_grasp.evaluation.compare import compare
     from hug_grasp.io.atomic import write_json
 
     result = compare(a, b)

@@ -177,7 +177,7 @@ def sim_cmd(
     plot: the same tables as MANO grasps get from 'aria2mesh bench eval'. Needs aria2mesh
     (pip install 'hug-grasp[bench]').
     """
-    from hug_grasp.inference.bench import aria2mesh_command
+    from hug_grasp.evaluation.aria2mesh import aria2mesh_command
     from hug_grasp.io.canonical_hand import load_canonical_hand
     from hug_grasp.io.grasps import read_grasps
     from hug_grasp.io.robot_grasps import read_robot_grasps, write_robot_grasps
@@ -337,10 +337,10 @@ def execute_cmd(
     """
     from hug_grasp.execution.grasp_sim import SimProtocol
     from hug_grasp.execution.session import RobotSetup, execute_prediction
-    from hug_grasp.inference.frame import predict_frame
-    from hug_grasp.inference.loading import checkpoint_summary
-    from hug_grasp.inference.outputs import save_prediction
     from hug_grasp.io.rgbd_frame import read_rgbd_frame
+    from hug_grasp.prediction.frame import predict_frame
+    from hug_grasp.prediction.loading import checkpoint_summary
+    from hug_grasp.prediction.outputs import save_prediction
 
     setup = RobotSetup(
         robot,

@@ -14,7 +14,7 @@ centre into the gravity frame of the view (:func:`gravity_rotation`: z up, x the
 direction from the camera to the query), and ``R_model_camera`` (3, 3) holds that turn: the
 grasp a model predicts there is the same for every camera elevation and roll. Up comes from the
 entry's ``T_world_camera`` (world z up, docs/formats.md §6) when training, from the frame's pose
-or its support plane when predicting (``inference/frame.py``).
+or its support plane when predicting (``prediction/frame.py``).
 
 Every input is a NumPy array (the training stream's ``collate`` makes tensors of a batch), so
 prediction on the NumPy engine never imports torch.

@@ -5,7 +5,7 @@ than MANO's, so a grasp low on an object can put its fingers or palm centimetres
 table: a simulation executes such a plan only because the table pushes the hand back, a real
 arm would drive into it. Here the hand alone (its MJCF in an empty MuJoCo scene) is placed
 kinematically at each grasp pose, and its colliding geoms are measured against the support
-plane n·x = d (normal toward the free side; ``inference/support.py`` estimates it from the
+plane n·x = d (normal toward the free side; ``perception/support.py`` estimates it from the
 observed points):
 
     depth_m[k] = max(0, d − min over the hand's geoms at (T_robot[k], q[k]) of n·x)

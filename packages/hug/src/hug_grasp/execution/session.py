@@ -27,9 +27,9 @@ from hug_grasp.execution.clearance import MAX_DEPTH_M, SupportClearance
 from hug_grasp.execution.plan import PlanLimits, closing_targets, plan_grasp
 from hug_grasp.execution.run import execute
 from hug_grasp.execution.verify import GraspVerifier
-from hug_grasp.inference.observed_object import observe_object
 from hug_grasp.io.execution import write_execution, write_plan
 from hug_grasp.io.robot_grasps import write_robot_grasps
+from hug_grasp.perception.observed_object import observe_object
 from hug_grasp.retarget.grasps import retarget_grasps
 from hug_grasp.retarget.solver import RobotHand
 from hug_grasp.robots.config import RobotHandConfig, load_robot_hand

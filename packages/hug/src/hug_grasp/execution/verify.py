@@ -2,7 +2,7 @@
 
 The ranking and the retargeting look at geometry; whether a robot hand holds an object is
 physics. ``hug execute`` therefore runs each candidate grasp (best-ranked first) in MuJoCo on
-the object as the frame sees it (``inference/observed_object.py``: the completed convex hull
+the object as the frame sees it (``perception/observed_object.py``: the completed convex hull
 on its support), with the benchmark's protocol (``execution/grasp_sim.py``: pre-grasp, approach,
 force-close, lift), and executes the first that lifts it. With ``clear_object_m`` (``hug
 execute``'s default, ``--clear``) each candidate's pose is first cleared out of the estimate
@@ -34,9 +34,9 @@ from hug_grasp.execution.grasp_sim import RobotGraspSim, SimOutcome, SimProtocol
 from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.search import search_grasp
-from hug_grasp.inference.observed_object import ObservedObject
 from hug_grasp.io.observed_bench import ObservedContact, object_files
 from hug_grasp.io.robot_grasps import RobotGrasps
+from hug_grasp.perception.observed_object import ObservedObject
 from hug_grasp.robots.config import RobotHandConfig
 
 

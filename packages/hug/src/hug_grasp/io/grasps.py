@@ -61,6 +61,34 @@ class Grasps:
             header=dict(self.header),
         )
 
+    def to_world(self) -> Grasps:
+        """Camera-frame grasps -> the world frame of their ``T_world_camera``."""
+        T = self.T_world_camera
+        R, t = T[:3, :3], T[:3, 3]
+        return Grasps(
+            wrist_position=self.wrist_position @ R.T + t,
+            wrist_rotation=R @ self.wrist_rotation,
+            finger_rotations=self.finger_rotations,
+            landmarks=self.landmarks @ R.T + t,
+            frame="world",
+            hand_checksum=self.hand_checksum,
+            side=self.side,
+            object_id=self.object_id,
+            view_id=self.view_id,
+            score=self.score,
+        )
+
+    @staticmethod
+    def concatenate(parts: list[Grasps]) -> Grasps:
+        """One world-frame set of several (a non-empty list) grasp sets of the same hand."""
+        names = (*SHAPES, "object_id", "view_id")
+        arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
+        scored = all(p.score is not None for p in parts)
+        score = np.concatenate([p.score for p in parts]) if scored else None
+        return Grasps(
+            **arrays, frame="world", hand_checksum=parts[0].hand_checksum, side=parts[0].side, score=score
+        )
+
 
 def write_grasps(
     path: str | os.PathLike[str], grasps: Grasps, seed: int | None = None, **extra: object

@@ -1,7 +1,7 @@
 """A benchmark of observed objects (``hug bench --verify``): ``hug.bench`` v1 (docs/formats.md §9)
 whose objects are estimates seen in the views of another benchmark.
 
-Each estimate (``inference/observed_object.py``) is written as an object asset in the layout of
+Each estimate (``perception/observed_object.py``) is written as an object asset in the layout of
 §7 that ``aria2mesh bench eval`` reads: ``visual.obj`` (the convex hull, outward-wound, in the
 estimate's support frame: z up, the table top at z = 0) and ``object.xml`` (one free body whose
 collision geom is that hull, at ``ObservedContact``'s density and contact). ``hug execute``

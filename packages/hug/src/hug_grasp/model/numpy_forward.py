@@ -1,7 +1,7 @@
 """The HUG model's sampling pass in NumPy (float32), from a checkpoint's weights: no torch.
 
 The same network as ``hug_model.py`` in evaluation mode, for one view (no batch axis), every
-config but the DINOv2 backbone's (``inference/loading.numpy_runs``). Each function names the
+config but the DINOv2 backbone's (``prediction/loading.numpy_runs``). Each function names the
 torch module it computes; the shapes are those of the small config (d = 128, 4096 points):
 
     image (3, 224, 224) uint8 -> small encoder -> patches (C, 16, 16)

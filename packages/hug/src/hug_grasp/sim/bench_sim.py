@@ -23,13 +23,13 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
+from hug_grasp.evaluation.aria2mesh import score
 from hug_grasp.execution.clear import cleared_plan
 from hug_grasp.execution.clearance import MAX_DEPTH_M
 from hug_grasp.execution.grasp_sim import RobotGraspSim, SimProtocol
 from hug_grasp.execution.moves import MOVES
 from hug_grasp.execution.plan import PlanLimits, plan_grasp
 from hug_grasp.execution.search import search_grasp
-from hug_grasp.inference.bench import score
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import object_asset, read_bench
 from hug_grasp.io.robot_grasps import RobotGrasps

@@ -161,9 +161,9 @@ class BenchValidation:
 
 def validate(trainer: Trainer, hand, val: BenchValidation, out: Path) -> dict:
     """The ``all`` metric table of the current EMA weights on the val split."""
+    from hug_grasp.evaluation.bench import run_bench
     from hug_grasp.hand.posing import HandPosing
-    from hug_grasp.inference.bench import run_bench
-    from hug_grasp.inference.predictor import Predictor
+    from hug_grasp.prediction.predictor import Predictor
 
     model = copy.deepcopy(trainer.model)
     model.load_state_dict(trainer.ema_state_dict())

@@ -3,7 +3,7 @@
 ``predict_frame`` cuts the model's view around the click (``io/rgbd_frame.model_view``), builds
 the view's inputs (``data/samples.make_inputs``: the query point and the point crop, and ``up``:
 the view's up direction, :func:`view_up`), checks the click is on an object, asks the predictor
-for K grasps and ranks them (``inference/ranking``).
+for K grasps and ranks them (``prediction/ranking``).
 
 A predictor is anything with
 - ``sample_params``: the ``SampleParams`` of its inputs;
@@ -25,10 +25,10 @@ import numpy as np
 
 from hug_grasp.data.samples import SampleParams, make_inputs
 from hug_grasp.errors import InputError
-from hug_grasp.inference.ranking import GeometricScore, geometric_scores
-from hug_grasp.inference.support import object_points, observe_support, points_near, support_of
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.rgbd_frame import ModelView, RgbdFrame, model_view
+from hug_grasp.perception.support import object_points, observe_support, points_near, support_of
+from hug_grasp.prediction.ranking import GeometricScore, geometric_scores
 
 
 class GraspPredictor(Protocol):
@@ -90,7 +90,7 @@ def predict_frame(
 ) -> Prediction:
     """K grasps of the object under ``click`` in ``frame``; ``rank`` sorts them by the geometric
     score against the observed depth (best first) instead of sampling order. A click on the
-    support surface is an ``InputError`` (``inference/support.py``), whatever the method, unless
+    support surface is an ``InputError`` (``perception/support.py``), whatever the method, unless
     ``check_support`` is off (benchmark clicks come from object masks)."""
     start = time.perf_counter()
     inputs = view_inputs(model_view(frame, click), predictor.sample_params, seed)

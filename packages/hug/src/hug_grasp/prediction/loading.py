@@ -103,10 +103,10 @@ def load_predictor(
             param="engine",
         )
     if engine == "numpy" or (engine == "auto" and on_numpy):
-        from hug_grasp.inference.numpy_predictor import NumpyPredictor
+        from hug_grasp.prediction.numpy_predictor import NumpyPredictor
 
         return NumpyPredictor.from_checkpoint(ckpt, hand, guidance=guidance)
-    from hug_grasp.inference.predictor import Predictor, torch_device
+    from hug_grasp.prediction.predictor import Predictor, torch_device
 
     torch_device(device)  # before the model is built: a device this torch lacks is one line
     return Predictor.from_checkpoint(ckpt, hand, dinov2, device, precision, guidance=guidance)

@@ -3,7 +3,7 @@
 From the clicked point q and the observed points around it (the model's 0.3 m crop, camera frame):
 
 1. **Object points.** The crop's points raised off the support surface near q
-   (``inference/support.py``); a click on the support itself is refused.
+   (``perception/support.py``); a click on the support itself is refused.
 2. **Approach.** The palm faces the object along the view ray a (camera -> q): the palm frame's x
    axis (out of the palmar surface, docs/formats.md §2) is a, and the palm centre sits
    ``standoff_m`` in front of the object's nearest observed point along the ray.
@@ -17,7 +17,7 @@ From the clicked point q and the observed points around it (the model's 0.3 m cr
 5. **K grasps.** The finger direction turns about a over ± ``roll_deg`` (and both ways round), so
    the K grasps differ in how the hand is rolled about the view ray.
 
-Its interface is the model predictor's (``sample_params``, ``sample_grasps``; ``inference/frame.py``),
+Its interface is the model predictor's (``sample_params``, ``sample_grasps``; ``prediction/frame.py``),
 so ``hug predict`` and ``hug bench`` run it on the same views, clicks and protocol
 (``--method heuristic``).
 """
@@ -32,8 +32,8 @@ from scipy.spatial.transform import Rotation
 
 from hug_grasp.data.samples import SampleParams
 from hug_grasp.hand.posing import HandPosing
-from hug_grasp.inference.support import SupportParams, points_to_grasp
 from hug_grasp.io.canonical_hand import CanonicalHand
+from hug_grasp.perception.support import SupportParams, points_to_grasp
 
 FINGERS = {
     "index": (1, 2, 3),

@@ -1,5 +1,5 @@
 """A trained model ready to predict on torch: checkpoint -> grasps of the canonical hand,
-camera frame (the torch engine, ``inference/loading.py``; any config, any device).
+camera frame (the torch engine, ``prediction/loading.py``; any config, any device).
 
 The scene is encoded once per (frame, click) and the K flows run as one batch of 50 Euler steps
 (``HugModel.sample``); the sampled states go the NumPy engine's way from there
@@ -17,10 +17,10 @@ import torch
 from hug_grasp.data.samples import SampleParams, to_model_frame
 from hug_grasp.errors import InputError
 from hug_grasp.hand.posing import HandPosing
-from hug_grasp.inference.numpy_predictor import grasps_from_states
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.checkpoint import BACKBONE_PREFIX, Checkpoint
 from hug_grasp.model.hug_model import HugModel
+from hug_grasp.prediction.numpy_predictor import grasps_from_states
 
 
 def torch_device(name: str | torch.device) -> torch.device:
@@ -96,7 +96,7 @@ class Predictor:
         *,
         guidance: float | None = None,
     ) -> Predictor:
-        """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``; the DINOv2
+        """The model of ``ckpt`` (``prediction/loading.open_checkpoint``) for ``hand``; the DINOv2
         backbone comes from ``dinov2``. ``precision`` "bf16" runs the flow transformer's weights
         in bfloat16 (the state stays float32); "auto" picks it where the device computes bf16
         natively. ``guidance``: the scale to sample with; None: the checkpoint's

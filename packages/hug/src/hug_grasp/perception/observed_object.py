@@ -1,7 +1,7 @@
 """The clicked object as one depth frame sees it, made a solid that can be simulated.
 
 A camera sees the front of an object, not its back or its underside. From the object's
-observed points (``inference/support.object_points``: the crop's points off the support plane)
+observed points (``perception/support.object_points``: the crop's points off the support plane)
 and the support plane n·x = d (normal toward the camera), the estimate is built in the
 **support frame** S: z along n, the origin on the plane under the points' centroid, x and y
 in the plane. It is the convex hull of the observed points and of their shadows, each point

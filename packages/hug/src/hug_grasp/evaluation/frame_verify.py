@@ -1,11 +1,11 @@
 """``hug predict --verify``: one frame's samples simulated on the object as the frame sees it.
 
-What ``hug bench --verify`` does per view (``inference/bench.py``), for one prediction: the
+What ``hug bench --verify`` does per view (``evaluation/bench.py``), for one prediction: the
 clicked object's observed points completed into a convex hull on its support
-(``inference/observed_object.py``), every sample run by ``aria2mesh bench eval`` with the MANO
+(``perception/observed_object.py``), every sample run by ``aria2mesh bench eval`` with the MANO
 simulation hand baked from the predictor's canonical hand (``aria2mesh hand bake``) and
 aria2mesh's default protocol, then the samples that lift the estimate first, the shallowest in
-it first, the rest in their order (``inference/bench.lifters_first``). The estimate's mass and
+it first, the rest in their order (``evaluation/bench.lifters_first``). The estimate's mass and
 friction are ``io/observed_bench.ObservedContact``'s: one frame cannot tell them.
 
 Files, all under ``work``: ``hand.npz`` and ``sim_hand/`` (the baked hand), ``bench/`` (the
@@ -20,14 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hug_grasp.inference.bench import (
-    lifters_first,
-    observed_entry,
-    run_aria2mesh,
-    simulate_on_estimates,
-    to_world,
-)
-from hug_grasp.inference.frame import Prediction
+from hug_grasp.evaluation.aria2mesh import run_aria2mesh
+from hug_grasp.evaluation.bench import lifters_first, observed_entry, simulate_on_estimates
+from hug_grasp.prediction.frame import Prediction
 
 # What the estimate stands for in the observed benchmark (bench.json needs a split, category
 # and size for every object; the evaluation reads split "all").
@@ -65,7 +60,7 @@ def verify_prediction(
     shutil.copyfile(hand_file, work / "hand.npz")
     run_aria2mesh("hand", "bake", str(work / "hand.npz"), "-o", str(work / "sim_hand"))
     doc = {"hand": "hand.npz", "hand_checksum": prediction.grasps.hand_checksum, "protocol": {}}
-    grasps = to_world(prediction.grasps)
+    grasps = prediction.grasps.to_world()
     (outcome,) = simulate_on_estimates(work, doc, [grasps], [entry], work, workers=workers)
     order = lifters_first(outcome.lifts, outcome.depth_m)
     return FrameVerification(order, outcome.lifts, outcome.depth_m, float(entry.volume_m3))

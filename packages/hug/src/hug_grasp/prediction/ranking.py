@@ -2,7 +2,7 @@
 
 **score = −palm_m**: the mean distance, in metres, from the palm's five landmarks (the wrist
 and the four finger MCPs) to the nearest observed point of the clicked object (the crop's
-points off the support plane, ``inference/support.py``). Higher is better: a hand whose palm
+points off the support plane, ``perception/support.py``). Higher is better: a hand whose palm
 sits at the object wraps it and holds when lifted; one that reaches it with the fingertips only
 drops it. Two diagnostics come with it, not in the score:
 - **contact_m**: ½ (thumb-tip distance + the smallest of the other fingertips' distances) to the

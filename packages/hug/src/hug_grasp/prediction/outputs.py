@@ -14,16 +14,16 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from hug_grasp.drawing.overlay import RANK_RGB, SHOWN, draw_overlay
+from hug_grasp.drawing.view3d import draw_3d_view, points_near
 from hug_grasp.hand.posing import HandPosing
-from hug_grasp.inference.frame import Prediction
-from hug_grasp.inference.overlay import RANK_RGB, SHOWN, draw_overlay
-from hug_grasp.inference.view3d import draw_3d_view, points_near
 from hug_grasp.io.atomic import atomic_path
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.glb import CAMERA_TO_GLTF, Z_UP_TO_GLTF, GlbMesh, GlbPoints, write_glb
 from hug_grasp.io.grasps import write_grasps
 from hug_grasp.io.prediction import write_prediction
 from hug_grasp.io.rgbd_frame import RgbdFrame
+from hug_grasp.prediction.frame import Prediction
 
 # The .glb's hands: the pictures' (first SHOWN, in their rank colours); the points within 0.3 m.
 GLB_HANDS = tuple((*rgb, 1.0) for rgb in RANK_RGB[:SHOWN])

@@ -1,5 +1,5 @@
 """A trained model ready to predict on NumPy: checkpoint -> grasps of the canonical hand,
-camera frame, without importing torch (the numpy engine, ``inference/loading.py``).
+camera frame, without importing torch (the numpy engine, ``prediction/loading.py``).
 
 The scene is encoded once per (frame, click) and the K flows run as one batch of Euler steps
 (``model/numpy_forward.NumpyHugModel``) from noise drawn by NumPy's generator seeded with
@@ -37,7 +37,7 @@ class NumpyPredictor:
     def from_checkpoint(
         cls, ckpt: Checkpoint, hand: CanonicalHand, *, guidance: float | None = None
     ) -> NumpyPredictor:
-        """The model of ``ckpt`` (``inference/loading.open_checkpoint``) for ``hand``, sampling
+        """The model of ``ckpt`` (``prediction/loading.open_checkpoint``) for ``hand``, sampling
         with ``guidance`` (None: the checkpoint's, ``Checkpoint.sampling_guidance``)."""
         model = NumpyHugModel(ckpt.config, ckpt.weights, str(ckpt.folder / "model.safetensors"))
         return cls(

@@ -10,9 +10,6 @@ written as one world-frame grasps file with ``object_id`` and ``view_id``, which
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,45 +17,15 @@ import numpy as np
 from tqdm import tqdm
 
 from hug_grasp.errors import InputError
-from hug_grasp.inference.compare import pair_success
-from hug_grasp.inference.frame import GraspPredictor, predict_frame
-from hug_grasp.inference.observed_object import observe_object
+from hug_grasp.evaluation.aria2mesh import evaluate
+from hug_grasp.evaluation.compare import pair_success
 from hug_grasp.io.atomic import write_json
 from hug_grasp.io.bench import read_bench
-from hug_grasp.io.grasps import SHAPES, Grasps, write_grasps
+from hug_grasp.io.grasps import Grasps, write_grasps
 from hug_grasp.io.observed_bench import ObservedEntry, entry_name, write_observed_bench
 from hug_grasp.io.rgbd_frame import read_rgbd_frame
-
-ARIA2MESH_ENV = "HUG_ARIA2MESH"  # the aria2mesh executable, when it is not on PATH
-
-
-def to_world(grasps: Grasps) -> Grasps:
-    """Camera-frame grasps -> the world frame of their ``T_world_camera``."""
-    T = grasps.T_world_camera
-    R, t = T[:3, :3], T[:3, 3]
-    return Grasps(
-        wrist_position=grasps.wrist_position @ R.T + t,
-        wrist_rotation=R @ grasps.wrist_rotation,
-        finger_rotations=grasps.finger_rotations,
-        landmarks=grasps.landmarks @ R.T + t,
-        frame="world",
-        hand_checksum=grasps.hand_checksum,
-        side=grasps.side,
-        object_id=grasps.object_id,
-        view_id=grasps.view_id,
-        score=grasps.score,
-    )
-
-
-def concatenate(parts: list[Grasps]) -> Grasps:
-    """One world-frame file of several (non-empty list) grasp sets of the same hand."""
-    names = (*SHAPES, "object_id", "view_id")
-    arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
-    scored = all(p.score is not None for p in parts)
-    score = np.concatenate([p.score for p in parts]) if scored else None
-    return Grasps(
-        **arrays, frame="world", hand_checksum=parts[0].hand_checksum, side=parts[0].side, score=score
-    )
+from hug_grasp.perception.observed_object import observe_object
+from hug_grasp.prediction.frame import GraspPredictor, predict_frame
 
 
 def predict_bench(
@@ -77,7 +44,7 @@ def predict_bench(
 ) -> Grasps:
     """World-frame grasps for every clicked object of ``split`` ("val", "test" or "all"):
     ``samples`` per object in sampling order, or, with ``keep``, the ``keep`` best of them by
-    the geometric score against the view's depth (``inference/ranking.py``; best first, with
+    the geometric score against the view's depth (``prediction/ranking.py``; best first, with
     their scores): ``keep=1`` is the grasp a robot would execute. With ``verify`` (a work
     folder; needs ``keep``), the ranked samples that lift the object as its view sees it in
     simulation come first, those least inside the estimate first, then the rest in rank order
@@ -126,7 +93,7 @@ def predict_bench(
                 rank=rank,
                 check_support=False,
             )
-            g = to_world(pred.grasps)
+            g = pred.grasps.to_world()
             g.object_id = np.array([name] * len(g))
             g.view_id = np.array([file] * len(g))
             parts[d].append(g)
@@ -139,11 +106,11 @@ def predict_bench(
         flat = [g.select(order) for g, order in zip(flat, orders, strict=True)]
     if keep is not None:
         flat = [g.select(np.arange(keep)) for g in flat]
-    return concatenate(flat)
+    return Grasps.concatenate(flat)
 
 
 def observed_entry(pred, prefix: str, source: dict) -> ObservedEntry | None:
-    """The clicked object of a prediction as its view sees it (``inference/observed_object.py``),
+    """The clicked object of a prediction as its view sees it (``perception/observed_object.py``),
     for the observed benchmark; None when the view shows too little of it."""
     if pred.support is None or pred.object_points is None:
         return None
@@ -214,7 +181,7 @@ def simulate_on_estimates(
         part = grasps[i].select(np.arange(len(grasps[i])))
         part.object_id = np.array([seen[i].name] * len(part))
         parts.append(part)
-    path = write_grasps(work / "samples.grasps.npz", concatenate(parts), source="hug bench --verify")
+    path = write_grasps(work / "samples.grasps.npz", Grasps.concatenate(parts), source="hug bench --verify")
     evaluate(observed_bench, path, work / "results", "all", workers)
     owner = np.concatenate([np.full(len(p), i) for i, p in zip(kept, parts, strict=True)])
     holds, depth_m = np.zeros(len(owner), bool), np.zeros(len(owner))
@@ -233,47 +200,6 @@ def lifters_first(lifts: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
     lifters = np.flatnonzero(lifts)
     lifters = lifters[np.argsort(depth_m[lifters], kind="stable")]
     return np.concatenate([lifters, np.flatnonzero(~lifts)])
-
-
-def aria2mesh_command() -> str:
-    """The ``aria2mesh`` executable: ``$HUG_ARIA2MESH``, else the one on PATH; an ``InputError``
-    naming the extra to install when there is none."""
-    named = os.environ.get(ARIA2MESH_ENV)
-    if named:
-        if not (Path(named).is_file() and os.access(named, os.X_OK)):
-            raise InputError(f"${ARIA2MESH_ENV}={named}: not an executable (the aria2mesh command)")
-        return named
-    exe = shutil.which("aria2mesh")
-    if not exe:
-        raise InputError(
-            f"aria2mesh: not found on PATH (pip install 'hug-grasp[bench]', or set ${ARIA2MESH_ENV})"
-        )
-    return exe
-
-
-def run_aria2mesh(*args: str) -> None:
-    """Run ``aria2mesh ARGS...``; its failure is an ``InputError`` with its last line."""
-    done = subprocess.run([aria2mesh_command(), *args], capture_output=True, text=True)
-    if done.returncode != 0:
-        last = (done.stderr.strip().splitlines() or ["(no message)"])[-1]
-        raise InputError(f"aria2mesh {' '.join(args[:2])} failed (exit {done.returncode}): {last}")
-
-
-def _aria2mesh_bench(command: str, out: Path, *args: str) -> dict:
-    """Run ``aria2mesh bench <command> ... -o out`` and return its results.json ``all`` table."""
-    run_aria2mesh("bench", command, *args, "-o", str(out))
-    return json.loads((out / "results.json").read_text())["aggregates"].get("all", {})
-
-
-def evaluate(bench: Path, grasps_file: Path, out: Path, split: str, workers: int = 1) -> dict:
-    """Run ``aria2mesh bench eval`` (the protocol with the simulation hand) on a grasps file."""
-    args = ["--bench", str(bench), "--grasps", str(grasps_file), "--split", split, "--workers", str(workers)]
-    return _aria2mesh_bench("eval", out, *args)
-
-
-def score(bench: Path, records_file: Path, out: Path) -> dict:
-    """Run ``aria2mesh bench score`` on grasp outcomes simulated elsewhere (``hug sim``)."""
-    return _aria2mesh_bench("score", out, "--bench", str(bench), "--records", str(records_file))
 
 
 def run_bench(

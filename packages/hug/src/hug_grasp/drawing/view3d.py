@@ -14,8 +14,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from hug_grasp.inference.overlay import BONES, RANK_BGR, SHOWN, draw_legend
-from hug_grasp.inference.support import support_plane
+from hug_grasp.drawing.overlay import BONES, RANK_BGR, SHOWN, draw_legend
+from hug_grasp.perception.support import support_plane
 
 VIEWS_DEG = ((60.0, 25.0), (-60.0, 25.0))  # (azimuth from the camera's heading, elevation)
 SPAN_M = 0.32
@@ -148,7 +148,7 @@ def draw_3d_view(
         cv2.putText(
             picture, label, (k * size + 8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (60, 60, 60), 1, cv2.LINE_AA
         )
-    from hug_grasp.inference.overlay import legend_lines
+    from hug_grasp.drawing.overlay import legend_lines
 
     n = min(len(landmarks), SHOWN)
     ranked = "ranked best first" if best_first else "in sampling order"

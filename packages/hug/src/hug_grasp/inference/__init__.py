@@ -1,1 +1,0 @@
-"""Prediction: RGB-D frames in, grasps out (``hug predict``, ``hug bench``)."""

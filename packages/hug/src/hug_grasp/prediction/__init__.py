@@ -1,0 +1,2 @@
+"""The grasp predictors (the model on either engine, the heuristic), their loading, ranking
+and outputs."""
