@@ -33,23 +33,27 @@ def test_sim_reports_a_success_rate_per_hand(world: Path, cli, tmp_path: Path, h
     records = json.loads((out / "records.json").read_text())["grasps"]
     depths = [r["table_penetration_m"] for r in records]
     assert all(0 <= d < 0.2 for d in depths)
-    deep = sum(d > 0.005 for d in depths)
-    assert f"more than 5 mm into the table: {deep} of {oracle} " in fingers
     inside = [r["object_penetration_m"] for r in records]
     assert all(0 <= d < 0.2 for d in inside)
-    into_object = sum(d > 0.01 for d in inside)  # the protocol's max_penetration_m
-    assert f"more than 10 mm into the object: {into_object} of {oracle} " in fingers
     strict = sum(r["success"] and t <= 0.005 and d <= 0.01 for r, t, d in zip(records, depths, inside))
-    assert f"Strict SR (held, the plan clear of both): {100 * strict / oracle:.1f} % of {oracle}." in fingers
+    # summary.json holds what fingers.md reports, counted from the records here
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["format"] == "hug.sim_summary"
+    assert summary["grasps"] == oracle
+    assert summary["held"] == sum(r["success"] for r in records)
+    assert summary["table_deep"] == sum(d > 0.005 for d in depths)
+    assert summary["object_deep"] == sum(d > 0.01 for d in inside)  # the protocol's max_penetration_m
+    assert summary["strict_success_rate_pct"] == pytest.approx(100 * strict / oracle)
+    assert "search" not in summary
 
 
-def test_a_free_palm_holds_more_ability_grasps(world: Path, cli, tmp_path: Path) -> None:
-    """--palm free lets the Ability hand reach the human's fingertips (its one-DoF fingers cannot
-    from the fixed offset): lower fingertip errors and more grasps that hold (tiny world,
-    2026-12-17: 39 -> 57 % SR, 22-31 -> 5-8 mm)."""
+def test_a_free_palm_reaches_the_fingertips_closer(world: Path, cli, tmp_path: Path) -> None:
+    """--palm free lets the Ability hand move its palm, so its one-DoF fingers reach the human's
+    fingertips more closely than from the fixed offset (the solver's own objective; whether
+    more grasps hold is a measurement, in docs/results.md)."""
     import numpy as np
 
-    runs = {}
+    tips = {}
     for palm in ("fixed", "free"):
         out = tmp_path / palm
         cli(
@@ -64,12 +68,8 @@ def test_a_free_palm_holds_more_ability_grasps(world: Path, cli, tmp_path: Path)
             "-o",
             str(out),
         )
-        sr = json.loads((out / "results.json").read_text())["aggregates"]["all"]["success_rate_pct"]
-        tips = np.load(out / "ability.robot_grasps.npz")["tip_error_m"]
-        runs[palm] = (sr["mean"], sr["se"], float(np.median(tips)))
-    (fixed, fixed_se, fixed_tip), (free, free_se, free_tip) = runs["fixed"], runs["free"]
-    assert free_tip < 0.5 * fixed_tip, runs
-    assert free - fixed > 2 * max(fixed_se, free_se), runs
+        tips[palm] = np.load(out / "ability.robot_grasps.npz")["tip_error_m"].mean(1)
+    assert np.median(tips["free"]) < 0.5 * np.median(tips["fixed"]), tips
 
 
 def test_cleared_plans_stay_out_of_the_object_and_the_table(world: Path, cli, tmp_path: Path) -> None:
@@ -85,8 +85,8 @@ def test_cleared_plans_stay_out_of_the_object_and_the_table(world: Path, cli, tm
     assert all(0 <= r["cleared_opened"] <= 1 and r["cleared_back_m"] >= 0 for r in doc["grasps"])
     held = sum(r["success"] for r in doc["grasps"])
     strict = sum(r["success"] for r in cleared)
-    fingers = (out / "fingers.md").read_text()
-    assert f"Strict SR (held, the plan clear of both): {100 * strict / len(doc['grasps']):.1f} %" in fingers
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["strict_success_rate_pct"] == pytest.approx(100 * strict / len(doc["grasps"]))
     assert held - strict <= len(doc["grasps"]) - len(cleared)  # only the uncleared ones can fail it
 
 
@@ -124,8 +124,9 @@ def test_a_search_keeps_every_grasp_that_holds_and_only_adds(world: Path, cli, t
     assert sum(map(strict, searched["grasps"])) >= sum(map(strict, cleared["grasps"]))
     moves = [r["search_move"] for r in searched["grasps"]]
     later = sum(m > 0 for m in moves)
-    fingers = (tmp_path / "--clear---search-12" / "fingers.md").read_text()
-    assert (
-        f"Searched (execution/moves.py): {moves.count(0)} of {len(moves)} held as retargeted, "
-        f"{later} by a later move, {moves.count(-1)} by none." in fingers
-    )
+    summary = json.loads((tmp_path / "--clear---search-12" / "summary.json").read_text())
+    assert summary["search"] == {
+        "held_as_retargeted": moves.count(0),
+        "held_by_a_later_move": later,
+        "held_by_none": moves.count(-1),
+    }

@@ -134,7 +134,51 @@ def simulate_bench(
     write_json(out / "records.json", doc)
     table = score(bench, out / "records.json", out)
     (out / "fingers.md").write_text(finger_breakdown(records, grasps, config, max_object_m))
+    write_json(out / "summary.json", sim_summary(records, max_object_m))
     return table
+
+
+def depth_limits(object_deep_m: float, deep_m: float) -> list[tuple[str, str, float]]:
+    """(what, record field, limit m) of the two depths a planned pose is checked against."""
+    return [("table", "table_penetration_m", deep_m), ("object", "object_penetration_m", object_deep_m)]
+
+
+def deep_poses(records: list[dict], object_deep_m: float, deep_m: float = MAX_DEPTH_M) -> dict:
+    """Per grasp (bool arrays): planned poses deeper than ``deep_m`` into the table and deeper
+    than ``object_deep_m`` (the protocol's ``max_penetration_m``) into the object."""
+    return {
+        what: np.array([r.get(key, 0.0) for r in records]) > limit
+        for what, key, limit in depth_limits(object_deep_m, deep_m)
+    }
+
+
+def sim_summary(records: list[dict], object_deep_m: float, deep_m: float = MAX_DEPTH_M) -> dict:
+    """``summary.json`` (``hug.sim_summary`` v1, docs/formats.md): the counts that fingers.md
+    reports, for tools and tests: grasps, held, the poses too deep into the table and into the
+    object (:func:`deep_poses`), the strict SR (held, the plan clear of both), and for a searched
+    run how many held as retargeted (move 0), by a later move, or by none."""
+    success = np.array([r["success"] for r in records], bool)
+    deep = deep_poses(records, object_deep_m, deep_m)
+    clear = ~deep["table"] & ~deep["object"]
+    doc = {
+        "format": "hug.sim_summary",
+        "version": 1,
+        "grasps": len(records),
+        "held": int(success.sum()),
+        "table_deep_m": deep_m,
+        "table_deep": int(deep["table"].sum()),
+        "object_deep_m": object_deep_m,
+        "object_deep": int(deep["object"].sum()),
+        "strict_success_rate_pct": float(100 * (success & clear).mean()) if len(records) else 0.0,
+    }
+    moves = [r["search_move"] for r in records if "search_move" in r]
+    if moves:
+        doc["search"] = {
+            "held_as_retargeted": moves.count(0),
+            "held_by_a_later_move": sum(m > 0 for m in moves),
+            "held_by_none": moves.count(-1),
+        }
+    return doc
 
 
 def cleared_fields(pose) -> dict:
@@ -210,23 +254,20 @@ def table_lines(records: list[dict], object_deep_m: float, deep_m: float = MAX_D
     weld push the hand out), nor what an arm could reach: it would drive into the table, or
     shove the object. `hug execute` does not run the first kind (the same ``MAX_DEPTH_M``)."""
     success = np.array([r["success"] for r in records], bool)
+    deep = deep_poses(records, object_deep_m, deep_m)
 
     def sr(mask: np.ndarray) -> str:
         return f"{100 * success[mask].mean():.1f}" if mask.any() else "–"
 
-    lines, clear = [""], np.ones(len(records), bool)
-    for key, what, limit in (
-        ("table_penetration_m", "table", deep_m),
-        ("object_penetration_m", "object", object_deep_m),
-    ):
+    lines = [""]
+    for what, key, limit in depth_limits(object_deep_m, deep_m):
         depth = np.array([r.get(key, 0.0) for r in records])
-        deep = depth > limit
-        clear &= ~deep
+        mask = deep[what]
         lines.append(
             f"Planned grasp poses that put the hand more than {limit * 1000:.0f} mm into the {what}: "
-            f"{int(deep.sum())} of {len(records)} (SR {sr(deep)} %; the rest {sr(~deep)} %). "
-            + (f"Median depth of those: {1000 * np.median(depth[deep]):.1f} mm." if deep.any() else "")
+            f"{int(mask.sum())} of {len(records)} (SR {sr(mask)} %; the rest {sr(~mask)} %). "
+            + (f"Median depth of those: {1000 * np.median(depth[mask]):.1f} mm." if mask.any() else "")
         )
-    strict = 100 * (success & clear).mean() if len(records) else 0.0
+    strict = sim_summary(records, object_deep_m, deep_m)["strict_success_rate_pct"]
     lines.append(f"Strict SR (held, the plan clear of both): {strict:.1f} % of {len(records)}.")
     return lines
