@@ -73,3 +73,34 @@ def test_the_convention_check_finds_each_kind(option: click.Option, says: str) -
     command = click.Command("demo", params=[option], help="A demo.")
     assert any(says in p for p in convention_problems(["demo"], command))
     assert convention_problems(["demo"], click.Command("demo", help="A demo.")) == []
+
+
+def groups(command: click.Command, path: list[str]):
+    if isinstance(command, click.Group):
+        yield path, command
+        for name, sub in command.commands.items():
+            yield from groups(sub, [*path, name])
+
+
+def listed(help_text: str, names: list[str]) -> dict[str, int]:
+    """How many lines of a group's --help start with each command name (after indentation)."""
+    starts = [line.split()[0] for line in help_text.splitlines() if line.startswith("  ") and line.split()]
+    return {name: starts.count(name) for name in names}
+
+
+def test_every_group_lists_each_command_once() -> None:
+    from aria2mano.cli import main as aria2mano
+    from aria2mesh.cli import main as aria2mesh
+    from hug_grasp.cli import main as hug
+
+    for root, name in ((aria2mano, "aria2mano"), (aria2mesh, "aria2mesh"), (hug, "hug")):
+        for path, group in groups(root, [name]):
+            result = CliRunner().invoke(root, [*path[1:], "--help"])
+            assert result.exit_code == 0, path
+            counts = listed(result.output, list(group.commands))
+            assert counts == dict.fromkeys(group.commands, 1), (path, counts)
+
+
+def test_the_listing_check_counts_a_command_listed_twice() -> None:
+    text = "Usage: x\n\n  train   the model\n\nCommands:\n  train   the model\n  predict   grasps\n"
+    assert listed(text, ["train", "predict", "bench"]) == {"train": 2, "predict": 1, "bench": 0}

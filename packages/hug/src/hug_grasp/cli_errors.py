@@ -188,7 +188,18 @@ class OutputPath(click.Path):
 
 class OneLineGroup(click.Group):
     """A command group whose usage errors print as ``error: <message> (see '<command> --help')``
-    with exit code 2, instead of click's usage block."""
+    with exit code 2, instead of click's usage block. Its help lists the commands once, in the
+    order they were added, each with its whole ``short_help`` (click's default sorts them and
+    cuts each line at the terminal's width)."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(self.commands)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = [(name, cmd.short_help or cmd.get_short_help_str(200)) for name, cmd in self.commands.items()]
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:  # a caller that handles exceptions itself gets click's behaviour

@@ -22,20 +22,21 @@ __all__ = ["main", "parse_beta"]
 )
 @click.version_option(__version__, prog_name="aria2mano")
 def main() -> None:
-    """Egocentric Aria recordings -> a dataset of MANO hand grasps.
-
-    \b
-    extract   an Aria VRS file (+ MPS folder) -> an extracted recording
-    validate  check extracted recordings against the recording format
-    process   recordings -> depth, masks, grasp frame, MANO fit (resumable stages)
-    review    a local web page to check, correct and approve processed recordings
-    approve   record the review decision of a processed recording
-    export    processed recordings -> sharded dataset
-    grasps    processed recordings -> their recovered grasps (hug.grasps), e.g. for the oracle
-    frame     one processed frame -> an RGB-D frame npz for 'hug predict --rgbd'
-    hand      the MANO hand model: export the canonical hand file, draw posed hands
-    """
+    """Egocentric Aria recordings -> a dataset of MANO hand grasps."""
 
 
-for command in (validate, extract_cmd, process, review, approve, frame, export, grasps, hand):
+# Each command with its line in the group's help, in the order listed there.
+COMMANDS = [
+    (extract_cmd, "an Aria VRS file (+ MPS folder) -> an extracted recording"),
+    (validate, "check extracted recordings against the recording format"),
+    (process, "recordings -> depth, masks, grasp frame, MANO fit (resumable stages)"),
+    (review, "a local web page to check, correct and approve processed recordings"),
+    (approve, "record the review decision of a processed recording"),
+    (export, "processed recordings -> sharded dataset"),
+    (grasps, "processed recordings -> their recovered grasps (hug.grasps), e.g. for the oracle"),
+    (frame, "one processed frame -> an RGB-D frame npz for 'hug predict --rgbd'"),
+    (hand, "the MANO hand model: export the canonical hand file, draw posed hands"),
+]
+for command, summary in COMMANDS:
+    command.short_help = summary
     main.add_command(command)

@@ -22,16 +22,17 @@ __all__ = ["main"]
 )
 @click.version_option(__version__, prog_name="aria2mesh")
 def main() -> None:
-    """Object scans and meshes -> simulation assets, the MANO simulation hand and HUG-Bench.
-
-    \b
-    objects   make scene directories: a procedural object library, or import existing objects
-    build     scene directories -> watertight, decomposed MJCF/URDF assets and scene.xml
-    hand      the simulation hand built from a canonical-hand file (hand.npz)
-    render    RGB, depth and object masks of a built scene from given cameras
-    bench     HUG-Bench: build a benchmark, evaluate or score grasps, the oracle, the offset study
-    """
+    """Object scans and meshes -> simulation assets, the MANO simulation hand and HUG-Bench."""
 
 
-for command in (objects, build, hand, render, bench):
+# Each command with its line in the group's help, in the order listed there.
+COMMANDS = [
+    (objects, "make scene directories: a procedural object library, or import existing objects"),
+    (build, "scene directories -> watertight, decomposed MJCF/URDF assets and scene.xml"),
+    (hand, "the simulation hand built from a canonical-hand file (hand.npz)"),
+    (render, "RGB, depth and object masks of a built scene from given cameras"),
+    (bench, "HUG-Bench: build a benchmark, evaluate or score grasps, the oracle, the offset study"),
+]
+for command, summary in COMMANDS:
+    command.short_help = summary
     main.add_command(command)

@@ -21,34 +21,23 @@ from hug_grasp.cli_errors import OneLineGroup
 )
 @click.version_option(__version__, prog_name="hug")
 def main() -> None:
-    """Human Universal Grasping: predict natural human grasps and execute them on robot hands.
-
-    \b
-    hand-info   check and describe a canonical-hand file (hand.npz from aria2mano)
-    model-info  per-module parameter counts of a model configuration, next to the paper's
-    train       train the grasp model on an aria2mano dataset (torchrun -m hug_grasp.train for DDP)
-    predict     K grasps for the object under a click in an RGB-D frame, with an overlay picture
-    bench       predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'
-    compare     two 'hug bench' results on the same views, paired view by view (B − A ± SE)
-    export-grasps  a grasps file as smplx MANO parameters (global_orient, hand_pose, transl, betas)
-    retarget    MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses
-    robot-info  describe a robot hand (shipped name or config): joints, limits, couplings, tips
-    sim         a robot hand executes retargeted bench grasps in MuJoCo; results as bench eval's
-    execute     predict -> retarget -> plan -> run on a robot (MuJoCo, xArm + Ability, NERO + WUJI)
-    """
+    """Human Universal Grasping: predict natural human grasps and execute them on robot hands."""
 
 
-for command in (
-    hand_info,
-    model_info,
-    train,
-    predict,
-    bench,
-    compare_cmd,
-    export_grasps,
-    retarget_cmd,
-    robot_info,
-    sim_cmd,
-    execute_cmd,
-):
+# Each command with its line in the group's help, in the order listed there.
+COMMANDS = [
+    (hand_info, "check and describe a canonical-hand file (hand.npz from aria2mano)"),
+    (model_info, "per-module parameter counts of a model configuration, next to the paper's"),
+    (train, "train the grasp model on an aria2mano dataset (torchrun -m hug_grasp.train for DDP)"),
+    (predict, "K grasps for the object under a click in an RGB-D frame, with an overlay picture"),
+    (bench, "predict on every HUG-Bench view and score the grasps with 'aria2mesh bench eval'"),
+    (compare_cmd, "two 'hug bench' results on the same views, paired view by view (B − A ± SE)"),
+    (export_grasps, "a grasps file as smplx MANO parameters (global_orient, hand_pose, transl, betas)"),
+    (retarget_cmd, "MANO grasps -> Ability / WUJI (or any URDF) joint targets, wrist and pre-grasp poses"),
+    (robot_info, "describe a robot hand (shipped name or config): joints, limits, couplings, tips"),
+    (sim_cmd, "a robot hand executes retargeted bench grasps in MuJoCo; results as bench eval's"),
+    (execute_cmd, "predict -> retarget -> plan -> run on a robot (MuJoCo, xArm + Ability, NERO + WUJI)"),
+]
+for command, summary in COMMANDS:
+    command.short_help = summary
     main.add_command(command)
