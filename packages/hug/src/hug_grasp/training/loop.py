@@ -219,6 +219,116 @@ def train(
         )
 
 
+@dataclass(frozen=True)
+class ProcessGroup:
+    """This process's place in the run: ``world`` ranks, this one ``rank``, on ``device``."""
+
+    world: int
+    rank: int
+    device: torch.device
+
+    @classmethod
+    def join(cls) -> ProcessGroup:
+        """From torchrun's environment (one process without it), the group initialised when
+        there are several ranks (NCCL on GPUs, gloo on CPUs)."""
+        world = int(os.environ.get("WORLD_SIZE", "1"))
+        if world > 1 and not dist.is_initialized():
+            dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+        cuda = torch.cuda.is_available()
+        device = torch.device(f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if cuda else "cpu")
+        return cls(world, int(os.environ.get("RANK", "0")), device)
+
+    def barrier(self) -> None:
+        if self.world > 1:
+            dist.barrier()
+
+    def leave(self) -> None:
+        if self.world > 1:
+            dist.barrier()
+            dist.destroy_process_group()
+
+
+class RunLog:
+    """Rank 0's logs of a run in ``out``: ``log.csv`` (a row per ``log_every`` steps),
+    ``bench.csv`` (the validations) and, with ``tensorboard``, the same scalars there. A run
+    resumed at ``step`` drops the rows logged after it (they are redone)."""
+
+    def __init__(self, out: Path, *, step: int, rank: int, log_every: int, tensorboard: bool) -> None:
+        self.path, self.bench_path = out / "log.csv", out / "bench.csv"
+        self.on, self.log_every, self.writer = rank == 0, log_every, None
+        if not self.on:
+            return
+        if step == 0:
+            with open(self.path, "w", newline="") as f:
+                csv.writer(f).writerow(["step", "loss", "velocity", "landmarks_m", "lr"])
+        else:  # an interrupted run logged steps its checkpoint does not have
+            for path in (self.path, self.bench_path):
+                _keep_rows_up_to(path, step)
+        if tensorboard:
+            try:
+                from torch.utils.tensorboard import SummaryWriter
+            except ImportError:
+                raise InputError(
+                    "tensorboard: needs the tensorboard package (pip install 'hug-grasp[tensorboard]')",
+                    param="tensorboard",
+                ) from None
+            self.writer = SummaryWriter(str(out / "tensorboard"), purge_step=step + 1)
+
+    def step(self, step: int, losses: dict[str, float], lr: float) -> None:
+        if not self.on or step % self.log_every:
+            return
+        with open(self.path, "a", newline="") as f:
+            csv.writer(f).writerow([step, *losses.values(), lr])
+        if self.writer is not None:
+            for name, value in losses.items():
+                self.writer.add_scalar(f"train/{name}", value, step)
+
+    def validation(self, step: int, sr: float, grasps: int) -> None:
+        _append_bench(self.bench_path, step, sr, grasps)
+        if self.writer is not None:
+            self.writer.add_scalar("val/success_rate_pct", sr, step)
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+@dataclass(frozen=True)
+class RunSaver:
+    """What a checkpoint of this run holds besides the trainer's weights: the model and training
+    configs, the normaliser, the hand, and the data it came from."""
+
+    trainer: Trainer
+    model_cfg: HugConfig
+    train_cfg: TrainConfig
+    normaliser: Normaliser
+    hand: object  # io.canonical_hand.CanonicalHand
+    hand_file: Path
+    sources: dict
+
+    def checkpoint(self, folder: Path, extra: dict | None = None) -> None:
+        """The EMA weights and their config in ``folder`` (``io/checkpoint.py``)."""
+        save_checkpoint(
+            folder,
+            self.trainer.ema_state_dict(),
+            self.model_cfg,
+            self.normaliser,
+            self.hand.checksum,
+            side=self.hand.side,
+            step=self.trainer.step_count,
+            train=vars(self.train_cfg),
+            ema=True,
+            seed=self.train_cfg.seed,
+            hand_file=self.hand_file,
+            extra={**self.sources, **(extra or {})},
+        )
+
+    def last(self, out: Path) -> None:
+        """``out/last``: the checkpoint and the trainer state that ``--resume`` continues from."""
+        self.checkpoint(out / "last")
+        self.trainer.save_state(out / "last")
+
+
 def _train(
     data: Path | list[Path],
     out: Path,
@@ -239,13 +349,7 @@ def _train(
 ) -> dict:
     from tqdm import tqdm
 
-    world = int(os.environ.get("WORLD_SIZE", "1"))
-    rank = int(os.environ.get("RANK", "0"))
-    if world > 1 and not dist.is_initialized():
-        dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
-    device = torch.device(
-        f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if torch.cuda.is_available() else "cpu"
-    )
+    group = ProcessGroup.join()
     torch.manual_seed(train_cfg.seed)  # the same initial weights on every rank
     datasets = open_datasets(data if isinstance(data, list) else [data])  # once, for every stream
     hand = load_canonical_hand(datasets[0].hand_file)
@@ -262,37 +366,20 @@ def _train(
         seed=train_cfg.seed,
     )
     normaliser = Normaliser.fit(GraspStream(datasets, replace(params, shuffle_buffer=0)), limit=2000)
-    model = HugModel(model_cfg, dinov2).to(device)
-    kin = HandKinematics(hand).to(device)
-    trainer = Trainer(model, kin, normaliser, train_cfg, device)
+    model = HugModel(model_cfg, dinov2).to(group.device)
+    kin = HandKinematics(hand).to(group.device)
+    trainer = Trainer(model, kin, normaliser, train_cfg, group.device)
     if resume and (out / "last" / "trainer_state.safetensors").exists():
         _check_same_targets(out / "last", normaliser, model_cfg)
         trainer.load_state(out / "last")
-    if world > 1:  # the step goes through DDP (gradient averaging); naming and saving use the model
-        ids = [device.index] if device.type == "cuda" else None
+    if group.world > 1:  # the step goes through DDP (gradient averaging); naming and saving use the model
+        ids = [group.device.index] if group.device.type == "cuda" else None
         trainer.forward = torch.nn.parallel.DistributedDataParallel(model, device_ids=ids)
     out.mkdir(parents=True, exist_ok=True)
-    log_path = out / "log.csv"
-    if rank == 0 and trainer.step_count == 0:
-        with open(log_path, "w", newline="") as f:
-            csv.writer(f).writerow(["step", "loss", "velocity", "landmarks_m", "lr"])
-    elif rank == 0:  # an interrupted run logged steps its checkpoint does not have: they are redone
-        for path in (log_path, out / "bench.csv"):
-            _keep_rows_up_to(path, trainer.step_count)
-    if rank == 0:  # what a run killed outright left half-written
+    log = RunLog(out, step=trainer.step_count, rank=group.rank, log_every=log_every, tensorboard=tensorboard)
+    if group.rank == 0:  # what a run killed outright left half-written
         for folder in (out, out / "last", out / "best"):
             remove_temporaries(folder)
-    writer = None
-    if tensorboard and rank == 0:
-        try:
-            from torch.utils.tensorboard import SummaryWriter
-        except ImportError:
-            raise InputError(
-                "tensorboard: needs the tensorboard package (pip install 'hug-grasp[tensorboard]')",
-                param="tensorboard",
-            ) from None
-        writer = SummaryWriter(str(out / "tensorboard"), purge_step=trainer.step_count + 1)
-
     sources = {
         "data": [
             {"path": str(d.root), "source": d.source, "entries": d.doc.get("counts", {}).get("entries")}
@@ -300,34 +387,27 @@ def _train(
         ],
         "subset": subset,
     }
-
-    def save(folder: Path, extra: dict | None = None) -> None:
-        save_checkpoint(
-            folder,
-            trainer.ema_state_dict(),
-            model_cfg,
-            normaliser,
-            hand.checksum,
-            side=hand.side,
-            step=trainer.step_count,
-            train=vars(train_cfg),
-            ema=True,
-            seed=train_cfg.seed,
-            hand_file=datasets[0].hand_file,
-            extra={**sources, **(extra or {})},
-        )
-
+    saver = RunSaver(trainer, model_cfg, train_cfg, normaliser, hand, datasets[0].hand_file, sources)
     best = _best_so_far(out / "bench.csv")
     source = batches(
-        datasets, params, train_cfg.batch_size, rank, world, workers=workers, skip=trainer.step_count
+        datasets,
+        params,
+        train_cfg.batch_size,
+        group.rank,
+        group.world,
+        workers=workers,
+        skip=trainer.step_count,
     )
     bar = tqdm(
-        total=train_cfg.steps, initial=trainer.step_count, desc="train", disable=not progress or rank != 0
+        total=train_cfg.steps,
+        initial=trainer.step_count,
+        desc="train",
+        disable=not progress or group.rank != 0,
     )
     last = {}
     saved_at = time.monotonic()
     while trainer.step_count < train_cfg.steps:
-        if _stopping(stop, world, device):
+        if _stopping(stop, group.world, group.device):
             break
         try:
             batch = next(source)
@@ -341,58 +421,49 @@ def _train(
             "velocity": parts.velocity.item(),
             "landmarks_m": parts.landmarks.item(),
         }
-        if rank == 0 and trainer.step_count % log_every == 0:
-            with open(log_path, "a", newline="") as f:
-                csv.writer(f).writerow(
-                    [trainer.step_count, *last.values(), trainer.scheduler.get_last_lr()[0]]
-                )
-            if writer is not None:
-                for name, value in last.items():
-                    writer.add_scalar(f"train/{name}", value, trainer.step_count)
+        log.step(trainer.step_count, last, trainer.scheduler.get_last_lr()[0])
         done = trainer.step_count == train_cfg.steps
         if bench is not None and (trainer.step_count % bench.every == 0 or done):
-            if rank == 0:
-                table = validate(trainer, hand, bench, out / "bench" / f"step_{trainer.step_count:07d}")
-                sr = table.get("success_rate_pct", {}).get("mean") or 0.0
-                _append_bench(out / "bench.csv", trainer.step_count, sr, table.get("grasps", 0))
-                if writer is not None:
-                    writer.add_scalar("val/success_rate_pct", sr, trainer.step_count)
-                if best is None or sr > best:
-                    best = sr
-                    save(
-                        out / "best",
-                        {"bench": {"path": str(bench.bench), "split": "val", "success_rate_pct": sr}},
-                    )
+            if group.rank == 0:
+                sr, best = _validate_and_keep_best(saver, hand, bench, out, log, best)
                 bar.set_postfix(val_sr=f"{sr:.1f}%", best=f"{best:.1f}%")
-            if world > 1:
-                dist.barrier()  # the other ranks wait while rank 0 evaluates
+            group.barrier()  # the other ranks wait while rank 0 evaluates
         # After the validation: a run killed between the two redoes the validation on resume.
         due_steps = save_every and trainer.step_count % save_every == 0
         due_time = save_every_min and time.monotonic() - saved_at >= 60 * save_every_min
-        if rank == 0 and (due_steps or due_time) and not done:
-            save(out / "last")
-            trainer.save_state(out / "last")
+        if group.rank == 0 and (due_steps or due_time) and not done:
+            saver.last(out)
             saved_at = time.monotonic()
         bar.update()
     bar.close()
-    if writer is not None:
-        writer.close()
+    log.close()
     if stop and trainer.step_count < train_cfg.steps:
-        if rank == 0:
-            save(out / "last")
-            trainer.save_state(out / "last")
-        if world > 1:
-            dist.barrier()
-            dist.destroy_process_group()
+        if group.rank == 0:
+            saver.last(out)
+        group.leave()
         raise TrainingStopped(stop[0], trainer.step_count, train_cfg.steps, out / "last")
-    (out / f"weights_rank{rank}.sha256").write_text(_digest(model) + "\n")
-    if rank == 0:
-        save(out / "last")
-        trainer.save_state(out / "last")
-    if world > 1:
-        dist.barrier()
-        dist.destroy_process_group()
+    (out / f"weights_rank{group.rank}.sha256").write_text(_digest(model) + "\n")
+    if group.rank == 0:
+        saver.last(out)
+    group.leave()
     return last
+
+
+def _validate_and_keep_best(
+    saver: RunSaver, hand, bench: BenchValidation, out: Path, log: RunLog, best: float | None
+) -> tuple[float, float]:
+    """Rank 0's validation at this step (:func:`validate`), logged; ``out/best`` saved when its
+    SR beats ``best``. Returns this step's SR and the best so far."""
+    step = saver.trainer.step_count
+    table = validate(saver.trainer, hand, bench, out / "bench" / f"step_{step:07d}")
+    sr = table.get("success_rate_pct", {}).get("mean") or 0.0
+    log.validation(step, sr, table.get("grasps", 0))
+    if best is None or sr > best:
+        best = sr
+        saver.checkpoint(
+            out / "best", {"bench": {"path": str(bench.bench), "split": "val", "success_rate_pct": sr}}
+        )
+    return best
 
 
 def _check_same_targets(last: Path, normaliser: Normaliser, model_cfg: HugConfig) -> None:
