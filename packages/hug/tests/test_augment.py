@@ -247,3 +247,17 @@ def test_a_contact_query_needs_landmarks_and_the_mode_is_checked():
         TrainConfig(query="tips")
     with pytest.raises(InputError, match=r"train\.schedule 'cosinee'"):
         TrainConfig(schedule="cosinee")
+
+
+def test_a_click_query_is_the_entrys_own_click():
+    """train.query click: every training query is the entry's click (the point evaluation
+    queries), the same on every draw; mask queries on the same entry are not."""
+    entry = _entry()
+    u, v = entry["record"]["click"]
+    z = entry["depth"][v, u]
+    click = np.array([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z])
+    rng = np.random.default_rng(0)
+    queries = [make_sample(entry, SampleParams(n_points=256, query="click"), rng)["query"] for _ in range(5)]
+    assert np.abs(np.array(queries) - click).max() < 1e-6
+    masked = [make_sample(entry, SampleParams(n_points=256), rng)["query"] for _ in range(20)]
+    assert max(np.linalg.norm(q - click) for q in masked) > 0.01

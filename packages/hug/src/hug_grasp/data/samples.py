@@ -43,7 +43,8 @@ class SampleParams:
     # Where a training query falls (random_query): "mask", any pixel of the object mask (the
     # paper's); "contact", a mask pixel whose point lies within query_contact_m of the point
     # nearest the grasp's fingertips (:func:`contact_pixels`), so that the query says where
-    # on the object the hand goes.
+    # on the object the hand goes; "click", the entry's own click, as evaluation queries it
+    # (a benchmark's clicks are the labelled pixel deepest inside the object).
     query: str = "mask"
     query_contact_m: float = 0.02
 
@@ -74,7 +75,7 @@ def grasp_target(grasp: dict, query: np.ndarray) -> np.ndarray:
 
 
 FRAMES = ("camera", "gravity")
-QUERIES = ("mask", "contact")
+QUERIES = ("mask", "contact", "click")
 FINGERTIPS = [4, 8, 12, 16, 20]  # OpenPose landmark indices of the thumb and finger tips
 
 
@@ -269,9 +270,9 @@ def make_sample(entry: dict, params: SampleParams, rng: np.random.Generator) -> 
         xyz = projected[0][:, on_mask]
         near = contact_pixels(xyz, flat, record["grasp"].get("landmarks"), params.query_contact_m, where)
         v, u = divmod(int(near[rng.integers(len(near))]), w)
-    elif params.random_query:
+    elif params.random_query and params.query == "mask":
         v, u = divmod(int(flat[rng.integers(len(flat))]), w)
-    else:
+    else:  # evaluation, or train.query "click"
         u, v = record["click"]
         if depth[v, u] <= 0:  # the click fell on a hole: the nearest valid mask pixel
             rows, cols = np.divmod(flat, w)

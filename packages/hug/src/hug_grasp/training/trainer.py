@@ -45,7 +45,8 @@ class TrainConfig:
     augment_roll_deg: float = 0.0  # the view, its points and the grasp rolled about the optical axis
     augment_colour_jitter: float = 0.0  # per-channel RGB gain in [1 - j, 1 + j]
     # Where each training query falls (data/samples.SampleParams.query): "mask" (the paper's,
-    # anywhere on the object) or "contact" (where the grasp's fingertips touch it)
+    # anywhere on the object), "contact" (where the grasp's fingertips touch it) or "click"
+    # (the entry's own click, where evaluation queries it)
     query: str = "mask"
 
     POINT_ENCODER_LR_FACTOR = 4.0  # the paper's: PointNeXt learns at 4x the rest's rate
