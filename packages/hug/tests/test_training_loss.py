@@ -94,3 +94,18 @@ def test_flow_loss_is_zero_for_the_true_velocity_and_positive_otherwise(kin: Han
     without = flow_matching_loss(wrong.detach(), state, noise, t, None, normaliser=norm)
     assert torch.isclose(without.total, without.velocity)
     assert state_landmarks(state, kin).shape == (b, 21, 3)
+
+
+@pytest.mark.parametrize(("group", "uniform", "groups"), [(0, 3 / 99, 1 / 3), (2, 90 / 99, 1 / 3)])
+def test_the_velocity_weighting_known_answers(group: int, uniform: float, groups: float) -> None:
+    """A unit velocity error on one group of the state (0: wrist translation, 3 numbers; 2: the
+    fingers, 90): the uniform MSE counts its share of the 99 numbers, the group weighting a
+    third whatever its size."""
+    x0, noise, t = torch.zeros(4, 99), torch.zeros(4, 99), torch.full((4,), 0.5)
+    v = torch.zeros(4, 99)
+    start = (0, 3, 9)[group]
+    v[:, start : start + (3, 6, 90)[group]] = 1.0
+    normaliser = Normaliser(torch.zeros(99), torch.ones(99))
+    for weighting, expected in (("uniform", uniform), ("groups", groups)):
+        parts = flow_matching_loss(v, x0, noise, t, None, normaliser=normaliser, weighting=weighting)
+        assert parts.velocity.item() == pytest.approx(expected)

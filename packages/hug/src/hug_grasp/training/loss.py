@@ -9,6 +9,11 @@ the loss is
 with the 21 landmarks posed by the canonical hand's kinematics from the denormalised state,
 relative to the query point (metres). The (1 − t) weight trusts the one-step estimate x̂₀
 only near the data end of the path.
+
+The MSE is over the 99 numbers (``weighting="uniform"``, the paper's), so the 90 of the finger
+rotations carry 91 % of it; ``"groups"`` averages each group's MSE instead (wrist translation,
+wrist rotation, fingers: a third each), so the wrist pose, which decides whether a grasp
+reaches the object, weighs as much as the fingers.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dataclasses import dataclass
 
 import torch
 
+from hug_grasp.data.grasp_state import GROUPS
 from hug_grasp.data.normalise import Normaliser
 from hug_grasp.hand.kinematics import HandKinematics, decode_state
 
@@ -47,10 +53,16 @@ def flow_matching_loss(
     *,
     normaliser: Normaliser,
     landmark_weight: float = 20.0,
+    weighting: str = "uniform",
 ) -> LossParts:
     """Loss of predicted velocities (B, 99) for normalised data ``x0``, ``noise`` and times ``t``.
-    ``kin=None`` (or weight 0) drops the 3-D term (the paper's ablation)."""
-    velocity = ((v_pred - (noise - x0)) ** 2).mean()
+    ``kin=None`` (or weight 0) drops the 3-D term (the paper's ablation); ``weighting`` as in the
+    module docstring."""
+    error = (v_pred - (noise - x0)) ** 2
+    if weighting == "groups":
+        velocity = torch.stack([part.mean() for part in torch.split(error, GROUPS, -1)]).mean()
+    else:
+        velocity = error.mean()
     if kin is None or landmark_weight == 0:
         zero = velocity.new_zeros(())
         return LossParts(velocity, velocity, zero)

@@ -37,6 +37,9 @@ class TrainConfig:
     ema_decay: float = 0.9999
     ema_start: int = 50_000
     landmark_weight: float = 20.0
+    # How the velocity MSE weighs the state (training/loss.py): "uniform" over its 99 numbers
+    # (the paper's) or "groups" (wrist translation, rotation and fingers a third each)
+    velocity_weighting: str = "uniform"
     flow_samples: int = 1  # noised copies of each target per step (1: the paper)
     schedule: str = "constant"  # after warm-up: "constant" (the paper) or "cosine" (decays to 0 at `steps`)
     precision: str = "bf16"  # autocast on devices with bf16 support; float32 elsewhere
@@ -52,7 +55,11 @@ class TrainConfig:
     POINT_ENCODER_LR_FACTOR = 4.0  # the paper's: PointNeXt learns at 4x the rest's rate
 
     def __post_init__(self) -> None:
-        for name, allowed in (("schedule", ("constant", "cosine")), ("query", QUERIES)):
+        for name, allowed in (
+            ("schedule", ("constant", "cosine")),
+            ("query", QUERIES),
+            ("velocity_weighting", ("uniform", "groups")),
+        ):
             if getattr(self, name) not in allowed:
                 raise InputError(
                     f"train.{name} {getattr(self, name)!r}: expected one of {', '.join(allowed)}"
@@ -130,6 +137,7 @@ class Trainer:
             self.kin,
             normaliser=self.normaliser,
             landmark_weight=self.cfg.landmark_weight,
+            weighting=self.cfg.velocity_weighting,
         )
         if not torch.isfinite(parts.total):  # before the update: the weights stay finite
             keys = [str(k) for k in batch.get("key", [])]
