@@ -463,7 +463,7 @@ def _validate_and_keep_best(
         saver.checkpoint(
             out / "best", {"bench": {"path": str(bench.bench), "split": "val", "success_rate_pct": sr}}
         )
-    return best
+    return sr, best
 
 
 def _check_same_targets(last: Path, normaliser: Normaliser, model_cfg: HugConfig) -> None:
