@@ -6,6 +6,8 @@ nox -s tests_latest  the same tests on the newest versions the packages' ranges 
 nox -s lock          re-resolve the newest allowed versions and rewrite constraints/lock.txt
 nox -s aria2mano     one package's tests (also aria2mesh, hug)
 nox -s lint        ruff check and format check
+nox -s typecheck   pyright (pyrightconfig.json: basic mode, stubs in typings/) on aria2mano and aria2mesh,
+                   installed from the lock
 nox -s bench       benchmarks (results in out/benchmarks/, summarised in docs/benchmarks.md)
 nox -s predict     the main job: the shipped model on the shipped frame (hug predict --rgbd
                    examples/frame.npz --click 112,98)
@@ -30,8 +32,11 @@ PACKAGES = ("aria2mano", "aria2mesh", "hug")
 EXTRAS = {"aria2mano": "test,generate,aria", "aria2mesh": "test,envpool", "hug": "test"}
 # The packaging test builds, checks and installs each package's wheel on its own.
 TOOLS = ("build", "twine")
+# The type checker, and SciPy's stub package (scipy's own .pyi files leave out cKDTree and ndimage;
+# its version follows the locked scipy's). Stubs for modules that have none are in typings/.
+TYPECHECK = ("pyright==1.1.414", "scipy-stubs==1.17.1.5")
 
-nox.options.sessions = ["lint", "tests"]
+nox.options.sessions = ["lint", "typecheck", "tests"]
 nox.options.reuse_existing_virtualenvs = True
 
 
@@ -121,6 +126,15 @@ def lint(session: nox.Session) -> None:
     session.install("ruff==0.17.7")
     session.run("ruff", "check", ".")
     session.run("ruff", "format", "--check", ".")
+
+
+@nox.session
+def typecheck(session: nox.Session) -> None:
+    """pyright on aria2mano and aria2mesh, with the packages and their dependencies installed
+    from the lock so that their types are the ones the tests run against."""
+    install_packages(session, "aria2mano", "aria2mesh")
+    session.install("-c", CPU, "-c", LOCK, *TYPECHECK)
+    session.run("pyright", "-p", "pyrightconfig.json", "packages/aria2mano/src", "packages/aria2mesh/src")
 
 
 @nox.session

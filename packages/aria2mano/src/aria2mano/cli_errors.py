@@ -180,7 +180,8 @@ class OutputPath(click.Path):
 
     def convert(self, value, param, ctx):
         path = super().convert(value, param, ctx)
-        problem = output_problem(Path(path), self.folder)
+        assert isinstance(path, Path)  # path_type=Path
+        problem = output_problem(path, self.folder)
         if problem is not None:
             self.fail(f"{path}: {problem}", param, ctx)
         return path

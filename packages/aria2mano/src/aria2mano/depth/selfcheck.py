@@ -85,7 +85,7 @@ class SelfCheck:
 def _orb_matches(a: np.ndarray, b: np.ndarray, p: SelfCheckParams) -> tuple[np.ndarray, np.ndarray]:
     """Sub-pixel positions (M, 2) in ``a`` and ``b`` of ORB features matched both ways, each
     patch of ``a`` tracked into ``b`` from its match."""
-    orb = cv2.ORB_create(p.features)
+    orb = cv2.ORB.create(p.features)
     ka, da = orb.detectAndCompute(a, None)
     kb, db = orb.detectAndCompute(b, None)
     if da is None or db is None:
@@ -93,8 +93,8 @@ def _orb_matches(a: np.ndarray, b: np.ndarray, p: SelfCheckParams) -> tuple[np.n
     found = cv2.BFMatcher(cv2.NORM_HAMMING, crossCheck=True).match(da, db)
     if not found:
         return np.zeros((0, 2), np.float32), np.zeros((0, 2), np.float32)
-    pa = np.float32([ka[m.queryIdx].pt for m in found])
-    pb = np.float32([kb[m.trainIdx].pt for m in found])
+    pa = np.array([ka[m.queryIdx].pt for m in found], np.float32)
+    pb = np.array([kb[m.trainIdx].pt for m in found], np.float32)
     pb, ok, _ = cv2.calcOpticalFlowPyrLK(
         a, b, pa, pb.copy(), winSize=(15, 15), maxLevel=1, flags=cv2.OPTFLOW_USE_INITIAL_FLOW
     )

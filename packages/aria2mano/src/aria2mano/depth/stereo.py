@@ -45,7 +45,7 @@ class SGBMMatcher:
     def __call__(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         n = int(np.ceil(self.max_disparity / 16) * 16)
         b = self.block_size
-        sgbm = cv2.StereoSGBM_create(
+        sgbm = cv2.StereoSGBM.create(
             minDisparity=0,
             numDisparities=n,
             blockSize=b,

@@ -96,7 +96,9 @@ def minimize_batched(
         y_hist.append(y * (rho > 0))
         rho_hist.append(rho)
         if len(s_hist) > history:
-            s_hist.pop(0), y_hist.pop(0), rho_hist.pop(0)
+            s_hist.pop(0)
+            y_hist.pop(0)
+            rho_hist.pop(0)
         change = (loss - loss_new).abs() <= ftol * torch.maximum(loss.abs(), torch.ones_like(loss))
         pg = (g_new * ~(((x_new <= lo) & (g_new > 0)) | ((x_new >= hi) & (g_new < 0)))).abs().amax(1)
         active &= ~(change | (pg <= gtol))

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from aria2mano import __version__
 from aria2mano.errors import InputError
@@ -84,7 +85,7 @@ def palm_frame(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 HAND_LENGTH_M = (0.10, 0.30)
 
 
-def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
+def make_canonical_hand(model: ManoModel, betas: ArrayLike) -> CanonicalHand:
     """Bake one shape of ``model`` into a canonical hand. Raises ``InputError`` for betas that
     are not 10 finite numbers or give a hand outside ``HAND_LENGTH_M``."""
     betas = np.asarray(betas, dtype=np.float64)
@@ -137,7 +138,7 @@ def make_canonical_hand(model: ManoModel, betas: np.ndarray) -> CanonicalHand:
 def save_canonical_hand(hand: CanonicalHand, path: str | os.PathLike[str]) -> Path:
     path = Path(path)
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(hand.header)), **hand.arrays)
+        np.savez(f, header=np.array(json.dumps(hand.header)), **hand.arrays)  # pyright: ignore[reportArgumentType]  # numpy's stub: **arrays could name allow_pickle
     return path
 
 

@@ -70,6 +70,21 @@ class ManoLayer(nn.Module):
     ``add_mean_pose=True`` to add the model's ``hands_mean`` as smplx does by default.
     """
 
+    # The buffers registered in __init__ (nn.Module.__getattr__ would type them Tensor | Module).
+    v_template: torch.Tensor
+    shapedirs: torch.Tensor
+    j_template: torch.Tensor
+    j_shapedirs: torch.Tensor
+    weights: torch.Tensor
+    hands_mean: torch.Tensor
+    posedirs: torch.Tensor  # only when use_posedirs
+    faces: torch.Tensor
+    parents: torch.Tensor
+    level_order: torch.Tensor
+    tip_ids: torch.Tensor
+    tip_rows: torch.Tensor
+    landmark_index: torch.Tensor
+
     def __init__(
         self,
         model: ManoModel,

@@ -37,17 +37,17 @@ def entry_members(
     """The tar members of one entry: its image (RGB JPEG or gray PNG), depth (uint16 mm PNG),
     mask PNG and JSON record."""
     if kind == "rgb":
-        image = (
+        picture = (
             ".rgb.jpg",
             cv2.imencode(".jpg", cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 95])[
                 1
             ].tobytes(),
         )
     else:
-        image = (".gray.png", _png(image))
+        picture = (".gray.png", _png(image))
     depth_mm = np.clip(np.round(depth * 1000), 0, 65535).astype(np.uint16)
     return [
-        (key + image[0], image[1]),
+        (key + picture[0], picture[1]),
         (key + ".depth.png", _png(depth_mm)),
         (key + ".mask.png", _png(mask)),
         (key + ".json", json.dumps(record).encode()),

@@ -52,5 +52,5 @@ def write_grasps(
     if score is not None:
         arrays["score"] = np.asarray(score, np.float32)
     with atomic_path(Path(path)) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(header)), **arrays)
+        np.savez(f, header=np.array(json.dumps(header)), **arrays)  # pyright: ignore[reportArgumentType]  # numpy's stub: **arrays could name allow_pickle
     return Path(path)

@@ -26,9 +26,10 @@ import numpy as np
 
 from aria2mano.depth.selfcheck import SelfCheckParams, self_check
 from aria2mano.depth.stereo import Matcher, RectifiedPair, rectify, scaled_K, stereo_depth
+from aria2mano.io.atomic import write_json
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.images import write_depth, write_png
-from aria2mano.pipeline.status import Rejected, StageResult, write_json
+from aria2mano.pipeline.status import Rejected, StageResult
 from aria2mano.pipeline.threads import map_in_threads
 from aria2mano.pipeline.views import (
     VIEW_LABELS,

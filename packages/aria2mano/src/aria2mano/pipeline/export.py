@@ -22,10 +22,9 @@ from pathlib import Path
 from aria2mano import __version__
 from aria2mano.errors import InputError
 from aria2mano.hand.canonical import CanonicalHand, save_canonical_hand
-from aria2mano.io.atomic import remove_temporaries
+from aria2mano.io.atomic import remove_temporaries, write_json
 from aria2mano.io.dataset import entry_members, write_index, write_shard
 from aria2mano.pipeline.entries import Entry, ExportParams, recording_entries
-from aria2mano.pipeline.status import write_json
 
 __all__ = ["ExportParams", "export_job", "merge", "parse_subsets"]
 

@@ -18,10 +18,11 @@ import numpy as np
 
 from aria2mano.fitting.mano_fit import ManoFitter
 from aria2mano.hand.canonical import CanonicalHand
+from aria2mano.io.atomic import write_json
 from aria2mano.io.grasps import write_grasps
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.hands import hands_at
-from aria2mano.pipeline.status import StageResult, write_json
+from aria2mano.pipeline.status import StageResult
 
 
 def run_fit(

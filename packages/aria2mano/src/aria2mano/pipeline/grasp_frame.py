@@ -21,10 +21,11 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from aria2mano.fitting.mano_fit import ManoFitter
+from aria2mano.io.atomic import write_json
 from aria2mano.io.recording import Recording
 from aria2mano.pipeline.hands import FrameHands, hands_at
 from aria2mano.pipeline.images import read_png
-from aria2mano.pipeline.status import Rejected, StageResult, write_json
+from aria2mano.pipeline.status import Rejected, StageResult
 from aria2mano.pipeline.views import PinholeView, pinhole_view
 
 TIPS = [4, 8, 12, 16, 20]
@@ -79,7 +80,7 @@ def candidates(
         elif object_points is not None and len(object_points):  # hidden: its projected points
             uv, seen = view.project_world(T_world_camera, object_points)
             if seen.any():
-                tip_dist = float(cKDTree(uv[seen]).query(tips_uv)[0].mean())
+                tip_dist = float(np.mean(cKDTree(uv[seen]).query(tips_uv)[0]))
         if strict and tip_dist >= params.max_tip_mask_px:
             continue
         left_visible = bool(

@@ -22,7 +22,7 @@ class FrameHands:
 
     def valid(self, side: int) -> np.ndarray:
         """(N, 21) landmarks present for one side (0 left, 1 right)."""
-        return np.isfinite(self.landmarks[:, side]).all(-1)
+        return np.asarray(np.isfinite(self.landmarks[:, side]).all(-1))
 
 
 def hands_at(frames_ns: np.ndarray, hands: HandTracking, traj: Trajectory) -> FrameHands:

@@ -103,7 +103,13 @@ def grabcut(image: np.ndarray, prior: np.ndarray, params: MaskParams, window: bo
     cv2.setRNGSeed(0)
     try:
         cv2.grabCut(
-            np.ascontiguousarray(crop), sub, None, bgd, fgd, params.grabcut_iterations, cv2.GC_INIT_WITH_MASK
+            np.ascontiguousarray(crop),
+            sub,
+            (0, 0, 0, 0),  # rect: unused with GC_INIT_WITH_MASK (OpenCV reads None as this rect)
+            bgd,
+            fgd,
+            params.grabcut_iterations,
+            cv2.GC_INIT_WITH_MASK,
         )
     except cv2.error:  # a window without both classes: keep the prior
         return prior

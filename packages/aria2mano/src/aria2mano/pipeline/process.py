@@ -24,13 +24,14 @@ from aria2mano.fitting.mano_fit import FitParams, ManoFitter
 from aria2mano.hand.canonical import make_canonical_hand
 from aria2mano.hand.layer import ManoLayer
 from aria2mano.hand.model_file import load_mano
+from aria2mano.io.atomic import write_json
 from aria2mano.io.recording import read_recording
 from aria2mano.pipeline.depth import DepthParams, run_depth
 from aria2mano.pipeline.fit import run_fit
 from aria2mano.pipeline.grasp_frame import GraspFrameParams, load_grasp_frame, run_grasp_frame
 from aria2mano.pipeline.masks import MaskParams, run_masks
 from aria2mano.pipeline.prompts import HttpLocator, load_stage_prompts, run_prompts
-from aria2mano.pipeline.status import STAGES, StageResult, run_stage, write_json
+from aria2mano.pipeline.status import STAGES, StageResult, run_stage
 
 # What each stage reads of the recording (Recording.input_digests); its fingerprint covers them.
 INPUTS = {
@@ -167,7 +168,7 @@ def _pending_review(rec_id: str, folder: Path) -> StageResult:
     return StageResult([write_json(folder / "review.json", doc, sort_keys=True)])
 
 
-def set_review(work: Path, decision: str, reviewer: str | None = None, notes: str = "") -> Path:
+def set_review(work: Path, decision: str, reviewer: str | None = None, notes: str | None = "") -> Path:
     """Record a review decision for one processed recording (what the review app's buttons do)."""
     if decision not in ("accept", "reject", "pending"):
         raise InputError(f"decision: expected accept, reject or pending, got {decision!r}")

@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import Protocol
 
 from aria2mano.errors import InputError
+from aria2mano.io.atomic import write_json
 from aria2mano.io.recording import Recording
-from aria2mano.pipeline.status import Rejected, StageResult, write_json
+from aria2mano.pipeline.status import Rejected, StageResult
 
 
 @dataclass(frozen=True)

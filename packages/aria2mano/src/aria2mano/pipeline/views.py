@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from aria2mano.geometry.cameras import Camera, pinhole_maps
 from aria2mano.io.recording import CameraStream
@@ -49,7 +50,7 @@ class PinholeView:
         out[~valid] = 0
         return out
 
-    def from_raw(self, uv_raw: np.ndarray) -> np.ndarray:
+    def from_raw(self, uv_raw: ArrayLike) -> np.ndarray:
         """Raw (distorted) image pixels (N, 2) -> this view's pixels, through the camera model."""
         uv_raw = np.asarray(uv_raw, np.float64).reshape(-1, 2)
         if not len(uv_raw):
@@ -128,6 +129,6 @@ def fill_holes(depth: np.ndarray, max_px: float) -> np.ndarray:
         empty.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5, labelType=cv2.DIST_LABEL_PIXEL
     )
     values = np.concatenate([[0.0], depth[~empty]]).astype(np.float32)  # label k: k-th measured pixel
-    out = values[labels]
+    out = values[labels]  # pyright: ignore[reportCallIssue, reportArgumentType]  # int32 labels; the stub allows float
     out[dist > max_px] = 0.0
     return out

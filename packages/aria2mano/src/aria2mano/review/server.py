@@ -49,9 +49,10 @@ import cv2
 import numpy as np
 
 from aria2mano.errors import InputError
+from aria2mano.io.atomic import write_json
 from aria2mano.io.recording import Recording, read_recording
 from aria2mano.pipeline.process import ProcessConfig, process_recording, set_review
-from aria2mano.pipeline.status import STAGES, read_status, write_json
+from aria2mano.pipeline.status import STAGES, read_status
 from aria2mano.pipeline.views import PinholeView, pinhole_view
 
 MAX_BODY_BYTES = 1 << 20
@@ -266,6 +267,8 @@ class ReviewApp:
     def set_decision(self, rec_id: str, body: dict) -> dict:
         self._recording(rec_id)
         decision = _text(body, "decision", None)
+        if decision is None:
+            raise InputError("decision: expected accept, reject or pending, got None")
         set_review(self.work / rec_id, decision, _text(body, "reviewer", None), _text(body, "notes", ""))
         return {"decision": decision}
 

@@ -13,6 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from trimesh.visual import ColorVisuals, TextureVisuals
+
+from aria2mesh.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -27,7 +30,10 @@ class Appearance:
 
     @classmethod
     def from_json(cls, doc: dict) -> Appearance:
-        return cls(tuple(float(c) for c in doc["rgb"]), doc.get("source", "seeded"))
+        rgb = tuple(float(c) for c in doc["rgb"])
+        if len(rgb) != 3:
+            raise InputError(f"appearance.rgb: expected 3 numbers, got {doc['rgb']!r}")
+        return cls(rgb, doc.get("source", "seeded"))
 
 
 def name_seed(name: str) -> int:
@@ -45,12 +51,12 @@ def seeded_appearance(name: str) -> Appearance:
 def mesh_appearance(mesh: trimesh.Trimesh, name: str) -> Appearance:
     """The source mesh's own mean colour when it carries one, else :func:`seeded_appearance`."""
     visual = mesh.visual
-    if visual.kind == "texture":
+    if isinstance(visual, TextureVisuals):  # kind "texture"
         image = getattr(visual.material, "image", None) or getattr(visual.material, "baseColorTexture", None)
         if image is not None:
             rgb = np.asarray(image.convert("RGB"), float).reshape(-1, 3).mean(0) / 255.0
             return Appearance(tuple(rgb.tolist()), "mesh texture")
-    if visual.kind in ("vertex", "face"):
+    if isinstance(visual, ColorVisuals) and visual.kind in ("vertex", "face"):
         colours = visual.vertex_colors if visual.kind == "vertex" else visual.face_colors
         rgb = np.asarray(colours, float)[:, :3].mean(0) / 255.0
         return Appearance(tuple(rgb.tolist()), f"mesh {visual.kind} colours")

@@ -89,6 +89,7 @@ def source_mesh(spec: ObjectSpec, scene: SceneSource, params: BuildParams) -> tr
     if spec.mesh is None:
         from aria2mesh.mesh.tsdf import reconstruct_object
 
+        assert spec.mask_id is not None  # read_scene_source: an object has a mesh or a mask_id
         return reconstruct_object(scene.views, spec.mask_id, spec.name, params.tsdf_voxel_m)
     mesh = load_mesh(spec.mesh)
     if not spec.repair:

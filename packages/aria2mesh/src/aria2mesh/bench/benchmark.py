@@ -149,6 +149,7 @@ def _oracle_for_object(args: tuple) -> tuple[str, dict, dict | None]:
     asset = Path(obj["asset"])  # resolved by build_bench
     sim = GraspSim(asset / "object.xml", sim_dir, hand, params)
     mesh = trimesh.load(asset / "visual.obj", force="mesh")
+    assert isinstance(mesh, trimesh.Trimesh)  # force="mesh" flattens the file into one Trimesh
     mesh.apply_transform(sim.object_rest_pose)
     chosen, stats = synthesise(sim, hand, mesh, count=count, seed=seed)
     if not chosen:

@@ -57,6 +57,7 @@ def evaluate_object(job: ObjectJob) -> list[dict]:
     pos, rot = to_sim_frame(sim, job.T_world_object, job.wrist_pos, job.wrist_rot)
     outcomes = sim.run(pos, rot, job.fingers, hand["palm_axes"])
     mesh = trimesh.load(job.object_dir / "visual.obj", force="mesh")
+    assert isinstance(mesh, trimesh.Trimesh)  # force="mesh" flattens the file into one Trimesh
     mesh.apply_transform(sim.object_rest_pose)
     metrics = MetricComputer(hand, mesh)(rot, pos, job.fingers)
     return [
@@ -105,6 +106,7 @@ def grasps_in_world(grasps: Grasps) -> Grasps:
     if grasps.frame == "world":
         return grasps
     t = grasps.T_world_camera
+    assert t is not None  # camera-frame grasps carry it (read_grasps refuses them without)
     g = grasps.subset(np.arange(len(grasps)))
     g.wrist_position = grasps.wrist_position @ t[:3, :3].T + t[:3, 3]
     g.wrist_rotation = t[:3, :3] @ grasps.wrist_rotation

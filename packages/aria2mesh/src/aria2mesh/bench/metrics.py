@@ -73,7 +73,9 @@ class MetricComputer:
         faces, ring = capped_faces(hand)
         rest = hand["rest_vertices"]
         closed = trimesh.Trimesh(np.vstack([rest, rest[ring].mean(0)]), faces, process=False)
-        self.interior = closed.voxelized(volume_pitch).fill().points
+        grid = closed.voxelized(volume_pitch)
+        assert grid is not None  # the default ("subdivide") voxelizer always makes one
+        self.interior = grid.fill().points
         nearest = cKDTree(rest).query(self.interior)[1]
         self.interior_weights = hand["lbs_weights"][nearest]
 

@@ -159,6 +159,7 @@ def _scene_entries(job: tuple) -> tuple[list[tuple[dict, list[tuple[str, bytes]]
                     if name not in grasps_by_object or mask.sum() < params.min_pixels:
                         continue
                     click = click_pixel(mask)
+                    assert click is not None  # the mask has min_pixels pixels or more
                     image, depth, mask_w, Kw, click_w, (x0, y0, s) = model_window(
                         frame.rgb, frame.depth, mask, K, click
                     )

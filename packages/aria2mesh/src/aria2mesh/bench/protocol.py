@@ -36,6 +36,10 @@ from aria2mesh.assets import contact
 from aria2mesh.errors import InputError
 from aria2mesh.io.canonical_hand import CanonicalHand
 
+# The table's friction (slide, torsion, roll) and solref as numbers (contact.TABLE holds MJCF text).
+_slide, _torsion, _roll = (float(v) for v in contact.TABLE["friction"].split())
+_timeconst, _dampratio = (float(v) for v in contact.TABLE["solref"].split())
+
 
 @dataclass(frozen=True)
 class ProtocolParams:
@@ -61,8 +65,8 @@ class ProtocolParams:
     # The table every object stands on (top at z = 0): half extents and friction (slide,
     # torsion, roll), as aria2mesh.assets.contact builds it; robot-hand simulations read them.
     table_half_m: tuple[float, float, float] = contact.TABLE_SIZE
-    table_friction: tuple[float, float, float] = tuple(float(v) for v in contact.TABLE["friction"].split())
-    table_solref: tuple[float, float] = tuple(float(v) for v in contact.TABLE["solref"].split())
+    table_friction: tuple[float, float, float] = (_slide, _torsion, _roll)
+    table_solref: tuple[float, float] = (_timeconst, _dampratio)
     table_condim: int = int(contact.TABLE["condim"])
 
     @property
@@ -96,8 +100,9 @@ class ProtocolParams:
                 raise InputError(f"{where}.{key}: expected {_kind(default)}, got {value!r}")
             if isinstance(default, int) and not isinstance(value, int):
                 raise InputError(f"{where}.{key}: expected {_kind(default)}, got {value!r}")
+            # A tuple takes the list's numbers, a number its one item (items is [value]).
             values[key] = (
-                tuple(float(v) for v in items) if isinstance(default, tuple) else type(default)(value)
+                tuple(float(v) for v in items) if isinstance(default, tuple) else type(default)(items[0])
             )
         return cls(**values)
 

@@ -20,7 +20,9 @@ class MeshSDF:
         lo = mesh.bounds[0] - margin
         shape = np.ceil((mesh.bounds[1] + margin - lo) / pitch).astype(int) + 1
         self.origin, self.shape = lo, shape
-        vox = mesh.voxelized(pitch).fill()
+        grid = mesh.voxelized(pitch)
+        assert grid is not None  # the default ("subdivide") voxelizer always makes one
+        vox = grid.fill()
         inside = np.zeros(shape, dtype=bool)
         idx = np.round((vox.points - lo) / pitch).astype(int)
         ok = ((idx >= 0) & (idx < shape)).all(1)

@@ -101,7 +101,7 @@ def objects_synth(
     dirs = write_scenes(rows, output, per_scene)
     click.echo(f"wrote {len(objs)} objects in {len(dirs)} scene directories under {output}")
     if avoided:
-        nearest = min(o.nearest_avoided_m for o in objs)
+        nearest = min(o.nearest_avoided_m for o in objs if o.nearest_avoided_m is not None)
         click.echo(f"nearest avoided object (of {len(avoided)}): {nearest * 1000:.2f} mm Chamfer")
 
 

@@ -59,14 +59,13 @@ class Grasps:
     @staticmethod
     def concatenate(parts: list[Grasps]) -> Grasps:
         first = parts[0]
-        cat = lambda name: (
-            None if getattr(first, name) is None else np.concatenate([getattr(p, name) for p in parts])
-        )
+        join = lambda name: np.concatenate([getattr(p, name) for p in parts])
+        cat = lambda name: None if getattr(first, name) is None else join(name)
         return Grasps(
-            cat("wrist_position"),
-            cat("wrist_rotation"),
-            cat("finger_rotations"),
-            cat("landmarks"),
+            join("wrist_position"),
+            join("wrist_rotation"),
+            join("finger_rotations"),
+            join("landmarks"),
             first.frame,
             first.hand_checksum,
             first.side,
@@ -157,5 +156,5 @@ def write_grasps(grasps: Grasps, path: str | os.PathLike[str]) -> Path:
     if grasps.score is not None:
         arrays["score"] = grasps.score.astype(np.float32)
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(header)), **arrays)
+        np.savez(f, header=np.array(json.dumps(header)), **arrays)  # pyright: ignore[reportArgumentType]  # numpy's stub: **arrays could name allow_pickle
     return path

@@ -10,6 +10,7 @@ shape compared with itself measures about 0.3 mm, not 0.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,8 +35,8 @@ def _centred(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
 
 def surface(mesh: trimesh.Trimesh, queries: int = 1000, seed: int = 0) -> Surface:
     dense = int(np.clip(mesh.area * DENSITY_PER_M2, 5 * queries, MAX_DENSE))
-    q, _ = trimesh.sample.sample_surface(mesh, queries, seed=seed)
-    d, _ = trimesh.sample.sample_surface(mesh, dense, seed=seed + 1)
+    q = trimesh.sample.sample_surface(mesh, queries, seed=seed)[0]
+    d = trimesh.sample.sample_surface(mesh, dense, seed=seed + 1)[0]
     return Surface(_centred(mesh, q), cKDTree(_centred(mesh, d)))
 
 
@@ -47,13 +48,13 @@ def chamfer_m(a: Surface, b: Surface, turns: int = 12, queries: int | None = Non
     for angle in np.arange(turns) * 2 * np.pi / turns:
         c, s = np.cos(angle), np.sin(angle)
         turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])  # b turned by angle about z
-        d_ba = a.dense.query(qb @ turn.T)[0].mean()
-        d_ab = b.dense.query(qa @ turn)[0].mean()  # a turned back: the same relative pose
+        d_ba = np.mean(a.dense.query(qb @ turn.T)[0])
+        d_ab = np.mean(b.dense.query(qa @ turn)[0])  # a turned back: the same relative pose
         best = min(best, 0.5 * (d_ab + d_ba))
     return float(best)
 
 
-def nearest_m(surfaces: list[Surface], b: Surface) -> float:
+def nearest_m(surfaces: Sequence[Surface], b: Surface) -> float:
     """The smallest Chamfer distance from ``b`` to any of ``surfaces``. A 100-point estimate of
     each (its error is a few per cent) picks the candidates: only those estimated under twice
     the smallest estimate are measured in full."""

@@ -78,5 +78,5 @@ def decompose(
             arrays = {"count": np.array(len(parts))}
             for i, p in enumerate(parts):
                 arrays[f"v{i}"], arrays[f"f{i}"] = p.vertices, p.faces
-            np.savez(f, **arrays)
+            np.savez(f, **arrays)  # pyright: ignore[reportArgumentType]  # numpy's stub: **arrays could name allow_pickle
     return parts, False

@@ -39,6 +39,8 @@ def icp_similarity(
     for _ in range(iterations):
         current = model @ total[:3, :3].T + total[:3, 3]
         dist, nearest = cKDTree(current).query(obs)
+        assert isinstance(dist, np.ndarray)  # (M, 3) queries give (M,) arrays
+        assert isinstance(nearest, np.ndarray)
         keep = dist <= np.quantile(dist, trim)
         s, r, t = umeyama(current[nearest[keep]], obs[keep])
         step = np.eye(4)

@@ -68,7 +68,7 @@ def table_plane(
 
 def reconstruct_object(
     view_specs: list[ViewSpec],
-    mask_id: int | None,
+    mask_id: int,
     name: str,
     voxel: float = 0.002,
     truncation_voxels: float = 3.0,

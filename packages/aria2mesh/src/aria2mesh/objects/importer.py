@@ -130,7 +130,7 @@ def _visual_meshes_from_fragments(folder: Path) -> list[Path]:
             root = ET.parse(xml_file).getroot()
         except ET.ParseError:
             continue
-        mesh_files = {m.get("name"): m.get("file") for m in root.iter("mesh") if m.get("file")}
+        mesh_files = {m.get("name"): file for m in root.iter("mesh") if (file := m.get("file"))}
         for geom in root.iter("geom"):
             cls, name = geom.get("class", ""), geom.get("name", "")
             if geom.get("mesh") and "col" not in cls and not COLLISION_NAME.search(name):
@@ -252,6 +252,7 @@ def import_collection(root: Path, work_dir: Path) -> ImportResult:
             mesh, path = parts[0], found.files[0]  # referenced in place
         else:
             mesh = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
+            assert isinstance(mesh, trimesh.Trimesh)  # meshes concatenate into a mesh
             path = work_dir / "merged" / f"{name}.obj"
             path.parent.mkdir(parents=True, exist_ok=True)
             with atomic_path(path) as tmp:

@@ -90,7 +90,7 @@ def urdf_visual_parts(path: Path) -> list[trimesh.Trimesh]:
         if parent is not None and child is not None:
             parent_of[child.get("link")] = (parent.get("link"), _origin(joint.find("origin")))
 
-    def pose(link: str, depth: int = 0) -> np.ndarray:
+    def pose(link: str | None, depth: int = 0) -> np.ndarray:
         if link not in parent_of or depth > 64:
             return np.eye(4)
         parent, T = parent_of[link]

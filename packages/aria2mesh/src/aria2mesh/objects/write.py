@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import trimesh
@@ -11,7 +12,7 @@ from aria2mesh.io.scene_source import write_scene_source
 
 
 def write_scenes(
-    objects: list[tuple[str, str, str, float, trimesh.Trimesh | Path]],
+    objects: Sequence[tuple[str, str, str, float, trimesh.Trimesh | Path]],
     out: Path,
     per_scene: int,
     prefix: str = "scene",

@@ -63,13 +63,14 @@ class Surroundings:
         table = colorsys.hsv_to_rgb(r["table_hue"], 0.5, r["table_value"])
         tilt, azimuth = np.deg2rad(r["light_tilt_deg"]), rng.uniform(0, 2 * np.pi)
         direction = (np.sin(tilt) * np.cos(azimuth), np.sin(tilt) * np.sin(azimuth), -np.cos(tilt))
+        dx, dy, dz = (float(d) for d in direction)
         return cls(
-            tuple(table),
+            table,
             r["floor_grey"],
             r["head_ambient"],
             r["head_diffuse"],
             r["light_diffuse"],
-            tuple(float(d) for d in direction),
+            (dx, dy, dz),
         )
 
     def to_json(self) -> dict:
@@ -157,6 +158,7 @@ def dress(spec: mujoco.MjSpec, scene_dir: Path, surroundings: Surroundings) -> l
         _material(spec, name, _dots(spec, name, rgb, rgb * 0.5, DOT_DENSITY, 7))
         mesh = spec.mesh(f"{name}_visual")
         surface = trimesh.load(asset / "visual.obj", force="mesh", process=False)
+        assert isinstance(surface, trimesh.Trimesh)  # force="mesh" flattens the file into one Trimesh
         mesh.file = ""
         mesh.uservert = surface.vertices.ravel().tolist()
         mesh.userface = surface.faces.ravel().tolist()

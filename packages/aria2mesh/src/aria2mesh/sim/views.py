@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 from PIL import Image
 
 from aria2mesh import __version__
@@ -21,7 +22,7 @@ def ring_cameras(
     *,
     distance: float = 0.7,
     elevation_deg: float = 40.0,
-    target: tuple[float, float, float] = (0.0, 0.0, 0.05),
+    target: ArrayLike = (0.0, 0.0, 0.05),
     fovy_deg: float = 55.0,
     start_deg: float = -90.0,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
