@@ -39,6 +39,16 @@ def test_copies_are_identical(relative: str) -> None:
     assert not differing, f"{relative} differs from {first}'s copy in {differing}"
 
 
+def test_the_input_error_classes_are_identical() -> None:
+    """Each package's ``errors.py`` holds its own exceptions, but ``InputError`` itself, whose
+    ``param`` the copied ``cli_errors.by_flag`` reads, is the same class text in all three."""
+    import importlib
+    import inspect
+
+    texts = {p: inspect.getsource(importlib.import_module(f"{p}.errors").InputError) for p in SOURCES}
+    assert len(set(texts.values())) == 1, f"InputError differs between {sorted(texts)}"
+
+
 @pytest.mark.parametrize("name", CONSTANT_COPIES)
 def test_constant_copies_are_equal(name: str) -> None:
     import importlib

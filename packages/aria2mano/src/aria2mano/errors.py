@@ -2,9 +2,7 @@
 
 
 class InputError(ValueError):
-    """Bad user input: a missing file, a wrong field, a malformed array.
-
-    The message names the file or field and what was expected, on one line.
+    """Bad user input; the message names the file or field and what was expected.
 
     ``param``: the library parameter the message is about, when it is one. The message then
     starts with that name, and a command's error boundary (``cli_errors``) puts the command's

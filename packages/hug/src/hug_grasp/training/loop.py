@@ -41,7 +41,7 @@ from hug_grasp.data.stream import GraspStream, StreamParams, collate
 from hug_grasp.errors import InputError
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.atomic import atomic_path, remove_temporaries
-from hug_grasp.io.canonical_hand import load_canonical_hand
+from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.checkpoint import load_checkpoint, save_checkpoint
 from hug_grasp.model.hug_model import HugConfig, HugModel
 from hug_grasp.training.trainer import TrainConfig, Trainer
@@ -302,7 +302,7 @@ class RunSaver:
     model_cfg: HugConfig
     train_cfg: TrainConfig
     normaliser: Normaliser
-    hand: object  # io.canonical_hand.CanonicalHand
+    hand: CanonicalHand
     hand_file: Path
     sources: dict
 
