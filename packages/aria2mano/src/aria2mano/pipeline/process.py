@@ -168,8 +168,9 @@ def _pending_review(rec_id: str, folder: Path) -> StageResult:
     return StageResult([write_json(folder / "review.json", doc, sort_keys=True)])
 
 
-def set_review(work: Path, decision: str, reviewer: str | None = None, notes: str | None = "") -> Path:
-    """Record a review decision for one processed recording (what the review app's buttons do)."""
+def set_review(work: Path, decision: str | None, reviewer: str | None = None, notes: str | None = "") -> Path:
+    """Record a review decision for one processed recording (what the review app's buttons do);
+    a ``decision`` other than accept, reject or pending (None included) is an ``InputError``."""
     if decision not in ("accept", "reject", "pending"):
         raise InputError(f"decision: expected accept, reject or pending, got {decision!r}")
     if not (work / "mano_fit" / "status.json").exists():

@@ -267,8 +267,6 @@ class ReviewApp:
     def set_decision(self, rec_id: str, body: dict) -> dict:
         self._recording(rec_id)
         decision = _text(body, "decision", None)
-        if decision is None:
-            raise InputError("decision: expected accept, reject or pending, got None")
         set_review(self.work / rec_id, decision, _text(body, "reviewer", None), _text(body, "notes", ""))
         return {"decision": decision}
 
