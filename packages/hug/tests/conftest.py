@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import io
 import json
+import tarfile
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 import torch
@@ -50,6 +53,53 @@ def write_hand(
 def write_hand_fixture():
     """A writer of random canonical-hand files built from the format spec (docs/formats.md)."""
     return write_hand
+
+
+DATASET_K = [[200.0, 0.0, 111.5], [0.0, 200.0, 111.5], [0.0, 0.0, 1.0]]
+
+
+def dataset_entry(key: str, wrist_x: float) -> dict[str, bytes]:
+    """One 224 x 224 entry: a table at 0.8 m, a 6 cm box at 0.6 m under the click, its mask."""
+    depth = np.full((224, 224), 800, np.uint16)
+    depth[90:134, 90:134] = 600
+    mask = np.zeros((224, 224), np.uint8)
+    mask[90:134, 90:134] = 255
+    rgb = np.random.default_rng(0).integers(0, 255, (224, 224, 3), dtype=np.uint8)
+    grasp = {
+        "wrist_position": [wrist_x, 0.0, 0.5],
+        "wrist_rotation": np.eye(3).tolist(),
+        "finger_rotations": np.tile(np.eye(3), (15, 1, 1)).tolist(),
+    }
+    record = {"key": key, "K": DATASET_K, "click": [112, 112], "grasp": grasp}
+    png = lambda a: cv2.imencode(".png", a)[1].tobytes()
+    return {
+        "json": json.dumps(record).encode(),
+        "rgb.jpg": cv2.imencode(".jpg", rgb)[1].tobytes(),
+        "depth.png": png(depth),
+        "mask.png": png(mask),
+    }
+
+
+def write_dataset(root: Path, wrists: list[float]) -> Path:
+    """A one-shard ``hug.dataset`` folder of ``dataset_entry``s, one per wrist x (keys rec/000000...)."""
+    root.mkdir(parents=True)
+    (root / "shards").mkdir()
+    with tarfile.open(root / "shards" / "000000.tar", "w") as tar:
+        for i, x in enumerate(wrists):
+            for member, data in dataset_entry(f"rec/{i:06d}", x).items():
+                info = tarfile.TarInfo(f"rec_{i:06d}.{member}")
+                info.size = len(data)
+                tar.addfile(info, io.BytesIO(data))
+    doc = {"format": "hug.dataset", "version": 1, "hand": "hand.npz", "index": "index.csv"}
+    doc |= {"subsets": [], "shards": [{"path": "shards/000000.tar"}]}
+    (root / "dataset.json").write_text(json.dumps(doc))
+    return root
+
+
+@pytest.fixture(name="write_dataset")
+def write_dataset_fixture():
+    """A writer of small ``hug.dataset`` folders (``write_dataset``)."""
+    return write_dataset
 
 
 def tiny_config() -> HugConfig:

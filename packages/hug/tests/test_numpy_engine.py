@@ -52,6 +52,14 @@ ABLATIONS = {
     "shape_code": {"shape_points": 64, "use_points": False, "fusion_norm": True},
     "shape_code_points": {"shape_points": 32, "frame": "gravity"},
     "shape_only": {"shape_points": 64, "use_points": False, "use_image": False, "fusion_norm": True},
+    # the percentile code: torch.quantile against np.percentile, in the gravity frame
+    "shape_percentiles": {
+        "shape_points": 64,
+        "shape_code": "percentiles",
+        "use_points": False,
+        "use_image": False,
+        "frame": "gravity",
+    },
 }
 
 

@@ -84,7 +84,9 @@ def test_resume_continues_the_same_loss_curve(tmp_path: Path, write_hand, tiny_c
 
 def test_configs_carry_the_training_budget_they_are_meant_for() -> None:
     """``small`` (and any config built on it) trains with CPU-sized batches, and a warm-up and EMA
-    that start within the run; ``default`` keeps the paper's settings."""
+    that start within the run; ``default`` keeps the paper's settings. CPU-sized: 16 scenes a
+    step for a model that encodes an image or a point cloud, 256 for one that reads only the
+    percentile code of cached samples (its step costs the flow's, about 0.1 s)."""
     from hug_grasp.training.configs import load_config, shipped_configs
 
     _, paper, _ = load_config("default")
@@ -93,7 +95,8 @@ def test_configs_carry_the_training_budget_they_are_meant_for() -> None:
         model, train, _ = load_config(name)
         if model.image_encoder != "small":
             continue
-        assert train.batch_size <= 16
+        flow_only = train.sample_cache and model.shape_code == "percentiles"
+        assert train.batch_size <= (256 if flow_only and not (model.use_points or model.use_image) else 16)
         assert train.warmup < train.steps / 10
         assert train.ema_start < train.steps / 5
     _, ablation, _ = load_config("no_3d_loss")  # based on the paper's model: the paper's budget

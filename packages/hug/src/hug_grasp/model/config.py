@@ -10,6 +10,10 @@ from dataclasses import asdict, dataclass, field, fields
 from hug_grasp.data.samples import FRAMES, SampleParams
 from hug_grasp.errors import InputError
 
+SHAPE_CODES = ("pointnet", "percentiles")
+SHAPE_PERCENTILES = (5.0, 25.0, 50.0, 75.0, 95.0)
+SHAPE_PERCENTILE_SCALE_M = 0.02  # the percentiles' typical spread over objects (about 1-2 cm)
+
 
 @dataclass(frozen=True)
 class PointNeXtConfig:
@@ -62,6 +66,12 @@ class HugConfig:
     # click's place on it without going through the token stack. 0: no shape code.
     shape_points: int = 0
     shape_width: int = 64
+    # What the shape code computes from those k points: "pointnet" (above) or "percentiles",
+    # the 5th, 25th, 50th, 75th and 95th percentiles of their x, y and z (15 numbers, divided by
+    # SHAPE_PERCENTILE_SCALE_M) through an MLP (15 -> fusion_dim -> fusion_dim): a fixed
+    # summary of the neighbourhood's extent that needs no point MLP, so it trains at the flow's
+    # speed (docs/results.md, "A network on the lookup's descriptor").
+    shape_code: str = "pointnet"
 
     def __post_init__(self) -> None:
         if self.frame not in FRAMES:
@@ -72,6 +82,10 @@ class HugConfig:
             raise InputError(
                 f"model.shape_points {self.shape_points!r}: expected a count from 0 (none) "
                 f"to num_points ({self.num_points})"
+            )
+        if self.shape_code not in SHAPE_CODES:
+            raise InputError(
+                f"model.shape_code {self.shape_code!r}: expected one of {', '.join(SHAPE_CODES)}"
             )
         if not (self.use_points or self.use_image or self.shape_points):
             raise InputError(

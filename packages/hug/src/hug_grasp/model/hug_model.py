@@ -9,8 +9,9 @@ Scene (once per frame and click):
   fusion: a query token (Fourier features of the query) cross-attends to the 256 tokens, then a
   4-layer pre-norm transformer over [query, tokens] (with ``fusion_norm``, a final LayerNorm);
   with ``shape_points`` k > 0, the local shape code is added to the fused query token:
-  code = MLP(max_i PointMLP(p_i - q)) over the k crop points p_i nearest the query q; with
-  neither points nor image ("shape only") the code is also the one scene token.
+  code = MLP(max_i PointMLP(p_i - q)) over the k crop points p_i nearest the query q, or with
+  ``shape_code`` "percentiles" code = MLP(percentiles_{5,25,50,75,95}(p_i - q) per axis / 2 cm);
+  with neither points nor image ("shape only") the code is also the one scene token.
 Flow (50 Euler steps, K samples in one batch): 3 group tokens (wrist translation, wrist rotation,
 finger rotations) embedded from the normalised 99-d state, 6 DiT blocks conditioned on
 c = t_emb + MLP(query token), cross-attending to the scene tokens, 3 output heads -> velocity.
@@ -25,7 +26,12 @@ import torch
 from torch import nn
 
 from hug_grasp.data.grasp_state import GROUPS
-from hug_grasp.model.config import HugConfig, check_guidance
+from hug_grasp.model.config import (
+    SHAPE_PERCENTILE_SCALE_M,
+    SHAPE_PERCENTILES,
+    HugConfig,
+    check_guidance,
+)
 from hug_grasp.model.dit import DiTBlock, FinalLayer, zero_init
 from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
 from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
@@ -34,23 +40,39 @@ from hug_grasp.model.pointnext import PointNeXt
 
 
 class LocalShapeCode(nn.Module):
-    """(B, N, 3) crop points and (B, 3) query, model frame (metres) -> (B, fusion_dim): a
-    PointNet over the ``cfg.shape_points`` points nearest the query, relative to it."""
+    """(B, N, 3) crop points and (B, 3) query, model frame (metres) -> (B, fusion_dim): a code of
+    the ``cfg.shape_points`` points nearest the query, relative to it; ``cfg.shape_code``
+    "pointnet" (a PointNet over them) or "percentiles" (an MLP of their per-axis percentiles,
+    (B, 15) ordered x's five, y's, z's, over ``SHAPE_PERCENTILE_SCALE_M``)."""
 
     def __init__(self, cfg: HugConfig) -> None:
         super().__init__()
         w, d = cfg.shape_width, cfg.fusion_dim
         self.k = cfg.shape_points
-        self.point_mlp = nn.Sequential(
-            nn.Linear(3, w), nn.GELU(), nn.Linear(w, 2 * w), nn.GELU(), nn.Linear(2 * w, 4 * w)
-        )
-        self.out = nn.Sequential(nn.Linear(4 * w, d), nn.GELU(), nn.Linear(d, d))
+        self.point_mlp: nn.Module | None = None
+        if cfg.shape_code == "pointnet":
+            self.point_mlp = nn.Sequential(
+                nn.Linear(3, w), nn.GELU(), nn.Linear(w, 2 * w), nn.GELU(), nn.Linear(2 * w, 4 * w)
+            )
+            code_in = 4 * w
+        else:
+            self.register_buffer("q", torch.tensor(SHAPE_PERCENTILES) / 100.0, persistent=False)
+            code_in = 3 * len(SHAPE_PERCENTILES)
+        self.out = nn.Sequential(nn.Linear(code_in, d), nn.GELU(), nn.Linear(d, d))
 
-    def forward(self, points: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
+    def summary(self, points: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
+        """What ``out`` reads: (B, 4 shape_width) pooled point features, or (B, 15) percentiles
+        over the scale (x's 5th ... 95th, then y's, then z's)."""
         rel = points - query[:, None]
         nearest = rel.square().sum(-1).topk(self.k, dim=1, largest=False).indices
         local = torch.gather(rel, 1, nearest[..., None].expand(-1, -1, 3))
-        return self.out(self.point_mlp(local).amax(1))
+        if self.point_mlp is not None:
+            return self.point_mlp(local).amax(1)
+        spread = torch.quantile(local.float(), self.q, dim=1).permute(1, 2, 0).flatten(1)
+        return spread.to(local.dtype) / SHAPE_PERCENTILE_SCALE_M
+
+    def forward(self, points: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
+        return self.out(self.summary(points, query))
 
 
 class SceneEncoder(nn.Module):
@@ -87,7 +109,7 @@ class SceneEncoder(nn.Module):
 
     def forward(
         self,
-        image: torch.Tensor,
+        image: torch.Tensor | None,
         points: torch.Tensor,
         colours: torch.Tensor,
         K: torch.Tensor,
@@ -212,9 +234,10 @@ class HugModel(nn.Module):
         self.flow = FlowTransformer(self.cfg)
 
     def encode_scene(self, batch: dict) -> torch.Tensor:
-        """The scene tokens of a batch (``data.samples``' keys; ``R_model_camera`` when present)."""
+        """The scene tokens of a batch (``data.samples``' keys; ``R_model_camera`` when present,
+        ``image`` when the config reads it)."""
         return self.scene(
-            batch["image"],
+            batch.get("image"),
             batch["points"],
             batch["colours"],
             batch["K"],

@@ -8,7 +8,8 @@ torch module it computes; the shapes are those of the small config (d = 128, 409
     points (4096, 3) - query -> PointNeXt -> level-2 centroids (256, 3), features (64, 256)
     tokens = MLP([features | patches sampled at the centroids]) + pos(Fourier(centroids))  (256, d)
     q = query_embed(Fourier(query)) + attn(q, tokens);  scene = fusion([q, tokens])       (257, d)
-    (shape_points k > 0) scene[0] += MLP(max over the k points nearest the query of MLP(p - q))
+    (shape_points k > 0) scene[0] += MLP(max over the k points nearest the query of MLP(p - q)),
+    or MLP(their per-axis percentiles / 2 cm) with shape_code "percentiles"
     x ~ N(0, I) (S, 99);  50 Euler steps  x <- x - v(x, t, scene) / 50,  t = 1 ... 1/50
 
 Operators follow torch's: farthest-point sampling from index 0, the ball query's first k
@@ -25,7 +26,7 @@ import numpy as np
 
 from hug_grasp.data.grasp_state import GROUPS
 from hug_grasp.errors import InputError
-from hug_grasp.model.config import HugConfig, check_guidance
+from hug_grasp.model.config import SHAPE_PERCENTILE_SCALE_M, SHAPE_PERCENTILES, HugConfig, check_guidance
 
 F32 = np.float32
 
@@ -315,7 +316,7 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
         tokens = linear(w, "scene.token_mlp.2", hidden) + linear(w, "scene.pos", fourier(w, centroids))
     elif cfg.use_image:  # "RGB only": the patch features are the tokens
         tokens = linear(w, "scene.image_tokens", patches.reshape(len(patches), -1).T)
-    code = local_shape_code(w, cfg.shape_points, inputs["points"], query) if cfg.shape_points else None
+    code = local_shape_code(w, cfg, inputs["points"], query) if cfg.shape_points else None
     if not (cfg.use_points or cfg.use_image):  # "shape only": the code is the one token
         tokens = code[None]
     q = linear(w, "scene.query_embed.2", gelu(linear(w, "scene.query_embed.0", fourier(w, query[None]))))
@@ -334,15 +335,21 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
     return x.astype(F32)
 
 
-def local_shape_code(w: Weights, k: int, points: np.ndarray, query: np.ndarray) -> np.ndarray:
-    """``LocalShapeCode``: the PointNet code of the ``k`` points nearest the query, (fusion_dim,).
-    The max over points makes their order irrelevant, so ``argpartition`` picks the same set as
-    torch's ``topk`` (up to exact ties of distance)."""
+def local_shape_code(w: Weights, cfg: HugConfig, points: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """``LocalShapeCode``: the code of the ``cfg.shape_points`` points nearest the query,
+    (fusion_dim,). The max over points and their percentiles ignore the points' order, so
+    ``argpartition`` picks the same set as torch's ``topk`` (up to exact ties of distance);
+    NumPy's default percentile interpolates linearly, as ``torch.quantile`` does."""
+    k = cfg.shape_points
     rel = points - query
     local = rel[np.argpartition(np.square(rel).sum(-1), k - 1)[:k]]
-    h = gelu(linear(w, "scene.shape.point_mlp.0", local))
-    h = linear(w, "scene.shape.point_mlp.4", gelu(linear(w, "scene.shape.point_mlp.2", h)))
-    return linear(w, "scene.shape.out.2", gelu(linear(w, "scene.shape.out.0", h.max(0))))
+    if cfg.shape_code == "percentiles":
+        spread = np.percentile(local, SHAPE_PERCENTILES, axis=0).T.reshape(-1).astype(F32)
+        code_in = spread / F32(SHAPE_PERCENTILE_SCALE_M)
+    else:
+        h = gelu(linear(w, "scene.shape.point_mlp.0", local))
+        code_in = linear(w, "scene.shape.point_mlp.4", gelu(linear(w, "scene.shape.point_mlp.2", h))).max(0)
+    return linear(w, "scene.shape.out.2", gelu(linear(w, "scene.shape.out.0", code_in)))
 
 
 # --- flow transformer ------------------------------------------------------------------------

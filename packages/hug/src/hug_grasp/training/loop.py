@@ -30,6 +30,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
 import torch
 import torch.distributed as dist
 from torch.utils.data import DataLoader
@@ -113,14 +114,20 @@ def batches(
     *,
     workers: int,
     skip: int = 0,
+    cache: SampleCache | None = None,
 ) -> Iterator[dict]:
     """Endless batches: epoch after epoch of this rank's shards, the first ``skip`` left out.
 
     The stream is a function of the seed and the epoch, so a resumed run that skips the batches
     its checkpoint has seen trains on exactly what the uninterrupted run would have (the skipped
-    ones are still decoded: a few ms per sample). A rank without data would spin while the
-    others wait for it in all-reduce, so an empty epoch is an error."""
-    return itertools.islice(_epochs(data, params, batch, rank, world, workers), skip, None)
+    ones are still decoded: a few ms per sample; from a ``cache``, none is). A rank without data
+    would spin while the others wait for it in all-reduce, so an empty epoch is an error."""
+    epochs = (
+        _epochs(data, params, batch, rank, world, workers)
+        if cache is None
+        else cache.epochs(batch, seed=params.seed, rank=rank)
+    )
+    return itertools.islice(epochs, skip, None)
 
 
 def _epochs(data: list[Dataset], params: StreamParams, batch: int, rank: int, world: int, workers: int):
@@ -140,12 +147,66 @@ def _epochs(data: list[Dataset], params: StreamParams, batch: int, rank: int, wo
             count += 1
             yield item
         if count == 0:
-            raise InputError(
-                f"{', '.join(str(d.root) for d in data)}: rank {rank} got no full batch of {batch}: "
-                f"{len(stream.shards)} shards for {world} ranks x {max(workers, 1)} workers (train with a "
-                "smaller batch_size or fewer workers, or export with a smaller shard_size)"
-            )
+            raise _no_full_batch(data, batch, rank, world, workers, len(stream.shards))
         epoch += 1
+
+
+def _no_full_batch(data: list[Dataset], batch: int, rank: int, world: int, workers: int, shards: int):
+    return InputError(
+        f"{', '.join(str(d.root) for d in data)}: rank {rank} got no full batch of {batch}: "
+        f"{shards} shards for {world} ranks x {max(workers, 1)} workers (train with a "
+        "smaller batch_size or fewer workers, or export with a smaller shard_size)"
+    )
+
+
+def _one(sample: dict) -> dict:
+    return sample  # the loader's collate for single samples: unchanged (picklable for workers)
+
+
+class SampleCache:
+    """This rank's training samples, each entry's made once (``train.sample_cache``): one pass of
+    the stream, without ``drop``'s keys (the image, when the model reads none). ``epochs``
+    yields batches of seeded permutations of them, so a resumed run skips its seen batches at
+    no cost and trains on what the uninterrupted run would have."""
+
+    def __init__(
+        self,
+        data: list[Dataset],
+        params: StreamParams,
+        rank: int,
+        world: int,
+        *,
+        workers: int,
+        drop: tuple[str, ...] = (),
+        progress: bool = False,
+    ) -> None:
+        from tqdm import tqdm
+
+        self.data, self.rank, self.world, self.workers = data, rank, world, workers
+        stream = GraspStream(data, replace(params, shuffle_buffer=0), rank=rank, world_size=world)
+        self.shards = len(stream.shards)
+        loader = DataLoader(
+            stream,
+            batch_size=None,
+            num_workers=workers,
+            collate_fn=_one,
+            worker_init_fn=_leave_stops_to_the_main_process if workers else None,
+        )
+        total = sum(d.doc.get("counts", {}).get("entries") or 0 for d in data) // world
+        self.samples = [
+            {k: v for k, v in sample.items() if k not in drop}
+            for sample in tqdm(loader, desc="cache samples", total=total or None, disable=not progress)
+        ]
+
+    def epochs(self, batch: int, *, seed: int, rank: int) -> Iterator[dict]:
+        if len(self.samples) < batch:
+            raise _no_full_batch(self.data, batch, self.rank, self.world, self.workers, self.shards)
+        epoch = 0
+        while True:
+            order = np.random.default_rng([seed, epoch, rank]).permutation(len(self.samples))
+            for start in range(0, len(order) - batch + 1, batch):
+                yield collate([self.samples[i] for i in order[start : start + batch]])
+            epoch += 1
 
 
 @dataclass(frozen=True)
@@ -365,7 +426,16 @@ def _train(
         subset=subset,
         seed=train_cfg.seed,
     )
-    normaliser = Normaliser.fit(GraspStream(datasets, replace(params, shuffle_buffer=0)), limit=2000)
+    cache = None
+    if train_cfg.sample_cache:
+        drop = () if model_cfg.runs_image_encoder else ("image",)
+        cache = SampleCache(
+            datasets, params, group.rank, group.world, workers=workers, drop=drop, progress=progress
+        )
+    # Every rank fits the same normaliser: from the whole stream, or one rank's cache of it all.
+    whole = cache is not None and group.world == 1
+    fit_from = cache.samples if whole else GraspStream(datasets, replace(params, shuffle_buffer=0))
+    normaliser = Normaliser.fit(fit_from, limit=2000)
     model = HugModel(model_cfg, dinov2).to(group.device)
     kin = HandKinematics(hand).to(group.device)
     trainer = Trainer(model, kin, normaliser, train_cfg, group.device)
@@ -397,6 +467,7 @@ def _train(
         group.world,
         workers=workers,
         skip=trainer.step_count,
+        cache=cache,
     )
     bar = tqdm(
         total=train_cfg.steps,

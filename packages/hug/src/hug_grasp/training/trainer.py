@@ -51,6 +51,11 @@ class TrainConfig:
     # anywhere on the object), "contact" (where the grasp's fingertips touch it) or "click"
     # (the entry's own click, where evaluation queries it)
     query: str = "mask"
+    # Each entry's sample made once, before the first step, and kept in memory; every epoch is a
+    # seeded permutation of them (training/loop.py). For configs whose samples stay the same
+    # between epochs (query "click", no augmentation); only the crop's point subset is then
+    # fixed. The image is kept only when the model reads it.
+    sample_cache: bool = False
 
     POINT_ENCODER_LR_FACTOR = 4.0  # the paper's: PointNeXt learns at 4x the rest's rate
 
@@ -64,6 +69,12 @@ class TrainConfig:
                 raise InputError(
                     f"train.{name} {getattr(self, name)!r}: expected one of {', '.join(allowed)}"
                 )
+        augmented = self.augment_roll_deg or self.augment_colour_jitter
+        if self.sample_cache and (self.query != "click" or augmented):
+            raise InputError(
+                "train.sample_cache: expected train.query click and no augmentation "
+                "(a cached sample would freeze a random query or augmentation)"
+            )
 
     def with_lr(self, lr: float) -> TrainConfig:
         """This config at learning rate ``lr``, the point encoder's at the paper's 4x of it."""
