@@ -36,6 +36,33 @@ mano_dir_option = click.option(
 )
 
 
+def hand_options(command):
+    """``--mano-dir`` and ``--beta``: the MANO model and the shape of the canonical hand a
+    command builds (:func:`canonical_hand`); review, export and grasps must use process's."""
+    beta = click.option(
+        "--beta",
+        default=None,
+        metavar="B0,...,B9",
+        help="The canonical hand's 10 shape values, comma-separated (default: zeros); review, "
+        "export and grasps must be given process's.",
+    )
+    return mano_dir_option(beta(command))
+
+
+def hand_betas(beta: str | None) -> tuple[float, ...]:
+    """``--beta`` as the 10 shape values of the canonical hand (zeros when not given)."""
+    betas = parse_beta(beta)
+    return tuple(float(b) for b in (np.zeros(10) if betas is None else betas))
+
+
+def canonical_hand(mano_dir: Path | None, beta: str | None):
+    """The right canonical hand of ``--mano-dir`` (or the surrogate) at ``--beta``'s shape."""
+    from aria2mano.hand.canonical import make_canonical_hand
+    from aria2mano.hand.model_file import load_mano
+
+    return make_canonical_hand(load_mano("right", mano_dir), np.array(hand_betas(beta)))
+
+
 def parse_shard(text: str | None) -> tuple[int, int]:
     if text is None:
         return 0, 1

@@ -5,9 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
-from aria2mano.cli.options import mano_dir_option, parse_beta, parse_shard
+from aria2mano.cli.options import canonical_hand, hand_betas, hand_options, parse_shard
 from aria2mano.cli_errors import CliError, OutputPath, reports_input_errors
 
 
@@ -50,10 +49,7 @@ from aria2mano.cli_errors import CliError, OutputPath, reports_input_errors
     default=None,
     help="Rerun from this stage on, even if finished.",
 )
-@mano_dir_option
-@click.option(
-    "--beta", default=None, help="The canonical hand's 10 shape values, comma-separated (default 0)."
-)
+@hand_options
 @reports_input_errors
 def process(
     *,
@@ -76,13 +72,12 @@ def process(
     allow a grasp, e.g. no stable hold) and none failed, 2 when any failed (bad input)."""
     from aria2mano.pipeline.process import ProcessConfig, process_all
 
-    betas = parse_beta(beta)
     cfg = ProcessConfig(
         work=work,
         prompts=prompts,
         locator_url=locator_url,
         mano_dir=None if mano_dir is None else str(mano_dir),
-        betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
+        betas=hand_betas(beta),
         force=force,
         frame_threads=threads,
     )
@@ -120,8 +115,7 @@ def process(
     default=None,
     help="The prompts process used (stages rerun with them unless the review changed them).",
 )
-@mano_dir_option
-@click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
+@hand_options
 @reports_input_errors
 def review(
     *, work: Path, host: str, port: int, prompts: Path | None, mano_dir: Path | None, beta: str | None
@@ -132,12 +126,11 @@ def review(
     from aria2mano.pipeline.process import ProcessConfig
     from aria2mano.review.server import ReviewApp, make_server
 
-    betas = parse_beta(beta)
     cfg = ProcessConfig(
         work=work,
         prompts=prompts,
         mano_dir=None if mano_dir is None else str(mano_dir),
-        betas=tuple(float(b) for b in (np.zeros(10) if betas is None else betas)),
+        betas=hand_betas(beta),
     )
     app = ReviewApp(work, cfg)
     if not app.ids():
@@ -201,8 +194,7 @@ def approve(works: tuple[Path, ...], decision: str, reviewer: str | None, notes:
 @click.option("--no-gray", is_flag=True, help="RGB entries only.")
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="Seed of the ranking.")
 @click.option("--name", default="hugs", show_default=True, help="The dataset's name in dataset.json.")
-@mano_dir_option
-@click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
+@hand_options
 @reports_input_errors
 def export(
     *,
@@ -222,25 +214,17 @@ def export(
 ) -> None:
     """Processed recordings (WORK/<id> folders, or WORK folders holding them) -> a sharded
     WebDataset-layout dataset with index.csv, dataset.json and hand.npz."""
-    from aria2mano.hand.canonical import make_canonical_hand
-    from aria2mano.hand.model_file import load_mano
     from aria2mano.pipeline.export import ExportParams, export_job, merge, parse_subsets
+    from aria2mano.pipeline.work import find_work_folders, in_shard
 
-    betas = parse_beta(beta)
-    hand = make_canonical_hand(load_mano("right", mano_dir), np.zeros(10) if betas is None else betas)
+    hand = canonical_hand(mano_dir, beta)
     params = ExportParams(
         include_pending=include_pending, include_gray=not no_gray, seed=seed, shard_entries=shard_size
     )
     sizes = parse_subsets(subsets)
     index, count = parse_shard(shard)
     if not merge_only:
-        found = sorted(
-            {p for w in works for p in ([w] if (w / "source.json").exists() else w.glob("*/source.json"))}
-        )
-        folders = sorted(p if p.is_dir() else p.parent for p in found)
-        if not folders:
-            raise CliError(f"{works[0]}: no processed recordings (WORK/<id>/source.json) found")
-        mine = [w for k, w in enumerate(folders) if k % count == index]
+        mine = in_shard(find_work_folders(works), (index, count))
         summary = export_job(mine, output, hand, params, job=index, workers=workers)
         if summary.get("resumed"):
             click.echo(f"job {index}: unchanged since the last export, kept")
@@ -257,8 +241,7 @@ def export(
 @click.argument("works", nargs=-1, required=True, type=click.Path(exists=True, path_type=Path))
 @click.option("-o", "--output", type=OutputPath(folder=False), required=True, help="A .grasps.npz file.")
 @click.option("--include-pending", is_flag=True, help="Also recordings not reviewed yet.")
-@mano_dir_option
-@click.option("--beta", default=None, help="The canonical hand's shape (must match process).")
+@hand_options
 @reports_input_errors
 def grasps(
     works: tuple[Path, ...], output: Path, include_pending: bool, mano_dir: Path | None, beta: str | None
@@ -269,22 +252,11 @@ def grasps(
     on a benchmark whose scenes the recordings show (in the benchmark's world frame, as in the
     synthetic world), it is the paper's human-grasp oracle.
     """
-    from aria2mano.hand.canonical import make_canonical_hand
-    from aria2mano.hand.model_file import load_mano
     from aria2mano.pipeline.recovered import write_recovered_grasps
+    from aria2mano.pipeline.work import find_work_folders
 
-    betas = parse_beta(beta)
-    hand = make_canonical_hand(load_mano("right", mano_dir), np.zeros(10) if betas is None else betas)
-    found = sorted(
-        {
-            p.parent
-            for w in works
-            for p in ([w / "source.json"] if (w / "source.json").exists() else w.glob("*/source.json"))
-        }
-    )
-    if not found:
-        raise CliError(f"{works[0]}: no processed recordings (WORK/<id>/source.json) found")
-    count, skipped = write_recovered_grasps(found, hand, output, include_pending)
+    hand = canonical_hand(mano_dir, beta)
+    count, skipped = write_recovered_grasps(find_work_folders(works), hand, output, include_pending)
     for rec, why in skipped.items():
         click.echo(f"skipped  {rec}: {why}")
     click.echo(f"wrote {count} grasps to {output}")

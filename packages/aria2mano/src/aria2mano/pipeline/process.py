@@ -32,6 +32,7 @@ from aria2mano.pipeline.grasp_frame import GraspFrameParams, load_grasp_frame, r
 from aria2mano.pipeline.masks import MaskParams, run_masks
 from aria2mano.pipeline.prompts import HttpLocator, load_stage_prompts, run_prompts
 from aria2mano.pipeline.status import STAGES, StageResult, run_stage
+from aria2mano.pipeline.work import in_shard
 
 # What each stage reads of the recording (Recording.input_digests); its fingerprint covers them.
 INPUTS = {
@@ -206,8 +207,7 @@ def process_all(
 ) -> list[dict]:
     from tqdm import tqdm
 
-    index, count = shard
-    chosen = [p for k, p in enumerate(sorted(paths)) if k % count == index]
+    chosen = in_shard(paths, shard)
     if not cfg.frame_threads:  # the cores shared among the recordings run at once
         cfg = replace(cfg, frame_threads=max(1, (os.cpu_count() or 1) // max(1, min(workers, len(chosen)))))
     results = []

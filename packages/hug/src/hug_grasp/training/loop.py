@@ -192,7 +192,15 @@ class SampleCache:
             collate_fn=_one,
             worker_init_fn=_leave_stops_to_the_main_process if workers else None,
         )
-        total = sum(d.doc.get("counts", {}).get("entries") or 0 for d in data) // world
+        total = (
+            sum(
+                len(d.subset_keys(params.subset))
+                if params.subset
+                else d.doc.get("counts", {}).get("entries") or 0
+                for d in data
+            )
+            // world
+        )
         self.samples = [
             {k: v for k, v in sample.items() if k not in drop}
             for sample in tqdm(loader, desc="cache samples", total=total or None, disable=not progress)
