@@ -434,7 +434,7 @@ NAMES = {
     "train: a shard is missing": "000000.tar",
     "bench offset-study: a NaN offset": "--deltas: expected distinct finite offsets",
     "bench build: grasps of another hand": "but the grasps are of a right hand ffffffffffff",
-    "export-grasps: not a grasps file": "truncated.npz: expected a hug.grasps npz",
+    "export-grasps: not a grasps file": "truncated.npz: not a readable hug.grasps npz",
     "train: synthetic pairs only where recordings are required": "(synthetic): no dataset from recordings",
     "retarget: a negative --max-error": "--max-error",
     "render: a mesh it names is missing": "missing_mesh.xml",

@@ -7,15 +7,14 @@ format (docs/formats.md), never through aria2mano's code.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from hug_grasp.errors import InputError
+from hug_grasp.io.headers import read_npz
 
 FORMAT, VERSION = "hug.canonical_hand", 1
 REQUIRED: dict[str, tuple[int, ...]] = {
@@ -67,23 +66,7 @@ def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
     """Read a canonical hand and check its format, version, array shapes, checksum and
     plausibility (``check_plausible``)."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise InputError(f"{path}: not a readable canonical-hand npz ({exc})") from None
-    if "header" not in arrays:
-        raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
-    try:
-        header = json.loads(str(arrays.pop("header")))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: the 'header' entry is not JSON ({exc})") from None
-    if not isinstance(header, dict):
-        raise InputError(f"{path}: the 'header' entry is not a JSON object")
-    if header.get("format") != FORMAT:
-        raise InputError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
-    if header.get("version") != VERSION:
-        raise InputError(f"{path}: {FORMAT} version {header.get('version')!r}, this reader knows {VERSION}")
+    header, arrays = read_npz(path, FORMAT, VERSION)
     for name, shape in REQUIRED.items():
         if name not in arrays:
             raise InputError(f"{path}: missing array {name!r}")

@@ -15,7 +15,8 @@ import numpy as np
 
 from hug_grasp import __version__
 from hug_grasp.errors import InputError
-from hug_grasp.io.npz import check_format, finite_rows, read_npz, write_npz
+from hug_grasp.io.headers import read_npz
+from hug_grasp.io.npz import finite_rows, write_npz
 
 FORMAT, VERSION = "hug.grasps", 1
 SHAPES = {
@@ -118,8 +119,7 @@ def write_grasps(
 def read_grasps(path: str | os.PathLike[str]) -> Grasps:
     """Load and check a grasps file; every failed check is an ``InputError`` naming the file."""
     path = Path(path)
-    header, data = read_npz(path, "a hug.grasps npz")
-    header = check_format(path, header, FORMAT, VERSION)
+    header, data = read_npz(path, FORMAT, VERSION)
     if header.get("frame") not in ("camera", "world"):
         raise InputError(f"{path}: header frame: expected 'camera' or 'world', got {header.get('frame')!r}")
     arrays, n = finite_rows(path, data, SHAPES)

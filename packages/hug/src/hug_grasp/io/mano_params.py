@@ -29,7 +29,8 @@ from hug_grasp import __version__
 from hug_grasp.errors import InputError
 from hug_grasp.io.canonical_hand import CanonicalHand
 from hug_grasp.io.grasps import Grasps
-from hug_grasp.io.npz import check_format, finite_rows, read_npz, write_npz
+from hug_grasp.io.headers import read_npz
+from hug_grasp.io.npz import finite_rows, write_npz
 
 FORMAT, VERSION = "hug.mano_params", 1
 SHAPES = {"global_orient": (3,), "hand_pose": (45,), "transl": (3,), "betas": (10,)}
@@ -109,8 +110,7 @@ def read_mano_params(path: str | os.PathLike[str]) -> tuple[ManoParams, dict]:
     """Load and check a ``hug.mano_params`` file: the four arrays with one N, finite. Returns the
     parameters and the header; an ``InputError`` names the file and the field otherwise."""
     path = Path(path)
-    header, data = read_npz(path, "a hug.mano_params npz")
-    header = check_format(path, header, FORMAT, VERSION)
+    header, data = read_npz(path, FORMAT, VERSION)
     arrays, _ = finite_rows(path, data, SHAPES)
     if header.get("side") not in ("right", "left"):
         raise InputError(f"{path}: header side: expected 'right' or 'left', got {header.get('side')!r}")

@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from hug_grasp.errors import InputError
-from hug_grasp.io.npz import read_npz
+from hug_grasp.io.headers import read_npz_arrays
 
 SIZE = 224
 MAX_PLAUSIBLE_DEPTH_M = 20.0  # a median beyond this is millimetres (or garbage), not metres
@@ -54,7 +54,7 @@ class RgbdFrame:
 def read_rgbd_frame(path: str | os.PathLike[str]) -> RgbdFrame:
     """Load and check a frame; each failed check is one ``InputError`` naming file and field."""
     path = Path(path)
-    header, data = read_npz(path, "an npz RGB-D frame with rgb, depth and K")
+    header, data = read_npz_arrays(path, "npz RGB-D frame with rgb, depth and K")
     header = header or {}  # plain npz files (no header) are frames too
     version = header.get("version", 1)
     if header.get("format", "hug.rgbd_frame") != "hug.rgbd_frame" or not (

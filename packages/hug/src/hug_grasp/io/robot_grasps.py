@@ -11,7 +11,8 @@ import numpy as np
 
 from hug_grasp import __version__
 from hug_grasp.errors import InputError
-from hug_grasp.io.npz import check_format, read_npz, write_npz
+from hug_grasp.io.headers import read_npz
+from hug_grasp.io.npz import write_npz
 
 FORMAT, VERSION = "hug.robot_grasps", 1
 
@@ -68,8 +69,7 @@ def write_robot_grasps(path: str | os.PathLike[str], g: RobotGrasps, **extra: ob
 
 def read_robot_grasps(path: str | os.PathLike[str]) -> RobotGrasps:
     path = Path(path)
-    header, data = read_npz(path, "a hug.robot_grasps npz")
-    header = check_format(path, header, FORMAT, VERSION)
+    header, data = read_npz(path, FORMAT, VERSION)
     missing = [
         k for k in ("q", "q_pregrasp", "T_robot", "T_pregrasp", "tip_error_m", "reachable") if k not in data
     ]
