@@ -35,6 +35,7 @@ def _results(folder: Path, sr: float, se: float) -> None:
 def test_table_and_scaling_rows_come_from_each_run(tmp_path: Path) -> None:
     out = tmp_path / "syn"
     srs = {"heuristic": 12.0, "rgb_only": 30.0, "rgb_only_10obj": 15.0, "rgb_only_20obj": 22.0}
+    srs |= {"shape": 40.0, "shape_10obj": 25.0}  # a second config on the nested subsets
     for k, (name, sr) in enumerate(srs.items()):
         for split, shift in (("val", 0.0), ("test", 1.0)):
             _results(out / "results" / f"{name}_k10_{split}", sr + shift, 1.0 + k)
@@ -57,11 +58,14 @@ def test_table_and_scaling_rows_come_from_each_run(tmp_path: Path) -> None:
     assert "| heuristic | val | 12.0 ± 1.0 |" in text
     assert "| rgb_only_10obj | val" not in text
     rows = json.loads((out / "summary.json").read_text())["scaling"]
-    assert [(r["run"], r["grasps"]) for r in rows] == [
-        ("rgb_only_10obj", 190),
-        ("rgb_only_20obj", 395),
-        ("rgb_only", 1180),
+    assert [(r["config"], r["run"], r["grasps"]) for r in rows] == [
+        ("rgb_only", "rgb_only_10obj", 190),
+        ("rgb_only", "rgb_only_20obj", 395),
+        ("rgb_only", "rgb_only", 1180),
+        ("shape", "shape_10obj", 190),
+        ("shape", "shape", 1180),
     ]
-    assert [r["test"]["mean"] for r in rows] == [16.0, 23.0, 31.0]
+    assert [r["test"]["mean"] for r in rows] == [16.0, 23.0, 31.0, 26.0, 41.0]
     assert "| rgb_only_20obj | 20 | 395 | 22.0 ± 4.0 | 23.0 ± 4.0 |" in text
+    assert "Data scaling (shape, per sample, K = 10):" in text
     assert (out / "scaling.png").stat().st_size > 5000

@@ -85,59 +85,74 @@ def main(out: Path) -> None:
 
 def scaling_table(out: Path, pairs: dict, scaled: list[str]) -> tuple[list[str], list[dict]]:
     """The data-scaling figure (the paper's Fig. 5 layout): per-sample SR against the distinct
-    training grasps of each nested subset, for the config trained on every subset (its run on
-    all of the pairs is ``<config>_k10_*``); also ``OUT/scaling.png``, the heuristic as a line."""
+    training grasps of each nested subset, for each config trained on every subset (its run on
+    all of the pairs is ``<config>_k10_*``), one table per config; also ``OUT/scaling.png``, one
+    series per config and split, the heuristic as a line."""
     if not scaled:
         return [], []
-    config = SUBSET.sub("", scaled[0])
     subsets = {s["name"]: s for s in pairs["subsets"]}
-    rows = []
-    for name in [*sorted(scaled, key=lambda m: int(SUBSET.search(m).group(1))), config]:
-        subset = subsets["all" if name == config else SUBSET.search(name).group(0)[1:]]
-        row = {"run": name, "objects": subset.get("objects"), "grasps": subset.get("grasps")}
-        for split in ("val", "test"):
-            table = _all(out / "results" / f"{name}_k10_{split}") or {}
-            row[split] = table.get("success_rate_pct")
-        rows.append(row)
-    lines = [
-        "",
-        f"Data scaling ({config}, per sample, K = 10):",
-        "",
-        "| run | objects | distinct grasps | SR % val | SR % test |",
-        "|---|---:|---:|---:|---:|",
-    ]
-    lines += [
-        f"| {r['run']} | {r['objects']} | {r['grasps']} | {_cell({'m': r['val']}, 'm', 1)} "
-        f"| {_cell({'m': r['test']}, 'm', 1)} |"
-        for r in rows
-    ]
+    lines, rows = [], []
+    for config in sorted({SUBSET.sub("", m) for m in scaled}):
+        runs = sorted((m for m in scaled if SUBSET.sub("", m) == config), key=_objects)
+        table = []
+        for name in [*runs, config]:
+            subset = subsets["all" if name == config else SUBSET.search(name).group(0)[1:]]
+            row = {"config": config, "run": name, "objects": subset.get("objects")}
+            row["grasps"] = subset.get("grasps")
+            for split in ("val", "test"):
+                row[split] = (_all(out / "results" / f"{name}_k10_{split}") or {}).get("success_rate_pct")
+            table.append(row)
+        lines += [
+            "",
+            f"Data scaling ({config}, per sample, K = 10):",
+            "",
+            "| run | objects | distinct grasps | SR % val | SR % test |",
+            "|---|---:|---:|---:|---:|",
+        ]
+        lines += [
+            f"| {r['run']} | {r['objects']} | {r['grasps']} | {_cell({'m': r['val']}, 'm', 1)} "
+            f"| {_cell({'m': r['test']}, 'm', 1)} |"
+            for r in table
+        ]
+        rows += table
     heuristic = {split: _all(out / "results" / f"heuristic_k10_{split}") for split in ("val", "test")}
-    _plot(out / "scaling.png", rows, heuristic, config)
+    _plot(out / "scaling.png", rows, heuristic)
     return [*lines, "", "![data scaling](scaling.png)"], rows
 
 
-def _plot(path: Path, rows: list[dict], heuristic: dict, config: str) -> None:
+def _objects(run: str) -> int:
+    return int(SUBSET.search(run).group(1))
+
+
+def _plot(path: Path, rows: list[dict], heuristic: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=120)
-    for split, colour in (("val", "tab:blue"), ("test", "tab:orange")):
-        points = [(r["grasps"], r[split]) for r in rows if r[split] and r["grasps"]]
-        if points:
-            x = [g for g, _ in points]
-            y = [m["mean"] for _, m in points]
-            se = [m.get("se") or 0 for _, m in points]
-            ax.errorbar(x, y, yerr=se, marker="o", capsize=3, color=colour, label=f"{config}, {split}")
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
+    markers = "osD^v"
+    for c, config in enumerate(dict.fromkeys(r["config"] for r in rows)):
+        mine = [r for r in rows if r["config"] == config]
+        for split, style in (("val", ":"), ("test", "-")):
+            points = [(r["grasps"], r[split]) for r in mine if r[split] and r["grasps"]]
+            if points:
+                x = [g for g, _ in points]
+                y = [m["mean"] for _, m in points]
+                se = [m.get("se") or 0 for _, m in points]
+                ax.errorbar(
+                    x, y, yerr=se, marker=markers[c % len(markers)], ls=style, capsize=3,
+                    color=f"C{c}", label=f"{config}, {split}",
+                )  # fmt: skip
+    for split, style in (("val", ":"), ("test", "--")):
         h = (heuristic.get(split) or {}).get("success_rate_pct", {}).get("mean")
         if h is not None:
-            ax.axhline(h, ls="--", color=colour, alpha=0.6, label=f"heuristic, {split}")
+            ax.axhline(h, ls=style, color="gray", alpha=0.7, label=f"heuristic, {split}")
     ax.set_xscale("log")
     ax.set_xlabel("distinct training grasps (object, grasp)")
     ax.set_ylabel("SR per sample, K = 10 (%)")
-    ax.set_title("Data scaling on synthetic pairs")
-    ax.legend(fontsize=8)
+    ax.set_title("Data scaling on synthetic pairs (nested subsets)")
+    ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
