@@ -21,6 +21,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -29,7 +30,7 @@ from hug_grasp.io.canonical_hand import CanonicalHand, load_canonical_hand
 from hug_grasp.io.grasps import Grasps
 from hug_grasp.io.mano_params import ManoParams, mano_params
 from hug_grasp.io.rgbd_frame import RgbdFrame, rgbd_frame
-from hug_grasp.prediction.frame import Prediction, predict_frame
+from hug_grasp.prediction.frame import GraspPredictor, Prediction, predict_frame
 from hug_grasp.prediction.loading import checkpoint_origin, checkpoint_summary, load_predictor
 
 METHODS = ("model", "heuristic")
@@ -70,7 +71,7 @@ class GraspPrediction:
 class GraspModel:
     """A loaded predictor with the hand it grasps with (``load_model``)."""
 
-    predictor: object  # prediction.frame.GraspPredictor: the model on its engine, or the heuristic
+    predictor: GraspPredictor  # the model on its engine, or the heuristic
     hand: CanonicalHand
     method: str
     checkpoint: dict  # checkpoint, checkpoint_origin, checkpoint_weights_sha256 (None for the heuristic)
@@ -129,7 +130,7 @@ class GraspModel:
             with tempfile.TemporaryDirectory(prefix="hug-verify-") as tmp:
                 result, meta["verify"] = _verified(result, self.hand.path, Path(tmp), workers, files=None)
         elif verify:
-            work = Path(work)
+            work = Path(cast("str | os.PathLike[str]", work))  # not None: the branch above
             result, meta["verify"] = _verified(result, self.hand.path, work, workers, files=f"{work.name}/")
         return GraspPrediction(result, frame, self.hand, meta)
 
@@ -167,7 +168,7 @@ def load_model(
     )
     folder, _ = checkpoint_origin(checkpoint)  # load_predictor checked it and its hand
     summary = {**checkpoint_summary(checkpoint), "guidance": predictor.guidance}
-    return GraspModel(predictor, load_canonical_hand(folder / "hand.npz"), method, summary)
+    return GraspModel(predictor, load_canonical_hand(cast(Path, folder) / "hand.npz"), method, summary)
 
 
 def _verified(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import zipfile
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import click
 import numpy as np
@@ -19,6 +20,10 @@ from hug_grasp.cli.options import (
 )
 from hug_grasp.cli_errors import OutputPath, reports_input_errors
 from hug_grasp.errors import InputError
+
+if TYPE_CHECKING:
+    from hug_grasp.prediction.numpy_predictor import NumpyPredictor
+    from hug_grasp.prediction.predictor import Predictor
 
 
 @click.command("retarget")
@@ -367,7 +372,8 @@ def execute_cmd(
         guidance=guidance,
     ).predictor
     prediction = predict_frame(predictor, frame, click_uv, samples=samples, rank=True)
-    record = execute_prediction(prediction, frame, predictor.hand, setup, output)
+    model = cast("Predictor | NumpyPredictor", predictor)  # method "model": the checkpoint's, with its hand
+    record = execute_prediction(prediction, frame, model.hand, setup, output)
     save_prediction(
         output / "prediction", prediction, frame, {**checkpoint_summary(checkpoint), "samples": samples}
     )

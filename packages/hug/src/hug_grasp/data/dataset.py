@@ -11,6 +11,7 @@ import csv
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 import cv2
 import numpy as np
@@ -81,18 +82,26 @@ def decode_entry(members: dict[str, bytes]) -> dict:
     """The raw members of one WebDataset entry (``json``, ``rgb.jpg``/``gray.png``,
     ``depth.png``, ``mask.png``) -> arrays and the record."""
     record = json.loads(members["json"])
+    # cv2.imdecode's stub says "| None" (bytes it cannot decode): typed as decoded here.
     if "rgb.jpg" in members:
         image = cv2.cvtColor(
-            cv2.imdecode(np.frombuffer(members["rgb.jpg"], np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
+            cast(np.ndarray, cv2.imdecode(np.frombuffer(members["rgb.jpg"], np.uint8), cv2.IMREAD_COLOR)),
+            cv2.COLOR_BGR2RGB,
         )
     else:
-        gray = cv2.imdecode(np.frombuffer(members["gray.png"], np.uint8), cv2.IMREAD_GRAYSCALE)
+        gray = cast(
+            np.ndarray, cv2.imdecode(np.frombuffer(members["gray.png"], np.uint8), cv2.IMREAD_GRAYSCALE)
+        )
         image = np.repeat(gray[..., None], 3, -1)
     depth = (
-        cv2.imdecode(np.frombuffer(members["depth.png"], np.uint8), cv2.IMREAD_UNCHANGED).astype(np.float32)
+        cast(
+            np.ndarray, cv2.imdecode(np.frombuffer(members["depth.png"], np.uint8), cv2.IMREAD_UNCHANGED)
+        ).astype(np.float32)
         / 1000.0
     )
-    mask = cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED) > 0
+    mask = (
+        cast(np.ndarray, cv2.imdecode(np.frombuffer(members["mask.png"], np.uint8), cv2.IMREAD_UNCHANGED)) > 0
+    )
     return {"record": record, "image": image, "depth": depth, "mask": mask}
 
 

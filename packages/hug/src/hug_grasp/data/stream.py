@@ -67,11 +67,12 @@ class GraspStream(IterableDataset):
         rng = np.random.default_rng([self.params.seed, self.epoch, self.rank, wid])
         order = np.random.default_rng([self.params.seed, self.epoch]).permutation(len(self.shards))
         urls = [self.shards[i] for i in order]  # the same order on every rank, then split
-        pipeline = wds.WebDataset(
+        # webdataset's __init__.pyi imports these without re-exporting them (they are there at runtime).
+        pipeline = wds.WebDataset(  # pyright: ignore[reportAttributeAccessIssue]
             urls,
             shardshuffle=False,
             nodesplitter=self._by_node,
-            workersplitter=wds.split_by_worker,
+            workersplitter=wds.split_by_worker,  # pyright: ignore[reportAttributeAccessIssue]
             empty_check=False,
         )
         if self.params.shuffle_buffer > 1:
@@ -103,6 +104,6 @@ class _PyRandom:
 
 
 def collate(samples: list[dict]) -> dict:
-    out = {k: torch.from_numpy(np.stack([s[k] for s in samples])) for k in samples[0] if k != "key"}
+    out: dict = {k: torch.from_numpy(np.stack([s[k] for s in samples])) for k in samples[0] if k != "key"}
     out["key"] = [s["key"] for s in samples]
     return out

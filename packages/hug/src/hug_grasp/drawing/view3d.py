@@ -11,6 +11,8 @@ then q as a red cross, a 5 cm scale bar and the legend.
 
 from __future__ import annotations
 
+from typing import cast
+
 import cv2
 import numpy as np
 
@@ -139,7 +141,7 @@ def draw_3d_view(
         up = normal if offset < 0 else -normal  # toward the camera at the origin
     up = np.asarray(up, float) / np.linalg.norm(up)
     meshes = vertices is not None and faces is not None
-    hands = (vertices if meshes else landmarks)[:SHOWN]
+    hands = cast(np.ndarray, vertices if meshes else landmarks)[:SHOWN]  # vertices: when meshes
     faces = np.asarray(faces) if meshes else None
     views = [_view(points, colours, hands, faces, query, _turn(up, *view), size) for view in VIEWS_DEG]
     picture = np.concatenate(views, 1)

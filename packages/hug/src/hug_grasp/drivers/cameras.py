@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -52,12 +53,14 @@ class FrameFileCamera:
 
 
 class RealSenseCamera:
+    pipeline: Any  # pyrealsense2's (untyped, imported on connect); None until then
+
     def __init__(self, width: int = 640, height: int = 480, fps: int = 30) -> None:
         self.size, self.fps, self.pipeline = (width, height), fps, None
 
     def connect(self) -> None:
         try:
-            import pyrealsense2 as rs
+            import pyrealsense2 as rs  # pyright: ignore[reportMissingImports]  # optional: the realsense extra
         except ImportError:
             raise InputError("realsense: needs pyrealsense2 (pip install 'hug-grasp[realsense]')") from None
         self.rs, self.pipeline = rs, rs.pipeline()
@@ -90,12 +93,14 @@ class RealSenseCamera:
 
 
 class ZedCamera:
+    camera: Any  # pyzed's (untyped, imported on connect); None until then
+
     def __init__(self) -> None:
         self.camera = None
 
     def connect(self) -> None:
         try:
-            import pyzed.sl as sl
+            import pyzed.sl as sl  # pyright: ignore[reportMissingImports]  # optional: the ZED SDK's
         except ImportError:
             raise InputError(
                 "zed: needs the ZED SDK's pyzed (installed with the SDK, not from PyPI)"

@@ -41,6 +41,7 @@ class Camera(Protocol):
     def capture(self) -> dict:
         """One frame: ``rgb`` (H, W, 3) uint8, ``depth`` (H, W) float32 metres, ``K`` (3, 3),
         ``T_world_camera`` (4, 4) — what ``hug predict`` reads once saved by ``save_frame``."""
+        ...
 
     def stop(self) -> None: ...
 

@@ -18,7 +18,7 @@ class NeroArm(Device):
 
     def open_sdk(self):
         try:
-            from pyAgxArm import AgxArmFactory, ArmModel, NeroFW, create_agx_arm_config
+            from pyAgxArm import AgxArmFactory, ArmModel, NeroFW, create_agx_arm_config  # pyright: ignore[reportMissingImports]  # optional SDK
         except ImportError:
             raise InputError(
                 "nero: needs pyAgxArm (git clone agilexrobotics/pyAgxArm; pip install .)"

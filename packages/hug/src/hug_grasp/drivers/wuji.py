@@ -38,7 +38,7 @@ class WujiHand(Device):
 
     def open_sdk(self):
         try:
-            import wujihandpy
+            import wujihandpy  # pyright: ignore[reportMissingImports]  # optional SDK
         except ImportError:
             raise InputError("wuji: needs wujihandpy (pip install 'hug-grasp[wuji]')") from None
         try:

@@ -31,7 +31,7 @@ class XArm(Device):
         if not self.ip:
             raise InputError("ip: required to talk to the xArm controller", param="ip")
         try:
-            from xarm.wrapper import XArmAPI
+            from xarm.wrapper import XArmAPI  # pyright: ignore[reportMissingImports]  # optional SDK
         except ImportError:
             raise InputError("xarm: needs xarm-python-sdk (pip install 'hug-grasp[xarm]')") from None
         return XArmAPI(self.ip, is_radian=True)

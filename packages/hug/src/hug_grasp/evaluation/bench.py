@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 from tqdm import tqdm
@@ -175,11 +176,12 @@ def simulate_on_estimates(
     kept = [i for i, e in enumerate(seen) if e is not None]
     if not kept:
         return outcomes
-    observed_bench = write_observed_bench(work / "bench", bench, doc, [seen[i] for i in kept])
+    estimates = cast("list[ObservedEntry]", [seen[i] for i in kept])  # kept: those not None
+    observed_bench = write_observed_bench(work / "bench", bench, doc, estimates)
     parts = []
     for i in kept:
         part = grasps[i].select(np.arange(len(grasps[i])))
-        part.object_id = np.array([seen[i].name] * len(part))
+        part.object_id = np.array([cast(ObservedEntry, seen[i]).name] * len(part))
         parts.append(part)
     path = write_grasps(work / "samples.grasps.npz", Grasps.concatenate(parts), source="hug bench --verify")
     evaluate(observed_bench, path, work / "results", "all", workers)

@@ -17,12 +17,16 @@ from __future__ import annotations
 import shutil
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from hug_grasp.evaluation.aria2mesh import run_aria2mesh
 from hug_grasp.evaluation.bench import lifters_first, observed_entry, simulate_on_estimates
 from hug_grasp.prediction.frame import Prediction
+
+if TYPE_CHECKING:
+    from hug_grasp.evaluation.bench import EstimateOutcome
 
 # What the estimate stands for in the observed benchmark (bench.json needs a split, category
 # and size for every object; the evaluation reads split "all").
@@ -61,6 +65,9 @@ def verify_prediction(
     run_aria2mesh("hand", "bake", str(work / "hand.npz"), "-o", str(work / "sim_hand"))
     doc = {"hand": "hand.npz", "hand_checksum": prediction.grasps.hand_checksum, "protocol": {}}
     grasps = prediction.grasps.to_world()
-    (outcome,) = simulate_on_estimates(work, doc, [grasps], [entry], work, workers=workers)
+    # Its one entry is not None: simulated, so its outcome is not None either.
+    (outcome,) = cast(
+        "list[EstimateOutcome]", simulate_on_estimates(work, doc, [grasps], [entry], work, workers=workers)
+    )
     order = lifters_first(outcome.lifts, outcome.depth_m)
     return FrameVerification(order, outcome.lifts, outcome.depth_m, float(entry.volume_m3))

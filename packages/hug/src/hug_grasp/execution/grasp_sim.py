@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any, cast
 
 import mujoco
 import numpy as np
@@ -54,7 +55,13 @@ class SimProtocol:
         """From ``bench.json``'s ``protocol``; keys it lacks keep their defaults."""
         kinds = {f.name: type(f.default) for f in fields(cls)}  # float, int or tuple
         read = {k: v for k, v in protocol.items() if k in kinds}
-        return cls(**{k: tuple(v) if isinstance(v, list) else kinds[k](v) for k, v in read.items()})
+        # Each value of its field's type (the checker sees the union of all the fields' types).
+        return cls(
+            **cast(
+                "dict[str, Any]",
+                {k: tuple(v) if isinstance(v, list) else kinds[k](v) for k, v in read.items()},
+            )
+        )
 
 
 @dataclass

@@ -19,6 +19,7 @@ none of whose moves holds is reported by the identity's outcome.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 
@@ -83,4 +84,4 @@ def search_grasp(
         if outcome.success and not unclear:
             return SearchResult(outcome, index, index + 1, pose, row)
         first = first or SearchResult(outcome, -1, 0, pose, row)
-    return replace(first, tried=len(moves))
+    return replace(cast(SearchResult, first), tried=len(moves))  # set by the first move

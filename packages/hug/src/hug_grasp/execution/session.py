@@ -16,6 +16,7 @@ import contextlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -33,6 +34,9 @@ from hug_grasp.perception.observed_object import observe_object
 from hug_grasp.retarget.grasps import retarget_grasps
 from hug_grasp.retarget.solver import RobotHand
 from hug_grasp.robots.config import RobotHandConfig, load_robot_hand
+
+if TYPE_CHECKING:
+    from hug_grasp.drivers.mujoco_sim import MujocoRobot
 
 # Robot name -> its hand (None: the floating hand in MuJoCo, any hand).
 ROBOTS = {"sim": None, "xarm-ability": "ability", "nero-wuji": "wuji"}
@@ -233,7 +237,7 @@ def execute_prediction(prediction, frame, mano_hand, setup: RobotSetup, output: 
         "max_position_clamp_m": report.max_position_clamp_m,
     }
     if setup.robot == "sim":
-        palm = arm.palm_pose()[:3, 3]
+        palm = cast("MujocoRobot", arm).palm_pose()[:3, 3]  # the simulated robot's
         record["final_palm_error_m"] = float(np.linalg.norm(palm - (T_base_frame @ plan.T_robot[-1])[:3, 3]))
     write_execution(output / "execution.json", record)
     return record

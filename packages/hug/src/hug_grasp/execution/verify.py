@@ -25,6 +25,7 @@ goes along the support's normal.
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import cast
 
 import mujoco
 import numpy as np
@@ -131,6 +132,7 @@ class GraspVerifier:
         if found is not None:
             T_robot[row], q[row] = T_camera_sim @ found.planned.T_robot[0], found.planned.q[0]
             T_pregrasp[row] = T_camera_sim @ found.moved.T_pregrasp[0]
-        else:
+        else:  # not both None
+            pose = cast(ClearedPose, pose)
             T_robot[row], q[row] = T_camera_sim @ pose.T_robot, pose.q
         return replace(g, T_robot=T_robot, T_pregrasp=T_pregrasp, q=q)

@@ -9,6 +9,8 @@ grasp state (``data/grasp_state.py``, which decodes it in NumPy) into the rotati
 
 from __future__ import annotations
 
+from typing import cast
+
 import torch
 from torch import nn
 
@@ -30,6 +32,12 @@ def decode_state(state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch
 class HandKinematics(nn.Module):
     """(wrist position, wrist rotation, 15 local finger rotations) -> (B, 21, 3) landmarks."""
 
+    rest_joints: torch.Tensor  # buffers
+    tip_rest: torch.Tensor
+    tip_weights: torch.Tensor
+    landmark_index: torch.Tensor
+    tip_posedirs: torch.Tensor  # with use_posedirs
+
     def __init__(self, hand: CanonicalHand, dtype: torch.dtype = torch.float32) -> None:
         super().__init__()
         tips = torch.as_tensor(hand["tip_vertex_ids"], dtype=torch.long)
@@ -50,8 +58,9 @@ class HandKinematics(nn.Module):
         """(B, 3) metres, (B, 3, 3), (B, 15, 3, 3) -> (B, 21, 3) landmarks, same frame."""
         b = len(wrist_position)
         j = self.rest_joints
-        rot = [wrist_rotation] + [None] * 15
-        pos = [wrist_position] + [None] * 15
+        # Filled in tree order below, each joint after its parent.
+        rot = cast("list[torch.Tensor]", [wrist_rotation] + [None] * 15)
+        pos = cast("list[torch.Tensor]", [wrist_position] + [None] * 15)
         for level in TREE_LEVELS:
             for k in level:
                 p = self.parents[k]

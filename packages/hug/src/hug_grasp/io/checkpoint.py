@@ -107,7 +107,8 @@ def save_checkpoint(
             "state_std": _array(normaliser.std).astype(np.float32),
         }
         reference = np.array("query_point")  # the translation is the wrist minus the query point
-        np.savez(tmp / "normalization.npz", header=np.array(header), translation_reference=reference, **stats)
+        # numpy's stub lets **stats fill savez's allow_pickle (its keys are the arrays' names).
+        np.savez(tmp / "normalization.npz", header=np.array(header), translation_reference=reference, **stats)  # pyright: ignore[reportArgumentType]
         doc = {
             "format": FORMAT,
             "version": VERSION,

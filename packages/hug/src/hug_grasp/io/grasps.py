@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -49,7 +50,7 @@ class Grasps:
 
     def select(self, index: np.ndarray) -> Grasps:
         """The grasps at ``index`` (indices or a boolean mask), with their per-grasp fields."""
-        rows = {
+        rows: dict[str, Any] = {
             name: None if getattr(self, name) is None else np.asarray(getattr(self, name))[index]
             for name in (*SHAPES, "object_id", "view_id", "score")
         }
@@ -64,7 +65,7 @@ class Grasps:
 
     def to_world(self) -> Grasps:
         """Camera-frame grasps -> the world frame of their ``T_world_camera``."""
-        T = self.T_world_camera
+        T = cast(np.ndarray, self.T_world_camera)  # camera-frame grasps have one
         R, t = T[:3, :3], T[:3, 3]
         return Grasps(
             wrist_position=self.wrist_position @ R.T + t,
@@ -83,9 +84,9 @@ class Grasps:
     def concatenate(parts: list[Grasps]) -> Grasps:
         """One world-frame set of several (a non-empty list) grasp sets of the same hand."""
         names = (*SHAPES, "object_id", "view_id")
-        arrays = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
+        arrays: dict[str, Any] = {name: np.concatenate([getattr(p, name) for p in parts]) for name in names}
         scored = all(p.score is not None for p in parts)
-        score = np.concatenate([p.score for p in parts]) if scored else None
+        score = np.concatenate(cast("list[np.ndarray]", [p.score for p in parts])) if scored else None
         return Grasps(
             **arrays, frame="world", hand_checksum=parts[0].hand_checksum, side=parts[0].side, score=score
         )

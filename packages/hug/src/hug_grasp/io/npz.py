@@ -17,7 +17,8 @@ def write_npz(path: str | os.PathLike[str], header: dict, arrays: dict[str, np.n
     """``arrays`` plus ``header`` as a 0-d unicode JSON entry, uncompressed, under a temporary
     name renamed into place."""
     with atomic_path(Path(path)) as tmp, open(tmp, "wb") as f:
-        np.savez(f, header=np.array(json.dumps(header)), **{k: np.asarray(v) for k, v in arrays.items()})
+        # numpy's stub lets the ** arrays fill savez's allow_pickle (their keys are the arrays' names).
+        np.savez(f, header=np.array(json.dumps(header)), **{k: np.asarray(v) for k, v in arrays.items()})  # pyright: ignore[reportArgumentType]
     return Path(path)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import torch
 from torch import nn
@@ -12,6 +13,8 @@ class FourierFeatures(nn.Module):
     """γ(x) = [sin(2π B x), cos(2π B x)] with B ~ N(0, scale²) fixed (Tancik et al. 2020).
 
     ``B`` is drawn from a seeded generator and stored as a buffer, so checkpoints carry it."""
+
+    B: torch.Tensor  # a buffer
 
     def __init__(self, in_dim: int = 3, mapping_size: int = 256, scale: float = 1.0, seed: int = 0) -> None:
         super().__init__()
@@ -29,6 +32,8 @@ class TimestepEmbedder(nn.Module):
 
     Flow time t ∈ [0, 1] is scaled by 1000 first, as diffusers does, so the frequencies vary."""
 
+    freqs: torch.Tensor  # a buffer
+
     def __init__(self, dim: int, frequency_size: int = 256, t_scale: float = 1000.0) -> None:
         super().__init__()
         half = frequency_size // 2
@@ -40,4 +45,4 @@ class TimestepEmbedder(nn.Module):
         # In float32 even when the MLP runs in bf16: t * 1000 needs the mantissa.
         args = (t.float() * self.t_scale)[:, None] * self.freqs[None].float()
         features = torch.cat([args.cos(), args.sin()], -1)
-        return self.mlp(features.to(self.mlp[0].weight.dtype))
+        return self.mlp(features.to(cast(nn.Linear, self.mlp[0]).weight.dtype))

@@ -22,21 +22,22 @@ v = v(x, t | ∅) + w · (v(x, t | scene) − v(x, t | ∅)) (w = 1: the conditi
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import torch
 from torch import nn
 
 from hug_grasp.data.grasp_state import GROUPS
-from hug_grasp.model.config import (
-    SHAPE_PERCENTILE_SCALE_M,
-    SHAPE_PERCENTILES,
-    HugConfig,
-    check_guidance,
-)
+from hug_grasp.model.config import SHAPE_PERCENTILE_SCALE_M, SHAPE_PERCENTILES, check_guidance
+from hug_grasp.model.config import HugConfig as HugConfig  # re-exported: cli/info.py, training/loop.py
 from hug_grasp.model.dit import DiTBlock, FinalLayer, zero_init
 from hug_grasp.model.embeddings import FourierFeatures, TimestepEmbedder
 from hug_grasp.model.image import Dinov2Encoder, SmallImageEncoder
 from hug_grasp.model.painting import paint
 from hug_grasp.model.pointnext import PointNeXt
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 
 class LocalShapeCode(nn.Module):
@@ -44,6 +45,8 @@ class LocalShapeCode(nn.Module):
     the ``cfg.shape_points`` points nearest the query, relative to it; ``cfg.shape_code``
     "pointnet" (a PointNet over them) or "percentiles" (an MLP of their per-axis percentiles,
     (B, 15) ordered x's five, y's, z's, over ``SHAPE_PERCENTILE_SCALE_M``)."""
+
+    q: torch.Tensor  # the "percentiles" code's buffer
 
     def __init__(self, cfg: HugConfig) -> None:
         super().__init__()
@@ -92,10 +95,10 @@ class SceneEncoder(nn.Module):
         self.token_mlp = self.image_tokens = None
         if cfg.use_points:
             paint_dim = self.image.dim if self.image is not None else 0
-            token_in = self.points.widths[cfg.token_level] + paint_dim
+            token_in = cast(PointNeXt, self.points).widths[cfg.token_level] + paint_dim
             self.token_mlp = nn.Sequential(nn.Linear(token_in, d), nn.GELU(), nn.Linear(d, d))
         elif cfg.use_image:  # "RGB only": the patch features are the tokens
-            self.image_tokens = nn.Linear(self.image.dim, d)
+            self.image_tokens = nn.Linear(cast("Dinov2Encoder | SmallImageEncoder", self.image).dim, d)
         self.fourier = FourierFeatures(3, cfg.fourier_size, cfg.fourier_scale)
         self.pos = nn.Linear(self.fourier.out_dim, d)
         self.query_embed = nn.Sequential(nn.Linear(self.fourier.out_dim, d), nn.GELU(), nn.Linear(d, d))
@@ -125,21 +128,23 @@ class SceneEncoder(nn.Module):
         if cfg.use_points:
             rel = points - query[:, None]  # PointNeXt sees the crop centred on the query
             colours = colours if cfg.point_colours else torch.zeros_like(colours)
-            levels, feats = self.points(rel, torch.cat([rel, colours], -1).transpose(1, 2))
+            levels, feats = cast(PointNeXt, self.points)(rel, torch.cat([rel, colours], -1).transpose(1, 2))
             centroids = levels[cfg.token_level] + query[:, None]
             tok = feats[cfg.token_level].transpose(1, 2)
             if patches is not None:
                 seen = centroids if R_model_camera is None else centroids @ R_model_camera
                 tok = torch.cat([tok, paint(patches, seen, K)], -1)
-            tokens = self.token_mlp(tok) + self.pos(self.fourier(centroids))
+            tokens = cast(nn.Sequential, self.token_mlp)(tok) + self.pos(self.fourier(centroids))
         elif cfg.use_image:
-            tokens = self.image_tokens(patches.flatten(2).transpose(1, 2))
+            tokens = cast(nn.Linear, self.image_tokens)(
+                cast(torch.Tensor, patches).flatten(2).transpose(1, 2)
+            )
         code = self.shape(points, query)[:, None] if self.shape is not None else None
         if not (cfg.use_points or cfg.use_image):  # "shape only": the code is the one token
             tokens = code
         q = self.query_embed(self.fourier(query))[:, None]
         q = q + self.query_attn(q, tokens, tokens, need_weights=False)[0]
-        fused = self.fusion(torch.cat([q, tokens], 1))
+        fused = self.fusion(torch.cat([q, cast(torch.Tensor, tokens)], 1))
         if code is None:
             return fused
         return torch.cat([fused[:, :1] + code, fused[:, 1:]], 1)
@@ -168,10 +173,10 @@ class FlowTransformer(nn.Module):
             if isinstance(m, nn.Linear):
                 nn.init.xavier_uniform_(m.weight)
                 nn.init.zeros_(m.bias)
-        for lin in (self.t_embed.mlp[0], self.t_embed.mlp[2]):
+        for lin in cast("tuple[nn.Linear, nn.Linear]", (self.t_embed.mlp[0], self.t_embed.mlp[2])):
             nn.init.normal_(lin.weight, std=0.02)
         nn.init.normal_(self.group_pos, std=0.02)
-        for block in self.blocks:
+        for block in cast("Iterable[DiTBlock]", self.blocks):
             zero_init(block.adaLN_modulation[-1])
             zero_init(block.cross.attn.out_proj)
         zero_init(self.final.adaLN_modulation[-1])
@@ -187,13 +192,13 @@ class FlowTransformer(nn.Module):
         if drop is not None:
             cond = torch.where(drop[:, None], self.null_cond.to(cond.dtype), cond)
             context = torch.where(drop[:, None, None], self.null_context.to(context.dtype), context)
-        return cond, [block.cross.keys_values(context) for block in self.blocks]
+        return cond, [block.cross.keys_values(context) for block in cast("Iterable[DiTBlock]", self.blocks)]
 
     def prepare_null(self, scenes: int) -> tuple[torch.Tensor, list]:
         """``prepare`` of the null scene for ``scenes`` scenes (guided sampling)."""
         cond = self.null_cond.to(self.dtype).expand(scenes, -1)
         context = self.null_context.to(self.dtype).expand(scenes, -1, -1)
-        return cond, [block.cross.keys_values(context) for block in self.blocks]
+        return cond, [block.cross.keys_values(context) for block in cast("Iterable[DiTBlock]", self.blocks)]
 
     @property
     def dtype(self) -> torch.dtype:
@@ -212,8 +217,9 @@ class FlowTransformer(nn.Module):
         """Velocity of x (b * S, 99) at times t, (b * S,) or one per scene (b,): S samples of each
         of b scenes, given the scene tokens (b, T, fusion_dim) or their ``prepare``d form;
         ``drop`` as in ``prepare``."""
-        cond, kvs = prepared if prepared is not None else self.prepare(scene, drop)
-        parts = torch.split(x.to(self.dtype), GROUPS, -1)
+        cond, kvs = prepared if prepared is not None else self.prepare(cast(torch.Tensor, scene), drop)
+        # torch.split's stub types the sizes int | list[int]; the tuple GROUPS works as well.
+        parts = torch.split(x.to(self.dtype), GROUPS, -1)  # pyright: ignore[reportArgumentType]
         h = torch.stack([emb(p) for emb, p in zip(self.embed, parts, strict=True)], 1) + self.group_pos
         # One flow time per scene (sampling) conditions once per scene; one per row (training) per row.
         c = self.t_embed(t) + (

@@ -28,6 +28,9 @@ DINOV2_ENV = "HUG_DINOV2"
 
 
 class _Normalise(nn.Module):
+    mean: torch.Tensor  # buffers
+    std: torch.Tensor
+
     def __init__(self) -> None:
         super().__init__()
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN)[:, None, None])

@@ -21,6 +21,7 @@ and the torch model on the same inputs and noise (``tests/test_numpy_engine.py``
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 
@@ -315,10 +316,11 @@ def scene_encoder(w: Weights, cfg: HugConfig, inputs: dict[str, np.ndarray]) -> 
         hidden = gelu(linear(w, "scene.token_mlp.0", tok))
         tokens = linear(w, "scene.token_mlp.2", hidden) + linear(w, "scene.pos", fourier(w, centroids))
     elif cfg.use_image:  # "RGB only": the patch features are the tokens
+        patches = cast(np.ndarray, patches)  # use_image: the image encoder ran
         tokens = linear(w, "scene.image_tokens", patches.reshape(len(patches), -1).T)
     code = local_shape_code(w, cfg, inputs["points"], query) if cfg.shape_points else None
     if not (cfg.use_points or cfg.use_image):  # "shape only": the code is the one token
-        tokens = code[None]
+        tokens = cast(np.ndarray, code)[None]  # shape only: shape_points > 0
     q = linear(w, "scene.query_embed.2", gelu(linear(w, "scene.query_embed.0", fourier(w, query[None]))))
     q = q + multihead_attention(w, "scene.query_attn", cfg.fusion_heads, q, tokens)
     x = np.concatenate([q, tokens])
@@ -375,10 +377,11 @@ class NumpyHugModel:
             null = self._prepare_null() if guidance != 1.0 else None
             x = noise.astype(F32)
             for k in range(steps):
+                # A float32 on purpose, as torch's t (velocity's annotation says float).
                 t = F32(1.0 - k / steps)
-                v = self.velocity(x, t, cond, kvs)
+                v = self.velocity(x, t, cond, kvs)  # pyright: ignore[reportArgumentType]
                 if null is not None:
-                    v_null = self.velocity(x, t, *null)
+                    v_null = self.velocity(x, t, *null)  # pyright: ignore[reportArgumentType]
                     v = v_null + F32(guidance) * (v - v_null)
                 x = x - v / F32(steps)
         except KeyError as exc:

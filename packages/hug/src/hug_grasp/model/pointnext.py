@@ -19,6 +19,8 @@ channels this has 15,259,072 parameters (the notes' arithmetic; checked by the t
 
 from __future__ import annotations
 
+from typing import cast
+
 import torch
 from torch import nn
 
@@ -158,7 +160,7 @@ class PointNeXt(nn.Module):
         points, features = [xyz], [f]
         for down, blocks in zip(self.down, self.stages, strict=True):
             xyz, f = down(xyz, f)
-            for block in blocks:
+            for block in cast(nn.ModuleList, blocks):
                 f = block(xyz, f)
             points.append(xyz)
             features.append(f)

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -105,7 +105,7 @@ def predict_frame(
     if up is not None:  # what a gravity-frame model turns its inputs by (data/samples.py)
         inputs["up"] = up
     prepared = time.perf_counter()
-    out = predictor.sample_grasps(inputs, samples, steps, seed)
+    out: dict[str, Any] = predictor.sample_grasps(inputs, samples, steps, seed)  # Grasps' array fields
     sampled = time.perf_counter()
     scores = None
     if rank:

@@ -25,6 +25,7 @@ so ``hug predict`` and ``hug bench`` run it on the same views, clicks and protoc
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -146,8 +147,9 @@ class HeuristicPredictor:
                 out[:, cols] = full[cols]
                 continue
             rows = list(LANDMARKS[name])
-            dist, _ = tree.query(lm[:, :, rows].reshape(-1, 3))
-            touching = (dist.reshape(k, steps + 1, len(rows)) <= p.contact_m).any(-1)
+            # (M, 3) points in: (M,) distances out (the stub also allows one point's float)
+            dist, _ = cast("tuple[np.ndarray, np.ndarray]", tree.query(lm[:, :, rows].reshape(-1, 3)))
+            touching = cast(np.ndarray, (dist.reshape(k, steps + 1, len(rows)) <= p.contact_m).any(-1))
             first = np.where(touching.any(1), touching.argmax(1), steps)
             out[:, cols] = fractions[first][:, None] * full[cols][None, :]
         return out

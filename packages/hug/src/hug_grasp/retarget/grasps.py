@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from hug_grasp.errors import InputError
@@ -86,7 +88,7 @@ def retarget_grasps(
         T_robot=T_robot,
         T_pregrasp=T_pre,
         tip_error_m=tip_error,
-        reachable=(tip_error <= max_error_m).all(1),
+        reachable=cast(np.ndarray, (tip_error <= max_error_m).all(1)),  # (N,): all along axis 1
         frame=grasps.frame,
         T_world_camera=grasps.T_world_camera,
         object_id=grasps.object_id,

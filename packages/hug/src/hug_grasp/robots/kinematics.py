@@ -18,6 +18,7 @@ with K the cross-product matrix of a (Rodrigues; fixed joints have K = 0).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import pytorch_kinematics as pk
@@ -85,7 +86,7 @@ class TreeKinematics:
                     parent,
                     np.asarray(origin, np.float64),
                     np.asarray(joint.axis, np.float64),
-                    self.joint_names.index(joint.name) if movable else -1,
+                    self.joint_names.index(cast(str, joint.name)) if movable else -1,  # movable: named
                 )
             )
             index = len(self.frames) - 1

@@ -67,9 +67,10 @@ def table_to_mjcf(table: HandTable, side: str = "right") -> str:
         f'ctrlrange="{j.lower:.9g} {j.upper:.9g}" forcerange="{-j.effort:g} {j.effort:g}"/>\n'
         for j in actuated
     )
+    # coupled: the joints with a mimic (the checker does not follow the filter above).
     equalities = "".join(
-        f'    <joint joint1="{prefix}{j.name}" joint2="{prefix}{j.mimic[0]}" '
-        f'polycoef="{j.mimic[2]:.9g} {j.mimic[1]:.9g} 0 0 0" solref="0.005 1"/>\n'
+        f'    <joint joint1="{prefix}{j.name}" joint2="{prefix}{j.mimic[0]}" '  # pyright: ignore[reportOptionalSubscript]
+        f'polycoef="{j.mimic[2]:.9g} {j.mimic[1]:.9g} 0 0 0" solref="0.005 1"/>\n'  # pyright: ignore[reportOptionalSubscript]
         for j in coupled
     )
     return (

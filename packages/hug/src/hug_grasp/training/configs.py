@@ -17,6 +17,7 @@ import math
 from dataclasses import asdict, fields, replace
 from importlib import resources
 from pathlib import Path
+from typing import cast
 
 from hug_grasp.errors import InputError
 from hug_grasp.io.train_config import read_train_config
@@ -60,12 +61,12 @@ def _same_type(value: object, default: object, where: str, nullable: set[str]) -
     elif isinstance(default, list | tuple):
         ok = isinstance(value, list)
         if ok and default:  # a list of the default's element type (its length may differ)
-            for k, v in enumerate(value):
+            for k, v in enumerate(cast(list, value)):  # ok: a list
                 _same_type(v, default[0], f"{where}[{k}]", nullable)
     elif isinstance(default, dict):
         ok = isinstance(value, dict)
         if ok:
-            for key, v in value.items():
+            for key, v in cast(dict, value).items():  # ok: a dict
                 if key in default:
                     _same_type(v, default[key], f"{where}.{key}", nullable)
     else:  # a field whose default is null takes what the model code checks itself

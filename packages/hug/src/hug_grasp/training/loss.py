@@ -60,7 +60,8 @@ def flow_matching_loss(
     module docstring."""
     error = (v_pred - (noise - x0)) ** 2
     if weighting == "groups":
-        velocity = torch.stack([part.mean() for part in torch.split(error, GROUPS, -1)]).mean()
+        # torch.split's stub types the sizes int | list[int]; the tuple GROUPS works as well.
+        velocity = torch.stack([part.mean() for part in torch.split(error, GROUPS, -1)]).mean()  # pyright: ignore[reportArgumentType]
     else:
         velocity = error.mean()
     if kin is None or landmark_weight == 0:
