@@ -6,8 +6,8 @@ nox -s tests_latest  the same tests on the newest versions the packages' ranges 
 nox -s lock          re-resolve the newest allowed versions and rewrite constraints/lock.txt
 nox -s aria2mano     one package's tests (also aria2mesh, hug)
 nox -s lint        ruff check and format check
-nox -s typecheck   pyright (pyrightconfig.json: basic mode, stubs in typings/) on aria2mano and aria2mesh,
-                   installed from the lock
+nox -s typecheck   pyright (pyrightconfig.json: basic mode, stubs in typings/) on aria2mano, aria2mesh
+                   and hug, installed from the lock
 nox -s bench       benchmarks (results in out/benchmarks/, summarised in docs/benchmarks.md)
 nox -s predict     the main job: the shipped model on the shipped frame (hug predict --rgbd
                    examples/frame.npz --click 112,98)
@@ -130,11 +130,11 @@ def lint(session: nox.Session) -> None:
 
 @nox.session
 def typecheck(session: nox.Session) -> None:
-    """pyright on aria2mano and aria2mesh, with the packages and their dependencies installed
+    """pyright on aria2mano, aria2mesh and hug, with the packages and their dependencies installed
     from the lock so that their types are the ones the tests run against."""
-    install_packages(session, "aria2mano", "aria2mesh")
+    install_packages(session, *PACKAGES)
     session.install("-c", CPU, "-c", LOCK, *TYPECHECK)
-    session.run("pyright", "-p", "pyrightconfig.json", "packages/aria2mano/src", "packages/aria2mesh/src")
+    session.run("pyright", "-p", "pyrightconfig.json", *(f"packages/{p}/src" for p in PACKAGES))
 
 
 @nox.session
