@@ -29,6 +29,7 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -159,7 +160,7 @@ def _no_full_batch(data: list[Dataset], batch: int, rank: int, world: int, worke
     )
 
 
-def _one(sample: dict) -> dict:
+def _one(sample: Any) -> Any:
     return sample  # the loader's collate for single samples: unchanged (picklable for workers)
 
 
@@ -236,8 +237,15 @@ def validate(trainer: Trainer, hand, val: BenchValidation, out: Path) -> dict:
 
     model = copy.deepcopy(trainer.model)
     model.load_state_dict(trainer.ema_state_dict())
-    stats = [a.cpu().numpy() for a in (trainer.normaliser.mean, trainer.normaliser.std)]
-    predictor = Predictor(model.eval(), *stats, HandPosing(hand), hand.checksum, hand.side, trainer.device)
+    predictor = Predictor(
+        model.eval(),
+        state_mean=trainer.normaliser.mean.cpu().numpy(),
+        state_std=trainer.normaliser.std.cpu().numpy(),
+        posing=HandPosing(hand),
+        hand_checksum=hand.checksum,
+        side=hand.side,
+        device=trainer.device,
+    )
     return run_bench(
         predictor, val.bench, out, split="val", samples=val.samples, steps=val.steps, progress=False
     )
@@ -420,7 +428,7 @@ def _train(
 
     group = ProcessGroup.join()
     torch.manual_seed(train_cfg.seed)  # the same initial weights on every rank
-    datasets = open_datasets(data if isinstance(data, list) else [data])  # once, for every stream
+    datasets = open_datasets(list(data) if isinstance(data, list) else [data])  # once, for every stream
     hand = load_canonical_hand(datasets[0].hand_file)
     params = StreamParams(
         SampleParams(
@@ -442,7 +450,11 @@ def _train(
         )
     # Every rank fits the same normaliser: from the whole stream, or one rank's cache of it all.
     whole = cache is not None and group.world == 1
-    fit_from = cache.samples if whole else GraspStream(datasets, replace(params, shuffle_buffer=0))
+    fit_from = (
+        cache.samples
+        if cache is not None and whole
+        else GraspStream(datasets, replace(params, shuffle_buffer=0))
+    )
     normaliser = Normaliser.fit(fit_from, limit=2000)
     model = HugModel(model_cfg, dinov2).to(group.device)
     kin = HandKinematics(hand).to(group.device)
@@ -500,7 +512,7 @@ def _train(
             "velocity": parts.velocity.item(),
             "landmarks_m": parts.landmarks.item(),
         }
-        log.step(trainer.step_count, last, trainer.scheduler.get_last_lr()[0])
+        log.step(trainer.step_count, last, float(trainer.scheduler.get_last_lr()[0]))
         done = trainer.step_count == train_cfg.steps
         if bench is not None and (trainer.step_count % bench.every == 0 or done):
             if group.rank == 0:

@@ -178,7 +178,8 @@ class Trainer:
 
     def ema_state_dict(self) -> dict[str, torch.Tensor]:
         """The model's state dict with the EMA weights in place of the trained ones."""
-        return {k: self.ema.get(k, v) for k, v in self.model.state_dict().items()}
+        state: dict[str, torch.Tensor] = self.model.state_dict()
+        return {k: self.ema.get(k, v) for k, v in state.items()}
 
     # --- exact resume ---------------------------------------------------------------------
 
