@@ -1,7 +1,7 @@
 """Sessions for the HUG toolkit monorepo.
 
-nox -s tests         every package's tests plus the cross-package tests in tests/, installed from
-                     the lock (constraints/lock.txt): what CI runs
+nox -s tests         pyright, then every package's tests plus the cross-package tests in tests/,
+                     installed from the lock (constraints/lock.txt): what CI runs
 nox -s tests_latest  the same tests on the newest versions the packages' ranges allow
 nox -s lock          re-resolve the newest allowed versions and rewrite constraints/lock.txt
 nox -s aria2mano     one package's tests (also aria2mesh, hug)
@@ -88,8 +88,10 @@ def _tests(session: nox.Session) -> None:
 
 @nox.session
 def tests(session: nox.Session) -> None:
-    """All package tests and the cross-package tests, slow ones included, on the locked versions."""
+    """The type check, then all package tests and the cross-package tests, slow ones included, on
+    the locked versions."""
     install_packages(session, *PACKAGES)
+    _typecheck(session)
     _tests(session)
 
 
@@ -133,6 +135,10 @@ def typecheck(session: nox.Session) -> None:
     """pyright on aria2mano, aria2mesh and hug, with the packages and their dependencies installed
     from the lock so that their types are the ones the tests run against."""
     install_packages(session, *PACKAGES)
+    _typecheck(session)
+
+
+def _typecheck(session: nox.Session) -> None:
     session.install("-c", CPU, "-c", LOCK, *TYPECHECK)
     session.run("pyright", "-p", "pyrightconfig.json", *(f"packages/{p}/src" for p in PACKAGES))
 
