@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -35,6 +36,21 @@ def test_round_trip_is_bit_exact(tmp_path: Path) -> None:
     save_checkpoint(tmp_path / "ckpt", flow.state_dict(), cfg, norm, "abc123", side="right", step=8)
     assert load_checkpoint(tmp_path / "ckpt").doc["step"] == 8
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ckpt"]
+
+
+def test_checkpoint_files_follow_the_umask(tmp_path: Path) -> None:
+    """Every file of a checkpoint folder is readable as the user's umask says (the safetensors
+    library alone writes its files 0600, unreadable to a group that shares the runs)."""
+    cfg = HugConfig.small()
+    norm = Normaliser(torch.zeros(99), torch.ones(99))
+    old = os.umask(0o022)
+    try:
+        save_checkpoint(tmp_path / "ckpt", FlowTransformer(cfg).state_dict(), cfg, norm, "abc", side="right")
+    finally:
+        os.umask(old)
+    modes = {p.name: p.stat().st_mode & 0o777 for p in (tmp_path / "ckpt").iterdir()}
+    assert "model.safetensors" in modes
+    assert set(modes.values()) == {0o644}, modes
 
 
 def test_refusals(tmp_path: Path) -> None:

@@ -169,14 +169,15 @@ def write_safetensors(path: Path, tensors: dict[str, np.ndarray], part: str) -> 
     """``tensors`` as a safetensors file marked as this format's ``part``, byte for byte the same
     for the same tensors: the library writes its JSON header's keys in hash order, which
     differs from process to process, so they are sorted afterwards (same length, same data)."""
-    save_file(tensors, path, metadata={"format": FORMAT, "version": str(VERSION), "part": part})
-    with open(path, "r+b") as f:
-        (length,) = struct.unpack("<Q", f.read(8))
-        header = json.loads(f.read(length))
-        canonical = json.dumps(header, sort_keys=True, separators=(",", ":")).encode()
-        if len(canonical) <= length:  # always: the same content, compact
-            f.seek(8)
-            f.write(canonical.ljust(length, b" "))
+    with atomic_path(path) as tmp:  # under the user's umask (the library's own file is 0600)
+        save_file(tensors, tmp, metadata={"format": FORMAT, "version": str(VERSION), "part": part})
+        with open(tmp, "r+b") as f:
+            (length,) = struct.unpack("<Q", f.read(8))
+            header = json.loads(f.read(length))
+            canonical = json.dumps(header, sort_keys=True, separators=(",", ":")).encode()
+            if len(canonical) <= length:  # always: the same content, compact
+                f.seek(8)
+                f.write(canonical.ljust(length, b" "))
 
 
 def save_trainer_state(folder: Path, tensors: dict[str, torch.Tensor], doc: dict) -> None:
