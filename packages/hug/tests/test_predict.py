@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -21,7 +22,10 @@ from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.io.checkpoint import save_checkpoint
 from hug_grasp.io.grasps import Grasps, read_grasps
 from hug_grasp.io.rgbd_frame import model_view, read_rgbd_frame
-from hug_grasp.model.hug_model import HugModel
+from hug_grasp.model.hug_model import HugConfig, HugModel
+from hug_grasp.prediction.frame import predict_frame
+from hug_grasp.prediction.loading import open_checkpoint
+from hug_grasp.prediction.numpy_predictor import NumpyPredictor
 from hug_grasp.prediction.ranking import geometric_scores
 
 H, W = 240, 320
@@ -53,10 +57,15 @@ def write_frame(path: Path, **changes) -> Path:
 @pytest.fixture(name="checkpoint")
 def checkpoint_fixture(tmp_path: Path, write_hand, tiny_config) -> Path:
     """An untrained tiny model whose statistics put the wrist 8 cm above the query point."""
+    return write_checkpoint(tmp_path, write_hand, tiny_config())
+
+
+def write_checkpoint(tmp_path: Path, write_hand, cfg: HugConfig) -> Path:
+    tmp_path.mkdir(parents=True, exist_ok=True)
     write_hand(tmp_path / "hand.npz", kinematic=True)
     hand = load_canonical_hand(tmp_path / "hand.npz")
     torch.manual_seed(0)
-    model = HugModel(tiny_config())
+    model = HugModel(cfg)
     mean = torch.zeros(99)
     mean[:3] = torch.tensor([0.0, -0.08, 0.0])
     mean[3:9] = torch.tensor([1.0, 0, 0, 0, 1, 0])
@@ -317,6 +326,27 @@ def test_bad_checkpoints_fail_in_one_line(tmp_path: Path, checkpoint: Path) -> N
     result = run("predict", "--rgbd", frame, "--click", "160,120", "--checkpoint", str(checkpoint))
     assert result.exit_code == 2
     assert "hand.npz: missing or changed" in result.output
+
+
+def test_a_model_with_a_small_crop_sees_the_table_all_the_same(
+    tmp_path: Path, write_hand, tiny_config
+) -> None:
+    """The support test reads its own 30 cm crop: a model whose 12 cm crop of the box on the
+    table holds no table point predicts on the same support, and ranks, as any other."""
+    frame = read_rgbd_frame(write_frame(tmp_path / "f.npz"))
+    small = replace(tiny_config(), crop_radius_m=0.12, num_points=256)
+    support = {}
+    for name, cfg in (("small_crop", small), ("default_crop", tiny_config())):
+        ckpt, hand = open_checkpoint(write_checkpoint(tmp_path / name, write_hand, cfg))
+        predictor = NumpyPredictor.from_checkpoint(ckpt, hand)
+        prediction = predict_frame(predictor, frame, (160, 120), samples=4, steps=2, rank=True)
+        assert prediction.scores is not None
+        assert len(prediction.scores) == 4
+        support[name] = prediction.support
+    (n_small, d_small), (n_default, d_default) = support["small_crop"], support["default_crop"]
+    assert np.allclose(n_small, n_default)
+    assert d_small == pytest.approx(d_default)
+    assert np.allclose(np.abs(n_small), [0, 0, 1], atol=1e-3)  # the table faces the camera
 
 
 def test_bench_refuses_another_hand(tmp_path: Path, checkpoint: Path) -> None:

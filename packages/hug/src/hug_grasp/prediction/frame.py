@@ -2,8 +2,9 @@
 
 ``predict_frame`` cuts the model's view around the click (``io/rgbd_frame.model_view``), builds
 the view's inputs (``data/samples.make_inputs``: the query point and the point crop, and ``up``:
-the view's up direction, :func:`view_up`), checks the click is on an object, asks the predictor
-for K grasps and ranks them (``prediction/ranking``).
+the view's up direction, :func:`view_up`), checks the click is on an object (in the crop
+``PERCEPTION``, whatever the predictor's), asks the predictor for K grasps and ranks them
+(``prediction/ranking``).
 
 A predictor is anything with
 - ``sample_params``: the ``SampleParams`` of its inputs;
@@ -41,6 +42,12 @@ class GraspPredictor(Protocol):
     def sample_grasps(
         self, inputs: dict[str, np.ndarray], samples: int, steps: int = 50, seed: int = 0
     ) -> dict[str, np.ndarray]: ...
+
+
+# The crop the support test, the clicked object's points and the ranking read, whatever crop the
+# predictor's own inputs take: what counts as the table, the object and a good grasp must not
+# change with a model's input size (a 15 cm crop of a large object shows no table at all).
+PERCEPTION = SampleParams(n_points=4096, radius_m=0.3, random_query=False)
 
 
 def view_inputs(view: ModelView, params: SampleParams, seed: int) -> dict[str, np.ndarray]:
@@ -93,8 +100,12 @@ def predict_frame(
     support surface is an ``InputError`` (``perception/support.py``), whatever the method, unless
     ``check_support`` is off (benchmark clicks come from object masks)."""
     start = time.perf_counter()
-    inputs = view_inputs(model_view(frame, click), predictor.sample_params, seed)
-    query, points = (inputs[key].astype(np.float64) for key in ("query", "points"))
+    view = model_view(frame, click)
+    inputs = view_inputs(view, predictor.sample_params, seed)
+    params = predictor.sample_params
+    same_crop = (params.n_points, params.radius_m) == (PERCEPTION.n_points, PERCEPTION.radius_m)
+    seen = inputs if same_crop else view_inputs(view, PERCEPTION, seed)
+    query, points = (seen[key].astype(np.float64) for key in ("query", "points"))
     # The support under the object, then the clicked object's observed points.
     if check_support:  # an InputError when there is no support or the click is on it
         support = support_of(query, points, seed)
