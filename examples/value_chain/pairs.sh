@@ -10,11 +10,13 @@
 #   examples/value_chain/pairs.sh [OUT]       OUT defaults to runs/pairs
 #   environment: WORKERS (2), WORLD (reuse a benchmark world made with --preset experiment),
 #   PER_CELL (training objects per category x size cell, 6), ORACLE (verified grasps per
-#   training object, 20), VIEWS (rendered views per training scene, 16), CONFIGS ("rgb_only
-#   points_1k": hug train --config NAME --base small, trained side by side with one thread
-#   each), STEPS (3000), BATCH (8), BENCH_EVERY (1000), SUBSETS (object counts of the nested
-#   subsets, "10,20,45"), SCALING (the config trained again on each subset for the data-scaling
-#   figure, scored per sample; default the first of CONFIGS; "" for none)
+#   training object, 20), VIEWS (rendered views per training scene, 16), CONFIGS
+#   ("shape_percentiles_gravity_click_groups", the shipped model's; several are trained side by
+#   side with one thread each, e.g. "rgb_only points_1k"), STEPS and BATCH (the config's own:
+#   10000 of 256 for the shipped config, 2000 of 8 for the small base), BENCH_EVERY (2500),
+#   SUBSETS (object counts of the nested subsets, "10,20,45"), SCALING (the config trained
+#   again on each subset for the data-scaling figure, scored per sample; default the first of
+#   CONFIGS; "" for none), SCALING_STEPS (its steps on every subset; default STEPS)
 #
 # Steps log to OUT/logs/<step>.log; OUT/timings.tsv has the wall time of each step run.
 set -euo pipefail
@@ -25,12 +27,13 @@ WORKERS=${WORKERS:-2}
 PER_CELL=${PER_CELL:-6}
 ORACLE=${ORACLE:-20}
 VIEWS=${VIEWS:-16}
-CONFIGS=${CONFIGS:-"rgb_only points_1k"}
+CONFIGS=${CONFIGS:-shape_percentiles_gravity_click_groups}
 SUBSETS=${SUBSETS-10,20,45}
 SCALING=${SCALING-${CONFIGS%% *}}
-STEPS=${STEPS:-3000}
-BATCH=${BATCH:-8}
-BENCH_EVERY=${BENCH_EVERY:-1000}
+STEPS=${STEPS:-}
+BATCH=${BATCH:-}
+SCALING_STEPS=${SCALING_STEPS:-$STEPS}
+BENCH_EVERY=${BENCH_EVERY:-2500}
 export MUJOCO_GL=${MUJOCO_GL:-egl}
 mkdir -p "$OUT/logs" "$OUT/results"
 OUT=$(cd "$OUT" && pwd)
@@ -54,12 +57,14 @@ step train_world python "$GEN" -o "$OUT/train_world" --preset experiment --train
 
 # Training: one run per config, side by side, one thread each (two threads per run on a shared
 # 2-core machine are slower, docs/benchmarks.md); each resumes from RUN/last.
-train() {  # train CONFIG RUN [SUBSET]
-    local config=$1 run=$2 resume=() subset=()
+train() {  # train CONFIG RUN [SUBSET [STEPS]]
+    local config=$1 run=$2 resume=() subset=() budget=() steps=${4:-$STEPS}
     [ -d "$run/last" ] && resume=(--resume)
     [ -n "${3:-}" ] && subset=(--subset "$3")
+    [ -n "$steps" ] && budget+=(--steps "$steps")
+    [ -n "$BATCH" ] && budget+=(--batch "$BATCH")
     OMP_NUM_THREADS=1 hug train --data "$OUT/pairs" -o "$run" --config "$config" --base small \
-        --steps "$STEPS" --batch "$BATCH" --workers 1 --bench "$OUT/world/bench" \
+        "${budget[@]}" --workers 1 --bench "$OUT/world/bench" \
         --bench-every "$BENCH_EVERY" "${subset[@]}" "${resume[@]}"
 }
 trained() { [ -f "$1/last/model.safetensors" ] && [ -f "$1/weights_rank0.sha256" ]; }
@@ -90,7 +95,7 @@ if [ -n "$SCALING" ] && [ -n "$SUBSETS" ]; then
     pids=()
     for n in ${SUBSETS//,/ }; do
         run="$OUT/runs/${SCALING}_${n}obj"
-        trained "$run" || { step "train_${SCALING}_${n}obj" train "$SCALING" "$run" "${n}obj" & pids+=($!); }
+        trained "$run" || { step "train_${SCALING}_${n}obj" train "$SCALING" "$run" "${n}obj" "$SCALING_STEPS" & pids+=($!); }
         if [ ${#pids[@]} -eq 2 ]; then for pid in "${pids[@]}"; do wait "$pid"; done; pids=(); fi
     done
     for pid in "${pids[@]}"; do wait "$pid"; done
