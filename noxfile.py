@@ -190,6 +190,9 @@ def bench(session: nox.Session) -> None:
     dataset = "out/benchmarks/work/dataset"
     session.run("aria2mano", "export", pipe, "-o", dataset, "--workers", "2", "--shard-size", "16")
     session.run("python", "packages/hug/benchmarks/bench_loader.py", dataset)
+    # The tiny dataset holds 53 entries: every config at batch 16 (the recipe's figures are at
+    # each config's own batch on the synthetic pairs, docs/benchmarks.md).
+    session.run("python", "packages/hug/benchmarks/bench_training.py", dataset, "--batch", "16")
     session.run("python", "packages/hug/benchmarks/bench_model.py", f"{work}/hand.npz")
     session.run("python", "packages/hug/benchmarks/bench_retarget.py")
     session.run("python", "packages/hug/benchmarks/bench_shipped.py")
