@@ -24,19 +24,20 @@ def hand_info(hand_file: Path) -> None:
 @click.option(
     "--config",
     "config",
-    type=click.Choice(["default", "small"]),
     default="default",
     show_default=True,
-    help="The model config to count: default (the paper's model, compared with its counts) or small "
-    "(CPU-sized).",
+    help="The model config to count: a name `hug train --config` takes (default: the paper's "
+    "model, compared with its counts; small; a shipped config such as "
+    "shape_percentiles_gravity_click_groups) or a hug.train_config file.",
 )
 @reports_input_errors
 def model_info(config: str) -> None:
     """Parameter counts per module (DINOv2 built without weights), and the paper's where known."""
-    from hug_grasp.model.hug_model import HugConfig, HugModel, parameter_counts
+    from hug_grasp.model.hug_model import HugModel, parameter_counts
     from hug_grasp.model.paper import COUNT_NOTES, PAPER_COUNTS
+    from hug_grasp.training.configs import load_config
 
-    cfg = HugConfig() if config == "default" else HugConfig.small()
+    cfg, _, _ = load_config(config)
     counts = parameter_counts(HugModel(cfg, load_dinov2=False))
     click.echo(f"{'module':34s} {'ours':>12s} {'paper':>12s}  difference")
     for name, n in counts.items():
