@@ -123,6 +123,24 @@ def test_a_stopped_run_resumes_to_the_same_weights(
     assert [p.name for p in run.rglob(".*")] == []  # no temporary left behind
 
 
+def test_a_cached_run_resumes_to_the_same_weights(processed, cli, files_of, tmp_path: Path) -> None:
+    """``train.sample_cache`` (the shipped config's): five steps straight through, and three then
+    ``--resume`` to five, give the same log and weights; the cache is made anew on resume and
+    its epochs replay the same batches."""
+    _, dataset = processed
+    args = ["--config", "shape_percentiles_gravity_click_groups", "--batch", "4", "--workers", "0"]
+    straight, resumed = tmp_path / "straight", tmp_path / "resumed"
+    cli("hug", "train", "--data", str(dataset), "-o", str(straight), "--steps", "5", *args)
+    cli("hug", "train", "--data", str(dataset), "-o", str(resumed), "--steps", "3", *args)
+    cli("hug", "train", "--data", str(dataset), "-o", str(resumed), "--steps", "5", "--resume", *args)
+    a, b = files_of(straight), files_of(resumed)
+    assert len(losses(straight)) == 5
+    assert a["log.csv"] == b["log.csv"]
+    assert a["weights_rank0.sha256"] == b["weights_rank0.sha256"]
+    assert a["last/model.safetensors"] == b["last/model.safetensors"]
+    assert load_checkpoint(straight / "last").doc["train"]["sample_cache"] is True
+
+
 @pytest.mark.parametrize("sig, code", [("SIGTERM", 143), ("SIGINT", 130)], ids=["scancel", "ctrl-c"])
 def test_a_signal_to_the_process_group_saves_the_step(
     processed, interrupt, tmp_path: Path, sig: str, code: int
