@@ -126,6 +126,7 @@ def _objects(run: str) -> int:
 
 def _plot(path: Path, rows: list[dict], heuristic: dict) -> None:
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -149,6 +150,9 @@ def _plot(path: Path, rows: list[dict], heuristic: dict) -> None:
         if h is not None:
             ax.axhline(h, ls=style, color="gray", alpha=0.7, label=f"heuristic, {split}")
     ax.set_xscale("log")
+    ax.set_xticks(sorted({r["grasps"] for r in rows if r["grasps"]}))  # the subsets' own counts
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     ax.set_xlabel("distinct training grasps (object, grasp)")
     ax.set_ylabel("SR per sample, K = 10 (%)")
     ax.set_title("Data scaling on synthetic pairs (nested subsets)")
