@@ -381,9 +381,11 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     # ... and how deep the executed plan reaches into that box, said when past the strict 10 mm:
     # cleared out of it first (--clear, the default), at most 4 mm unless it could not be.
     inside_m = doc["verify_object_penetration_m"]
-    assert (inside_m is None) == (doc["verified"] is None)
-    assert inside_m is None or inside_m >= 0
-    assert (doc["cleared_opened"] is None) == (doc["verified"] is None)
+    simulated = doc["verified"] is not None
+    assert (inside_m is not None) == simulated
+    assert (doc["cleared_opened"] is not None) == simulated
+    if simulated:
+        assert inside_m >= 0
     if doc["cleared_left_m"] == 0.0:
         assert inside_m <= 0.004
         assert 0 <= doc["cleared_opened"] <= 1
@@ -392,7 +394,9 @@ def test_execute_plans_and_runs_safely(tmp_path: Path, checkpoint: Path) -> None
     assert warned == (inside_m is not None and inside_m > 0.01)
     # --search (16 by default): only when no candidate lifts the box as it is; a move kept is
     # one that lifts it; --search 0 tries none.
-    assert doc["search_move"] is None or (0 < doc["search_move"] < 16 and doc["verified"] is True)
+    if doc["search_move"] is not None:
+        assert 0 < doc["search_move"] < 16
+        assert doc["verified"] is True
     result = run(
         *base, "--robot", "sim", "--robot-hand", "wuji", "--search", "0", "-o", str(tmp_path / "as-is")
     )
