@@ -16,6 +16,7 @@ nox -s demo        export the canonical hand, draw it
 
 from __future__ import annotations
 
+import shutil
 import urllib.request
 from functools import cache
 from pathlib import Path
@@ -91,7 +92,10 @@ def tests(session: nox.Session) -> None:
     """The type check, then all package tests and the cross-package tests, slow ones included, on
     the locked versions."""
     install_packages(session, *PACKAGES)
-    _typecheck(session)
+    if shutil.which("node"):
+        _typecheck(session)
+    else:  # pyright runs on Node.js; without it pyright-python would fetch one from the internet
+        session.warn("no Node.js on PATH: the type check is skipped (nox -s typecheck runs it)")
     _tests(session)
 
 
