@@ -81,6 +81,25 @@ def test_headline_command_predicts_valid_grasps_near_the_click(tmp_path: Path, m
         assert (out / picture).stat().st_size > 1000
 
 
+def test_without_a_pose_the_support_gives_the_shipped_model_its_up(tmp_path: Path, monkeypatch) -> None:
+    """The shipped model works in the view's gravity frame: a frame without ``T_world_camera``
+    takes up from the support plane under the click, and its grasps still reach the object."""
+    monkeypatch.delenv("HUG_CHECKPOINT", raising=False)
+    with np.load(FRAME) as z:
+        arrays = {k: z[k] for k in z.files if k != "T_world_camera"}
+    posed_off = tmp_path / "no_pose.npz"
+    np.savez(posed_off, **arrays)
+    out = tmp_path / "out"
+    args = ["predict", "--rgbd", str(posed_off), "--click", "112,98", "-o", str(out)]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    tips = read_grasps(out / "grasps.grasps.npz").landmarks[:, [4, 8, 12, 16, 20]]
+    tip_to_object = np.linalg.norm(tips[:, :, None] - _clicked_object_points(112, 98), axis=-1).min(
+        axis=(1, 2)
+    )
+    assert tip_to_object.max() < 0.08, tip_to_object
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
