@@ -19,7 +19,7 @@ COPIES = {
     "paths.py": list(SOURCES),
     "cli_errors.py": list(SOURCES),
     "io/canonical_hand.py": ["aria2mesh", "hug_grasp"],
-    "io/headers.py": ["aria2mesh", "hug_grasp"],
+    "io/headers.py": list(SOURCES),
 }
 
 # Constants that name the same thing in two packages: "module:name" pairs that must be equal.

@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from aria2mano.hand.landmarks import (
 )
 from aria2mano.hand.model_file import ManoModel
 from aria2mano.io.atomic import atomic_path
+from aria2mano.io.headers import read_npz
 
 FORMAT, VERSION = "hug.canonical_hand", 1
 # What is computed here (matrix products, cross products) can differ in its last bits between
@@ -145,23 +145,7 @@ def save_canonical_hand(hand: CanonicalHand, path: str | os.PathLike[str]) -> Pa
 def load_canonical_hand(path: str | os.PathLike[str]) -> CanonicalHand:
     """Read and verify a canonical-hand file (format, version, checksum)."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise InputError(f"{path}: not a readable canonical-hand npz ({exc})") from None
-    if "header" not in arrays:
-        raise InputError(f"{path}: missing 'header' entry (expected {FORMAT})")
-    try:
-        header = json.loads(str(arrays.pop("header")))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: the 'header' entry is not JSON ({exc})") from None
-    if not isinstance(header, dict):
-        raise InputError(f"{path}: the 'header' entry is not a JSON object")
-    if header.get("format") != FORMAT:
-        raise InputError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
-    if header.get("version") != VERSION:
-        raise InputError(f"{path}: {FORMAT} version {header.get('version')}, this reader knows {VERSION}")
+    header, arrays = read_npz(path, FORMAT, VERSION)
     if array_checksum(arrays) != header.get("checksum"):
         raise InputError(f"{path}: checksum mismatch (the arrays were modified or truncated)")
     return CanonicalHand(header=header, arrays=arrays)

@@ -1,6 +1,6 @@
 """Reading files that carry a ``format``/``version`` header: JSON documents and npz archives
 whose ``header`` entry holds the JSON header (docs/formats.md §0). Never unpickles. Kept
-identical in aria2mesh and hug (tests/test_shared_copies.py)."""
+identical in the three packages (tests/test_shared_copies.py)."""
 
 from __future__ import annotations
 
