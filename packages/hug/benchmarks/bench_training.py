@@ -26,14 +26,11 @@ from pathlib import Path
 import torch
 
 from hug_grasp.data.dataset import open_datasets
-from hug_grasp.data.normalise import Normaliser
-from hug_grasp.data.samples import SampleParams
-from hug_grasp.data.stream import GraspStream, StreamParams
 from hug_grasp.hand.kinematics import HandKinematics
 from hug_grasp.io.canonical_hand import load_canonical_hand
 from hug_grasp.model.hug_model import HugModel
 from hug_grasp.training.configs import load_config
-from hug_grasp.training.loop import SampleCache, batches
+from hug_grasp.training.loop import SampleCache, batches, fit_normaliser, training_stream
 from hug_grasp.training.trainer import Trainer
 
 CONFIGS = (
@@ -52,24 +49,14 @@ def measure(
         train_cfg = replace(train_cfg, batch_size=batch)
     datasets = open_datasets([dataset])
     hand = load_canonical_hand(datasets[0].hand_file)
-    params = StreamParams(
-        SampleParams(
-            n_points=model_cfg.num_points,
-            radius_m=model_cfg.crop_radius_m,
-            frame=model_cfg.frame,
-            query=train_cfg.query,
-        ),
-        seed=train_cfg.seed,
-    )
+    params = training_stream(model_cfg, train_cfg)
     cache, cache_s = None, 0.0
     if train_cfg.sample_cache:
         start = time.perf_counter()
         drop = () if model_cfg.runs_image_encoder else ("image",)
         cache = SampleCache(datasets, params, 0, 1, workers=workers, drop=drop)
         cache_s = time.perf_counter() - start
-    stream = GraspStream(datasets, replace(params, shuffle_buffer=0))
-    fit_from = cache.samples if cache is not None else stream
-    normaliser = Normaliser.fit(fit_from, limit=2000)
+    normaliser = fit_normaliser(datasets, params, cache)
     torch.manual_seed(0)
     trainer = Trainer(HugModel(model_cfg), HandKinematics(hand), normaliser, train_cfg)
     source = batches(datasets, params, train_cfg.batch_size, 0, 1, workers=workers, cache=cache)

@@ -218,6 +218,32 @@ class SampleCache:
             epoch += 1
 
 
+def training_stream(
+    model_cfg: HugConfig, train_cfg: TrainConfig, *, subset: str | None = None
+) -> StreamParams:
+    """What ``hug train`` streams for these configs: the model's crop and frame, the training
+    query and augmentations, the run's seed."""
+    sample = SampleParams(
+        n_points=model_cfg.num_points,
+        radius_m=model_cfg.crop_radius_m,
+        roll_deg=train_cfg.augment_roll_deg,
+        colour_jitter=train_cfg.augment_colour_jitter,
+        frame=model_cfg.frame,
+        query=train_cfg.query,
+    )
+    return StreamParams(sample, subset=subset, seed=train_cfg.seed)
+
+
+def fit_normaliser(
+    data: list[Dataset], params: StreamParams, cache: SampleCache | None = None, *, world: int = 1
+) -> Normaliser:
+    """The target statistics of the first 2000 samples, the same on every rank: from the
+    unshuffled stream, or from the cache when one rank holds all of it."""
+    if cache is not None and world == 1:
+        return Normaliser.fit(cache.samples, limit=2000)
+    return Normaliser.fit(GraspStream(data, replace(params, shuffle_buffer=0)), limit=2000)
+
+
 @dataclass(frozen=True)
 class BenchValidation:
     """``--bench``: every ``every`` steps the EMA weights predict the benchmark's val views,
@@ -430,32 +456,14 @@ def _train(
     torch.manual_seed(train_cfg.seed)  # the same initial weights on every rank
     datasets = open_datasets(list(data) if isinstance(data, list) else [data])  # once, for every stream
     hand = load_canonical_hand(datasets[0].hand_file)
-    params = StreamParams(
-        SampleParams(
-            n_points=model_cfg.num_points,
-            radius_m=model_cfg.crop_radius_m,
-            roll_deg=train_cfg.augment_roll_deg,
-            colour_jitter=train_cfg.augment_colour_jitter,
-            frame=model_cfg.frame,
-            query=train_cfg.query,
-        ),
-        subset=subset,
-        seed=train_cfg.seed,
-    )
+    params = training_stream(model_cfg, train_cfg, subset=subset)
     cache = None
     if train_cfg.sample_cache:
         drop = () if model_cfg.runs_image_encoder else ("image",)
         cache = SampleCache(
             datasets, params, group.rank, group.world, workers=workers, drop=drop, progress=progress
         )
-    # Every rank fits the same normaliser: from the whole stream, or one rank's cache of it all.
-    whole = cache is not None and group.world == 1
-    fit_from = (
-        cache.samples
-        if cache is not None and whole
-        else GraspStream(datasets, replace(params, shuffle_buffer=0))
-    )
-    normaliser = Normaliser.fit(fit_from, limit=2000)
+    normaliser = fit_normaliser(datasets, params, cache, world=group.world)
     model = HugModel(model_cfg, dinov2).to(group.device)
     kin = HandKinematics(hand).to(group.device)
     trainer = Trainer(model, kin, normaliser, train_cfg, group.device)
